@@ -1,0 +1,294 @@
+"""The interface shared by every kinematic snake robot, and the exact reconstruction step.
+
+A kinematic robot is described by its local connection A(alpha) alone: the body velocity of the
+reference frame is xi = -A(alpha) alpha_dot (paper Eq. 4). Everything else here, the exterior
+derivative, the singularity guard and the reconstruction of the motion over one action, is written
+once for all robots in terms of `connection`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+from numpy.polynomial import chebyshev
+
+#: Chebyshev-Lobatto nodes per panel and panels per constant-velocity segment of a step. With these,
+#: every step of both robots, including those that pass the wheeled robot's singularity at the
+#: default margin, matches a DOP853 reference at rtol=atol=1e-12 to better than 1e-9 (tests/test_step.py).
+NODES_PER_PANEL = 17
+PANELS_PER_SEGMENT = 4
+
+#: Complex-step size for derivatives of the connection: exact to machine precision, no cancellation.
+_COMPLEX_STEP = 1e-30
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """The outcome of `KinematicRobot.step` (all arrays carry the input's leading batch shape).
+
+    pose: (..., 3) world (x, y, theta) of the reference frame, theta wrapped to (-pi, pi].
+    alpha: (..., n_joints) joint angles at the end of the step.
+    dtheta: (...,) unwrapped change in theta over the step.
+    rejected: (...,) True where the path came within the singularity margin; pose and alpha unchanged.
+    at_limit: (..., n_joints) True where a joint was stopped by its limit during the step.
+    """
+
+    pose: np.ndarray
+    alpha: np.ndarray
+    dtheta: np.ndarray
+    rejected: np.ndarray
+    at_limit: np.ndarray
+
+
+def wrap_angle(theta: np.ndarray) -> np.ndarray:
+    """Wrap angles to (-pi, pi]."""
+    wrapped = np.remainder(np.asarray(theta) + np.pi, 2.0 * np.pi) - np.pi
+    return np.where(wrapped == -np.pi, np.pi, wrapped)
+
+
+def se2_compose(pose: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """Pose g * h for (x, y, theta) arrays: `local` is expressed in the frame of `pose`."""
+    c, s = np.cos(pose[..., 2]), np.sin(pose[..., 2])
+    return np.stack(
+        [
+            pose[..., 0] + c * local[..., 0] - s * local[..., 1],
+            pose[..., 1] + s * local[..., 0] + c * local[..., 1],
+            pose[..., 2] + local[..., 2],
+        ],
+        axis=-1,
+    )
+
+
+@cache
+def _panel_rule(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Chebyshev-Lobatto nodes on [0, 1] and the matrix taking values at the nodes to the
+    integral from 0 to each node of their interpolating polynomial (exact for degree < n)."""
+    x = -np.cos(np.pi * np.arange(n) / (n - 1))  # ascending, endpoints included
+    vander_inv = np.linalg.inv(chebyshev.chebvander(x, n - 1))
+    integral = np.stack(
+        [chebyshev.chebval(x, chebyshev.chebint(np.eye(n)[k], lbnd=-1)) for k in range(n)], axis=1
+    )
+    return (x + 1.0) / 2.0, integral @ vander_inv / 2.0
+
+
+def _check_finite(name: str, value: np.ndarray) -> None:
+    if not np.all(np.isfinite(value)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+
+
+class KinematicRobot:
+    """A snake robot whose group motion is fixed by its shape motion: xi = -A(alpha) alpha_dot.
+
+    Subclasses set `n_joints`, `joint_limits` and `singularity_margin` and implement `connection`.
+    Singular configurations, if any, are the hyperplanes `singular_planes` (rows (a, b) of a . alpha = b).
+    """
+
+    n_joints: int
+    joint_limits: np.ndarray
+    singularity_margin: float = 0.0
+
+    def connection(self, alpha: np.ndarray) -> np.ndarray:
+        """Local connection A(alpha): (..., n_joints) -> (..., 3, n_joints), with xi = -A alpha_dot."""
+        raise NotImplementedError
+
+    def regular_shape(self) -> np.ndarray:
+        """A non-singular shape, used as a stand-in where a result is masked out anyway."""
+        return np.mean(self.joint_limits, axis=1)
+
+    def singular_planes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Normals (k, n_joints) and offsets (k,) of the singular hyperplanes; none by default."""
+        return np.zeros((0, self.n_joints)), np.zeros(0)
+
+    # ----------------------------------------------------------------------------------- geometry
+
+    def exterior_derivative(self, alpha: np.ndarray) -> np.ndarray:
+        """Eq. 7: dA_i = dA_{i,2}/d alpha_1 - dA_{i,1}/d alpha_2, (..., 2) -> (..., 3).
+
+        Derivatives by complex step, which is exact to rounding for an analytic connection.
+        """
+        if self.n_joints != 2:
+            raise ValueError(f"exterior_derivative needs a two-joint robot, this one has n_joints={self.n_joints}")
+        alpha = self._check_alpha(alpha)
+        d_alpha1 = self.connection(alpha + np.array([1j * _COMPLEX_STEP, 0.0])).imag / _COMPLEX_STEP
+        d_alpha2 = self.connection(alpha + np.array([0.0, 1j * _COMPLEX_STEP])).imag / _COMPLEX_STEP
+        return d_alpha1[..., :, 1] - d_alpha2[..., :, 0]
+
+    def exterior_derivative_grid(self, n: int = 101) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """dA on an n x n grid over the joint box: (alpha1 (n,), alpha2 (n,), dA (n, n, 3) indexed [i2, i1]).
+
+        Grid points closer to a singularity than 1e-9 are NaN (a plot leaves them blank)."""
+        a1 = np.linspace(*self.joint_limits[0], n)
+        a2 = np.linspace(*self.joint_limits[1], n)
+        grid = np.stack(np.meshgrid(a1, a2), axis=-1)
+        near = self.singularity_distance(grid) < 1e-9
+        safe = np.where(near[..., None], self.regular_shape(), grid)
+        return a1, a2, np.where(near[..., None], np.nan, self.exterior_derivative(safe))
+
+    def singularity_distance(self, alpha: np.ndarray) -> np.ndarray:
+        """Euclidean distance in joint space to the nearest singular configuration (inf if none)."""
+        normals, offsets = self.singular_planes()
+        alpha = np.asarray(alpha, dtype=float)
+        if len(offsets) == 0:
+            return np.full(alpha.shape[:-1], np.inf)
+        signed = (alpha @ normals.T - offsets) / np.linalg.norm(normals, axis=1)
+        return np.min(np.abs(signed), axis=-1)
+
+    def path_singularity_distance(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+        """Smallest singularity distance along the straight joint path from `start` to `end`.
+
+        Distance to a hyperplane is linear along a segment, so its minimum is at an end unless the
+        segment crosses the plane, where it is zero: exact, no sampling."""
+        normals, offsets = self.singular_planes()
+        if len(offsets) == 0:
+            return np.full(np.shape(start)[:-1], np.inf)
+        scale = np.linalg.norm(normals, axis=1)
+        f0 = (start @ normals.T - offsets) / scale
+        f1 = (end @ normals.T - offsets) / scale
+        per_plane = np.where(f0 * f1 <= 0.0, 0.0, np.minimum(np.abs(f0), np.abs(f1)))
+        return np.min(per_plane, axis=-1)
+
+    # ------------------------------------------------------------------------------ reconstruction
+
+    def body_velocity(self, alpha: np.ndarray, alpha_dot: np.ndarray) -> np.ndarray:
+        """Kinematic reconstruction equation (Eq. 4): xi = -A(alpha) alpha_dot, (..., 3)."""
+        return -np.einsum("...ij,...j->...i", self.connection(alpha), alpha_dot)
+
+    def _segment_motion(self, alpha_start: np.ndarray, alpha_dot: np.ndarray, duration: np.ndarray) -> np.ndarray:
+        """Net motion (x, y, theta), in the frame at the segment's start, over a constant-velocity
+        joint path alpha(t) = alpha_start + alpha_dot t, t in [0, duration].
+
+        theta(t) is the integral of xi_theta(alpha(t)); x and y integrate the body velocity rotated by
+        theta(t). Both integrals use composite Chebyshev quadrature of spectral accuracy, so the only
+        error is rounding (no ODE solver, no step-size control)."""
+        nodes, cumulative = _panel_rule(NODES_PER_PANEL)
+        panels = PANELS_PER_SEGMENT
+        # Times of every node, (..., panels, nodes) in units of the segment duration.
+        t = (np.arange(panels)[:, None] + nodes[None, :]) / panels
+        times = duration[..., None, None] * t
+        alpha = alpha_start[..., None, None, :] + alpha_dot[..., None, None, :] * times[..., None]
+        xi = self.body_velocity(alpha, np.broadcast_to(alpha_dot[..., None, None, :], alpha.shape))
+        h = (duration / panels)[..., None, None]
+        theta_within = h * np.einsum("kj,...pj->...pk", cumulative, xi[..., 2])
+        theta_panel_start = np.cumsum(theta_within[..., -1], axis=-1) - theta_within[..., -1]
+        theta = theta_within + theta_panel_start[..., None]
+        c, s = np.cos(theta), np.sin(theta)
+        world_velocity = np.stack([c * xi[..., 0] - s * xi[..., 1], s * xi[..., 0] + c * xi[..., 1]], axis=-1)
+        weights = cumulative[-1]
+        displacement = (h * np.einsum("k,...pkd->...pd", weights, world_velocity)).sum(axis=-2)
+        return np.concatenate([displacement, theta[..., -1, -1, None]], axis=-1)
+
+    def step(self, pose, alpha, alpha_dot, duration) -> StepResult:
+        """Exact motion over one action: joint velocity `alpha_dot` held for `duration` seconds.
+
+        A joint that reaches its limit stops there while the others go on, so the step splits into
+        at most n_joints + 1 constant-velocity segments at the hitting times. A step whose joint
+        path comes within `singularity_margin` of a singular configuration is rejected whole.
+        Accepts a leading batch shape on every argument (duration may be a scalar).
+        """
+        pose = np.asarray(pose, dtype=float)
+        alpha = self._check_alpha(alpha)
+        alpha_dot = np.asarray(alpha_dot, dtype=float)
+        duration = np.asarray(duration, dtype=float)
+        _check_finite("pose", pose)
+        _check_finite("alpha_dot", alpha_dot)
+        _check_finite("duration", duration)
+        if pose.shape[-1:] != (3,):
+            raise ValueError(f"pose must have shape (..., 3), got shape {pose.shape}")
+        if alpha_dot.shape[-1:] != (self.n_joints,):
+            raise ValueError(f"alpha_dot must have shape (..., {self.n_joints}), got shape {alpha_dot.shape}")
+        if np.any(duration <= 0):
+            raise ValueError(f"duration must be positive, got {duration!r}")
+        batch = np.broadcast_shapes(pose.shape[:-1], alpha.shape[:-1], alpha_dot.shape[:-1], duration.shape)
+        pose = np.broadcast_to(pose, batch + (3,))
+        alpha = np.broadcast_to(alpha, batch + (self.n_joints,))
+        alpha_dot = np.broadcast_to(alpha_dot, batch + (self.n_joints,))
+        duration = np.broadcast_to(duration, batch)
+        lower, upper = self.joint_limits[:, 0], self.joint_limits[:, 1]
+        if np.any(alpha < lower - 1e-9) or np.any(alpha > upper + 1e-9):
+            raise ValueError(f"alpha must lie inside joint_limits {self.joint_limits.tolist()}, got {alpha!r}")
+        alpha = np.clip(alpha, lower, upper)
+
+        bound = np.where(alpha_dot > 0, upper, lower)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            hit_time = np.where(alpha_dot != 0, (bound - alpha) / alpha_dot, np.inf)
+        hit_time = np.maximum(hit_time, 0.0)
+        at_limit = hit_time < duration[..., None]
+
+        # Segment boundaries: 0, the sorted hitting times clipped to the step, and the duration.
+        inner = np.sort(np.minimum(hit_time, duration[..., None]), axis=-1)
+        bounds = np.concatenate([np.zeros(batch + (1,)), inner, duration[..., None]], axis=-1)
+        seg_start, seg_end = bounds[..., :-1], bounds[..., 1:]
+        # A joint moves during a segment while its hitting time lies beyond the segment's start.
+        moving = hit_time[..., None, :] > seg_start[..., :, None]
+        seg_velocity = np.where(moving, alpha_dot[..., None, :], 0.0)
+        travelled = alpha_dot[..., None, :] * np.minimum(seg_start[..., :, None], hit_time[..., None, :])
+        seg_alpha = np.clip(alpha[..., None, :] + travelled, lower, upper)
+        seg_length = seg_end - seg_start
+        seg_alpha_end = np.clip(seg_alpha + seg_velocity * seg_length[..., None], lower, upper)
+
+        closest = np.min(self.path_singularity_distance(seg_alpha, seg_alpha_end), axis=-1)
+        rejected = closest < self.singularity_margin
+        # Rejected or empty segments integrate a zero velocity at a safe shape: no NaN from a pole.
+        idle = rejected[..., None] | (seg_length <= 0)
+        safe_alpha = np.where(rejected[..., None, None], self.regular_shape(), seg_alpha)
+        local = self._segment_motion(
+            safe_alpha,
+            np.where(idle[..., None], 0.0, seg_velocity),
+            np.where(idle, 1.0, seg_length),
+        )
+        # Chain the segments: each one's motion is expressed in the frame where it starts.
+        heading = np.cumsum(local[..., 2], axis=-1) - local[..., 2]
+        c, s = np.cos(heading), np.sin(heading)
+        net = np.stack(
+            [
+                np.sum(c * local[..., 0] - s * local[..., 1], axis=-1),
+                np.sum(s * local[..., 0] + c * local[..., 1], axis=-1),
+                np.sum(local[..., 2], axis=-1),
+            ],
+            axis=-1,
+        )
+        end_pose = se2_compose(pose, net)
+        end_pose[..., 2] = wrap_angle(end_pose[..., 2])
+        end_pose = np.where(rejected[..., None], pose, end_pose)
+        end_alpha = np.where(rejected[..., None], alpha, seg_alpha_end[..., -1, :])
+        return StepResult(
+            pose=end_pose,
+            alpha=end_alpha,
+            dtheta=np.where(rejected, 0.0, net[..., 2]),
+            rejected=rejected,
+            at_limit=at_limit & ~rejected[..., None],
+        )
+
+    # ------------------------------------------------------------------------------------ checks
+
+    def _check_alpha(self, alpha) -> np.ndarray:
+        alpha = np.asarray(alpha)
+        if not np.iscomplexobj(alpha):
+            alpha = alpha.astype(float)
+        if alpha.shape[-1:] != (self.n_joints,):
+            raise ValueError(f"alpha must have shape (..., {self.n_joints}), got shape {alpha.shape}")
+        _check_finite("alpha", alpha)
+        return alpha
+
+
+def validate_joint_limits(joint_limits, n_joints: int) -> np.ndarray:
+    """Joint limits as an (n_joints, 2) array inside [-pi, pi] with lower < upper, or a ValueError."""
+    limits = np.array(joint_limits, dtype=float)
+    if limits.ndim == 1 and limits.shape == (2,):
+        limits = np.tile(limits, (n_joints, 1))
+    if limits.shape != (n_joints, 2):
+        raise ValueError(f"joint_limits must have shape ({n_joints}, 2), got {joint_limits!r}")
+    if not np.all(np.isfinite(limits)) or np.any(np.abs(limits) > np.pi + 1e-12):
+        raise ValueError(f"joint_limits must lie inside [-pi, pi], got {joint_limits!r}")
+    if np.any(limits[:, 0] >= limits[:, 1]):
+        raise ValueError(f"joint_limits need lower < upper for every joint, got {joint_limits!r}")
+    return limits
+
+
+def require_positive(name: str, value: float) -> float:
+    value = float(value)
+    if not np.isfinite(value) or value <= 0:
+        raise ValueError(f"{name} must be positive and finite, got {value!r}")
+    return value

@@ -1,0 +1,67 @@
+"""The wheeled three-link nonholonomic snake of paper §3.1 (Fig. 1, Eq. 4)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import KinematicRobot, require_positive, validate_joint_limits
+
+
+class WheeledSnake(KinematicRobot):
+    """Three links of length `link_length`, a wheel without lateral slip at each link's centre.
+
+    The reference frame is the centre of link 1 (the proximal link); links 2 and 3 continue along
+    its +x axis. The connection is singular where D(alpha) = 0, i.e. on alpha1 = alpha2 and on
+    alpha_i = +-pi; the default joint box of the authors' code (one joint negative, one positive,
+    §4.1) touches a singular point only at its corner (0, 0).
+
+    singularity_margin: a step whose joint path comes closer than this (Euclidean, radians) to a
+    singular configuration is rejected. The default 0.1 rad keeps |D| >= 0.27 along every accepted
+    path, so A stays within about 20x its value at the released code's start (-pi/4, pi/4): big
+    enough not to hide the gaits the paper reports, small enough that no learner can farm the pole.
+    """
+
+    n_joints = 2
+
+    def __init__(
+        self,
+        link_length: float = 2.0,
+        joint_limits=((-np.pi / 2, 0.0), (0.0, np.pi / 2)),
+        singularity_margin: float = 0.1,
+    ):
+        self.link_length = require_positive("link_length", link_length)
+        self.joint_limits = validate_joint_limits(joint_limits, self.n_joints)
+        margin = float(singularity_margin)
+        if not np.isfinite(margin) or margin < 0:
+            raise ValueError(f"singularity_margin must be >= 0 and finite, got {singularity_margin!r}")
+        self.singularity_margin = margin
+
+    def __repr__(self) -> str:
+        return (
+            f"WheeledSnake(link_length={self.link_length}, joint_limits={self.joint_limits.tolist()}, "
+            f"singularity_margin={self.singularity_margin})"
+        )
+
+    def connection(self, alpha):
+        """Eq. 4: A(alpha) = (1/D) [[R/2 (cos a1 + cos(a1 - a2)), R/2 (1 + cos a1)], [0, 0],
+        [sin a1 + sin(a1 - a2), sin a1]], D = sin a1 + sin(a1 - a2) - sin a2."""
+        alpha = self._check_alpha(alpha)
+        a1, a2 = alpha[..., 0], alpha[..., 1]
+        half = self.link_length / 2.0
+        denominator = np.sin(a1) + np.sin(a1 - a2) - np.sin(a2)
+        zero = np.zeros_like(a1)
+        rows = [
+            [half * (np.cos(a1) + np.cos(a1 - a2)), half * (1.0 + np.cos(a1))],
+            [zero, zero],
+            [np.sin(a1) + np.sin(a1 - a2), np.sin(a1)],
+        ]
+        return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2) / denominator[..., None, None]
+
+    def regular_shape(self):
+        return np.array([-np.pi / 4, np.pi / 4])
+
+    def singular_planes(self):
+        """alpha1 = alpha2, and alpha_i = +-pi (D = 4 sin((a1 - a2)/2) cos(a1/2) cos(a2/2))."""
+        normals = np.array([[1.0, -1.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 1.0]])
+        offsets = np.array([0.0, np.pi, -np.pi, np.pi, -np.pi])
+        return normals, offsets
