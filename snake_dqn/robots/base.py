@@ -14,11 +14,11 @@ from functools import cache
 import numpy as np
 from numpy.polynomial import chebyshev
 
-#: Chebyshev-Lobatto nodes per panel and panels per constant-velocity segment of a step. With these,
-#: every step of both robots, including those that pass the wheeled robot's singularity at the
-#: default margin, matches a DOP853 reference at rtol=atol=1e-12 to better than 1e-9 (tests/test_step.py).
-NODES_PER_PANEL = 17
-PANELS_PER_SEGMENT = 4
+#: Chebyshev-Lobatto nodes per constant-velocity segment of a step. With 25, every step of both
+#: robots, including those that pass the wheeled robot's singularity at the default margin, matches
+#: a DOP853 reference at rtol = atol = 1e-12 to about 1e-11 (tests/test_step.py asks for 1e-9);
+#: 13 nodes already give errors of 1e-8.
+QUADRATURE_NODES = 25
 
 #: Complex-step size for derivatives of the connection: exact to machine precision, no cancellation.
 _COMPLEX_STEP = 1e-30
@@ -62,7 +62,7 @@ def se2_compose(pose: np.ndarray, local: np.ndarray) -> np.ndarray:
 
 
 @cache
-def _panel_rule(n: int) -> tuple[np.ndarray, np.ndarray]:
+def _chebyshev_rule(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Chebyshev-Lobatto nodes on [0, 1] and the matrix taking values at the nodes to the
     integral from 0 to each node of their interpolating polynomial (exact for degree < n)."""
     x = -np.cos(np.pi * np.arange(n) / (n - 1))  # ascending, endpoints included
@@ -71,6 +71,22 @@ def _panel_rule(n: int) -> tuple[np.ndarray, np.ndarray]:
         [chebyshev.chebval(x, chebyshev.chebint(np.eye(n)[k], lbnd=-1)) for k in range(n)], axis=1
     )
     return (x + 1.0) / 2.0, integral @ vander_inv / 2.0
+
+
+def chain_maps(n_links: int, reference_index: int) -> tuple[np.ndarray, np.ndarray]:
+    """Constant matrices of a serial chain of equal links joined end to end, seen from link
+    `reference_index`: link angles beta = B alpha (n_links, n_links - 1), and link centres
+    p = C (L/2) e(beta) (n_links, n_links) with e(beta) = (cos beta, sin beta)."""
+    r = reference_index
+    links, joints = np.arange(n_links)[:, None], np.arange(n_links - 1)[None, :]
+    # Link i > r turns by joints r..i-1; link i < r by minus joints i..r-1.
+    angle_map = ((joints >= r) & (joints < links)).astype(float) - ((joints >= links) & (joints < r))
+    # Centre of link i: half of link r and of link i, the whole of every link strictly between them.
+    m = np.arange(n_links)[None, :]
+    between = ((m > np.minimum(links, r)) & (m < np.maximum(links, r))).astype(float)
+    ends = ((m == links) | (m == r)).astype(float) * (links != r)
+    centre_map = np.sign(links - r) * (2.0 * between + ends)
+    return angle_map, centre_map
 
 
 def _check_finite(name: str, value: np.ndarray) -> None:
@@ -86,12 +102,26 @@ class KinematicRobot:
     """
 
     n_joints: int
+    n_links: int
+    link_length: float
     joint_limits: np.ndarray
     singularity_margin: float = 0.0
+    _link_angle_map: np.ndarray
+    _centre_map: np.ndarray
 
     def connection(self, alpha: np.ndarray) -> np.ndarray:
         """Local connection A(alpha): (..., n_joints) -> (..., 3, n_joints), with xi = -A alpha_dot."""
         raise NotImplementedError
+
+    def link_poses(self, pose, alpha) -> np.ndarray:
+        """World poses (x, y, theta) of every link's centre, (..., n_links, 3), for drawing."""
+        alpha = self._check_alpha(alpha)
+        pose = np.asarray(pose, dtype=float)
+        beta = alpha @ self._link_angle_map.T
+        heading = np.stack([np.cos(beta), np.sin(beta)], axis=-1)
+        centre = (self.link_length / 2.0) * np.einsum("im,...md->...id", self._centre_map, heading)
+        local = np.concatenate([centre, beta[..., None]], axis=-1)
+        return se2_compose(pose[..., None, :], local)
 
     def regular_shape(self) -> np.ndarray:
         """A non-singular shape, used as a stand-in where a result is masked out anyway."""
@@ -160,24 +190,18 @@ class KinematicRobot:
         joint path alpha(t) = alpha_start + alpha_dot t, t in [0, duration].
 
         theta(t) is the integral of xi_theta(alpha(t)); x and y integrate the body velocity rotated by
-        theta(t). Both integrals use composite Chebyshev quadrature of spectral accuracy, so the only
-        error is rounding (no ODE solver, no step-size control)."""
-        nodes, cumulative = _panel_rule(NODES_PER_PANEL)
-        panels = PANELS_PER_SEGMENT
-        # Times of every node, (..., panels, nodes) in units of the segment duration.
-        t = (np.arange(panels)[:, None] + nodes[None, :]) / panels
-        times = duration[..., None, None] * t
-        alpha = alpha_start[..., None, None, :] + alpha_dot[..., None, None, :] * times[..., None]
-        xi = self.body_velocity(alpha, np.broadcast_to(alpha_dot[..., None, None, :], alpha.shape))
-        h = (duration / panels)[..., None, None]
-        theta_within = h * np.einsum("kj,...pj->...pk", cumulative, xi[..., 2])
-        theta_panel_start = np.cumsum(theta_within[..., -1], axis=-1) - theta_within[..., -1]
-        theta = theta_within + theta_panel_start[..., None]
+        theta(t). Both integrals use Chebyshev quadrature of spectral accuracy on the smooth integrand,
+        so no ODE solver and no step-size control is needed."""
+        nodes, cumulative = _chebyshev_rule(QUADRATURE_NODES)
+        times = duration[..., None] * nodes
+        alpha = alpha_start[..., None, :] + alpha_dot[..., None, :] * times[..., None]
+        xi = self.body_velocity(alpha, np.broadcast_to(alpha_dot[..., None, :], alpha.shape))
+        theta = duration[..., None] * (xi[..., 2] @ cumulative.T)
         c, s = np.cos(theta), np.sin(theta)
-        world_velocity = np.stack([c * xi[..., 0] - s * xi[..., 1], s * xi[..., 0] + c * xi[..., 1]], axis=-1)
-        weights = cumulative[-1]
-        displacement = (h * np.einsum("k,...pkd->...pd", weights, world_velocity)).sum(axis=-2)
-        return np.concatenate([displacement, theta[..., -1, -1, None]], axis=-1)
+        weights = duration[..., None] * cumulative[-1]
+        dx = np.sum(weights * (c * xi[..., 0] - s * xi[..., 1]), axis=-1)
+        dy = np.sum(weights * (s * xi[..., 0] + c * xi[..., 1]), axis=-1)
+        return np.stack([dx, dy, theta[..., -1]], axis=-1)
 
     def step(self, pose, alpha, alpha_dot, duration) -> StepResult:
         """Exact motion over one action: joint velocity `alpha_dot` held for `duration` seconds.
@@ -230,14 +254,11 @@ class KinematicRobot:
 
         closest = np.min(self.path_singularity_distance(seg_alpha, seg_alpha_end), axis=-1)
         rejected = closest < self.singularity_margin
-        # Rejected or empty segments integrate a zero velocity at a safe shape: no NaN from a pole.
-        idle = rejected[..., None] | (seg_length <= 0)
-        safe_alpha = np.where(rejected[..., None, None], self.regular_shape(), seg_alpha)
-        local = self._segment_motion(
-            safe_alpha,
-            np.where(idle[..., None], 0.0, seg_velocity),
-            np.where(idle, 1.0, seg_length),
-        )
+        # Integrate only the segments that move: the others contribute nothing (and rejected ones
+        # may touch a pole).
+        active = ~rejected[..., None] & (seg_length > 0)
+        local = np.zeros(batch + (self.n_joints + 1, 3))
+        local[active] = self._segment_motion(seg_alpha[active], seg_velocity[active], seg_length[active])
         # Chain the segments: each one's motion is expressed in the frame where it starts.
         heading = np.cumsum(local[..., 2], axis=-1) - local[..., 2]
         c, s = np.cos(heading), np.sin(heading)

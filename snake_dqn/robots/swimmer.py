@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import KinematicRobot, require_positive, validate_joint_limits
+from .base import KinematicRobot, chain_maps, require_positive, validate_joint_limits
 
 
 class Swimmer(KinematicRobot):
@@ -39,7 +39,7 @@ class Swimmer(KinematicRobot):
         self.reference_link = reference_link
         self.reference_index = self._reference_index(reference_link)
         self.joint_limits = validate_joint_limits(joint_limits, self.n_joints)
-        self._link_angle_map, self._centre_map = self._chain_maps()
+        self._link_angle_map, self._centre_map = chain_maps(self.n_links, self.reference_index)
 
     def __repr__(self) -> str:
         return (
@@ -61,20 +61,6 @@ class Swimmer(KinematicRobot):
             f"reference_link must be 'proximal', 'middle' or a link index in [0, {self.n_links}), "
             f"got {reference_link!r}"
         )
-
-    def _chain_maps(self) -> tuple[np.ndarray, np.ndarray]:
-        """Constant matrices of the chain: link angles beta = B alpha (n_links, n_joints), and link
-        centres p = C (L/2) e(beta) (n_links, n_links), e(beta) = (cos beta, sin beta)."""
-        r, n = self.reference_index, self.n_links
-        links, joints = np.arange(n)[:, None], np.arange(self.n_joints)[None, :]
-        # Link i > r turns by joints r..i-1; link i < r by minus joints i..r-1.
-        angle_map = ((joints >= r) & (joints < links)).astype(float) - ((joints >= links) & (joints < r))
-        # Centre of link i: half of link r and link i, the whole of every link strictly between them.
-        m = np.arange(n)[None, :]
-        between = ((m > np.minimum(links, r)) & (m < np.maximum(links, r))).astype(float)
-        ends = ((m == links) | (m == r)).astype(float) * (links != r)
-        centre_map = np.sign(links - r) * (2.0 * between + ends)
-        return angle_map, centre_map
 
     def connection(self, alpha):
         """Eq. 5 solved for the connection: A = omega1^-1 omega2 with xi = -A alpha_dot."""

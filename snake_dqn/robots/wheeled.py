@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import KinematicRobot, require_positive, validate_joint_limits
+from .base import KinematicRobot, chain_maps, require_positive, validate_joint_limits
 
 
 class WheeledSnake(KinematicRobot):
@@ -22,6 +22,7 @@ class WheeledSnake(KinematicRobot):
     """
 
     n_joints = 2
+    n_links = 3
 
     def __init__(
         self,
@@ -35,6 +36,7 @@ class WheeledSnake(KinematicRobot):
         if not np.isfinite(margin) or margin < 0:
             raise ValueError(f"singularity_margin must be >= 0 and finite, got {singularity_margin!r}")
         self.singularity_margin = margin
+        self._link_angle_map, self._centre_map = chain_maps(self.n_links, 0)
 
     def __repr__(self) -> str:
         return (

@@ -1,0 +1,35 @@
+"""Gymnasium environments for the paper's learning setup (§4.1)."""
+
+import numpy as np
+from gymnasium.envs.registration import register, registry
+
+from .snake_env import TASKS, RewardConfig, SnakeEnv, action_grid, make_robot, sample_alpha
+from .vector_env import SnakeVectorEnv, make_vector_env
+
+#: Table 1's episode length T, and §5.1's seconds per action for each robot.
+MAX_EPISODE_STEPS = 500
+REGISTERED = {
+    "snake_dqn/WheeledSnake-v0": {"robot": "wheeled", "t_interval": 2.0},
+    "snake_dqn/Swimmer-v0": {"robot": "swimmer", "t_interval": 4.0},
+}
+
+for _env_id, _kwargs in REGISTERED.items():
+    if _env_id not in registry:
+        register(
+            id=_env_id,
+            entry_point="snake_dqn.envs.snake_env:SnakeEnv",
+            max_episode_steps=MAX_EPISODE_STEPS,
+            kwargs={**_kwargs, "a_max": np.pi / 8, "a_interval": np.pi / 8, "c1": 10.0, "c2": 10.0, "c3": 1.0},
+        )
+
+__all__ = [
+    "MAX_EPISODE_STEPS",
+    "TASKS",
+    "RewardConfig",
+    "SnakeEnv",
+    "SnakeVectorEnv",
+    "action_grid",
+    "make_robot",
+    "make_vector_env",
+    "sample_alpha",
+]

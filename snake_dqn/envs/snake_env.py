@@ -1,0 +1,221 @@
+"""The learning setup of paper §4.1 as a Gymnasium environment: state, actions and rewards (Eqs. 8-10)."""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ..robots import KinematicRobot, Swimmer, WheeledSnake, wrap_angle
+
+TASKS = ("forward", "backward", "rotate_left", "rotate_right")
+ROBOTS = {"wheeled": WheeledSnake, "swimmer": Swimmer}
+
+#: A step's displacement in the task's direction counts as zero (P0 = 1, Eqs. 8 and 10) below this,
+#: in the robot's length units or radians. The exact step gives exactly 0.0 for a rejected step or
+#: one with every moving joint pinned, so this only absorbs rounding.
+ZERO_DISPLACEMENT = 1e-9
+
+
+def make_robot(robot: str | KinematicRobot, **robot_kwargs) -> KinematicRobot:
+    """A robot from its name ("wheeled", "swimmer") and constructor arguments, or the instance given."""
+    if isinstance(robot, KinematicRobot):
+        if robot_kwargs:
+            raise ValueError(f"robot_kwargs {robot_kwargs!r} given with a robot instance {robot!r}")
+        return robot
+    if robot not in ROBOTS:
+        raise ValueError(f"robot must be one of {sorted(ROBOTS)} or a KinematicRobot, got {robot!r}")
+    return ROBOTS[robot](**robot_kwargs)
+
+
+def action_grid(n_joints: int, a_max: float, a_interval: float) -> np.ndarray:
+    """§4.1's discrete actions: per joint {-a_max, ..., -a_interval, 0, a_interval, ..., a_max}, every
+    combination except all-zero, as an (n_actions, n_joints) array in lexicographic order."""
+    if not np.isfinite(a_interval) or a_interval <= 0:
+        raise ValueError(f"a_interval must be positive, got {a_interval!r}")
+    if not np.isfinite(a_max) or a_max <= 0:
+        raise ValueError(f"a_max must be positive, got {a_max!r}")
+    ratio = a_max / a_interval
+    levels = round(ratio)
+    if levels < 1 or abs(ratio - levels) > 1e-9 * max(1.0, ratio):
+        raise ValueError(f"a_max must be a whole multiple of a_interval, got a_max={a_max!r}, a_interval={a_interval!r}")
+    per_joint = np.arange(-levels, levels + 1) * a_interval
+    grid = np.array(list(itertools.product(per_joint, repeat=n_joints)))
+    return grid[np.any(grid != 0, axis=1)]
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """The task and the weights of Eqs. 8-10 (Table 1: c1 = 10, c2 = 10, c3 = 1)."""
+
+    task: str = "forward"
+    c1: float = 10.0
+    c2: float = 10.0
+    c3: float = 1.0
+
+    def __post_init__(self):
+        if self.task not in TASKS:
+            raise ValueError(f"task must be one of {list(TASKS)}, got {self.task!r}")
+        for name in ("c1", "c2", "c3"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value < 0:
+                raise ValueError(f"{name} must be a non-negative number, got {value!r}")
+
+    @property
+    def rotation(self) -> bool:
+        return self.task.startswith("rotate")
+
+    def progress(self, dx: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
+        """Displacement in the desired direction: +x forward, -x backward, +theta left, -theta right."""
+        sign = 1.0 if self.task in ("forward", "rotate_left") else -1.0
+        return sign * (dtheta if self.rotation else dx)
+
+    def __call__(self, dx: np.ndarray, dtheta: np.ndarray, theta_new: np.ndarray) -> np.ndarray:
+        """Eq. 8 (translation, with R_theta of Eq. 9) or Eq. 10 (rotation), batched."""
+        progress = self.progress(dx, dtheta)
+        p0 = (np.abs(progress) < ZERO_DISPLACEMENT).astype(float)
+        if self.rotation:
+            return self.c1 * progress - self.c2 * p0
+        theta_new = wrap_angle(theta_new)
+        r_theta = np.where(np.abs(theta_new) <= np.pi / 4, 1.0, np.pi / 4 - np.abs(theta_new))
+        return self.c1 * progress - self.c2 * p0 + self.c3 * r_theta
+
+
+class SnakeEnv(gym.Env):
+    """A kinematic snake robot learning one locomotion task (paper §4.1).
+
+    Observation: (alpha_1, ..., alpha_n, theta), theta the reference frame's wrapped orientation; x and y
+    are left out by the symmetry argument of §4.1. With `observe_theta=False`, the joint angles alone.
+    Actions: `Discrete(n)`; `action_values[a]` are the joint velocities of action a.
+    Reward: Eq. 8 for forward/backward, Eq. 10 for rotate_left/rotate_right.
+    Episodes never terminate; truncation after T steps comes from the registered TimeLimit.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+
+    def __init__(
+        self,
+        robot: str | KinematicRobot = "swimmer",
+        task: str = "forward",
+        t_interval: float = 4.0,
+        a_max: float = np.pi / 8,
+        a_interval: float = np.pi / 8,
+        c1: float = 10.0,
+        c2: float = 10.0,
+        c3: float = 1.0,
+        observe_theta: bool = True,
+        randomize_theta: bool = False,
+        robot_kwargs: dict | None = None,
+        render_mode: str | None = None,
+    ):
+        self.robot = make_robot(robot, **(robot_kwargs or {}))
+        self.reward_fn = RewardConfig(task, c1, c2, c3)
+        if not np.isfinite(t_interval) or t_interval <= 0:
+            raise ValueError(f"t_interval must be positive, got {t_interval!r}")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.task = task
+        self.t_interval = float(t_interval)
+        self.observe_theta = bool(observe_theta)
+        self.randomize_theta = bool(randomize_theta)
+        self.render_mode = render_mode
+        self.action_values = action_grid(self.robot.n_joints, a_max, a_interval)
+        self.action_space = spaces.Discrete(len(self.action_values))
+        limits = self.robot.joint_limits
+        low, high = limits[:, 0], limits[:, 1]
+        if self.observe_theta:
+            low, high = np.append(low, -np.pi), np.append(high, np.pi)
+        self.observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+        self.pose = np.zeros(3)
+        self.alpha = self.robot.regular_shape()
+        self.theta_unwrapped = 0.0
+        self.time = 0.0
+        self._path: list[np.ndarray] = []
+
+    # ------------------------------------------------------------------------------------ API
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = set(options) - {"alpha", "theta"}
+        if unknown:
+            raise ValueError(f"reset options may hold 'alpha' and 'theta', got unknown keys {sorted(unknown)}")
+        self.alpha = (
+            self._checked_start_alpha(options["alpha"]) if "alpha" in options else sample_alpha(self.robot, self.np_random)
+        )
+        if "theta" in options:
+            theta = float(options["theta"])
+            if not np.isfinite(theta):
+                raise ValueError(f"reset option theta must be finite, got {options['theta']!r}")
+        else:
+            theta = self.np_random.uniform(-np.pi, np.pi) if self.randomize_theta else 0.0
+        self.pose = np.array([0.0, 0.0, wrap_angle(theta)])
+        self.theta_unwrapped = theta
+        self.time = 0.0
+        self._path = [self.pose[:2].copy()]
+        info = self._info(dx=0.0, dtheta=0.0, rejected=False, at_limit=np.zeros(self.robot.n_joints, bool))
+        return self._observation(), info
+
+    def step(self, action):
+        if not self.action_space.contains(action):
+            raise ValueError(f"action must be an integer in [0, {self.action_space.n}), got {action!r}")
+        result = self.robot.step(self.pose, self.alpha, self.action_values[int(action)], self.t_interval)
+        dx, dtheta = result.pose[0] - self.pose[0], float(result.dtheta)
+        reward = float(self.reward_fn(dx, dtheta, result.pose[2]))
+        self.pose, self.alpha = result.pose, result.alpha
+        self.theta_unwrapped += dtheta
+        self.time += self.t_interval
+        self._path.append(self.pose[:2].copy())
+        info = self._info(dx=float(dx), dtheta=dtheta, rejected=bool(result.rejected), at_limit=result.at_limit)
+        return self._observation(), reward, False, False, info
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from .render import draw_robot
+
+        return draw_robot(self.robot, self.pose, self.alpha, np.array(self._path))
+
+    # -------------------------------------------------------------------------------- helpers
+
+    def _observation(self) -> np.ndarray:
+        obs = np.append(self.alpha, self.pose[2]) if self.observe_theta else self.alpha
+        return obs.astype(np.float32)
+
+    def _info(self, dx, dtheta, rejected, at_limit) -> dict[str, Any]:
+        return {
+            "x": float(self.pose[0]),
+            "y": float(self.pose[1]),
+            "theta": float(self.pose[2]),
+            "theta_unwrapped": float(self.theta_unwrapped),
+            "dx": dx,
+            "dtheta": dtheta,
+            "rejected": rejected,
+            "at_limit": np.array(at_limit, dtype=bool),
+            "time": self.time,
+        }
+
+    def _checked_start_alpha(self, alpha) -> np.ndarray:
+        alpha = np.array(alpha, dtype=float).reshape(-1)
+        limits = self.robot.joint_limits
+        if alpha.shape != (self.robot.n_joints,) or not np.all(np.isfinite(alpha)):
+            raise ValueError(f"reset option alpha must be {self.robot.n_joints} finite joint angles, got {alpha!r}")
+        if np.any(alpha < limits[:, 0]) or np.any(alpha > limits[:, 1]):
+            raise ValueError(f"reset option alpha must lie inside joint_limits {limits.tolist()}, got {alpha!r}")
+        if self.robot.singularity_distance(alpha) < self.robot.singularity_margin:
+            raise ValueError(f"reset option alpha lies within the singularity margin, got {alpha!r}")
+        return alpha
+
+
+def sample_alpha(robot: KinematicRobot, rng: np.random.Generator) -> np.ndarray:
+    """Joint angles uniform over the joint box, outside the singularity margin (rejection sampling)."""
+    limits = robot.joint_limits
+    for _ in range(10_000):
+        alpha = rng.uniform(limits[:, 0], limits[:, 1])
+        if robot.singularity_distance(alpha) >= robot.singularity_margin:
+            return alpha
+    raise RuntimeError(f"no joint angles outside the singularity margin found in {limits.tolist()}")

@@ -1,0 +1,131 @@
+"""K snake environments stepped in one vectorized call (Gymnasium 1.x VectorEnv, next-step autoreset)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ..robots import wrap_angle
+from .snake_env import SnakeEnv, sample_alpha
+
+
+class SnakeVectorEnv(VectorEnv):
+    """`num_envs` copies of one SnakeEnv configuration, all stepped by a single `robot.step` call.
+
+    With the same seeds it gives exactly the trajectories of gymnasium's SyncVectorEnv over
+    `num_envs` registered single envs: each copy keeps its own random generator, episodes are
+    truncated after `max_episode_steps`, and the step after a truncation resets that copy (its
+    action is ignored, its reward is 0), as Gymnasium's NEXT_STEP autoreset does.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int, max_episode_steps: int | None = 500, **env_kwargs):
+        if int(num_envs) != num_envs or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if max_episode_steps is not None and (int(max_episode_steps) != max_episode_steps or max_episode_steps < 1):
+            raise ValueError(f"max_episode_steps must be a positive integer or None, got {max_episode_steps!r}")
+        self.num_envs = int(num_envs)
+        self.max_episode_steps = max_episode_steps
+        self.template = SnakeEnv(**env_kwargs)  # validates the configuration once
+        self.robot, self.reward_fn = self.template.robot, self.template.reward_fn
+        self.action_values = self.template.action_values
+        self.t_interval = self.template.t_interval
+        self.single_observation_space = self.template.observation_space
+        self.single_action_space = self.template.action_space
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        n = self.num_envs
+        self.pose = np.zeros((n, 3))
+        self.alpha = np.tile(self.robot.regular_shape(), (n, 1))
+        self.theta_unwrapped = np.zeros(n)
+        self.elapsed = np.zeros(n, dtype=int)
+        self._autoreset = np.zeros(n, dtype=bool)
+        self._generators = [seeding.np_random()[0] for _ in range(n)]
+
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
+        if seed is None or isinstance(seed, (int, np.integer)):
+            seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed must be an int or a list of {self.num_envs} seeds, got {seed!r}")
+        for i, s in enumerate(seeds):
+            if s is not None:
+                self._generators[i] = seeding.np_random(s)[0]
+        self._reset_envs(np.ones(self.num_envs, dtype=bool), options)
+        return self._observation(), self._info(np.zeros(self.num_envs), np.zeros(self.num_envs),
+                                               np.zeros(self.num_envs, bool), np.zeros((self.num_envs, self.robot.n_joints), bool))
+
+    def step(self, actions):
+        actions = np.asarray(actions)
+        valid = np.issubdtype(actions.dtype, np.integer) and np.all((actions >= 0) & (actions < len(self.action_values)))
+        if actions.shape != (self.num_envs,) or not valid:
+            raise ValueError(f"actions must be {self.num_envs} integers in [0, {self.single_action_space.n}), got {actions!r}")
+        resetting = self._autoreset.copy()
+        result = self.robot.step(self.pose, self.alpha, self.action_values[actions], self.t_interval)
+        dx = result.pose[:, 0] - self.pose[:, 0]
+        rewards = self.reward_fn(dx, result.dtheta, result.pose[:, 2])
+        self.pose, self.alpha = result.pose, result.alpha
+        self.theta_unwrapped = self.theta_unwrapped + result.dtheta
+        self.elapsed += 1
+        if resetting.any():
+            self._reset_envs(resetting, None)
+            rewards = np.where(resetting, 0.0, rewards)
+            dx, dtheta = np.where(resetting, 0.0, dx), np.where(resetting, 0.0, result.dtheta)
+        else:
+            dtheta = result.dtheta
+        truncated = np.zeros(self.num_envs, dtype=bool)
+        if self.max_episode_steps is not None:
+            truncated = ~resetting & (self.elapsed >= self.max_episode_steps)
+        self._autoreset = truncated.copy()
+        rejected = result.rejected & ~resetting
+        at_limit = result.at_limit & ~resetting[:, None]
+        info = self._info(dx, dtheta, rejected, at_limit)
+        return self._observation(), rewards, np.zeros(self.num_envs, dtype=bool), truncated, info
+
+    def _reset_envs(self, mask: np.ndarray, options: dict[str, Any] | None) -> None:
+        options = options or {}
+        for i in np.flatnonzero(mask):
+            # The same draws, in the same order, as SnakeEnv.reset on this copy's generator.
+            self.template._np_random = self._generators[i]
+            self.template.reset(options=options)
+            self.alpha[i] = self.template.alpha
+            self.pose[i] = self.template.pose
+            self.theta_unwrapped[i] = self.template.theta_unwrapped
+        self.elapsed[mask] = 0
+        self._autoreset[mask] = False
+
+    def _observation(self) -> np.ndarray:
+        if self.template.observe_theta:
+            return np.concatenate([self.alpha, self.pose[:, 2:]], axis=1).astype(np.float32)
+        return self.alpha.astype(np.float32)
+
+    def _info(self, dx, dtheta, rejected, at_limit) -> dict[str, Any]:
+        info = {
+            "x": self.pose[:, 0].copy(),
+            "y": self.pose[:, 1].copy(),
+            "theta": wrap_angle(self.pose[:, 2]),
+            "theta_unwrapped": self.theta_unwrapped.copy(),
+            "dx": np.asarray(dx, dtype=float),
+            "dtheta": np.asarray(dtheta, dtype=float),
+            "rejected": np.asarray(rejected),
+            "at_limit": np.asarray(at_limit),
+            "time": self.elapsed * self.t_interval,
+        }
+        info.update({f"_{key}": np.ones(self.num_envs, dtype=bool) for key in list(info)})
+        return info
+
+
+def make_vector_env(num_envs: int, env_id: str = "snake_dqn/Swimmer-v0", **kwargs) -> SnakeVectorEnv:
+    """A SnakeVectorEnv with a registered env's settings (and its TimeLimit), overridden by kwargs."""
+    spec = gym.spec(env_id)
+    return SnakeVectorEnv(num_envs, max_episode_steps=spec.max_episode_steps, **{**spec.kwargs, **kwargs})
+
+
+__all__ = ["SnakeVectorEnv", "make_vector_env", "sample_alpha"]
