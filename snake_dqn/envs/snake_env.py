@@ -131,7 +131,7 @@ class SnakeEnv(gym.Env):
             low, high = np.append(low, -np.pi), np.append(high, np.pi)
         self.observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
         self.pose = np.zeros(3)
-        self.alpha = self.robot.regular_shape()
+        self.alpha = self.robot.start_shape()
         self.theta_unwrapped = 0.0
         self.time = 0.0
         self._path: list[np.ndarray] = []

@@ -42,7 +42,7 @@ class SnakeVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         n = self.num_envs
         self.pose = np.zeros((n, 3))
-        self.alpha = np.tile(self.robot.regular_shape(), (n, 1))
+        self.alpha = np.tile(self.robot.start_shape(), (n, 1))
         self.theta_unwrapped = np.zeros(n)
         self.elapsed = np.zeros(n, dtype=int)
         self._autoreset = np.zeros(n, dtype=bool)
@@ -88,6 +88,26 @@ class SnakeVectorEnv(VectorEnv):
         at_limit = result.at_limit & ~resetting[:, None]
         info = self._info(dx, dtheta, rejected, at_limit)
         return self._observation(), rewards, np.zeros(self.num_envs, dtype=bool), truncated, info
+
+    def get_state(self) -> dict[str, Any]:
+        """Everything needed to continue exactly where this env is (for checkpoints)."""
+        return {
+            "pose": self.pose.copy(),
+            "alpha": self.alpha.copy(),
+            "theta_unwrapped": self.theta_unwrapped.copy(),
+            "elapsed": self.elapsed.copy(),
+            "autoreset": self._autoreset.copy(),
+            "generators": [g.bit_generator.state for g in self._generators],
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        if len(state["generators"]) != self.num_envs:
+            raise ValueError(f"state holds {len(state['generators'])} envs, this vector env has {self.num_envs}")
+        self.pose, self.alpha = state["pose"].copy(), state["alpha"].copy()
+        self.theta_unwrapped, self.elapsed = state["theta_unwrapped"].copy(), state["elapsed"].copy()
+        self._autoreset = state["autoreset"].copy()
+        for g, s in zip(self._generators, state["generators"]):
+            g.bit_generator.state = s
 
     def _reset_envs(self, mask: np.ndarray, options: dict[str, Any] | None) -> None:
         options = options or {}

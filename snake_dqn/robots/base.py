@@ -123,8 +123,9 @@ class KinematicRobot:
         local = np.concatenate([centre, beta[..., None]], axis=-1)
         return se2_compose(pose[..., None, :], local)
 
-    def regular_shape(self) -> np.ndarray:
-        """A non-singular shape, used as a stand-in where a result is masked out anyway."""
+    def start_shape(self) -> np.ndarray:
+        """The joint angles evaluation rollouts start from (the released code's): the centre of the
+        joint box by default. Never singular, so it also stands in where a result is masked out."""
         return np.mean(self.joint_limits, axis=1)
 
     def singular_planes(self) -> tuple[np.ndarray, np.ndarray]:
@@ -153,7 +154,7 @@ class KinematicRobot:
         a2 = np.linspace(*self.joint_limits[1], n)
         grid = np.stack(np.meshgrid(a1, a2), axis=-1)
         near = self.singularity_distance(grid) < 1e-9
-        safe = np.where(near[..., None], self.regular_shape(), grid)
+        safe = np.where(near[..., None], self.start_shape(), grid)
         return a1, a2, np.where(near[..., None], np.nan, self.exterior_derivative(safe))
 
     def singularity_distance(self, alpha: np.ndarray) -> np.ndarray:

@@ -59,7 +59,8 @@ class WheeledSnake(KinematicRobot):
         ]
         return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2) / denominator[..., None, None]
 
-    def regular_shape(self):
+    def start_shape(self):
+        """(-pi/4, pi/4), the released code's start: the centre of the default box."""
         return np.array([-np.pi / 4, np.pi / 4])
 
     def singular_planes(self):

@@ -1,0 +1,158 @@
+"""Structured configuration of a training run (Hydra ConfigStore) and its validation.
+
+Every field of `AgentConfig` defaults to Table 1 of the paper; the robot groups carry §5.1's seconds
+per action. `validate` checks a composed config before any work starts and raises `ConfigError`
+naming the key and the value.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, DictConfig, OmegaConf
+
+from .envs import TASKS
+from .envs.snake_env import ROBOTS
+
+
+class ConfigError(ValueError):
+    """A configuration value that cannot be used; the message names the key and the value."""
+
+
+@dataclass
+class RobotConfig:
+    name: str = MISSING  #: "wheeled" or "swimmer"
+    t_interval: float = MISSING  #: seconds per action (§5.1: 2 s wheeled, 4 s swimmer)
+    link_length: float = MISSING  #: the released code's lengths: 2 (wheeled), 4 (swimmer)
+    #: extra constructor arguments of the robot (singularity_margin, n_links, drag_ratio, reference_link, ...)
+    params: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class TaskConfig:
+    name: str = MISSING  #: forward, backward, rotate_left or rotate_right
+    c1: float = 10.0  #: weight of delta_x (Eq. 8) or delta_theta (Eq. 10)
+    c2: float = 10.0  #: weight of the zero-displacement penalty P0
+    c3: float = 1.0  #: weight of R_theta (Eq. 9), translation only
+    eval_duration: float = MISSING  #: seconds of a greedy evaluation rollout (§5.1: 200 translation, 400 rotation)
+
+
+@dataclass
+class AgentConfig:
+    memory_size: int = 250  #: N_memory, replay memory size
+    episodes: int = 10  #: M, total number of episodes
+    iterations_per_episode: int = 500  #: T, iterations per episode
+    epsilon_start: float = 1.0  #: epsilon_0
+    epsilon_decay: float = 0.99954  #: tau_decay, multiplied in once per iteration
+    epsilon_min: float = 0.1  #: floor of epsilon (the released code's; Table 1 is silent)
+    replay_start: int = 50  #: C_memory, transitions stored before learning starts
+    minibatch_size: int = 8  #: N_minibatch
+    gamma: float = 0.99  #: discount factor
+    target_update: int = 20  #: C_update, iterations between copies Q -> Q-hat
+    a_max: float = math.pi / 8  #: maximum joint velocity (rad/s)
+    a_interval: float = math.pi / 8  #: joint velocity discretization
+    lr: float = 0.0002  #: RMSprop learning rate
+    rmsprop_alpha: float = 0.9  #: RMSprop smoothing (Keras' rho, which the authors used)
+    rmsprop_eps: float = 1e-7  #: RMSprop epsilon (Keras' default)
+    hidden: list[int] = field(default_factory=lambda: [50, 10])  #: hidden ReLU layer sizes (§4.3)
+
+
+@dataclass
+class TrainConfig:
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    task: TaskConfig = field(default_factory=TaskConfig)
+    agent: AgentConfig = field(default_factory=AgentConfig)
+    seed: int = 0  #: the run's seed when `seeds` is empty
+    seeds: list[int] = field(default_factory=list)  #: train these seeds in lockstep in one process
+    n_seeds: int = 0  #: shorthand for seeds = [seed, ..., seed + n_seeds - 1]
+    eval_every: int = 250  #: iterations between greedy evaluations during training (0: none)
+    checkpoint_every: int = 1000  #: iterations between checkpoints (0: only at the end)
+    log_every: int = 50  #: iterations between loss and Q-value scalars in TensorBoard
+    resume: bool = False  #: continue from checkpoint.pt in the run directory
+    progress: bool = True  #: tqdm bar (quiet anyway when stderr is not a terminal)
+    torch_threads: int = 1  #: the network is tiny: more threads only add overhead
+    write_gait_figure: bool = True  #: gait.png at the end of training
+
+
+def register_configs() -> None:
+    ConfigStore.instance().store(name="train_schema", node=TrainConfig)
+
+
+def run_seeds(cfg) -> list[int]:
+    """The seeds a run trains: `seeds` if given, else n_seeds consecutive ones from `seed`, else [seed]."""
+    if len(cfg.seeds):
+        return [int(s) for s in cfg.seeds]
+    if cfg.n_seeds:
+        return [int(cfg.seed) + k for k in range(int(cfg.n_seeds))]
+    return [int(cfg.seed)]
+
+
+def _require(condition: bool, key: str, value: Any, expected: str) -> None:
+    if not condition:
+        raise ConfigError(f"{key}={value!r} is invalid: {expected}")
+
+
+def validate(cfg: DictConfig | TrainConfig) -> None:
+    """Raise ConfigError (naming key and value) for any setting that cannot train."""
+    if not isinstance(cfg, DictConfig):
+        cfg = OmegaConf.structured(cfg)
+    for key in ("robot.name", "robot.t_interval", "robot.link_length", "task.name", "task.eval_duration"):
+        _require(not OmegaConf.is_missing(cfg, key), key, "???", "must be set (choose robot=... and task=...)")
+    r, t, a = cfg.robot, cfg.task, cfg.agent
+    _require(r.name in ROBOTS, "robot.name", r.name, f"one of {sorted(ROBOTS)}")
+    _require(t.name in TASKS, "task.name", t.name, f"one of {list(TASKS)}")
+    for key, value in [("robot.t_interval", r.t_interval), ("robot.link_length", r.link_length),
+                       ("task.eval_duration", t.eval_duration), ("agent.lr", a.lr),
+                       ("agent.a_max", a.a_max), ("agent.a_interval", a.a_interval),
+                       ("agent.rmsprop_eps", a.rmsprop_eps)]:
+        _require(math.isfinite(value) and value > 0, key, value, "must be positive")
+    for key, value in [("task.c1", t.c1), ("task.c2", t.c2), ("task.c3", t.c3)]:
+        _require(math.isfinite(value) and value >= 0, key, value, "must be >= 0")
+    for key in ("memory_size", "episodes", "iterations_per_episode", "replay_start", "minibatch_size",
+                "target_update"):
+        _require(a[key] >= 1, f"agent.{key}", a[key], "must be a positive integer")
+    _require(a.minibatch_size <= a.memory_size, "agent.minibatch_size", a.minibatch_size,
+             f"must not exceed agent.memory_size={a.memory_size}")
+    _require(a.replay_start <= a.memory_size, "agent.replay_start", a.replay_start,
+             f"must not exceed agent.memory_size={a.memory_size}")
+    _require(0 < a.gamma <= 1, "agent.gamma", a.gamma, "must lie in (0, 1]")
+    _require(0 <= a.epsilon_min <= a.epsilon_start <= 1, "agent.epsilon_min", a.epsilon_min,
+             f"need 0 <= epsilon_min <= epsilon_start={a.epsilon_start} <= 1")
+    _require(0 < a.epsilon_decay <= 1, "agent.epsilon_decay", a.epsilon_decay, "must lie in (0, 1]")
+    _require(0 < a.rmsprop_alpha < 1, "agent.rmsprop_alpha", a.rmsprop_alpha, "must lie in (0, 1)")
+    _require(len(a.hidden) >= 1 and all(h >= 1 for h in a.hidden), "agent.hidden", list(a.hidden),
+             "must be one or more positive layer sizes")
+    for key in ("eval_every", "checkpoint_every", "n_seeds"):
+        _require(cfg[key] >= 0, key, cfg[key], "must be >= 0")
+    _require(cfg.log_every >= 1, "log_every", cfg.log_every, "must be >= 1")
+    _require(cfg.torch_threads >= 1, "torch_threads", cfg.torch_threads, "must be >= 1")
+    seeds = run_seeds(cfg)
+    _require(len(set(seeds)) == len(seeds), "seeds", seeds, "must be distinct")
+    try:  # the environment checks its own arguments (action grid, robot parameters, ...)
+        from .envs import SnakeEnv
+
+        SnakeEnv(**env_kwargs(cfg))
+    except (TypeError, ValueError) as error:
+        raise ConfigError(f"robot/task/agent settings rejected by the environment: {error}") from error
+
+
+def _plain(node):
+    return OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else dict(node)
+
+
+def env_kwargs(cfg) -> dict[str, Any]:
+    """SnakeEnv arguments for a run's config."""
+    return {
+        "robot": cfg.robot.name,
+        "robot_kwargs": {"link_length": cfg.robot.link_length, **_plain(cfg.robot.params)},
+        "task": cfg.task.name,
+        "t_interval": cfg.robot.t_interval,
+        "a_max": cfg.agent.a_max,
+        "a_interval": cfg.agent.a_interval,
+        "c1": cfg.task.c1,
+        "c2": cfg.task.c2,
+        "c3": cfg.task.c3,
+    }

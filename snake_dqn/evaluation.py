@@ -1,0 +1,98 @@
+"""Greedy rollouts of a trained Q-network from the documented start state, and their outputs."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from .dqn import QNetwork
+from .envs import SnakeVectorEnv
+from .io import atomic_write
+
+
+def greedy_actions(network: QNetwork, obs: np.ndarray) -> np.ndarray:
+    """argmax_a Q(s, a) per seed for obs (K, obs_dim), one batched network evaluation."""
+    with torch.no_grad():
+        q = network.all_q_values(torch.as_tensor(obs, dtype=torch.float32)[:, None, :])
+    return q[:, 0].argmax(dim=-1).numpy()
+
+
+def greedy_rollout(network: QNetwork, env_kwargs: dict, duration: float) -> dict[str, np.ndarray]:
+    """Roll the greedy policy of every seed of `network` out for `duration` seconds from the robot's
+    `start_shape()` (wheeled (-pi/4, pi/4), swimmer all joints 0, as the released code) and theta = 0.
+
+    Returns arrays with a leading seed axis: t (n+1,), x, y, theta (unwrapped), alpha (K, n+1, n_joints),
+    action (K, n+1; -1 at t = 0) and rejected (K, n+1)."""
+    k = network.weights[0].shape[0]
+    env = SnakeVectorEnv(k, max_episode_steps=None, **env_kwargs)
+    n_steps = max(1, int(round(duration / env.t_interval)))
+    obs, info = env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.0})
+    record = {key: [info[key]] for key in ("x", "y", "theta_unwrapped", "rejected")}
+    record["alpha"], record["action"] = [env.alpha.copy()], [np.full(k, -1)]
+    for _ in range(n_steps):
+        actions = greedy_actions(network, obs)
+        obs, _, _, _, info = env.step(actions)
+        for key in ("x", "y", "theta_unwrapped", "rejected"):
+            record[key].append(info[key])
+        record["alpha"].append(env.alpha.copy())
+        record["action"].append(actions)
+    out = {key: np.stack(values, axis=1) for key, values in record.items()}
+    out["theta"] = out.pop("theta_unwrapped")
+    out["t"] = np.arange(n_steps + 1) * env.t_interval
+    return out
+
+
+def displacement(rollout: dict, seed_index: int) -> dict[str, float]:
+    """Net dx, dy, dtheta (unwrapped) of one seed's rollout, and its duration."""
+    return {
+        "duration": float(rollout["t"][-1]),
+        "dx": float(rollout["x"][seed_index, -1] - rollout["x"][seed_index, 0]),
+        "dy": float(rollout["y"][seed_index, -1] - rollout["y"][seed_index, 0]),
+        "dtheta": float(rollout["theta"][seed_index, -1] - rollout["theta"][seed_index, 0]),
+    }
+
+
+def write_rollout_csv(path: Path, rollout: dict, seed_index: int, action_values: np.ndarray) -> None:
+    """t, x, y, theta, alpha_1..n, action index and its joint velocities, one row per action."""
+    n_joints = rollout["alpha"].shape[-1]
+
+    def write(tmp: Path) -> None:
+        with tmp.open("w", newline="") as f:
+            out = csv.writer(f)
+            out.writerow(["t", "x", "y", "theta", *[f"alpha{j + 1}" for j in range(n_joints)], "action",
+                          *[f"alpha_dot{j + 1}" for j in range(n_joints)]])
+            for i, t in enumerate(rollout["t"]):
+                a = int(rollout["action"][seed_index, i])
+                velocity = action_values[a] if a >= 0 else np.zeros(n_joints)
+                out.writerow([f"{t:.6g}", *(f"{rollout[k][seed_index, i]:.12g}" for k in ("x", "y", "theta")),
+                              *(f"{v:.12g}" for v in rollout["alpha"][seed_index, i]), a,
+                              *(f"{v:.12g}" for v in velocity)])
+
+    atomic_write(path, write)
+
+
+def write_gait_figure(path: Path, rollout: dict, seed_index: int, title: str) -> None:
+    """Fig. 4 style: joint angles, then x, y, theta against time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = rollout["t"]
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(6, 5), sharex=True)
+    for j in range(rollout["alpha"].shape[-1]):
+        top.step(t, rollout["alpha"][seed_index, :, j], where="post", label=rf"$\alpha_{j + 1}$")
+    top.set_ylabel("joint angle (rad)")
+    top.legend(loc="upper right", fontsize=8)
+    for key, label in (("x", "x"), ("y", "y"), ("theta", r"$\theta$ (rad)")):
+        bottom.plot(t, rollout[key][seed_index], label=label)
+    bottom.set_xlabel("time (s)")
+    bottom.set_ylabel("pose")
+    bottom.legend(loc="upper left", fontsize=8)
+    top.set_title(title)
+    fig.tight_layout()
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", dpi=120))
+    plt.close(fig)
