@@ -84,7 +84,7 @@ def write_gait_figure(path: Path, rollout: dict, seed_index: int, title: str) ->
     t = rollout["t"]
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(6, 5), sharex=True)
     for j in range(rollout["alpha"].shape[-1]):
-        top.step(t, rollout["alpha"][seed_index, :, j], where="post", label=rf"$\alpha_{j + 1}$")
+        top.plot(t, rollout["alpha"][seed_index, :, j], label=rf"$\alpha_{j + 1}$")
     top.set_ylabel("joint angle (rad)")
     top.legend(loc="upper right", fontsize=8)
     for key, label in (("x", "x"), ("y", "y"), ("theta", r"$\theta$ (rad)")):

@@ -88,7 +88,8 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     start = progress["iteration"]
 
     dirs = seed_dirs(run_dir, seeds)
-    writers = [SummaryWriter(str(d / "tb"), purge_step=start if cfg.resume else None) for d in dirs]
+    # On resume, TensorBoard drops what the interrupted run logged after its checkpoint.
+    writers = [SummaryWriter(str(d / "tb"), purge_step=start + 1 if cfg.resume else None) for d in dirs]
     if start == 0:
         text = "```yaml\n" + OmegaConf.to_yaml(cfg) + "```"
         for writer, seed in zip(writers, seeds):
@@ -110,10 +111,10 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
         }
         atomic_write(checkpoint_path, lambda tmp: torch.save(state, tmp))
 
-    def evaluate(iteration: int, duration: float) -> tuple[dict, list[dict]]:
+    def evaluate(iteration: int, duration: float, log: bool = True) -> tuple[dict, list[dict]]:
         rollout = greedy_rollout(q, kwargs, duration)
         results = [displacement(rollout, k) for k in range(len(seeds))]
-        for writer, result in zip(writers, results):
+        for writer, result in zip(writers, results if log else []):
             for key in ("dx", "dy", "dtheta"):
                 writer.add_scalar(f"eval/{key}", result[key], iteration)
         return rollout, results
@@ -182,7 +183,8 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     total = M * T
     save_checkpoint(total)
     elapsed = wall_seconds()
-    rollout, results = evaluate(total, cfg.task.eval_duration)
+    already_logged = bool(cfg.eval_every) and total % cfg.eval_every == 0
+    rollout, results = evaluate(total, cfg.task.eval_duration, log=not already_logged)
     final_epsilon = epsilon_at(total - 1, agent.epsilon_start, agent.epsilon_decay, agent.epsilon_min)
     all_metrics = []
     for k, (seed, directory, writer) in enumerate(zip(seeds, dirs, writers)):

@@ -1,0 +1,116 @@
+"""DQN parts of Algorithm 1: replay memory, Q-network, epsilon schedule, and the configuration."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from hydra_utils import compose_train
+
+from snake_dqn.config import ConfigError, validate
+from snake_dqn.dqn import QNetwork, ReplayMemory, epsilon_at
+from snake_dqn.envs import action_grid
+
+
+def test_replay_memory_is_a_ring_and_samples_what_is_stored():
+    memory = ReplayMemory(capacity=5, obs_dim=3, seeds=[0, 1])
+    for step in range(8):
+        obs = np.full((2, 3), step, dtype=float)
+        memory.add(obs, [step, step], [step * 1.0, -step * 1.0], obs + 1)
+    assert len(memory) == 5 and memory.position == 3
+    assert sorted(memory.actions[0].tolist()) == [3, 4, 5, 6, 7]  # the oldest three were overwritten
+    batch = memory.sample(64)
+    assert batch.observations.shape == (2, 64, 3) and batch.actions.shape == (2, 64)
+    assert set(batch.actions[0].tolist()) <= {3, 4, 5, 6, 7}
+    torch.testing.assert_close(batch.rewards[1], -batch.actions[1].float())
+    torch.testing.assert_close(batch.next_observations, batch.observations + 1)
+
+
+def test_replay_memory_state_dict_round_trip_continues_the_same_samples():
+    a = ReplayMemory(10, 2, seeds=[3])
+    for step in range(7):
+        a.add(np.full((1, 2), step), [step % 8], [0.5 * step], np.full((1, 2), step + 1))
+    a.sample(4)
+    b = ReplayMemory(10, 2, seeds=[99])
+    b.load_state_dict(a.state_dict())
+    torch.testing.assert_close(a.sample(8).actions, b.sample(8).actions)
+    with pytest.raises(ValueError, match="shape"):
+        ReplayMemory(11, 2, seeds=[3]).load_state_dict(a.state_dict())
+
+
+def test_replay_memory_seed_k_of_many_equals_a_single_seed_memory():
+    many, single = ReplayMemory(20, 2, seeds=[5, 6, 7]), ReplayMemory(20, 2, seeds=[6])
+    for step in range(20):
+        obs = np.random.default_rng(step).normal(size=(3, 2))
+        many.add(obs, [1, 2, 3], [0.0, 1.0, 2.0], obs)
+        single.add(obs[1:2], [2], [1.0], obs[1:2])
+    torch.testing.assert_close(many.sample(8).observations[1], single.sample(8).observations[0])
+
+
+def test_q_network_shapes_and_all_actions_in_one_evaluation():
+    values = torch.as_tensor(action_grid(2, math.pi / 8, math.pi / 8), dtype=torch.float32)
+    net = QNetwork(3, values, (50, 10), seeds=[0, 1])
+    assert [tuple(w.shape) for w in net.weights] == [(2, 5, 50), (2, 50, 10), (2, 10, 1)]
+    obs = torch.randn(2, 4, 3)
+    all_q = net.all_q_values(obs)
+    assert all_q.shape == (2, 4, 8)
+    for a in range(8):
+        torch.testing.assert_close(all_q[:, :, a], net.q_value(obs, torch.full((2, 4), a)))
+
+
+def test_q_network_seed_slice_equals_single_seed_network_and_linear_init():
+    values = torch.as_tensor(action_grid(2, math.pi / 8, math.pi / 8), dtype=torch.float32)
+    many, single = QNetwork(3, values, (50, 10), seeds=[4, 9]), QNetwork(3, values, (50, 10), seeds=[9])
+    for w_many, w_single in zip(many.weights, single.weights):
+        torch.testing.assert_close(w_many[1], w_single[0])
+    assert not torch.equal(many.weights[0][0], many.weights[0][1])
+    assert many.weights[0].abs().max() <= 1 / math.sqrt(5)
+    obs = torch.randn(1, 6, 3)
+    torch.testing.assert_close(many.all_q_values(obs.expand(2, 6, 3))[1], single.all_q_values(obs)[0])
+
+
+def test_epsilon_schedule():
+    assert epsilon_at(0, 1.0, 0.99954, 0.1) == 1.0
+    assert epsilon_at(100, 1.0, 0.99954, 0.1) == pytest.approx(0.99954**100)
+    assert epsilon_at(5000, 1.0, 0.99954, 0.1) == pytest.approx(0.1, abs=1e-3)  # REFERENCE.md §4
+    assert epsilon_at(20000, 1.0, 0.99954, 0.1) == 0.1
+
+
+def test_defaults_are_table_1():
+    cfg = compose_train(["robot=wheeled", "task=forward"])
+    a = cfg.agent
+    table1 = {"memory_size": 250, "episodes": 10, "iterations_per_episode": 500, "epsilon_start": 1.0,
+              "epsilon_decay": 0.99954, "replay_start": 50, "minibatch_size": 8, "gamma": 0.99,
+              "target_update": 20, "lr": 0.0002}
+    assert {key: a[key] for key in table1} == table1
+    assert a.a_max == pytest.approx(math.pi / 8) and a.a_interval == pytest.approx(math.pi / 8)
+    assert (cfg.task.c1, cfg.task.c2, cfg.task.c3) == (10.0, 10.0, 1.0)
+    assert list(a.hidden) == [50, 10]
+    assert cfg.robot.t_interval == 2.0 and compose_train(["robot=swimmer"]).robot.t_interval == 4.0
+    assert compose_train(["task=rotate_left"]).task.eval_duration == 400.0
+    assert cfg.task.eval_duration == 200.0
+    validate(cfg)
+
+
+@pytest.mark.parametrize(
+    "override,key",
+    [
+        ("agent.lr=0", "agent.lr"),
+        ("agent.lr=-0.1", "agent.lr"),
+        ("agent.minibatch_size=300", "agent.minibatch_size"),
+        ("agent.replay_start=251", "agent.replay_start"),
+        ("agent.gamma=0", "agent.gamma"),
+        ("agent.gamma=1.5", "agent.gamma"),
+        ("robot.name=hexapod", "robot.name"),
+        ("task.name=sideways", "task.name"),
+        ("robot.t_interval=-2", "robot.t_interval"),
+        ("agent.a_interval=0.3", "a_interval"),
+        ("seeds=[1,1]", "seeds"),
+    ],
+)
+def test_bad_values_name_the_key_and_the_value(override, key):
+    cfg = compose_train([override])
+    value = override.split("=", 1)[1]
+    with pytest.raises(ConfigError, match=key) as error:
+        validate(cfg)
+    assert value.strip("[]").split(",")[0] in str(error.value)

@@ -1,0 +1,155 @@
+"""The training app end to end: outputs, TensorBoard, determinism, seed batches, kill and resume."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from hydra_utils import QUICK, compose_train
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+from snake_dqn.evaluate import evaluate_run
+from snake_dqn.train import train
+
+REPO = Path(__file__).resolve().parents[1]
+TIMING_KEYS = {"wall_seconds", "iterations_per_second"}
+
+
+def run(tmp_path, name, overrides):
+    cfg = compose_train(QUICK + list(overrides))
+    return cfg, train(cfg, tmp_path / name)
+
+
+def weights(run_dir):
+    return torch.load(Path(run_dir) / "checkpoint.pt", weights_only=False)["q"]
+
+
+def comparable(metrics):
+    return {k: v for k, v in metrics.items() if k not in TIMING_KEYS | {"n_seeds_in_process"}}
+
+
+def test_outputs_and_tensorboard_tags(tmp_path):
+    cfg, (metrics,) = run(tmp_path, "a", ["robot=wheeled", "task=rotate_left", "seed=3", "write_gait_figure=true"])
+    out = tmp_path / "a"
+    for name in ("metrics.json", "checkpoint.pt", "rollout.csv", "gait.png"):
+        assert (out / name).is_file(), name
+    saved = json.loads((out / "metrics.json").read_text())
+    assert saved == json.loads(json.dumps(metrics))
+    assert {"robot", "task", "seed", "iterations", "wall_seconds", "iterations_per_second", "final_epsilon",
+            "eval"} <= set(saved)
+    assert saved["iterations"] == 200 and saved["seed"] == 3 and saved["robot"] == "wheeled"
+    assert set(saved["eval"]) == {"duration", "dx", "dy", "dtheta"} and saved["eval"]["duration"] == 40
+    assert [e["iteration"] for e in saved["eval_history"]] == [50, 100, 150, 200]
+    with (out / "rollout.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert list(rows[0]) == ["t", "x", "y", "theta", "alpha1", "alpha2", "action", "alpha_dot1", "alpha_dot2"]
+    assert len(rows) == 21  # 40 s at 2 s per action, plus the start
+    assert float(rows[-1]["theta"]) - float(rows[0]["theta"]) == pytest.approx(saved["eval"]["dtheta"])
+
+    events = EventAccumulator(str(out / "tb"), size_guidance={"scalars": 0, "tensors": 0})
+    events.Reload()
+    scalars = set(events.Tags()["scalars"])
+    expected = {"charts/episodic_return", "charts/epsilon", "charts/SPS", "losses/td_loss", "losses/q_values",
+                "eval/dx", "eval/dy", "eval/dtheta"}
+    assert expected <= scalars
+    assert [e.step for e in events.Scalars("eval/dtheta")] == [50, 100, 150, 200]
+    assert events.Scalars("eval/dtheta")[-1].value == pytest.approx(saved["eval"]["dtheta"], rel=1e-5)
+    assert [e.step for e in events.Scalars("charts/episodic_return")] == [100, 200]
+    assert events.Scalars("charts/epsilon")[0].value == pytest.approx(0.99954**9, rel=1e-6)
+    assert "hyperparameters/text_summary" in events.Tags()["tensors"]
+    assert "_hparams_/session_start_info" in events.PluginTagToContent("hparams")
+    assert events.Scalars("hparam/eval_dtheta")[0].value == pytest.approx(saved["eval"]["dtheta"], rel=1e-5)
+
+
+def test_same_seed_same_run_and_different_seeds_differ(tmp_path):
+    _, (a,) = run(tmp_path, "a", ["seed=1"])
+    _, (b,) = run(tmp_path, "b", ["seed=1"])
+    _, (c,) = run(tmp_path, "c", ["seed=2"])
+    assert comparable(a) == comparable(b)
+    for key, value in weights(tmp_path / "a").items():
+        assert torch.equal(value, weights(tmp_path / "b")[key]), key
+    assert comparable(a) != comparable(c)
+    assert not torch.equal(weights(tmp_path / "a")["weights.0"], weights(tmp_path / "c")["weights.0"])
+
+
+def test_seed_k_of_a_seed_batch_reproduces_the_single_run(tmp_path):
+    _, batch = run(tmp_path, "batch", ["seeds=[0,1,2]", "robot=wheeled"])
+    _, (single,) = run(tmp_path, "single", ["seed=1", "robot=wheeled"])
+    assert [m["seed"] for m in batch] == [0, 1, 2]
+    assert (tmp_path / "batch" / "seed_1" / "metrics.json").is_file()
+    assert (tmp_path / "batch" / "seed_2" / "tb").is_dir()
+    one = batch[1]
+    for key in ("dx", "dy", "dtheta"):
+        assert one["eval"][key] == pytest.approx(single["eval"][key], abs=1e-4)
+    np.testing.assert_allclose(one["episode_returns"], single["episode_returns"], rtol=1e-4)
+    stacked, alone = weights(tmp_path / "batch"), weights(tmp_path / "single")
+    for key, value in alone.items():
+        if key.startswith(("weights", "biases")):
+            torch.testing.assert_close(stacked[key][1], value[0], rtol=1e-4, atol=1e-5)
+    assert batch[0]["eval"] != batch[1]["eval"]
+
+
+def train_command(run_dir, *overrides):
+    return [sys.executable, "-m", "snake_dqn.train", f"hydra.run.dir={run_dir}", *overrides]
+
+
+LONG = ["agent.episodes=4", "agent.iterations_per_episode=300", "checkpoint_every=100", "eval_every=100",
+        "progress=false", "write_gait_figure=false", "task.eval_duration=40", "seed=5"]
+
+
+def test_sigkill_and_resume_ends_identical_to_an_uninterrupted_run(tmp_path):
+    killed = tmp_path / "killed"
+    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    process = subprocess.Popen(train_command(killed, *LONG), cwd=REPO, env=env,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    checkpoint = killed / "checkpoint.pt"
+    deadline = time.monotonic() + 120
+    while not checkpoint.exists() and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait()
+    assert process.returncode == -signal.SIGKILL
+    saved_at = torch.load(checkpoint, weights_only=False)["progress"]["iteration"]
+    assert 0 < saved_at < 1200 and not (killed / "metrics.json").exists()
+
+    resumed = subprocess.run(train_command(killed, *LONG, "resume=true"), cwd=REPO, env=env,
+                             capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    straight = train(compose_train(LONG), tmp_path / "straight")[0]
+    after = json.loads((killed / "metrics.json").read_text())
+    assert comparable(after) == comparable(json.loads(json.dumps(straight)))
+    for key, value in weights(tmp_path / "straight").items():
+        assert torch.equal(value, weights(killed)[key]), key
+    # TensorBoard shows each iteration once: purge_step dropped what the killed run logged past the checkpoint.
+    events = EventAccumulator(str(killed / "tb"))
+    events.Reload()
+    steps = [e.step for e in events.Scalars("eval/dx")]
+    assert steps == sorted(set(steps)) == list(range(100, 1201, 100))
+
+
+def test_bad_config_exits_before_any_work_and_leaves_no_run_directory(tmp_path):
+    run_dir = tmp_path / "bad"
+    result = subprocess.run(train_command(run_dir, "agent.lr=-0.5"), cwd=REPO, capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode != 0
+    assert "agent.lr=-0.5" in result.stderr
+    assert not run_dir.exists()
+
+
+def test_evaluate_a_saved_run(tmp_path):
+    run(tmp_path, "a", ["robot=swimmer", "task=forward"])
+    (result,) = evaluate_run(tmp_path / "a", duration=80)
+    assert result["duration"] == 80 and result["iteration"] == 200
+    assert (tmp_path / "a" / "eval_80s" / "rollout.csv").is_file()
+    saved = json.loads((tmp_path / "a" / "metrics.json").read_text())
+    first_40s = evaluate_run(tmp_path / "a", duration=40, gait_figure=False)[0]
+    assert first_40s["dx"] == pytest.approx(saved["eval"]["dx"])
+    with pytest.raises(ValueError, match="run_dir"):
+        evaluate_run(tmp_path / "missing")
