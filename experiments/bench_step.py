@@ -38,7 +38,9 @@ def odeint_step(robot, pose, alpha, alpha_dot, duration):
 
 def reference_step(robot, pose, alpha, alpha_dot, duration):
     rhs = full_rhs(robot, alpha_dot)
-    sol = solve_ivp(lambda t, q: rhs(q), (0, duration), np.concatenate([pose, alpha]), "DOP853", rtol=1e-12, atol=1e-12)
+    sol = solve_ivp(
+        lambda t, q: rhs(q), (0, duration), np.concatenate([pose, alpha]), "DOP853", rtol=1e-12, atol=1e-12
+    )
     return sol.y[:3, -1]
 
 
@@ -77,20 +79,27 @@ def bench(name, robot, duration, n_steps, rng):
     steps = sample_steps(robot, duration, n_steps, rng)
     exact_err = odeint_err = 0.0
     t_step = t_odeint = t_ref = 0.0
-    for pose, alpha, alpha_dot in steps:
-        ref = reference_step(robot, pose, alpha, alpha_dot, duration)
-        exact_err = max(exact_err, error(robot.step(pose, alpha, alpha_dot, duration).pose, ref))
-        odeint_err = max(odeint_err, error(odeint_step(robot, pose, alpha, alpha_dot, duration), ref))
-        t_step += best_time(lambda: robot.step(pose, alpha, alpha_dot, duration), 20)
-        t_odeint += best_time(lambda: odeint_step(robot, pose, alpha, alpha_dot, duration), 3)
-        t_ref += best_time(lambda: reference_step(robot, pose, alpha, alpha_dot, duration), 1)
+    for step in steps:
+        args = (robot, *step, duration)
+        ref = reference_step(*args)
+        exact_err = max(exact_err, error(robot.step(*args[1:]).pose, ref))
+        odeint_err = max(odeint_err, error(odeint_step(*args), ref))
+        t_step += best_time(lambda args=args: robot.step(*args[1:]), 20)
+        t_odeint += best_time(lambda args=args: odeint_step(*args), 3)
+        t_ref += best_time(lambda args=args: reference_step(*args), 1)
     t_step, t_odeint, t_ref = (t / len(steps) for t in (t_step, t_odeint, t_ref))
     batch = [steps[i % len(steps)] for i in range(BATCH)]
     poses, alphas, alpha_dots = (np.array(column) for column in zip(*batch))
     t_batch = best_time(lambda: robot.step(poses, alphas, alpha_dots, duration), 20) / BATCH
     us = 1e6
     rows = [
-        (f"{name} `step`, single", t_step * us, t_odeint / t_step, exact_err, odeint_err / max(exact_err, 1e-16)),
+        (
+            f"{name} `step`, single",
+            t_step * us,
+            t_odeint / t_step,
+            exact_err,
+            odeint_err / max(exact_err, 1e-16),
+        ),
         (f"{name} `step`, batch of {BATCH} (per state)", t_batch * us, t_odeint / t_batch, exact_err, None),
         (f"{name} odeint, 11 points (released code)", t_odeint * us, 1.0, odeint_err, 1.0),
         (f"{name} solve_ivp DOP853 1e-12 (reference)", t_ref * us, t_odeint / t_ref, 0.0, None),
@@ -103,9 +112,14 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=30, help="random steps per robot")
     args = parser.parse_args()
     rng = np.random.default_rng(0)
-    print(f"Machine: {platform.processor() or platform.machine()}, {platform.python_implementation()} "
-          f"{platform.python_version()}, numpy {np.__version__}; {args.steps} random steps per robot\n")
-    print("| method | time per step (us) | speed-up vs odeint | max error vs DOP853 | odeint error / this error |")
+    print(
+        f"Machine: {platform.processor() or platform.machine()}, {platform.python_implementation()} "
+        f"{platform.python_version()}, numpy {np.__version__}; {args.steps} random steps per robot\n"
+    )
+    print(
+        "| method | time per step (us) | speed-up vs odeint | max error vs DOP853 "
+        "| odeint error / this error |"
+    )
     print("|---|---:|---:|---:|---:|")
     for name, robot, duration in [("wheeled", WheeledSnake(), 2.0), ("swimmer", Swimmer(), 4.0)]:
         for label, micros, speedup, err, accuracy in bench(name, robot, duration, args.steps, rng):

@@ -37,7 +37,9 @@ class TaskConfig:
     c1: float = 10.0  #: weight of delta_x (Eq. 8) or delta_theta (Eq. 10)
     c2: float = 10.0  #: weight of the zero-displacement penalty P0
     c3: float = 1.0  #: weight of R_theta (Eq. 9), translation only
-    eval_duration: float = MISSING  #: seconds of a greedy evaluation rollout (§5.1: 200 translation, 400 rotation)
+    eval_duration: float = (
+        MISSING  #: seconds of a greedy evaluation rollout (§5.1: 200 translation, 400 rotation)
+    )
 
 
 @dataclass
@@ -100,31 +102,60 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
     if not isinstance(cfg, DictConfig):
         cfg = OmegaConf.structured(cfg)
     for key in ("robot.name", "robot.t_interval", "robot.link_length", "task.name", "task.eval_duration"):
-        _require(not OmegaConf.is_missing(cfg, key), key, "???", "must be set (choose robot=... and task=...)")
+        _require(
+            not OmegaConf.is_missing(cfg, key), key, "???", "must be set (choose robot=... and task=...)"
+        )
     r, t, a = cfg.robot, cfg.task, cfg.agent
     _require(r.name in ROBOTS, "robot.name", r.name, f"one of {sorted(ROBOTS)}")
     _require(t.name in TASKS, "task.name", t.name, f"one of {list(TASKS)}")
-    for key, value in [("robot.t_interval", r.t_interval), ("robot.link_length", r.link_length),
-                       ("task.eval_duration", t.eval_duration), ("agent.lr", a.lr),
-                       ("agent.a_max", a.a_max), ("agent.a_interval", a.a_interval),
-                       ("agent.rmsprop_eps", a.rmsprop_eps)]:
+    for key, value in [
+        ("robot.t_interval", r.t_interval),
+        ("robot.link_length", r.link_length),
+        ("task.eval_duration", t.eval_duration),
+        ("agent.lr", a.lr),
+        ("agent.a_max", a.a_max),
+        ("agent.a_interval", a.a_interval),
+        ("agent.rmsprop_eps", a.rmsprop_eps),
+    ]:
         _require(math.isfinite(value) and value > 0, key, value, "must be positive")
     for key, value in [("task.c1", t.c1), ("task.c2", t.c2), ("task.c3", t.c3)]:
         _require(math.isfinite(value) and value >= 0, key, value, "must be >= 0")
-    for key in ("memory_size", "episodes", "iterations_per_episode", "replay_start", "minibatch_size",
-                "target_update"):
+    for key in (
+        "memory_size",
+        "episodes",
+        "iterations_per_episode",
+        "replay_start",
+        "minibatch_size",
+        "target_update",
+    ):
         _require(a[key] >= 1, f"agent.{key}", a[key], "must be a positive integer")
-    _require(a.minibatch_size <= a.memory_size, "agent.minibatch_size", a.minibatch_size,
-             f"must not exceed agent.memory_size={a.memory_size}")
-    _require(a.replay_start <= a.memory_size, "agent.replay_start", a.replay_start,
-             f"must not exceed agent.memory_size={a.memory_size}")
+    _require(
+        a.minibatch_size <= a.memory_size,
+        "agent.minibatch_size",
+        a.minibatch_size,
+        f"must not exceed agent.memory_size={a.memory_size}",
+    )
+    _require(
+        a.replay_start <= a.memory_size,
+        "agent.replay_start",
+        a.replay_start,
+        f"must not exceed agent.memory_size={a.memory_size}",
+    )
     _require(0 < a.gamma <= 1, "agent.gamma", a.gamma, "must lie in (0, 1]")
-    _require(0 <= a.epsilon_min <= a.epsilon_start <= 1, "agent.epsilon_min", a.epsilon_min,
-             f"need 0 <= epsilon_min <= epsilon_start={a.epsilon_start} <= 1")
+    _require(
+        0 <= a.epsilon_min <= a.epsilon_start <= 1,
+        "agent.epsilon_min",
+        a.epsilon_min,
+        f"need 0 <= epsilon_min <= epsilon_start={a.epsilon_start} <= 1",
+    )
     _require(0 < a.epsilon_decay <= 1, "agent.epsilon_decay", a.epsilon_decay, "must lie in (0, 1]")
     _require(0 < a.rmsprop_alpha < 1, "agent.rmsprop_alpha", a.rmsprop_alpha, "must lie in (0, 1)")
-    _require(len(a.hidden) >= 1 and all(h >= 1 for h in a.hidden), "agent.hidden", list(a.hidden),
-             "must be one or more positive layer sizes")
+    _require(
+        len(a.hidden) >= 1 and all(h >= 1 for h in a.hidden),
+        "agent.hidden",
+        list(a.hidden),
+        "must be one or more positive layer sizes",
+    )
     for key in ("eval_every", "checkpoint_every", "n_seeds"):
         _require(cfg[key] >= 0, key, cfg[key], "must be >= 0")
     _require(cfg.log_every >= 1, "log_every", cfg.log_every, "must be >= 1")

@@ -30,8 +30,12 @@ def load_network(checkpoint: dict) -> tuple[QNetwork, dict]:
     cfg = OmegaConf.create(checkpoint["config"])
     kwargs = env_kwargs(cfg)
     env = SnakeEnv(**kwargs)
-    network = QNetwork(env.observation_space.shape[0], torch.as_tensor(env.action_values),
-                       tuple(cfg.agent.hidden), checkpoint["seeds"])
+    network = QNetwork(
+        env.observation_space.shape[0],
+        torch.as_tensor(env.action_values),
+        tuple(cfg.agent.hidden),
+        checkpoint["seeds"],
+    )
     network.load_state_dict(checkpoint["q"])
     return network, kwargs
 
@@ -52,8 +56,13 @@ def evaluate_run(run_dir: str | Path, duration: float | None = None, gait_figure
     results = []
     for k, (seed, directory) in enumerate(zip(seeds, seed_dirs(run_dir, seeds))):
         out = directory / f"eval_{duration:g}s"
-        result = {"robot": cfg.robot.name, "task": cfg.task.name, "seed": seed,
-                  "iteration": checkpoint["progress"]["iteration"], **displacement(rollout, k)}
+        result = {
+            "robot": cfg.robot.name,
+            "task": cfg.task.name,
+            "seed": seed,
+            "iteration": checkpoint["progress"]["iteration"],
+            **displacement(rollout, k),
+        }
         write_json(out / "metrics.json", result)
         write_rollout_csv(out / "rollout.csv", rollout, k, SnakeEnv(**kwargs).action_values)
         if gait_figure:

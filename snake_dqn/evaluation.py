@@ -62,14 +62,29 @@ def write_rollout_csv(path: Path, rollout: dict, seed_index: int, action_values:
     def write(tmp: Path) -> None:
         with tmp.open("w", newline="") as f:
             out = csv.writer(f)
-            out.writerow(["t", "x", "y", "theta", *[f"alpha{j + 1}" for j in range(n_joints)], "action",
-                          *[f"alpha_dot{j + 1}" for j in range(n_joints)]])
+            out.writerow(
+                [
+                    "t",
+                    "x",
+                    "y",
+                    "theta",
+                    *[f"alpha{j + 1}" for j in range(n_joints)],
+                    "action",
+                    *[f"alpha_dot{j + 1}" for j in range(n_joints)],
+                ]
+            )
             for i, t in enumerate(rollout["t"]):
                 a = int(rollout["action"][seed_index, i])
                 velocity = action_values[a] if a >= 0 else np.zeros(n_joints)
-                out.writerow([f"{t:.6g}", *(f"{rollout[k][seed_index, i]:.12g}" for k in ("x", "y", "theta")),
-                              *(f"{v:.12g}" for v in rollout["alpha"][seed_index, i]), a,
-                              *(f"{v:.12g}" for v in velocity)])
+                out.writerow(
+                    [
+                        f"{t:.6g}",
+                        *(f"{rollout[k][seed_index, i]:.12g}" for k in ("x", "y", "theta")),
+                        *(f"{v:.12g}" for v in rollout["alpha"][seed_index, i]),
+                        a,
+                        *(f"{v:.12g}" for v in velocity),
+                    ]
+                )
 
     atomic_write(path, write)
 

@@ -35,7 +35,9 @@ from .io import atomic_write, write_json
 CHECKPOINT = "checkpoint.pt"
 
 
-def select_actions(q: QNetwork, obs: np.ndarray, epsilon: float, rngs: list[np.random.Generator]) -> np.ndarray:
+def select_actions(
+    q: QNetwork, obs: np.ndarray, epsilon: float, rngs: list[np.random.Generator]
+) -> np.ndarray:
     """Epsilon-greedy per seed: each seed draws from its own generator, in the same order every time."""
     greedy = greedy_actions(q, obs)
     explore = np.array([rng.random() < epsilon for rng in rngs])
@@ -66,7 +68,9 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     memory = ReplayMemory(agent.memory_size, obs_dim, seeds)
     q = QNetwork(obs_dim, torch.as_tensor(env.action_values), tuple(agent.hidden), seeds)
     q_target = copy.deepcopy(q)
-    optimizer = torch.optim.RMSprop(q.parameters(), lr=agent.lr, alpha=agent.rmsprop_alpha, eps=agent.rmsprop_eps)
+    optimizer = torch.optim.RMSprop(
+        q.parameters(), lr=agent.lr, alpha=agent.rmsprop_alpha, eps=agent.rmsprop_eps
+    )
     explore_rngs = [np.random.default_rng([s, 0xE95]) for s in seeds]
     progress = {"iteration": 0, "wall_seconds": 0.0, "episode_returns": [], "eval_history": []}
     episode_return = np.zeros(len(seeds))
@@ -93,7 +97,9 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     if start == 0:
         text = "```yaml\n" + OmegaConf.to_yaml(cfg) + "```"
         for writer, seed in zip(writers, seeds):
-            writer.add_text("hyperparameters", text.replace("seed: ", f"seed: {seed} # run seed; config seed: "))
+            writer.add_text(
+                "hyperparameters", text.replace("seed: ", f"seed: {seed} # run seed; config seed: ")
+            )
 
     def save_checkpoint(iteration: int) -> None:
         state = {
@@ -125,7 +131,9 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     def wall_seconds() -> float:
         return wall_before + time.perf_counter() - started
 
-    bar = tqdm(total=M * T, initial=start, disable=not (cfg.progress and sys.stderr.isatty()), desc="iterations")
+    bar = tqdm(
+        total=M * T, initial=start, disable=not (cfg.progress and sys.stderr.isatty()), desc="iterations"
+    )
     sps_clock, sps_iteration = time.perf_counter(), start
     for episode in range(start // T, M):
         if episode * T >= start:  # a new episode: randomly initialise s_1
@@ -146,7 +154,9 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
             if len(memory) >= agent.replay_start:
                 batch = memory.sample(agent.minibatch_size)
                 with torch.no_grad():
-                    target = batch.rewards + agent.gamma * q_target.all_q_values(batch.next_observations).amax(-1)
+                    target = batch.rewards + agent.gamma * q_target.all_q_values(
+                        batch.next_observations
+                    ).amax(-1)
                 q_values = q.q_value(batch.observations, batch.actions)
                 td_loss = ((target - q_values) ** 2).mean(dim=1)  # (K,): each seed's own loss
                 optimizer.zero_grad(set_to_none=True)
@@ -199,7 +209,9 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
             "n_seeds_in_process": len(seeds),
             "final_epsilon": final_epsilon,
             "eval": results[k],
-            "eval_history": [{"iteration": e["iteration"], **e["seeds"][k]} for e in progress["eval_history"]],
+            "eval_history": [
+                {"iteration": e["iteration"], **e["seeds"][k]} for e in progress["eval_history"]
+            ],
             "episode_returns": [r[k] for r in progress["episode_returns"]],
         }
         write_json(directory / "metrics.json", metrics)
@@ -207,12 +219,23 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
         if cfg.write_gait_figure:
             title = f"{cfg.robot.name} {cfg.task.name}, seed {seed}: greedy gait after {total} iterations"
             write_gait_figure(directory / "gait.png", rollout, k, title)
-        hparams = {f"agent/{key}": value for key, value in OmegaConf.to_container(agent).items()
-                   if not isinstance(value, list)}
-        hparams.update({"robot": cfg.robot.name, "task": cfg.task.name, "t_interval": cfg.robot.t_interval,
-                        "seed": seed, "agent/hidden": str(list(agent.hidden))})
-        writer.add_hparams(hparams, {f"hparam/eval_{key}": results[k][key] for key in ("dx", "dy", "dtheta")},
-                           run_name=".")
+        hparams = {
+            f"agent/{key}": value
+            for key, value in OmegaConf.to_container(agent).items()
+            if not isinstance(value, list)
+        }
+        hparams.update(
+            {
+                "robot": cfg.robot.name,
+                "task": cfg.task.name,
+                "t_interval": cfg.robot.t_interval,
+                "seed": seed,
+                "agent/hidden": str(list(agent.hidden)),
+            }
+        )
+        writer.add_hparams(
+            hparams, {f"hparam/eval_{key}": results[k][key] for key in ("dx", "dy", "dtheta")}, run_name="."
+        )
         writer.close()
         all_metrics.append(metrics)
     return all_metrics
@@ -223,7 +246,11 @@ register_configs()
 
 def _remove_unused_run_dir(run_dir: Path) -> None:
     """After a configuration error: delete the run directory if it holds only Hydra's own files."""
-    ours = [p for p in run_dir.iterdir() if p.name != ".hydra" and p.suffix != ".log"] if run_dir.exists() else []
+    ours = (
+        [p for p in run_dir.iterdir() if p.name != ".hydra" and p.suffix != ".log"]
+        if run_dir.exists()
+        else []
+    )
     if run_dir.exists() and not ours:
         shutil.rmtree(run_dir)
 
@@ -237,7 +264,9 @@ def main(cfg: DictConfig) -> None:
         _remove_unused_run_dir(run_dir)
         raise
     metrics = train(cfg, run_dir)
-    summary = [{key: m[key] for key in ("robot", "task", "seed", "wall_seconds")} | m["eval"] for m in metrics]
+    summary = [
+        {key: m[key] for key in ("robot", "task", "seed", "wall_seconds")} | m["eval"] for m in metrics
+    ]
     print(json.dumps(summary if len(summary) > 1 else summary[0]))
 
 

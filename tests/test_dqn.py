@@ -79,9 +79,18 @@ def test_epsilon_schedule():
 def test_defaults_are_table_1():
     cfg = compose_train(["robot=wheeled", "task=forward"])
     a = cfg.agent
-    table1 = {"memory_size": 250, "episodes": 10, "iterations_per_episode": 500, "epsilon_start": 1.0,
-              "epsilon_decay": 0.99954, "replay_start": 50, "minibatch_size": 8, "gamma": 0.99,
-              "target_update": 20, "lr": 0.0002}
+    table1 = {
+        "memory_size": 250,
+        "episodes": 10,
+        "iterations_per_episode": 500,
+        "epsilon_start": 1.0,
+        "epsilon_decay": 0.99954,
+        "replay_start": 50,
+        "minibatch_size": 8,
+        "gamma": 0.99,
+        "target_update": 20,
+        "lr": 0.0002,
+    }
     assert {key: a[key] for key in table1} == table1
     assert a.a_max == pytest.approx(math.pi / 8) and a.a_interval == pytest.approx(math.pi / 8)
     assert (cfg.task.c1, cfg.task.c2, cfg.task.c3) == (10.0, 10.0, 1.0)

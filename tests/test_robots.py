@@ -21,8 +21,10 @@ def constraint_connection(alpha, link_length):
         half = link_length / 2
         p1 = np.zeros(2)
         p2 = p1 + half * np.array([1.0, 0.0]) + half * np.array([np.cos(beta[1]), np.sin(beta[1])])
-        p3 = p2 + half * np.array([np.cos(beta[1]), np.sin(beta[1])]) + half * np.array(
-            [np.cos(beta[2]), np.sin(beta[2])]
+        p3 = (
+            p2
+            + half * np.array([np.cos(beta[1]), np.sin(beta[1])])
+            + half * np.array([np.cos(beta[2]), np.sin(beta[2])])
         )
         return beta, np.array([p1, p2, p3])
 
@@ -69,7 +71,9 @@ def test_wheeled_paper_statements_on_the_exterior_derivative():
     # The theta component is antisymmetric about alpha1 = -alpha2: (a1, a2) -> (-a2, -a1).
     points = np.array([[-0.3, 1.1], [-1.2, 0.4], [0.7, -0.2], [-0.9, 0.9]])
     mirrored = -points[:, ::-1]
-    np.testing.assert_allclose(robot.exterior_derivative(points)[:, 2], -robot.exterior_derivative(mirrored)[:, 2])
+    np.testing.assert_allclose(
+        robot.exterior_derivative(points)[:, 2], -robot.exterior_derivative(mirrored)[:, 2]
+    )
 
 
 def test_wheeled_singularities():
@@ -143,6 +147,7 @@ def test_swimmer_frames_describe_the_same_motion():
     proximal = Swimmer(reference_link="proximal")
     middle = Swimmer(reference_link="middle")
     alpha, alpha_dot = np.array([0.4, -0.7]), np.array([np.pi / 8, np.pi / 8])
+
     # Pose of link 1 seen from the middle link: back half a link, turn by -alpha1, back half a link.
     def link1_in_middle(a):
         back = np.array([-2.0, 0.0, 0.0])
@@ -164,7 +169,9 @@ def test_eq6_loop_integral_equals_area_integral():
         (Swimmer(), [-0.9, -0.2], [0.6, 1.3]),
     ]:
         square = np.array([lower, [upper[0], lower[1]], upper, [lower[0], upper[1]]])
-        np.testing.assert_allclose(loop_integral(robot, square), area_integral(robot, lower, upper), atol=1e-10)
+        np.testing.assert_allclose(
+            loop_integral(robot, square), area_integral(robot, lower, upper), atol=1e-10
+        )
 
 
 @pytest.mark.parametrize("robot,centre", [(WheeledSnake(), [-0.8, 0.7]), (Swimmer(), [0.3, -0.4])])

@@ -36,14 +36,24 @@ def comparable(metrics):
 
 
 def test_outputs_and_tensorboard_tags(tmp_path):
-    cfg, (metrics,) = run(tmp_path, "a", ["robot=wheeled", "task=rotate_left", "seed=3", "write_gait_figure=true"])
+    cfg, (metrics,) = run(
+        tmp_path, "a", ["robot=wheeled", "task=rotate_left", "seed=3", "write_gait_figure=true"]
+    )
     out = tmp_path / "a"
     for name in ("metrics.json", "checkpoint.pt", "rollout.csv", "gait.png"):
         assert (out / name).is_file(), name
     saved = json.loads((out / "metrics.json").read_text())
     assert saved == json.loads(json.dumps(metrics))
-    assert {"robot", "task", "seed", "iterations", "wall_seconds", "iterations_per_second", "final_epsilon",
-            "eval"} <= set(saved)
+    assert {
+        "robot",
+        "task",
+        "seed",
+        "iterations",
+        "wall_seconds",
+        "iterations_per_second",
+        "final_epsilon",
+        "eval",
+    } <= set(saved)
     assert saved["iterations"] == 200 and saved["seed"] == 3 and saved["robot"] == "wheeled"
     assert set(saved["eval"]) == {"duration", "dx", "dy", "dtheta"} and saved["eval"]["duration"] == 40
     assert [e["iteration"] for e in saved["eval_history"]] == [50, 100, 150, 200]
@@ -56,8 +66,16 @@ def test_outputs_and_tensorboard_tags(tmp_path):
     events = EventAccumulator(str(out / "tb"), size_guidance={"scalars": 0, "tensors": 0})
     events.Reload()
     scalars = set(events.Tags()["scalars"])
-    expected = {"charts/episodic_return", "charts/epsilon", "charts/SPS", "losses/td_loss", "losses/q_values",
-                "eval/dx", "eval/dy", "eval/dtheta"}
+    expected = {
+        "charts/episodic_return",
+        "charts/epsilon",
+        "charts/SPS",
+        "losses/td_loss",
+        "losses/q_values",
+        "eval/dx",
+        "eval/dy",
+        "eval/dtheta",
+    }
     assert expected <= scalars
     assert [e.step for e in events.Scalars("eval/dtheta")] == [50, 100, 150, 200]
     assert events.Scalars("eval/dtheta")[-1].value == pytest.approx(saved["eval"]["dtheta"], rel=1e-5)
@@ -100,15 +118,24 @@ def train_command(run_dir, *overrides):
     return [sys.executable, "-m", "snake_dqn.train", f"hydra.run.dir={run_dir}", *overrides]
 
 
-LONG = ["agent.episodes=4", "agent.iterations_per_episode=300", "checkpoint_every=100", "eval_every=100",
-        "progress=false", "write_gait_figure=false", "task.eval_duration=40", "seed=5"]
+LONG = [
+    "agent.episodes=4",
+    "agent.iterations_per_episode=300",
+    "checkpoint_every=100",
+    "eval_every=100",
+    "progress=false",
+    "write_gait_figure=false",
+    "task.eval_duration=40",
+    "seed=5",
+]
 
 
 def test_sigkill_and_resume_ends_identical_to_an_uninterrupted_run(tmp_path):
     killed = tmp_path / "killed"
     env = {**os.environ, "PYTHONHASHSEED": "0"}
-    process = subprocess.Popen(train_command(killed, *LONG), cwd=REPO, env=env,
-                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    process = subprocess.Popen(
+        train_command(killed, *LONG), cwd=REPO, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+    )
     checkpoint = killed / "checkpoint.pt"
     deadline = time.monotonic() + 120
     while not checkpoint.exists() and process.poll() is None and time.monotonic() < deadline:
@@ -119,15 +146,22 @@ def test_sigkill_and_resume_ends_identical_to_an_uninterrupted_run(tmp_path):
     saved_at = torch.load(checkpoint, weights_only=False)["progress"]["iteration"]
     assert 0 < saved_at < 1200 and not (killed / "metrics.json").exists()
 
-    resumed = subprocess.run(train_command(killed, *LONG, "resume=true"), cwd=REPO, env=env,
-                             capture_output=True, text=True, timeout=300)
+    resumed = subprocess.run(
+        train_command(killed, *LONG, "resume=true"),
+        cwd=REPO,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert resumed.returncode == 0, resumed.stderr
     straight = train(compose_train(LONG), tmp_path / "straight")[0]
     after = json.loads((killed / "metrics.json").read_text())
     assert comparable(after) == comparable(json.loads(json.dumps(straight)))
     for key, value in weights(tmp_path / "straight").items():
         assert torch.equal(value, weights(killed)[key]), key
-    # TensorBoard shows each iteration once: purge_step dropped what the killed run logged past the checkpoint.
+    # TensorBoard shows each iteration once: purge_step dropped what the killed run logged
+    # past its checkpoint.
     events = EventAccumulator(str(killed / "tb"))
     events.Reload()
     steps = [e.step for e in events.Scalars("eval/dx")]
@@ -136,8 +170,9 @@ def test_sigkill_and_resume_ends_identical_to_an_uninterrupted_run(tmp_path):
 
 def test_bad_config_exits_before_any_work_and_leaves_no_run_directory(tmp_path):
     run_dir = tmp_path / "bad"
-    result = subprocess.run(train_command(run_dir, "agent.lr=-0.5"), cwd=REPO, capture_output=True, text=True,
-                            timeout=120)
+    result = subprocess.run(
+        train_command(run_dir, "agent.lr=-0.5"), cwd=REPO, capture_output=True, text=True, timeout=120
+    )
     assert result.returncode != 0
     assert "agent.lr=-0.5" in result.stderr
     assert not run_dir.exists()

@@ -58,6 +58,7 @@ class QNetwork(nn.Module):
         """Q(s, a) for every action in one batched evaluation: obs (K, B, obs_dim) -> (K, B, n_actions)."""
         k, b, d = obs.shape
         pairs = torch.cat(
-            [obs[:, :, None, :].expand(k, b, self.n_actions, d), self.action_values.expand(k, b, -1, -1)], dim=-1
+            [obs[:, :, None, :].expand(k, b, self.n_actions, d), self.action_values.expand(k, b, -1, -1)],
+            dim=-1,
         )
         return self(pairs.reshape(k, b * self.n_actions, -1)).reshape(k, b, self.n_actions)

@@ -19,7 +19,14 @@ for _env_id, _kwargs in REGISTERED.items():
             id=_env_id,
             entry_point="snake_dqn.envs.snake_env:SnakeEnv",
             max_episode_steps=MAX_EPISODE_STEPS,
-            kwargs={**_kwargs, "a_max": np.pi / 8, "a_interval": np.pi / 8, "c1": 10.0, "c2": 10.0, "c3": 1.0},
+            kwargs={
+                **_kwargs,
+                "a_max": np.pi / 8,
+                "a_interval": np.pi / 8,
+                "c1": 10.0,
+                "c2": 10.0,
+                "c3": 1.0,
+            },
         )
 
 __all__ = [

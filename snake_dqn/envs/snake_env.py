@@ -42,7 +42,9 @@ def action_grid(n_joints: int, a_max: float, a_interval: float) -> np.ndarray:
     ratio = a_max / a_interval
     levels = round(ratio)
     if levels < 1 or abs(ratio - levels) > 1e-9 * max(1.0, ratio):
-        raise ValueError(f"a_max must be a whole multiple of a_interval, got a_max={a_max!r}, a_interval={a_interval!r}")
+        raise ValueError(
+            f"a_max must be a whole multiple of a_interval, got a_max={a_max!r}, a_interval={a_interval!r}"
+        )
     per_joint = np.arange(-levels, levels + 1) * a_interval
     grid = np.array(list(itertools.product(per_joint, repeat=n_joints)))
     return grid[np.any(grid != 0, axis=1)]
@@ -143,9 +145,13 @@ class SnakeEnv(gym.Env):
         options = dict(options or {})
         unknown = set(options) - {"alpha", "theta"}
         if unknown:
-            raise ValueError(f"reset options may hold 'alpha' and 'theta', got unknown keys {sorted(unknown)}")
+            raise ValueError(
+                f"reset options may hold 'alpha' and 'theta', got unknown keys {sorted(unknown)}"
+            )
         self.alpha = (
-            self._checked_start_alpha(options["alpha"]) if "alpha" in options else sample_alpha(self.robot, self.np_random)
+            self._checked_start_alpha(options["alpha"])
+            if "alpha" in options
+            else sample_alpha(self.robot, self.np_random)
         )
         if "theta" in options:
             theta = float(options["theta"])
@@ -170,7 +176,9 @@ class SnakeEnv(gym.Env):
         self.theta_unwrapped += dtheta
         self.time += self.t_interval
         self._path.append(self.pose[:2].copy())
-        info = self._info(dx=float(dx), dtheta=dtheta, rejected=bool(result.rejected), at_limit=result.at_limit)
+        info = self._info(
+            dx=float(dx), dtheta=dtheta, rejected=bool(result.rejected), at_limit=result.at_limit
+        )
         return self._observation(), reward, False, False, info
 
     def render(self):
@@ -203,9 +211,13 @@ class SnakeEnv(gym.Env):
         alpha = np.array(alpha, dtype=float).reshape(-1)
         limits = self.robot.joint_limits
         if alpha.shape != (self.robot.n_joints,) or not np.all(np.isfinite(alpha)):
-            raise ValueError(f"reset option alpha must be {self.robot.n_joints} finite joint angles, got {alpha!r}")
+            raise ValueError(
+                f"reset option alpha must be {self.robot.n_joints} finite joint angles, got {alpha!r}"
+            )
         if np.any(alpha < limits[:, 0]) or np.any(alpha > limits[:, 1]):
-            raise ValueError(f"reset option alpha must lie inside joint_limits {limits.tolist()}, got {alpha!r}")
+            raise ValueError(
+                f"reset option alpha must lie inside joint_limits {limits.tolist()}, got {alpha!r}"
+            )
         if self.robot.singularity_distance(alpha) < self.robot.singularity_margin:
             raise ValueError(f"reset option alpha lies within the singularity margin, got {alpha!r}")
         return alpha

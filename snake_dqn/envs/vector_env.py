@@ -28,8 +28,12 @@ class SnakeVectorEnv(VectorEnv):
     def __init__(self, num_envs: int, max_episode_steps: int | None = 500, **env_kwargs):
         if int(num_envs) != num_envs or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
-        if max_episode_steps is not None and (int(max_episode_steps) != max_episode_steps or max_episode_steps < 1):
-            raise ValueError(f"max_episode_steps must be a positive integer or None, got {max_episode_steps!r}")
+        if max_episode_steps is not None and (
+            int(max_episode_steps) != max_episode_steps or max_episode_steps < 1
+        ):
+            raise ValueError(
+                f"max_episode_steps must be a positive integer or None, got {max_episode_steps!r}"
+            )
         self.num_envs = int(num_envs)
         self.max_episode_steps = max_episode_steps
         self.template = SnakeEnv(**env_kwargs)  # validates the configuration once
@@ -59,14 +63,22 @@ class SnakeVectorEnv(VectorEnv):
             if s is not None:
                 self._generators[i] = seeding.np_random(s)[0]
         self._reset_envs(np.ones(self.num_envs, dtype=bool), options)
-        return self._observation(), self._info(np.zeros(self.num_envs), np.zeros(self.num_envs),
-                                               np.zeros(self.num_envs, bool), np.zeros((self.num_envs, self.robot.n_joints), bool))
+        return self._observation(), self._info(
+            np.zeros(self.num_envs),
+            np.zeros(self.num_envs),
+            np.zeros(self.num_envs, bool),
+            np.zeros((self.num_envs, self.robot.n_joints), bool),
+        )
 
     def step(self, actions):
         actions = np.asarray(actions)
-        valid = np.issubdtype(actions.dtype, np.integer) and np.all((actions >= 0) & (actions < len(self.action_values)))
+        valid = np.issubdtype(actions.dtype, np.integer) and np.all(
+            (actions >= 0) & (actions < len(self.action_values))
+        )
         if actions.shape != (self.num_envs,) or not valid:
-            raise ValueError(f"actions must be {self.num_envs} integers in [0, {self.single_action_space.n}), got {actions!r}")
+            raise ValueError(
+                f"actions must be {self.num_envs} integers in [0, {len(self.action_values)}), got {actions!r}"
+            )
         resetting = self._autoreset.copy()
         result = self.robot.step(self.pose, self.alpha, self.action_values[actions], self.t_interval)
         dx = result.pose[:, 0] - self.pose[:, 0]
@@ -102,7 +114,9 @@ class SnakeVectorEnv(VectorEnv):
 
     def set_state(self, state: dict[str, Any]) -> None:
         if len(state["generators"]) != self.num_envs:
-            raise ValueError(f"state holds {len(state['generators'])} envs, this vector env has {self.num_envs}")
+            raise ValueError(
+                f"state holds {len(state['generators'])} envs, this vector env has {self.num_envs}"
+            )
         self.pose, self.alpha = state["pose"].copy(), state["alpha"].copy()
         self.theta_unwrapped, self.elapsed = state["theta_unwrapped"].copy(), state["elapsed"].copy()
         self._autoreset = state["autoreset"].copy()

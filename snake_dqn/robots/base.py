@@ -140,7 +140,9 @@ class KinematicRobot:
         Derivatives by complex step, which is exact to rounding for an analytic connection.
         """
         if self.n_joints != 2:
-            raise ValueError(f"exterior_derivative needs a two-joint robot, this one has n_joints={self.n_joints}")
+            raise ValueError(
+                f"exterior_derivative needs a two-joint robot, this one has n_joints={self.n_joints}"
+            )
         alpha = self._check_alpha(alpha)
         d_alpha1 = self.connection(alpha + np.array([1j * _COMPLEX_STEP, 0.0])).imag / _COMPLEX_STEP
         d_alpha2 = self.connection(alpha + np.array([0.0, 1j * _COMPLEX_STEP])).imag / _COMPLEX_STEP
@@ -186,7 +188,9 @@ class KinematicRobot:
         """Kinematic reconstruction equation (Eq. 4): xi = -A(alpha) alpha_dot, (..., 3)."""
         return -np.einsum("...ij,...j->...i", self.connection(alpha), alpha_dot)
 
-    def _segment_motion(self, alpha_start: np.ndarray, alpha_dot: np.ndarray, duration: np.ndarray) -> np.ndarray:
+    def _segment_motion(
+        self, alpha_start: np.ndarray, alpha_dot: np.ndarray, duration: np.ndarray
+    ) -> np.ndarray:
         """Net motion (x, y, theta), in the frame at the segment's start, over a constant-velocity
         joint path alpha(t) = alpha_start + alpha_dot t, t in [0, duration].
 
@@ -232,7 +236,9 @@ class KinematicRobot:
         duration = np.broadcast_to(duration, batch)
         lower, upper = self.joint_limits[:, 0], self.joint_limits[:, 1]
         if np.any(alpha < lower - 1e-9) or np.any(alpha > upper + 1e-9):
-            raise ValueError(f"alpha must lie inside joint_limits {self.joint_limits.tolist()}, got {alpha!r}")
+            raise ValueError(
+                f"alpha must lie inside joint_limits {self.joint_limits.tolist()}, got {alpha!r}"
+            )
         alpha = np.clip(alpha, lower, upper)
 
         bound = np.where(alpha_dot > 0, upper, lower)

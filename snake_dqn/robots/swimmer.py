@@ -72,7 +72,9 @@ class Swimmer(KinematicRobot):
         centre = (L / 2.0) * np.einsum("im,...md->...id", self._centre_map, heading)
         # d centre_i / d alpha_k = sum_m C_im (L/2) J e(beta_m) B_mk, with J e = (-sin, cos).
         turned = np.stack([-sin_b, cos_b], axis=-1)
-        d_centre = (L / 2.0) * np.einsum("im,...md,mk->...idk", self._centre_map, turned, self._link_angle_map)
+        d_centre = (L / 2.0) * np.einsum(
+            "im,...md,mk->...idk", self._centre_map, turned, self._link_angle_map
+        )
 
         # Link-frame velocity = M_i xi + J_i alpha_dot, M_i = Ad of the link pose inverse:
         # v_link = R_i^T (v + omega J p_i + d p_i/d alpha alpha_dot), omega_link = omega + B_i alpha_dot.
