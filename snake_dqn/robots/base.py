@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cache
+from typing import NamedTuple
 
 import numpy as np
 from numpy.polynomial import chebyshev
@@ -40,6 +41,16 @@ class StepResult:
     dtheta: np.ndarray
     rejected: np.ndarray
     at_limit: np.ndarray
+
+
+class JointPath(NamedTuple):
+    """Constant-velocity segments of one action's joint path (see KinematicRobot.joint_path)."""
+
+    start: np.ndarray  #: (..., n_segments, n_joints) joint angles where each segment starts
+    end: np.ndarray  #: (..., n_segments, n_joints) and where it ends
+    velocity: np.ndarray  #: (..., n_segments, n_joints) joint velocity during it (0 once pinned)
+    duration: np.ndarray  #: (..., n_segments) its length in seconds (0 for an empty segment)
+    at_limit: np.ndarray  #: (..., n_joints) joints stopped by their limit during the action
 
 
 def wrap_angle(theta: np.ndarray) -> np.ndarray:
@@ -208,6 +219,41 @@ class KinematicRobot:
         dy = np.sum(weights * (s * xi[..., 0] + c * xi[..., 1]), axis=-1)
         return np.stack([dx, dy, theta[..., -1]], axis=-1)
 
+    def joint_path(self, alpha, alpha_dot, duration) -> JointPath:
+        """The piecewise-straight joint path of one action: joint velocity `alpha_dot` for `duration`
+        seconds, each joint stopping at its limit. Segments, (..., n_joints + 1, ...), some empty."""
+        alpha = self._check_alpha(alpha)
+        alpha_dot, duration = np.asarray(alpha_dot, dtype=float), np.asarray(duration, dtype=float)
+        batch = np.broadcast_shapes(alpha.shape[:-1], alpha_dot.shape[:-1], duration.shape)
+        return self._joint_path(
+            np.broadcast_to(alpha, batch + (self.n_joints,)),
+            np.broadcast_to(alpha_dot, batch + (self.n_joints,)),
+            np.broadcast_to(duration, batch),
+        )
+
+    def _joint_path(self, alpha, alpha_dot, duration) -> JointPath:
+        batch = duration.shape
+        lower, upper = self.joint_limits[:, 0], self.joint_limits[:, 1]
+        bound = np.where(alpha_dot > 0, upper, lower)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            hit_time = np.where(alpha_dot != 0, (bound - alpha) / alpha_dot, np.inf)
+        hit_time = np.maximum(hit_time, 0.0)
+        at_limit = hit_time < duration[..., None]
+
+        # Segment boundaries: 0, the sorted hitting times clipped to the step, and the duration.
+        inner = np.sort(np.minimum(hit_time, duration[..., None]), axis=-1)
+        bounds = np.concatenate([np.zeros(batch + (1,)), inner, duration[..., None]], axis=-1)
+        seg_start, seg_end = bounds[..., :-1], bounds[..., 1:]
+        # A joint moves during a segment while its hitting time lies beyond the segment's start.
+        moving = hit_time[..., None, :] > seg_start[..., :, None]
+        seg_velocity = np.where(moving, alpha_dot[..., None, :], 0.0)
+        travelled = alpha_dot[..., None, :] * np.minimum(seg_start[..., :, None], hit_time[..., None, :])
+        seg_alpha = np.clip(alpha[..., None, :] + travelled, lower, upper)
+        seg_length = seg_end - seg_start
+        seg_alpha_end = np.clip(seg_alpha + seg_velocity * seg_length[..., None], lower, upper)
+
+        return JointPath(seg_alpha, seg_alpha_end, seg_velocity, seg_length, at_limit)
+
     def step(self, pose, alpha, alpha_dot, duration) -> StepResult:
         """Exact motion over one action: joint velocity `alpha_dot` held for `duration` seconds.
 
@@ -241,23 +287,14 @@ class KinematicRobot:
             )
         alpha = np.clip(alpha, lower, upper)
 
-        bound = np.where(alpha_dot > 0, upper, lower)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            hit_time = np.where(alpha_dot != 0, (bound - alpha) / alpha_dot, np.inf)
-        hit_time = np.maximum(hit_time, 0.0)
-        at_limit = hit_time < duration[..., None]
-
-        # Segment boundaries: 0, the sorted hitting times clipped to the step, and the duration.
-        inner = np.sort(np.minimum(hit_time, duration[..., None]), axis=-1)
-        bounds = np.concatenate([np.zeros(batch + (1,)), inner, duration[..., None]], axis=-1)
-        seg_start, seg_end = bounds[..., :-1], bounds[..., 1:]
-        # A joint moves during a segment while its hitting time lies beyond the segment's start.
-        moving = hit_time[..., None, :] > seg_start[..., :, None]
-        seg_velocity = np.where(moving, alpha_dot[..., None, :], 0.0)
-        travelled = alpha_dot[..., None, :] * np.minimum(seg_start[..., :, None], hit_time[..., None, :])
-        seg_alpha = np.clip(alpha[..., None, :] + travelled, lower, upper)
-        seg_length = seg_end - seg_start
-        seg_alpha_end = np.clip(seg_alpha + seg_velocity * seg_length[..., None], lower, upper)
+        path = self._joint_path(alpha, alpha_dot, duration)
+        seg_alpha, seg_alpha_end, seg_velocity, seg_length = (
+            path.start,
+            path.end,
+            path.velocity,
+            path.duration,
+        )
+        at_limit = path.at_limit
 
         closest = np.min(self.path_singularity_distance(seg_alpha, seg_alpha_end), axis=-1)
         rejected = closest < self.singularity_margin
