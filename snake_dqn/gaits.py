@@ -54,7 +54,9 @@ def find_cycle(alphas: np.ndarray, actions: np.ndarray) -> tuple[int, int] | Non
     return None
 
 
-def joint_loop(robot: KinematicRobot, alpha: np.ndarray, velocities: np.ndarray, t_interval: float) -> np.ndarray:
+def joint_loop(
+    robot: KinematicRobot, alpha: np.ndarray, velocities: np.ndarray, t_interval: float
+) -> np.ndarray:
     """Vertices of the closed joint-space polygon traced by the actions `velocities` from `alpha`,
     including the corners where a joint reaches its limit mid-action."""
     vertices = []
@@ -154,7 +156,9 @@ def simple_cycles(next_state: np.ndarray, max_length: int):
     return cycles
 
 
-def score_motion(motion: np.ndarray, reward: RewardConfig, cycle_seconds: float, duration: float) -> np.ndarray:
+def score_motion(
+    motion: np.ndarray, reward: RewardConfig, cycle_seconds: float, duration: float
+) -> np.ndarray:
     """Task displacement per second of a cycle repeated for `duration` seconds.
 
     Rotation: the cycle's turn per second. Translation: the world-x displacement (signed by the task)
@@ -204,22 +208,40 @@ def best_gait(
     states, next_state, motion = lattice(robot, values, t_interval, start)
     max_length = min(len(states), 10) if max_length is None else int(max_length)
     best, oscillations = None, []
-    for first, actions in simple_cycles(next_state, max_length):
-        g, node = np.zeros(3), first
-        for action in actions:
-            g = se2_compose(g, motion[node, action])
-            node = next_state[node, action]
-        score = float(score_motion(g, reward, len(actions) * t_interval, duration))
-        gait = Gait(states[first], actions, values[actions], g, score)
-        if best is None or score > best.score + 1e-12:
-            best = gait
-        if len(actions) == 2 and np.all(np.abs(g) < 1e-9) and next_state[first, actions[0]] != first:
-            oscillations.append(gait)
+    cycles = simple_cycles(next_state, max_length)
+    for length in sorted({len(actions) for _, actions in cycles}):
+        first = np.array([f for f, actions in cycles if len(actions) == length])
+        actions = np.array([a for _, a in cycles if len(a) == length])
+        nodes = [first]  # nodes[k]: the state before the k-th action of each cycle
+        for k in range(length - 1):
+            nodes.append(next_state[nodes[-1], actions[:, k]])
+        nodes = np.stack(nodes, axis=1)
+        # Every phase of each loop: the heading at the loop's start changes what translation scores.
+        for phase in range(length):
+            order = (np.arange(length) + phase) % length
+            g = np.zeros((len(first), 3))
+            for k in order:
+                g = se2_compose(g, motion[nodes[:, k], actions[:, k]])
+            scores = score_motion(g, reward, length * t_interval, duration)
+            top = int(np.argmax(scores))
+            if best is None or scores[top] > best.score + 1e-12:
+                chosen = actions[top, order].tolist()
+                best = Gait(states[nodes[top, phase]], chosen, values[chosen], g[top], float(scores[top]))
+            if phase == 0 and length == 2:
+                still = np.all(np.abs(g) < 1e-9, axis=1) & (nodes[:, 0] != nodes[:, 1])
+                oscillations += [
+                    Gait(states[nodes[i, 0]], actions[i].tolist(), values[actions[i]], g[i], float(scores[i]))
+                    for i in np.flatnonzero(still)
+                ]
     return best, oscillations
 
 
 def mean_step_reward(
-    robot: KinematicRobot, reward: RewardConfig, alpha: np.ndarray, velocities: np.ndarray, t_interval: float,
+    robot: KinematicRobot,
+    reward: RewardConfig,
+    alpha: np.ndarray,
+    velocities: np.ndarray,
+    t_interval: float,
     duration: float,
 ) -> float:
     """Mean per-step reward (Eqs. 8-10) of the actions repeated for `duration` seconds from theta = 0."""
