@@ -4,7 +4,9 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: help install test test-slow lint bench-step clean
+SEEDS ?= 5
+
+.PHONY: help install test test-slow lint bench-step reproduce-table1 reproduce-fig5 grid-search long-run clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -31,6 +33,37 @@ lint: install  ## ruff check and format check
 
 bench-step: install  ## time the exact reconstruction step against odeint and solve_ivp
 	$(BIN)/python experiments/bench_step.py
+
+reproduce-table1: install  ## the paper's Table 1, Figs. 3-5 and the t_interval study into results/ (SEEDS=5)
+	@start=$$(date +%s); rm -rf results/table1/runs results/tinterval/runs; \
+	echo "== 1/4 eight robot x task trainings, $(SEEDS) seeds each (Hydra multirun, joblib)"; \
+	$(BIN)/python -m snake_dqn.train +experiment=table1 n_seeds=$(SEEDS) \
+		|| echo "!! some table1 jobs failed; the table reports them as failed"; \
+	echo "== 2/4 t_interval study: swimmer forward, t_interval 1, 2, 4, 8"; \
+	$(BIN)/python -m snake_dqn.train +experiment=tinterval n_seeds=$(SEEDS) \
+		|| echo "!! some t_interval jobs failed; the table reports them"; \
+	echo "== 3/4 t_interval table and learning curves"; \
+	$(BIN)/python -m snake_dqn.report tinterval --runs results/tinterval/runs --out results/tinterval; \
+	echo "== 4/4 Table 1, geometric cross-check, best gaits, symmetry, Figs. 3-5"; \
+	$(BIN)/python -m snake_dqn.report table1 --runs results/table1/runs --tinterval results/tinterval/runs \
+		--out results/table1 || exit 1; \
+	echo "done in $$(( $$(date +%s) - start )) s:"; \
+	echo "  results/table1/table1.md (.csv, seeds.csv), fig3_wheeled_dA, fig4_gaits, fig5_swimmer_dA (.png, .pdf)"; \
+	echo "  results/tinterval/tinterval.md, tinterval_curves.png"; \
+	echo "  TensorBoard: $(BIN)/tensorboard --logdir results/table1/runs"
+
+reproduce-fig5: install  ## the t_interval study alone: results/tinterval/ (SEEDS=5)
+	rm -rf results/tinterval/runs
+	$(BIN)/python -m snake_dqn.train +experiment=tinterval n_seeds=$(SEEDS) || echo "!! some jobs failed"
+	$(BIN)/python -m snake_dqn.report tinterval --runs results/tinterval/runs --out results/tinterval
+
+grid-search: install  ## §4.4's hyperparameter grid on the wheeled robot: results/grid/grid.md
+	rm -rf results/grid/runs
+	$(BIN)/python -m snake_dqn.train +experiment=grid_search || echo "!! some jobs failed"
+	$(BIN)/python -m snake_dqn.report grid --runs results/grid/runs --out results/grid
+
+long-run: install  ## the paper's 2M-iteration t_interval = 1 run (not part of CI): results/long_run/
+	$(BIN)/python -m snake_dqn.train +experiment=long_tinterval1
 
 clean:  ## remove the virtual environment and caches
 	rm -rf $(VENV) .pytest_cache .ruff_cache

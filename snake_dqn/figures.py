@@ -1,0 +1,124 @@
+"""The paper's figures: Fig. 3 (wheeled dA with a gait), Fig. 4 (learned gaits), Fig. 5 (swimmer dA
+contours with two learned gaits), and the t_interval learning curves. Matplotlib, Agg backend, each
+figure saved as PNG and PDF (atomically)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .io import atomic_write  # noqa: E402
+
+plt.rcParams.update({"font.size": 9, "axes.titlesize": 9, "axes.labelsize": 9, "legend.fontsize": 8})
+
+COMPONENTS = ("x", "y", r"\theta")
+
+
+def save(fig, path_stem: Path) -> list[Path]:
+    """Save as PNG and PDF beside each other; returns both paths."""
+    paths = []
+    for suffix in (".png", ".pdf"):
+        path = Path(path_stem).with_suffix(suffix)
+        atomic_write(path, lambda tmp, s=suffix: fig.savefig(tmp, format=s[1:], dpi=200, bbox_inches="tight"))
+        paths.append(path)
+    plt.close(fig)
+    return paths
+
+
+def _closed(loop: np.ndarray) -> np.ndarray:
+    return np.vstack([loop, loop[:1]])
+
+
+def _draw_loop(ax, loop, color, label):
+    closed = _closed(loop)
+    ax.plot(closed[:, 0], closed[:, 1], "-o", color=color, lw=2, ms=3, label=label)
+    middle = len(loop) // 2
+    ax.annotate("", xy=closed[middle + 1], xytext=closed[middle],
+                arrowprops={"arrowstyle": "->", "color": color, "lw": 2})
+
+
+def fig3_wheeled_exterior_derivative(robot, loop: np.ndarray | None, path_stem: Path, c: float = 1.0):
+    """Fig. 3: x and theta components of the wheeled robot's dA over the joint box, shown as
+    (1/c) arctan(c dA) so the singular corner stays visible, with a learned forward gait on top."""
+    a1, a2, dA = robot.exterior_derivative_grid(201)
+    fig, axes = plt.subplots(1, 2, figsize=(7.2, 3.2), constrained_layout=True)
+    for ax, component in zip(axes, (0, 2)):
+        values = np.arctan(c * dA[..., component]) / c
+        bound = np.nanmax(np.abs(values))
+        mesh = ax.pcolormesh(a1, a2, values, cmap="RdBu_r", vmin=-bound, vmax=bound, shading="auto")
+        ax.contour(a1, a2, values, levels=9, colors="k", linewidths=0.4)
+        fig.colorbar(mesh, ax=ax, label=rf"$\frac{{1}}{{{c:g}}}\arctan({c:g}\, dA_{COMPONENTS[component]})$")
+        if loop is not None:
+            _draw_loop(ax, loop, "tab:orange", "learned forward gait")
+        ax.set_xlabel(r"$\alpha_1$ (rad)")
+        ax.set_ylabel(r"$\alpha_2$ (rad)")
+        ax.set_title(rf"wheeled robot: $dA_{COMPONENTS[component]}$")
+        ax.set_aspect("equal")
+    if loop is not None:
+        axes[0].legend(loc="upper right")
+    return save(fig, path_stem)
+
+
+def fig4_gaits(panels: list[tuple[str, dict]], path_stem: Path):
+    """Fig. 4: each learned gait as joint angles (top) and x, y, theta (bottom) against time.
+    `panels` holds (title, rollout) with rollout arrays t, alpha (n, j), x, y, theta."""
+    fig, axes = plt.subplots(2, len(panels), figsize=(3.0 * len(panels), 4.2), sharex="col", squeeze=False,
+                             constrained_layout=True)
+    for col, (title, rollout) in enumerate(panels):
+        top, bottom = axes[0, col], axes[1, col]
+        for j in range(rollout["alpha"].shape[1]):
+            top.plot(rollout["t"], rollout["alpha"][:, j], label=rf"$\alpha_{j + 1}$")
+        for key, label in (("x", "x"), ("y", "y"), ("theta", r"$\theta$")):
+            bottom.plot(rollout["t"], rollout[key], label=label)
+        top.set_title(title)
+        bottom.set_xlabel("time (s)")
+        if col == 0:
+            top.set_ylabel("joint angles (rad)")
+            bottom.set_ylabel("x, y (length), θ (rad)")
+            top.legend(loc="upper right")
+            bottom.legend(loc="upper left")
+    return save(fig, path_stem)
+
+
+def fig5_swimmer_contours(robot, loops: list[tuple[str, np.ndarray, str]], path_stem: Path):
+    """Fig. 5: contour plots of the swimmer's dA (x, y, theta) with learned forward gaits overlaid.
+    `loops` holds (label, joint-space polygon, colour)."""
+    a1, a2, dA = robot.exterior_derivative_grid(161)
+    fig, axes = plt.subplots(1, 3, figsize=(10, 3.3), constrained_layout=True)
+    for component, ax in enumerate(axes):
+        values = dA[..., component]
+        bound = np.max(np.abs(values))
+        filled = ax.contourf(a1, a2, values, levels=np.linspace(-bound, bound, 17), cmap="RdBu_r")
+        ax.contour(a1, a2, values, levels=np.linspace(-bound, bound, 17), colors="k", linewidths=0.3)
+        fig.colorbar(filled, ax=ax, label=rf"$dA_{COMPONENTS[component]}$")
+        for label, loop, color in loops:
+            _draw_loop(ax, loop, color, label)
+        ax.set_title(rf"swimmer: $dA_{COMPONENTS[component]}$")
+        ax.set_xlabel(r"$\alpha_1$ (rad)")
+        ax.set_aspect("equal")
+    axes[0].set_ylabel(r"$\alpha_2$ (rad)")
+    if loops:
+        axes[0].legend(loc="lower left")
+    return save(fig, path_stem)
+
+
+def learning_curves(curves: dict[str, tuple[np.ndarray, np.ndarray]], target: float | None, ylabel: str,
+                    path_stem: Path, title: str):
+    """Mean evaluation displacement against iterations, one line per setting (shaded: min to max
+    over seeds); `curves` maps label -> (iterations (n,), values (seeds, n))."""
+    fig, ax = plt.subplots(figsize=(5.5, 3.4), constrained_layout=True)
+    for label, (iterations, values) in curves.items():
+        line, = ax.plot(iterations, values.mean(axis=0), label=label)
+        ax.fill_between(iterations, values.min(axis=0), values.max(axis=0), color=line.get_color(), alpha=0.15)
+    if target is not None:
+        ax.axhline(target, color="k", ls="--", lw=0.8, label="90% of the best run")
+    ax.set_xlabel("training iterations")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend()
+    return save(fig, path_stem)
