@@ -38,8 +38,12 @@ def _draw_loop(ax, loop, color, label):
     closed = _closed(loop)
     ax.plot(closed[:, 0], closed[:, 1], "-o", color=color, lw=2, ms=3, label=label)
     middle = len(loop) // 2
-    ax.annotate("", xy=closed[middle + 1], xytext=closed[middle],
-                arrowprops={"arrowstyle": "->", "color": color, "lw": 2})
+    ax.annotate(
+        "",
+        xy=closed[middle + 1],
+        xytext=closed[middle],
+        arrowprops={"arrowstyle": "->", "color": color, "lw": 2},
+    )
 
 
 def fig3_wheeled_exterior_derivative(robot, loop: np.ndarray | None, path_stem: Path, c: float = 1.0):
@@ -67,8 +71,9 @@ def fig3_wheeled_exterior_derivative(robot, loop: np.ndarray | None, path_stem: 
 def fig4_gaits(panels: list[tuple[str, dict]], path_stem: Path):
     """Fig. 4: each learned gait as joint angles (top) and x, y, theta (bottom) against time.
     `panels` holds (title, rollout) with rollout arrays t, alpha (n, j), x, y, theta."""
-    fig, axes = plt.subplots(2, len(panels), figsize=(3.0 * len(panels), 4.2), sharex="col", squeeze=False,
-                             constrained_layout=True)
+    fig, axes = plt.subplots(
+        2, len(panels), figsize=(3.0 * len(panels), 4.2), sharex="col", squeeze=False, constrained_layout=True
+    )
     for col, (title, rollout) in enumerate(panels):
         top, bottom = axes[0, col], axes[1, col]
         for j in range(rollout["alpha"].shape[1]):
@@ -107,14 +112,21 @@ def fig5_swimmer_contours(robot, loops: list[tuple[str, np.ndarray, str]], path_
     return save(fig, path_stem)
 
 
-def learning_curves(curves: dict[str, tuple[np.ndarray, np.ndarray]], target: float | None, ylabel: str,
-                    path_stem: Path, title: str):
+def learning_curves(
+    curves: dict[str, tuple[np.ndarray, np.ndarray]],
+    target: float | None,
+    ylabel: str,
+    path_stem: Path,
+    title: str,
+):
     """Mean evaluation displacement against iterations, one line per setting (shaded: min to max
     over seeds); `curves` maps label -> (iterations (n,), values (seeds, n))."""
     fig, ax = plt.subplots(figsize=(5.5, 3.4), constrained_layout=True)
     for label, (iterations, values) in curves.items():
-        line, = ax.plot(iterations, values.mean(axis=0), label=label)
-        ax.fill_between(iterations, values.min(axis=0), values.max(axis=0), color=line.get_color(), alpha=0.15)
+        (line,) = ax.plot(iterations, values.mean(axis=0), label=label)
+        ax.fill_between(
+            iterations, values.min(axis=0), values.max(axis=0), color=line.get_color(), alpha=0.15
+        )
     if target is not None:
         ax.axhline(target, color="k", ls="--", lw=0.8, label="90% of the best run")
     ax.set_xlabel("training iterations")

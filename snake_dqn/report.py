@@ -69,6 +69,11 @@ class Job:
     def failed(self) -> bool:
         return self.cfg is None or not self.seeds
 
+    @property
+    def error(self) -> str:
+        path = self.path / "error.txt"
+        return path.read_text().strip() if path.is_file() else "no metrics.json"
+
     def env(self) -> SnakeEnv:
         return SnakeEnv(**env_kwargs(self.cfg))
 
@@ -175,8 +180,14 @@ def analyse_job(job: Job) -> dict:
     env = job.env()
     reward = env.reward_fn
     duration = float(job.cfg.task.eval_duration)
-    best, oscillations = best_gait(env.robot, job.cfg.task.name, env.t_interval, job.cfg.agent.a_max,
-                                   job.cfg.agent.a_interval, duration=duration)
+    best, oscillations = best_gait(
+        env.robot,
+        job.cfg.task.name,
+        env.t_interval,
+        job.cfg.agent.a_max,
+        job.cfg.agent.a_interval,
+        duration=duration,
+    )
     best_progress = best.score * duration
     seeds = []
     for run in job.seeds:
@@ -194,22 +205,29 @@ def analyse_job(job: Job) -> dict:
             if loop_score is not None
             else progress >= MOVING_FRACTION * best_progress
         )
-        seeds.append({
-            "seed": run.seed,
-            "progress": progress,
-            "dx": run.metrics["eval"]["dx"],
-            "dy": run.metrics["eval"]["dy"],
-            "dtheta": run.metrics["eval"]["dtheta"],
-            "moving": bool(moving),
-            "loop_fraction_of_best": loop_score / best.score if loop_score is not None and best.score > 0 else None,
-            "converged_at": convergence_iteration(reward, run.metrics),
-            "step_reward": learned_step_reward(reward, run.rollout),
-            "fraction_of_best": progress / best_progress if best_progress > 0 else math.nan,
-            "cycle": cycle,
-            "geometry": geometry,
-        })
+        seeds.append(
+            {
+                "seed": run.seed,
+                "progress": progress,
+                "dx": run.metrics["eval"]["dx"],
+                "dy": run.metrics["eval"]["dy"],
+                "dtheta": run.metrics["eval"]["dtheta"],
+                "moving": bool(moving),
+                "loop_fraction_of_best": loop_score / best.score
+                if loop_score is not None and best.score > 0
+                else None,
+                "converged_at": convergence_iteration(reward, run.metrics),
+                "step_reward": learned_step_reward(reward, run.rollout),
+                "fraction_of_best": progress / best_progress if best_progress > 0 else math.nan,
+                "cycle": cycle,
+                "geometry": geometry,
+            }
+        )
     oscillation_reward = max(
-        (mean_step_reward(env.robot, reward, o.start, o.velocities, env.t_interval, duration) for o in oscillations),
+        (
+            mean_step_reward(env.robot, reward, o.start, o.velocities, env.t_interval, duration)
+            for o in oscillations
+        ),
         default=math.nan,
     )
     return {
@@ -221,8 +239,9 @@ def analyse_job(job: Job) -> dict:
         "best": best,
         "best_progress": best_progress,
         "best_geometry": cycle_geometry(env.robot, best.start, best.velocities, env.t_interval),
-        "best_step_reward": mean_step_reward(env.robot, reward, best.start, best.velocities, env.t_interval,
-                                             duration),
+        "best_step_reward": mean_step_reward(
+            env.robot, reward, best.start, best.velocities, env.t_interval, duration
+        ),
         "oscillation_step_reward": oscillation_reward,
         "wall_seconds": job.seeds[0].metrics["wall_seconds"],
         "n_seeds_in_process": job.seeds[0].metrics.get("n_seeds_in_process", 1),
@@ -243,10 +262,18 @@ def hyperparameter_rows(cfg) -> list[list]:
             used = f"{used:.6g} (pi/8 = {math.pi / 8:.6g})"
         rows.append([name, key, paper, used])
     defaults = AgentConfig()
-    rows.append(["epsilon_min", "agent.epsilon_min", "not stated", OmegaConf.select(cfg, "agent.epsilon_min")])
-    rows.append(["RMSprop rho / eps", "agent.rmsprop_alpha, agent.rmsprop_eps", "not stated",
-                 f"{cfg.agent.rmsprop_alpha} / {cfg.agent.rmsprop_eps} (Keras defaults; "
-                 f"package defaults {defaults.rmsprop_alpha} / {defaults.rmsprop_eps})"])
+    rows.append(
+        ["epsilon_min", "agent.epsilon_min", "not stated", OmegaConf.select(cfg, "agent.epsilon_min")]
+    )
+    rows.append(
+        [
+            "RMSprop rho / eps",
+            "agent.rmsprop_alpha, agent.rmsprop_eps",
+            "not stated",
+            f"{cfg.agent.rmsprop_alpha} / {cfg.agent.rmsprop_eps} (Keras defaults; "
+            f"package defaults {defaults.rmsprop_alpha} / {defaults.rmsprop_eps})",
+        ]
+    )
     rows.append(["hidden layers", "agent.hidden", "50, 10 (§4.3)", list(cfg.agent.hidden)])
     return rows
 
@@ -261,68 +288,142 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
         for task in TASKS:
             job = jobs.get((robot, task))
             if job is None or job.failed:
-                failed.append((robot, task))
+                failed.append((robot, task, "no job directory" if job is None else job.error))
                 continue
             print(f"  analysing {robot} {task}", flush=True)
             analyses[(robot, task)] = analyse_job(job)
     out.mkdir(parents=True, exist_ok=True)
 
-    header = ["robot", "task", "measure", "mean", "95% CI ±", "per seed", "seeds moving", "iterations to 90%",
-              "job wall time (s)"]
+    header = [
+        "robot",
+        "task",
+        "measure",
+        "mean",
+        "95% CI ±",
+        "per seed",
+        "seeds moving",
+        "iterations to 90%",
+        "job wall time (s)",
+    ]
     rows, csv_rows, seed_rows = [], [], []
     for robot in ROBOT_ORDER:
         for task in TASKS:
             a = analyses.get((robot, task))
             if a is None:
-                rows.append([robot, task, "FAILED", None, None, "no metrics.json", None, None, None])
+                reason = next(why for r, t, why in failed if (r, t) == (robot, task))
+                rows.append([robot, task, "FAILED", None, None, reason, None, None, None])
                 csv_rows.append([robot, task, "failed"] + [None] * 19)
                 continue
             values = [s["progress"] for s in a["seeds"]]
             mean, half = mean_ci(values)
-            converged = [s["converged_at"] for s in a["seeds"] if s["converged_at"] is not None and s["moving"]]
+            converged = [
+                s["converged_at"] for s in a["seeds"] if s["converged_at"] is not None and s["moving"]
+            ]
             moving = sum(s["moving"] for s in a["seeds"])
-            rows.append([robot, task, a["measure"], mean, half, ", ".join(fmt(v) for v in values),
-                         f"{moving}/{len(values)}", int(np.median(converged)) if converged else None,
-                         a["wall_seconds"]])
+            rows.append(
+                [
+                    robot,
+                    task,
+                    a["measure"],
+                    mean,
+                    half,
+                    ", ".join(fmt(v) for v in values),
+                    f"{moving}/{len(values)}",
+                    int(np.median(converged)) if converged else None,
+                    a["wall_seconds"],
+                ]
+            )
             top = best_seed(a)
             geometry = top["geometry"]
-            csv_rows.append([
-                robot, task, a["measure"], mean, half, ";".join(f"{v:.6g}" for v in values), moving, len(values),
-                int(np.median(converged)) if converged else None, a["wall_seconds"], a["n_seeds_in_process"],
-                a["best_progress"], top["fraction_of_best"],
-                float(np.mean([s["step_reward"] for s in a["seeds"]])), a["best_step_reward"],
-                a["oscillation_step_reward"],
-                geometry.period if geometry else None, geometry.direction if geometry else None,
-                geometry.motion[0] if geometry else None, geometry.stokes[0] if geometry else None,
-                geometry.motion[2] if geometry else None, geometry.stokes[2] if geometry else None,
-            ])
+            csv_rows.append(
+                [
+                    robot,
+                    task,
+                    a["measure"],
+                    mean,
+                    half,
+                    ";".join(f"{v:.6g}" for v in values),
+                    moving,
+                    len(values),
+                    int(np.median(converged)) if converged else None,
+                    a["wall_seconds"],
+                    a["n_seeds_in_process"],
+                    a["best_progress"],
+                    top["fraction_of_best"],
+                    float(np.mean([s["step_reward"] for s in a["seeds"]])),
+                    a["best_step_reward"],
+                    a["oscillation_step_reward"],
+                    geometry.period if geometry else None,
+                    geometry.direction if geometry else None,
+                    geometry.motion[0] if geometry else None,
+                    geometry.stokes[0] if geometry else None,
+                    geometry.motion[2] if geometry else None,
+                    geometry.stokes[2] if geometry else None,
+                ]
+            )
             for s in a["seeds"]:
                 g = s["geometry"]
-                seed_rows.append([
-                    robot, task, s["seed"], s["dx"], s["dy"], s["dtheta"], s["progress"], s["moving"],
-                    s["converged_at"], s["step_reward"], s["fraction_of_best"], s["loop_fraction_of_best"],
-                    g.period if g else None, g.direction if g else None,
-                    *(g.motion if g else [None] * 3), *(g.stokes if g else [None] * 3),
-                ])
+                seed_rows.append(
+                    [
+                        robot,
+                        task,
+                        s["seed"],
+                        s["dx"],
+                        s["dy"],
+                        s["dtheta"],
+                        s["progress"],
+                        s["moving"],
+                        s["converged_at"],
+                        s["step_reward"],
+                        s["fraction_of_best"],
+                        s["loop_fraction_of_best"],
+                        g.period if g else None,
+                        g.direction if g else None,
+                        *(g.motion if g else [None] * 3),
+                        *(g.stokes if g else [None] * 3),
+                    ]
+                )
 
     geometry_rows, quality_rows = [], []
     for (robot, task), a in analyses.items():
         top = best_seed(a)
         g = top["geometry"]
         bg = a["best_geometry"]
-        geometry_rows.append([
-            robot, task, top["seed"], g.period if g else "no loop", g.direction if g else None,
-            g.motion[0] if g else None, g.stokes[0] if g else None, g.motion[2] if g else None,
-            g.stokes[2] if g else None, f"{bg.period}, {bg.direction}", bg.motion[0], bg.stokes[0], bg.motion[2],
-            bg.stokes[2],
-        ])
+        geometry_rows.append(
+            [
+                robot,
+                task,
+                top["seed"],
+                g.period if g else "no loop",
+                g.direction if g else None,
+                g.motion[0] if g else None,
+                g.stokes[0] if g else None,
+                g.motion[2] if g else None,
+                g.stokes[2] if g else None,
+                f"{bg.period}, {bg.direction}",
+                bg.motion[0],
+                bg.stokes[0],
+                bg.motion[2],
+                bg.stokes[2],
+            ]
+        )
         fractions = [s["fraction_of_best"] for s in a["seeds"]]
         loop_fractions = [s["loop_fraction_of_best"] or 0.0 for s in a["seeds"]]
-        quality_rows.append([
-            robot, task, a["best_progress"], len(a["best"].actions), top["progress"], top["fraction_of_best"],
-            float(np.mean(fractions)), max(loop_fractions), float(np.mean([s["step_reward"] for s in a["seeds"]])),
-            a["best_step_reward"], a["oscillation_step_reward"],
-        ])
+        quality_rows.append(
+            [
+                robot,
+                task,
+                a["best_progress"],
+                len(a["best"].actions),
+                top["progress"],
+                top["fraction_of_best"],
+                float(np.mean(fractions)),
+                max(loop_fractions),
+                float(np.mean([s["step_reward"] for s in a["seeds"]])),
+                a["best_step_reward"],
+                a["oscillation_step_reward"],
+            ]
+        )
 
     symmetry_rows = []
     for robot in ROBOT_ORDER:
@@ -349,8 +450,17 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
             best_opposite.append(
                 "yes" if a and b and a["best_geometry"].direction != b["best_geometry"].direction else "no"
             )
-        symmetry_rows.append([robot, pairs["translation"][0], pairs["translation"][1], best_opposite[0],
-                              pairs["rotation"][0], pairs["rotation"][1], best_opposite[1]])
+        symmetry_rows.append(
+            [
+                robot,
+                pairs["translation"][0],
+                pairs["translation"][1],
+                best_opposite[0],
+                pairs["rotation"][0],
+                pairs["rotation"][1],
+                best_opposite[1],
+            ]
+        )
 
     figures_made = []
     print("  drawing figures", flush=True)
@@ -361,8 +471,12 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
         loop = joint_loop(env.robot, *top["cycle"], env.t_interval) if top["cycle"] is not None else None
         figures_made += figures.fig3_wheeled_exterior_derivative(env.robot, loop, out / "fig3_wheeled_dA")
     panels = []
-    for robot, task in (("wheeled", "forward"), ("wheeled", "rotate_left"), ("swimmer", "forward"),
-                        ("swimmer", "rotate_left")):
+    for robot, task in (
+        ("wheeled", "forward"),
+        ("wheeled", "rotate_left"),
+        ("swimmer", "forward"),
+        ("swimmer", "rotate_left"),
+    ):
         if (robot, task) in analyses:
             top = best_seed(analyses[(robot, task)])
             job = jobs[(robot, task)]
@@ -380,71 +494,191 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
             loops.append(fine)
         top = best_seed(a)
         if top["cycle"] is not None:
-            loops.append((f"t_interval = {env.t_interval:g} (seed {top['seed']}, {a['iterations']} it.)",
-                          joint_loop(env.robot, *top["cycle"], env.t_interval), "tab:orange"))
+            loops.append(
+                (
+                    f"t_interval = {env.t_interval:g} (seed {top['seed']}, {a['iterations']} it.)",
+                    joint_loop(env.robot, *top["cycle"], env.t_interval),
+                    "tab:orange",
+                )
+            )
         fig5_note = "; ".join(label for label, _, _ in loops) or "no learned loop to overlay"
         figures_made += figures.fig5_swimmer_contours(env.robot, loops, out / "fig5_swimmer_dA")
 
     any_job = next(iter(jobs.values()), None)
     text = ["# Table 1 reproduction", ""]
-    text += [f"Runs: `{runs}` ({len(all_dirs)} job directories). Every figure below is computed from them by "
-             "`python -m snake_dqn.report table1`.", ""]
+    text += [
+        f"Runs: `{runs}` ({len(all_dirs)} job directories). Every figure below is computed from them by "
+        "`python -m snake_dqn.report table1`.",
+        "",
+    ]
     if failed:
-        text += ["**Failed jobs:** " + ", ".join(f"{r} {t}" for r, t in failed), ""]
+        text += ["**Failed jobs:** " + "; ".join(f"{r} {t} ({why})" for r, t, why in failed), ""]
     if any_job is not None:
-        text += ["## Hyperparameters (as used, beside Table 1)", "",
-                 markdown_table(["Table 1", "config key", "paper", "used"], hyperparameter_rows(any_job.cfg), 6), ""]
-    text += ["## Evaluation displacement", "",
-             "Greedy rollout after training from the start state (wheeled (-pi/4, pi/4), swimmer (0, 0), theta 0): "
-             "dx over 200 s for translation, dtheta over 400 s for rotation, signed so that the task's direction "
-             "is positive. Mean and 95% CI (Student t) over seeds. A seed *moves* when "
-             f"the loop it settles into moves at least {MOVING_FRACTION:.0%} as fast as the best available gait "
-             "(table below); a two-step back-and-forth goes nowhere, whatever it did on the way. Iterations to 90%: "
-             "median over moving seeds of the first periodic evaluation reaching 90% of that seed's final value. "
-             "Wall time: the whole job, its seeds trained in lockstep in one process.", "",
-             markdown_table(header, rows), ""]
-    text += ["## Learned loop against the geometry (§3.3, Eq. 6), best seed", "",
-             "Per cycle of the loop the rollout settles into: the simulated motion in the body frame at the loop's "
-             "start, beside the Stokes estimate -∬dA over the enclosed region (exact for theta). Right: the same "
-             "for the best available gait.", "",
-             markdown_table(["robot", "task", "seed", "period", "direction", "sim x", "Stokes x", "sim θ",
-                             "Stokes θ", "best gait: period, dir.", "sim x", "Stokes x", "sim θ", "Stokes θ"],
-                            geometry_rows), ""]
-    text += ["## How good is the learned gait?", "",
-             "Best gait: exhaustive search over every simple cycle of the discrete actions on the joint lattice "
-             "reachable from the start (`snake_dqn.gaits.best_gait`), scored like the evaluation (repeated over its "
-             "duration; translation with the best start heading within |theta| <= pi/4). Mean per-step reward "
-             "(Eqs. 8-10) of the learned rollouts, of the best gait, and of the best zero-displacement two-step "
-             "oscillation. Fractions: of the best gait's displacement, by the evaluation rollout (which includes "
-             "the way into the loop) and by the learned loop alone, scored like the best gait.", "",
-             markdown_table(["robot", "task", "best gait displacement", "its length", "best seed", "fraction",
-                             "mean fraction over seeds", "best loop's fraction", "reward/step learned",
-                             "reward/step best gait",
-                             "reward/step oscillation"], quality_rows), ""]
-    text += ["## Symmetry (§5.1)", "",
-             "Ratios of mean displacements (ideal -1) and whether the best seeds' loops run in opposite "
-             "directions; last columns: the same for the best available gaits.", "",
-             markdown_table(["robot", "backward/forward dx", "loops opposite", "best gaits opposite",
-                             "right/left dtheta", "loops opposite", "best gaits opposite"], symmetry_rows), ""]
+        text += [
+            "## Hyperparameters (as used, beside Table 1)",
+            "",
+            markdown_table(["Table 1", "config key", "paper", "used"], hyperparameter_rows(any_job.cfg), 6),
+            "",
+        ]
+    text += [
+        "## Evaluation displacement",
+        "",
+        "Greedy rollout after training from the start state "
+        "(wheeled (-pi/4, pi/4), swimmer (0, 0), theta 0): "
+        "dx over 200 s for translation, dtheta over 400 s for rotation, signed so that the task's direction "
+        "is positive. Mean and 95% CI (Student t) over seeds. A seed *moves* when "
+        f"the loop it settles into moves at least {MOVING_FRACTION:.0%} as fast as the best available gait "
+        "(table below); a two-step back-and-forth goes nowhere, whatever it did on the way. "
+        "Iterations to 90%: "
+        "median over moving seeds of the first periodic evaluation reaching 90% of that seed's final value. "
+        "Wall time: the whole job, its seeds trained in lockstep in one process.",
+        "",
+        markdown_table(header, rows),
+        "",
+    ]
+    text += [
+        "## Learned loop against the geometry (§3.3, Eq. 6), best seed",
+        "",
+        "Per cycle of the loop the rollout settles into: the simulated motion in the body frame "
+        "at the loop's "
+        "start, beside the Stokes estimate -∬dA over the enclosed region (exact for theta). Right: the same "
+        "for the best available gait.",
+        "",
+        markdown_table(
+            [
+                "robot",
+                "task",
+                "seed",
+                "period",
+                "direction",
+                "sim x",
+                "Stokes x",
+                "sim θ",
+                "Stokes θ",
+                "best gait: period, dir.",
+                "sim x",
+                "Stokes x",
+                "sim θ",
+                "Stokes θ",
+            ],
+            geometry_rows,
+        ),
+        "",
+    ]
+    text += [
+        "## How good is the learned gait?",
+        "",
+        "Best gait: exhaustive search over every simple cycle of the discrete actions on the joint lattice "
+        "reachable from the start (`snake_dqn.gaits.best_gait`), scored like the evaluation "
+        "(repeated over its "
+        "duration; translation with the best start heading within |theta| <= pi/4). Mean per-step reward "
+        "(Eqs. 8-10) of the learned rollouts, of the best gait, and of the best zero-displacement two-step "
+        "oscillation. Fractions: of the best gait's displacement, by the evaluation rollout (which includes "
+        "the way into the loop) and by the learned loop alone, scored like the best gait.",
+        "",
+        markdown_table(
+            [
+                "robot",
+                "task",
+                "best gait displacement",
+                "its length",
+                "best seed",
+                "fraction",
+                "mean fraction over seeds",
+                "best loop's fraction",
+                "reward/step learned",
+                "reward/step best gait",
+                "reward/step oscillation",
+            ],
+            quality_rows,
+        ),
+        "",
+    ]
+    text += [
+        "## Symmetry (§5.1)",
+        "",
+        "Ratios of mean displacements (ideal -1) and whether the best seeds' loops run in opposite "
+        "directions; last columns: the same for the best available gaits.",
+        "",
+        markdown_table(
+            [
+                "robot",
+                "backward/forward dx",
+                "loops opposite",
+                "best gaits opposite",
+                "right/left dtheta",
+                "loops opposite",
+                "best gaits opposite",
+            ],
+            symmetry_rows,
+        ),
+        "",
+    ]
     text += ["## Figures", ""]
     text += [f"- `{p.name}`" for p in figures_made if p.suffix == ".png"]
     if fig5_note:
         text += ["", f"Fig. 5 overlays: {fig5_note}."]
     markdown = "\n".join(text) + "\n"
     atomic_write(out / "table1.md", lambda tmp: tmp.write_text(markdown))
-    write_csv(out / "table1.csv", [
-        "robot", "task", "measure", "mean", "ci95", "per_seed", "seeds_moving", "seeds", "iterations_to_90pct",
-        "job_wall_seconds", "seeds_in_process", "best_gait_displacement", "best_seed_fraction_of_best",
-        "reward_per_step_learned", "reward_per_step_best_gait", "reward_per_step_oscillation", "loop_period",
-        "loop_direction", "loop_sim_x", "loop_stokes_x", "loop_sim_theta", "loop_stokes_theta",
-    ], csv_rows)
-    write_csv(out / "seeds.csv", [
-        "robot", "task", "seed", "dx", "dy", "dtheta", "progress", "moving", "iterations_to_90pct",
-        "reward_per_step", "fraction_of_best", "loop_fraction_of_best", "loop_period", "loop_direction", "sim_x", "sim_y", "sim_theta",
-        "stokes_x", "stokes_y", "stokes_theta",
-    ], seed_rows)
-    write_csv(out / "hyperparameters.csv", ["table1", "key", "paper", "used"],
-              hyperparameter_rows(any_job.cfg) if any_job else [])
+    write_csv(
+        out / "table1.csv",
+        [
+            "robot",
+            "task",
+            "measure",
+            "mean",
+            "ci95",
+            "per_seed",
+            "seeds_moving",
+            "seeds",
+            "iterations_to_90pct",
+            "job_wall_seconds",
+            "seeds_in_process",
+            "best_gait_displacement",
+            "best_seed_fraction_of_best",
+            "reward_per_step_learned",
+            "reward_per_step_best_gait",
+            "reward_per_step_oscillation",
+            "loop_period",
+            "loop_direction",
+            "loop_sim_x",
+            "loop_stokes_x",
+            "loop_sim_theta",
+            "loop_stokes_theta",
+        ],
+        csv_rows,
+    )
+    write_csv(
+        out / "seeds.csv",
+        [
+            "robot",
+            "task",
+            "seed",
+            "dx",
+            "dy",
+            "dtheta",
+            "progress",
+            "moving",
+            "iterations_to_90pct",
+            "reward_per_step",
+            "fraction_of_best",
+            "loop_fraction_of_best",
+            "loop_period",
+            "loop_direction",
+            "sim_x",
+            "sim_y",
+            "sim_theta",
+            "stokes_x",
+            "stokes_y",
+            "stokes_theta",
+        ],
+        seed_rows,
+    )
+    write_csv(
+        out / "hyperparameters.csv",
+        ["table1", "key", "paper", "used"],
+        hyperparameter_rows(any_job.cfg) if any_job else [],
+    )
     return out / "table1.md"
 
 
@@ -482,26 +716,55 @@ def tinterval_report(runs: Path, out: Path) -> Path:
     for job in jobs:
         reached = []
         for run in job.seeds:
-            hit = next((e["iteration"] for e in run.metrics["eval_history"] if progress_of(reward, e) >= target),
-                       None)
+            hit = next(
+                (e["iteration"] for e in run.metrics["eval_history"] if progress_of(reward, e) >= target),
+                None,
+            )
             reached.append(hit)
         hits = [r for r in reached if r is not None]
         finals = [progress_of(reward, s.metrics["eval"]) for s in job.seeds]
         mean, half = mean_ci(finals)
-        rows.append([job.cfg.robot.t_interval, f"{len(hits)}/{len(reached)}", int(np.median(hits)) if hits else None,
-                     ", ".join(fmt(r) for r in reached), mean, half, job.seeds[0].metrics["wall_seconds"]])
+        rows.append(
+            [
+                job.cfg.robot.t_interval,
+                f"{len(hits)}/{len(reached)}",
+                int(np.median(hits)) if hits else None,
+                ", ".join(fmt(r) for r in reached),
+                mean,
+                half,
+                job.seeds[0].metrics["wall_seconds"],
+            ]
+        )
         iterations = np.array([e["iteration"] for e in job.seeds[0].metrics["eval_history"]])
         values = np.array([[progress_of(reward, e) for e in s.metrics["eval_history"]] for s in job.seeds])
         curves[f"t_interval = {job.cfg.robot.t_interval:g} s"] = (iterations, values)
     out.mkdir(parents=True, exist_ok=True)
-    made = figures.learning_curves(curves, target, "evaluation dx over 200 s", out / "tinterval_curves",
-                                   "swimmer forward: learning speed against t_interval")
-    header = ["t_interval (s)", "seeds reaching 90%", "median iterations to 90%", "per seed", "final dx mean",
-              "95% CI ±", "job wall time (s)"]
-    text = ["# t_interval study (§5.2, Fig. 5)", "",
-            f"Runs: `{runs}`. Best evaluation displacement any run reached: {best_any:.4g}; target 90% of it = "
-            f"{target:.4g}. Iterations: the first periodic evaluation at or above the target.", "",
-            markdown_table(header, rows), "", f"Figure: `{made[0].name}`"]
+    made = figures.learning_curves(
+        curves,
+        target,
+        "evaluation dx over 200 s",
+        out / "tinterval_curves",
+        "swimmer forward: learning speed against t_interval",
+    )
+    header = [
+        "t_interval (s)",
+        "seeds reaching 90%",
+        "median iterations to 90%",
+        "per seed",
+        "final dx mean",
+        "95% CI ±",
+        "job wall time (s)",
+    ]
+    text = [
+        "# t_interval study (§5.2, Fig. 5)",
+        "",
+        f"Runs: `{runs}`. Best evaluation displacement any run reached: {best_any:.4g}; target 90% of it = "
+        f"{target:.4g}. Iterations: the first periodic evaluation at or above the target.",
+        "",
+        markdown_table(header, rows),
+        "",
+        f"Figure: `{made[0].name}`",
+    ]
     atomic_write(out / "tinterval.md", lambda tmp: tmp.write_text("\n".join(text) + "\n"))
     write_csv(out / "tinterval.csv", header, rows)
     return out / "tinterval.md"
@@ -516,7 +779,7 @@ def grid_report(runs: Path, out: Path) -> Path:
     rows = []
     for job in jobs:
         if job.failed:
-            rows.append([job.path.name, None, None, "failed"])
+            rows.append([job.path.name, None, None, f"failed: {job.error}"])
             continue
         reward = job.env().reward_fn
         values = [progress_of(reward, s.metrics["eval"]) for s in job.seeds]
@@ -526,8 +789,13 @@ def grid_report(runs: Path, out: Path) -> Path:
     ranked = [[i + 1, *row] for i, row in enumerate(rows)]
     header = ["rank", "overrides", "mean progress", "95% CI ±", "per seed"]
     out.mkdir(parents=True, exist_ok=True)
-    text = ["# Hyperparameter grid (§4.4)", "", f"Runs: `{runs}`, ranked by mean evaluation displacement.", "",
-            markdown_table(header, ranked)]
+    text = [
+        "# Hyperparameter grid (§4.4)",
+        "",
+        f"Runs: `{runs}`, ranked by mean evaluation displacement.",
+        "",
+        markdown_table(header, ranked),
+    ]
     atomic_write(out / "grid.md", lambda tmp: tmp.write_text("\n".join(text) + "\n"))
     write_csv(out / "grid.csv", header, ranked)
     write_json(out / "grid.json", [dict(zip(header, r)) for r in ranked])
@@ -542,7 +810,9 @@ def main(argv: list[str] | None = None) -> None:
         p.add_argument("--runs", type=Path, required=True, help="the multirun sweep directory")
         p.add_argument("--out", type=Path, required=True, help="where to write tables and figures")
         if name == "table1":
-            p.add_argument("--tinterval", type=Path, default=None, help="t_interval study runs (Fig. 5's gait)")
+            p.add_argument(
+                "--tinterval", type=Path, default=None, help="t_interval study runs (Fig. 5's gait)"
+            )
     args = parser.parse_args(argv)
     if not args.runs.is_dir():
         raise SystemExit(f"--runs {args.runs} is not a directory")

@@ -22,6 +22,8 @@ from pathlib import Path
 import hydra
 import numpy as np
 import torch
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
@@ -244,24 +246,24 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
 register_configs()
 
 
-def _remove_unused_run_dir(run_dir: Path) -> None:
-    """After a configuration error: delete the run directory if it holds only Hydra's own files."""
-    ours = (
-        [p for p in run_dir.iterdir() if p.name != ".hydra" and p.suffix != ".log"]
-        if run_dir.exists()
-        else []
-    )
-    if run_dir.exists() and not ours:
+def _after_config_error(run_dir: Path, error: ConfigError, multirun: bool) -> None:
+    """A single run leaves no directory behind (it holds only Hydra's own files); a job of a sweep
+    keeps its directory with error.txt, so the sweep's report can say which job failed and why."""
+    if multirun:
+        atomic_write(run_dir / "error.txt", lambda tmp: tmp.write_text(f"{error}\n"))
+        return
+    if run_dir.exists() and all(p.name == ".hydra" or p.suffix == ".log" for p in run_dir.iterdir()):
         shutil.rmtree(run_dir)
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="train")
 def main(cfg: DictConfig) -> None:
-    run_dir = Path(hydra.core.hydra_config.HydraConfig.get().runtime.output_dir)
+    hydra_cfg = HydraConfig.get()
+    run_dir = Path(hydra_cfg.runtime.output_dir)
     try:
         validate(cfg)
-    except ConfigError:
-        _remove_unused_run_dir(run_dir)
+    except ConfigError as error:
+        _after_config_error(run_dir, error, multirun=hydra_cfg.mode == RunMode.MULTIRUN)
         raise
     metrics = train(cfg, run_dir)
     summary = [
