@@ -785,7 +785,7 @@ def grid_report(runs: Path, out: Path) -> Path:
         values = [progress_of(reward, s.metrics["eval"]) for s in job.seeds]
         mean, half = mean_ci(values)
         rows.append([job.path.name, mean, half, ", ".join(fmt(v) for v in values)])
-    rows.sort(key=lambda r: -math.inf if r[1] is None else -r[1])
+    rows.sort(key=lambda r: math.inf if r[1] is None else -r[1])  # failed jobs last
     ranked = [[i + 1, *row] for i, row in enumerate(rows)]
     header = ["rank", "overrides", "mean progress", "95% CI ±", "per seed"]
     out.mkdir(parents=True, exist_ok=True)

@@ -1,0 +1,103 @@
+"""Real Hydra multiruns through the joblib and submitit launchers, and the reports built on them."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from hydra_utils import QUICK
+from tensorboard.backend.event_processing.event_multiplexer import EventMultiplexer
+
+from snake_dqn.report import grid_report, table1_report, tinterval_report
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def multirun(sweep_dir, *overrides, expect_ok=True):
+    command = [
+        sys.executable,
+        "-m",
+        "snake_dqn.train",
+        "-m",
+        f"hydra.sweep.dir={sweep_dir}",
+        *QUICK,
+        *overrides,
+    ]
+    result = subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=600)
+    if expect_ok:
+        assert result.returncode == 0, result.stderr[-3000:]
+    return result
+
+
+def test_table1_sweep_through_joblib_and_its_report(tmp_path):
+    runs = tmp_path / "runs"
+    multirun(
+        runs,
+        "+experiment=table1",
+        "robot=wheeled,swimmer",
+        "task=forward",
+        "n_seeds=2",
+        "hydra.launcher.n_jobs=2",
+    )
+    assert sorted(p.name for p in runs.iterdir() if p.is_dir()) == ["swimmer-forward", "wheeled-forward"]
+    for job in ("swimmer-forward", "wheeled-forward"):
+        for seed in (0, 1):
+            assert (runs / job / f"seed_{seed}" / "metrics.json").is_file()
+
+    # TensorBoard over the sweep directory: one run per job and seed, named by the job's folder.
+    multiplexer = EventMultiplexer().AddRunsFromDirectory(str(runs))
+    multiplexer.Reload()
+    assert {"wheeled-forward/seed_0/tb", "swimmer-forward/seed_1/tb"} <= set(multiplexer.Runs())
+
+    out = tmp_path / "table1"
+    table1_report(runs, out)
+    text = (out / "table1.md").read_text()
+    assert "| wheeled | forward | dx (length) |" in text
+    assert "| swimmer | rotate_left | FAILED |" in text  # not in this sweep: reported, not dropped
+    assert "| N_memory | agent.memory_size | 250 | 250 |" in text
+    for name in (
+        "table1.csv",
+        "seeds.csv",
+        "hyperparameters.csv",
+        "fig3_wheeled_dA.png",
+        "fig3_wheeled_dA.pdf",
+        "fig4_gaits.png",
+        "fig5_swimmer_dA.png",
+    ):
+        assert (out / name).is_file(), name
+    seeds = (out / "seeds.csv").read_text().splitlines()
+    assert len(seeds) == 1 + 4 and seeds[1].startswith("wheeled,forward,0,")
+
+
+def test_a_failed_job_loses_none_of_the_others(tmp_path):
+    runs = tmp_path / "runs"
+    result = multirun(
+        runs,
+        "hydra/launcher=local",
+        "hydra.launcher.n_jobs=2",
+        "robot=wheeled",
+        "agent.lr=0.001,-1",
+        expect_ok=False,
+    )
+    assert result.returncode != 0
+    jobs = {p.name: p for p in runs.iterdir() if p.is_dir()}
+    good = next(p for name, p in jobs.items() if "agent.lr=0.001" in name)
+    bad = next(p for name, p in jobs.items() if "agent.lr=-1" in name)
+    assert json.loads((good / "metrics.json").read_text())["iterations"] == 200
+    assert "agent.lr=-1" in (bad / "error.txt").read_text() and not (bad / "metrics.json").exists()
+    text = grid_report(runs, tmp_path / "grid").read_text()
+    assert text.index("agent.lr=0.001") < text.index("failed: agent.lr=-1")
+
+
+def test_tinterval_sweep_through_submitit_local_and_its_report(tmp_path):
+    runs = tmp_path / "runs"
+    multirun(
+        runs, "+experiment=tinterval", "hydra/launcher=cluster_local", "robot.t_interval=2,4", "n_seeds=2"
+    )
+    assert sorted(p.name for p in runs.iterdir() if p.name.startswith("t_interval")) == [
+        "t_interval=2",
+        "t_interval=4",
+    ]
+    text = tinterval_report(runs, tmp_path / "out").read_text()
+    assert "| 2 |" in text and "| 4 |" in text
+    assert (tmp_path / "out" / "tinterval_curves.png").is_file()
