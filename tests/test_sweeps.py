@@ -95,8 +95,8 @@ def test_tinterval_sweep_through_submitit_local_and_its_report(tmp_path):
         runs, "+experiment=tinterval", "hydra/launcher=cluster_local", "robot.t_interval=2,4", "n_seeds=2"
     )
     assert sorted(p.name for p in runs.iterdir() if p.name.startswith("t_interval")) == [
-        "t_interval=2",
-        "t_interval=4",
+        "t_interval=2.0",
+        "t_interval=4.0",
     ]
     text = tinterval_report(runs, tmp_path / "out").read_text()
     assert "| 2 |" in text and "| 4 |" in text
