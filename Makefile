@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test test-slow lint bench-step reproduce-table1 reproduce-fig5 grid-search long-run clean
+.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-fig5 grid-search long-run clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -30,6 +30,13 @@ test-slow: install  ## run only the slow tests
 lint: install  ## ruff check and format check
 	$(BIN)/ruff check snake_dqn tests experiments
 	$(BIN)/ruff format --check snake_dqn tests experiments
+
+$(VENV)/.bench-installed: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[dev,bench]'
+	touch $@
+
+bench: $(VENV)/.bench-installed  ## the benchmark suite: env step, Algorithm 1 vs Stable-Baselines3, seed batch, memory
+	$(BIN)/python experiments/bench.py
 
 bench-step: install  ## time the exact reconstruction step against odeint and solve_ivp
 	$(BIN)/python experiments/bench_step.py
