@@ -143,10 +143,7 @@ def main() -> None:
     )
 
     print("### 1. Environment step\n")
-    print(
-        "| method | time per step (us) | speed-up vs odeint | max error vs DOP853 | odeint error / this error |"
-    )
-    print("|---|---:|---:|---:|---:|")
+    print(bench_step.HEADER)
     steps = 5 if args.quick else 20
     for name, robot, duration in [("wheeled", WheeledSnake(), 2.0), ("swimmer", Swimmer(), 4.0)]:
         for label, micros, speedup, err, accuracy in bench_step.bench(name, robot, duration, steps, rng):

@@ -20,6 +20,10 @@ from scipy.integrate import odeint, solve_ivp
 from snake_dqn.robots import Swimmer, WheeledSnake, wrap_angle
 
 BATCH = 64
+HEADER = (
+    "| method | time per step (us) | speed-up vs odeint | max error vs DOP853 | odeint error / this error |\n"
+    "|---|---:|---:|---:|---:|"
+)
 
 
 def full_rhs(robot, alpha_dot):
@@ -116,11 +120,7 @@ def main() -> None:
         f"Machine: {platform.processor() or platform.machine()}, {platform.python_implementation()} "
         f"{platform.python_version()}, numpy {np.__version__}; {args.steps} random steps per robot\n"
     )
-    print(
-        "| method | time per step (us) | speed-up vs odeint | max error vs DOP853 "
-        "| odeint error / this error |"
-    )
-    print("|---|---:|---:|---:|---:|")
+    print(HEADER)
     for name, robot, duration in [("wheeled", WheeledSnake(), 2.0), ("swimmer", Swimmer(), 4.0)]:
         for label, micros, speedup, err, accuracy in bench(name, robot, duration, args.steps, rng):
             acc = "" if accuracy is None else f"{accuracy:.3g}x"
