@@ -6,27 +6,26 @@ import csv
 from pathlib import Path
 
 import numpy as np
-import torch
 
-from .dqn import QNetwork
+from .dqn import FastQ, QNetwork
 from .envs import SnakeVectorEnv
 from .io import atomic_write
 
 
-def greedy_actions(network: QNetwork, obs: np.ndarray) -> np.ndarray:
-    """argmax_a Q(s, a) per seed for obs (K, obs_dim), one batched network evaluation."""
-    with torch.no_grad():
-        q = network.all_q_values(torch.as_tensor(obs, dtype=torch.float32)[:, None, :])
-    return q[:, 0].argmax(dim=-1).numpy()
+def greedy_actions(network: QNetwork | FastQ, obs: np.ndarray) -> np.ndarray:
+    """argmax_a Q(s, a) per seed for obs (K, obs_dim), one batched network evaluation (the same
+    numpy forward pass as training's action selection)."""
+    fast = network if isinstance(network, FastQ) else FastQ(network)
+    return fast.all_q_values(np.asarray(obs, dtype=np.float32)[:, None, :])[:, 0].argmax(axis=-1)
 
 
-def greedy_rollout(network: QNetwork, env_kwargs: dict, duration: float) -> dict[str, np.ndarray]:
+def greedy_rollout(network: QNetwork | FastQ, env_kwargs: dict, duration: float) -> dict[str, np.ndarray]:
     """Roll the greedy policy of every seed of `network` out for `duration` seconds from the robot's
     `start_shape()` (wheeled (-pi/4, pi/4), swimmer all joints 0, as the released code) and theta = 0.
 
     Returns arrays with a leading seed axis: t (n+1,), x, y, theta (unwrapped), alpha (K, n+1, n_joints),
     action (K, n+1; -1 at t = 0) and rejected (K, n+1)."""
-    k = network.weights[0].shape[0]
+    k = network.weights[0].shape[0]  # QNetwork or FastQ
     env = SnakeVectorEnv(k, max_episode_steps=None, **env_kwargs)
     n_steps = max(1, int(round(duration / env.t_interval)))
     obs, info = env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.0})

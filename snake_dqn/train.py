@@ -13,6 +13,7 @@ replay sampling and initial weights).
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import shutil
 import sys
@@ -28,22 +29,20 @@ from omegaconf import DictConfig, OmegaConf
 from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
-from .config import ConfigError, env_kwargs, register_configs, run_seeds, validate
-from .dqn import QNetwork, ReplayMemory, epsilon_at
+from .config import AgentConfig, ConfigError, env_kwargs, register_configs, run_seeds, validate
+from .dqn import FastQ, QNetwork, ReplayMemory, RMSprop, epsilon_at
 from .envs import SnakeVectorEnv
-from .evaluation import displacement, greedy_actions, greedy_rollout, write_gait_figure, write_rollout_csv
+from .evaluation import displacement, greedy_rollout, write_gait_figure, write_rollout_csv
 from .io import atomic_write, write_json
 
 CHECKPOINT = "checkpoint.pt"
 
 
-def select_actions(
-    q: QNetwork, obs: np.ndarray, epsilon: float, rngs: list[np.random.Generator]
-) -> np.ndarray:
+def select_actions(q: FastQ, obs: np.ndarray, epsilon: float, rngs: list[np.random.Generator]) -> np.ndarray:
     """Epsilon-greedy per seed: each seed draws from its own generator, in the same order every time."""
-    greedy = greedy_actions(q, obs)
+    greedy = q.all_q_values(obs[:, None, :])[:, 0].argmax(axis=-1)
     explore = np.array([rng.random() < epsilon for rng in rngs])
-    random = np.array([rng.integers(q.n_actions) if e else -1 for rng, e in zip(rngs, explore)])
+    random = np.array([rng.integers(len(q.action_values)) if e else -1 for rng, e in zip(rngs, explore)])
     return np.where(explore, random, greedy)
 
 
@@ -58,7 +57,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     Returns one metrics dict per seed (also written as metrics.json)."""
     validate(cfg)
     run_dir = Path(run_dir)
-    agent = cfg.agent
+    agent: AgentConfig = OmegaConf.to_object(cfg.agent)  # plain attributes: no config lookups in the loop
     seeds = run_seeds(cfg)
     torch.set_num_threads(cfg.torch_threads)
     kwargs = env_kwargs(cfg)
@@ -70,9 +69,9 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     memory = ReplayMemory(agent.memory_size, obs_dim, seeds)
     q = QNetwork(obs_dim, torch.as_tensor(env.action_values), tuple(agent.hidden), seeds)
     q_target = copy.deepcopy(q)
-    optimizer = torch.optim.RMSprop(
-        q.parameters(), lr=agent.lr, alpha=agent.rmsprop_alpha, eps=agent.rmsprop_eps
-    )
+    # The loop works on numpy views of both networks' parameters (FastQ): same weights, less overhead.
+    online, target_net = FastQ(q), FastQ(q_target)
+    optimizer = RMSprop(online.parameters, lr=agent.lr, alpha=agent.rmsprop_alpha, eps=agent.rmsprop_eps)
     explore_rngs = [np.random.default_rng([s, 0xE95]) for s in seeds]
     progress = {"iteration": 0, "wall_seconds": 0.0, "episode_returns": [], "eval_history": []}
     episode_return = np.zeros(len(seeds))
@@ -120,7 +119,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
         atomic_write(checkpoint_path, lambda tmp: torch.save(state, tmp))
 
     def evaluate(iteration: int, duration: float, log: bool = True) -> tuple[dict, list[dict]]:
-        rollout = greedy_rollout(q, kwargs, duration)
+        rollout = greedy_rollout(online, kwargs, duration)
         results = [displacement(rollout, k) for k in range(len(seeds))]
         for writer, result in zip(writers, results if log else []):
             for key in ("dx", "dy", "dtheta"):
@@ -145,7 +144,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
             t = episode * T + i
             # Select a_t by epsilon-greedy; execute it; observe r_t and s_t+1; store the transition in D.
             epsilon = epsilon_at(t, agent.epsilon_start, agent.epsilon_decay, agent.epsilon_min)
-            actions = select_actions(q, obs, epsilon, explore_rngs)
+            actions = select_actions(online, obs, epsilon, explore_rngs)
             next_obs, rewards, _, _, _ = env.step(actions)
             memory.add(obs, actions, rewards, next_obs)
             episode_return = episode_return + rewards
@@ -155,23 +154,22 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
             # y_j = r_j + gamma max_a' Q-hat(s_j+1, a'). No state is terminal: truncation at T bootstraps.
             if len(memory) >= agent.replay_start:
                 batch = memory.sample(agent.minibatch_size)
-                with torch.no_grad():
-                    target = batch.rewards + agent.gamma * q_target.all_q_values(
-                        batch.next_observations
-                    ).amax(-1)
-                q_values = q.q_value(batch.observations, batch.actions)
-                td_loss = ((target - q_values) ** 2).mean(dim=1)  # (K,): each seed's own loss
-                optimizer.zero_grad(set_to_none=True)
-                td_loss.sum().backward()  # seeds share no parameter, so this is K separate gradients
-                optimizer.step()
+                next_q = target_net.all_q_values(batch.next_observations).max(axis=-1)
+                target = batch.rewards + agent.gamma * next_q
+                state_action = online.state_action(batch.observations, batch.actions)
+                q_values, layer_inputs = online.forward(state_action)
+                td_error = target - q_values
+                td_loss = np.mean(td_error**2, axis=1)  # (K,): each seed's own loss
+                # d(td_loss)/dQ; seeds share no parameter, so this is K separate gradients.
+                optimizer.step(online.backward(layer_inputs, -2.0 * td_error / agent.minibatch_size))
                 if (t + 1) % cfg.log_every == 0:
                     for k, writer in enumerate(writers):
-                        writer.add_scalar("losses/td_loss", td_loss[k].item(), t + 1)
-                        writer.add_scalar("losses/q_values", q_values[k].mean().item(), t + 1)
+                        writer.add_scalar("losses/td_loss", td_loss[k], t + 1)
+                        writer.add_scalar("losses/q_values", q_values[k].mean(), t + 1)
 
             # Every C_update steps reset Q-hat = Q.
             if (t + 1) % agent.target_update == 0:
-                q_target.load_state_dict(q.state_dict())
+                target_net.copy_from(online)
 
             if (t + 1) % cfg.log_every == 0:
                 now = time.perf_counter()
@@ -223,7 +221,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
             write_gait_figure(directory / "gait.png", rollout, k, title)
         hparams = {
             f"agent/{key}": value
-            for key, value in OmegaConf.to_container(agent).items()
+            for key, value in dataclasses.asdict(agent).items()
             if not isinstance(value, list)
         }
         hparams.update(

@@ -8,7 +8,7 @@ import torch
 from hydra_utils import compose_train
 
 from snake_dqn.config import ConfigError, validate
-from snake_dqn.dqn import QNetwork, ReplayMemory, epsilon_at
+from snake_dqn.dqn import FastQ, QNetwork, ReplayMemory, RMSprop, epsilon_at
 from snake_dqn.envs import action_grid
 
 
@@ -22,8 +22,8 @@ def test_replay_memory_is_a_ring_and_samples_what_is_stored():
     batch = memory.sample(64)
     assert batch.observations.shape == (2, 64, 3) and batch.actions.shape == (2, 64)
     assert set(batch.actions[0].tolist()) <= {3, 4, 5, 6, 7}
-    torch.testing.assert_close(batch.rewards[1], -batch.actions[1].float())
-    torch.testing.assert_close(batch.next_observations, batch.observations + 1)
+    np.testing.assert_array_equal(batch.rewards[1], -batch.actions[1])
+    np.testing.assert_array_equal(batch.next_observations, batch.observations + 1)
 
 
 def test_replay_memory_state_dict_round_trip_continues_the_same_samples():
@@ -33,7 +33,7 @@ def test_replay_memory_state_dict_round_trip_continues_the_same_samples():
     a.sample(4)
     b = ReplayMemory(10, 2, seeds=[99])
     b.load_state_dict(a.state_dict())
-    torch.testing.assert_close(a.sample(8).actions, b.sample(8).actions)
+    np.testing.assert_array_equal(a.sample(8).actions, b.sample(8).actions)
     with pytest.raises(ValueError, match="shape"):
         ReplayMemory(11, 2, seeds=[3]).load_state_dict(a.state_dict())
 
@@ -44,7 +44,7 @@ def test_replay_memory_seed_k_of_many_equals_a_single_seed_memory():
         obs = np.random.default_rng(step).normal(size=(3, 2))
         many.add(obs, [1, 2, 3], [0.0, 1.0, 2.0], obs)
         single.add(obs[1:2], [2], [1.0], obs[1:2])
-    torch.testing.assert_close(many.sample(8).observations[1], single.sample(8).observations[0])
+    np.testing.assert_array_equal(many.sample(8).observations[1], single.sample(8).observations[0])
 
 
 def test_q_network_shapes_and_all_actions_in_one_evaluation():
@@ -67,6 +67,61 @@ def test_q_network_seed_slice_equals_single_seed_network_and_linear_init():
     assert many.weights[0].abs().max() <= 1 / math.sqrt(5)
     obs = torch.randn(1, 6, 3)
     torch.testing.assert_close(many.all_q_values(obs.expand(2, 6, 3))[1], single.all_q_values(obs)[0])
+
+
+def paper_network(seeds, hidden=(50, 10)):
+    values = torch.as_tensor(action_grid(2, math.pi / 8, math.pi / 8), dtype=torch.float32)
+    return QNetwork(3, values, hidden, seeds=seeds)
+
+
+def test_hand_written_forward_and_backward_match_autograd():
+    net = paper_network([0, 1, 2], hidden=(50, 10, 7))
+    fast = FastQ(net)
+    x = torch.randn(3, 16, 5, generator=torch.Generator().manual_seed(0))
+    weights = torch.randn(3, 16, generator=torch.Generator().manual_seed(1))
+    q = net(x)
+    (q * weights).sum().backward()
+    q_fast, inputs = fast.forward(x.numpy())
+    np.testing.assert_allclose(q_fast, q.detach().numpy(), rtol=1e-5, atol=1e-6)
+    grads = fast.backward(inputs, weights.numpy())
+    autograd = [p.grad.numpy() for layer in zip(net.weights, net.biases) for p in layer]
+    assert [g.shape for g in grads] == [g.shape for g in autograd]
+    for mine, theirs in zip(grads, autograd):
+        np.testing.assert_allclose(mine, theirs, rtol=1e-5, atol=1e-6)
+    obs = x[:, :4, :3].numpy()
+    np.testing.assert_allclose(
+        fast.all_q_values(obs), net.all_q_values(torch.as_tensor(obs)).detach().numpy(), rtol=1e-5, atol=1e-6
+    )
+
+
+def test_numpy_views_share_the_torch_parameters():
+    net = paper_network([0])
+    fast = FastQ(net)
+    fast.weights[0][0, 0, 0] = 123.0
+    assert net.weights[0][0, 0, 0].item() == 123.0
+
+
+def test_hand_written_rmsprop_matches_torch():
+    reference, mine = paper_network([4, 5]), paper_network([4, 5])
+    torch_opt = torch.optim.RMSprop(reference.parameters(), lr=2e-4, alpha=0.9, eps=1e-7)
+    fast = FastQ(mine)
+    opt = RMSprop(fast.parameters, lr=2e-4, alpha=0.9, eps=1e-7)
+    generator = torch.Generator().manual_seed(2)
+    for _ in range(50):
+        x = torch.randn(2, 8, 5, generator=generator)
+        y = torch.randn(2, 8, generator=generator)
+        torch_opt.zero_grad()
+        ((y - reference(x)) ** 2).mean(dim=1).sum().backward()
+        torch_opt.step()
+        q, inputs = fast.forward(x.numpy())
+        opt.step(fast.backward(inputs, -2.0 * (y.numpy() - q) / 8))
+    for a, b in zip(reference.parameters(), mine.parameters()):
+        np.testing.assert_allclose(a.detach().numpy(), b.detach().numpy(), rtol=1e-4, atol=1e-6)
+    assert not torch.equal(reference.weights[0], paper_network([4, 5]).weights[0])  # it did train
+    restored = RMSprop([p.copy() for p in fast.parameters], lr=2e-4, alpha=0.9, eps=1e-7)
+    restored.load_state_dict(opt.state_dict())
+    for a, b in zip(restored.square_avg, opt.square_avg):
+        np.testing.assert_array_equal(a, b)
 
 
 def test_epsilon_schedule():

@@ -1,6 +1,6 @@
 """DQN as Algorithm 1 of the paper: replay memory, Q-network, epsilon schedule."""
 
-from .network import QNetwork
+from .network import FastQ, QNetwork, RMSprop
 from .replay import ReplayMemory, Transitions
 
 
@@ -9,4 +9,4 @@ def epsilon_at(iteration: int, start: float, decay: float, minimum: float) -> fl
     return max(minimum, start * decay**iteration)
 
 
-__all__ = ["QNetwork", "ReplayMemory", "Transitions", "epsilon_at"]
+__all__ = ["FastQ", "QNetwork", "RMSprop", "ReplayMemory", "Transitions", "epsilon_at"]

@@ -9,12 +9,12 @@ import torch
 
 
 class Transitions(NamedTuple):
-    """A minibatch, every field with a leading (n_seeds, batch) shape."""
+    """A minibatch, every field a numpy array with a leading (n_seeds, batch) shape."""
 
-    observations: torch.Tensor
-    actions: torch.Tensor
-    rewards: torch.Tensor
-    next_observations: torch.Tensor
+    observations: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    next_observations: np.ndarray
 
 
 class ReplayMemory:
@@ -22,7 +22,9 @@ class ReplayMemory:
 
     Every seed writes one transition per iteration, so all seeds share the write position and size;
     each samples its own uniform minibatch from what is stored with its own generator, so seed k of a
-    K-seed memory draws exactly what a one-seed memory seeded with `seeds[k]` draws.
+    K-seed memory draws exactly what a one-seed memory seeded with `seeds[k]` draws. The storage is
+    preallocated torch tensors, read and written through numpy views of the same memory (the training
+    loop works in numpy; see FastQ).
     """
 
     def __init__(self, capacity: int, obs_dim: int, seeds: list[int]):
@@ -30,10 +32,17 @@ class ReplayMemory:
             raise ValueError(f"capacity must be >= 1, got {capacity!r}")
         self.capacity, self.obs_dim = int(capacity), int(obs_dim)
         k = len(seeds)
-        self.observations = torch.zeros(k, capacity, obs_dim)
-        self.next_observations = torch.zeros(k, capacity, obs_dim)
-        self.actions = torch.zeros(k, capacity, dtype=torch.long)
-        self.rewards = torch.zeros(k, capacity)
+        self.tensors = {
+            "observations": torch.zeros(k, capacity, obs_dim),
+            "next_observations": torch.zeros(k, capacity, obs_dim),
+            "actions": torch.zeros(k, capacity, dtype=torch.long),
+            "rewards": torch.zeros(k, capacity),
+        }
+        self.observations = self.tensors["observations"].numpy()
+        self.next_observations = self.tensors["next_observations"].numpy()
+        self.actions = self.tensors["actions"].numpy()
+        self.rewards = self.tensors["rewards"].numpy()
+        self._rows = np.arange(k)[:, None]
         self.position = 0
         self.size = 0
         self.generators = [np.random.default_rng([int(s), 0x5EED]) for s in seeds]
@@ -44,10 +53,10 @@ class ReplayMemory:
     def add(self, obs, actions, rewards, next_obs) -> None:
         """Store one transition per seed: obs (K, obs_dim), actions (K,), rewards (K,)."""
         p = self.position
-        self.observations[:, p] = torch.as_tensor(obs, dtype=torch.float32)
-        self.next_observations[:, p] = torch.as_tensor(next_obs, dtype=torch.float32)
-        self.actions[:, p] = torch.as_tensor(actions, dtype=torch.long)
-        self.rewards[:, p] = torch.as_tensor(rewards, dtype=torch.float32)
+        self.observations[:, p] = obs
+        self.next_observations[:, p] = next_obs
+        self.actions[:, p] = actions
+        self.rewards[:, p] = rewards
         self.position = (p + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
 
@@ -68,23 +77,20 @@ class ReplayMemory:
 
     def state_dict(self) -> dict:
         return {
-            "observations": self.observations.clone(),
-            "next_observations": self.next_observations.clone(),
-            "actions": self.actions.clone(),
-            "rewards": self.rewards.clone(),
+            **{name: tensor.clone() for name, tensor in self.tensors.items()},
             "position": self.position,
             "size": self.size,
             "generators": [g.bit_generator.state for g in self.generators],
         }
 
     def load_state_dict(self, state: dict) -> None:
-        if state["observations"].shape != self.observations.shape:
+        if state["observations"].shape != self.tensors["observations"].shape:
             raise ValueError(
                 f"replay memory shape {tuple(state['observations'].shape)} does not match "
                 f"{tuple(self.observations.shape)}"
             )
-        for name in ("observations", "next_observations", "actions", "rewards"):
-            getattr(self, name).copy_(state[name])
+        for name, tensor in self.tensors.items():
+            tensor.copy_(state[name])
         self.position, self.size = int(state["position"]), int(state["size"])
         for g, s in zip(self.generators, state["generators"]):
             g.bit_generator.state = s
