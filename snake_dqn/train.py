@@ -64,6 +64,8 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     env = SnakeVectorEnv(len(seeds), max_episode_steps=None, **kwargs)
     obs_dim = env.single_observation_space.shape[0]
     M, T = agent.episodes, agent.iterations_per_episode
+    log_every, eval_every, checkpoint_every = cfg.log_every, cfg.eval_every, cfg.checkpoint_every
+    eval_duration = float(cfg.task.eval_duration)
 
     # Initialise replay memory D to capacity N_memory; Q and Q-hat with random weights, theta- = theta.
     memory = ReplayMemory(agent.memory_size, obs_dim, seeds)
@@ -162,7 +164,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
                 td_loss = np.mean(td_error**2, axis=1)  # (K,): each seed's own loss
                 # d(td_loss)/dQ; seeds share no parameter, so this is K separate gradients.
                 optimizer.step(online.backward(layer_inputs, -2.0 * td_error / agent.minibatch_size))
-                if (t + 1) % cfg.log_every == 0:
+                if (t + 1) % log_every == 0:
                     for k, writer in enumerate(writers):
                         writer.add_scalar("losses/td_loss", td_loss[k], t + 1)
                         writer.add_scalar("losses/q_values", q_values[k].mean(), t + 1)
@@ -171,21 +173,21 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
             if (t + 1) % agent.target_update == 0:
                 target_net.copy_from(online)
 
-            if (t + 1) % cfg.log_every == 0:
+            if (t + 1) % log_every == 0:
                 now = time.perf_counter()
                 sps = (t + 1 - sps_iteration) / max(now - sps_clock, 1e-9)
                 sps_clock, sps_iteration = now, t + 1
                 for writer in writers:
                     writer.add_scalar("charts/epsilon", epsilon, t + 1)
                     writer.add_scalar("charts/SPS", sps, t + 1)
-            if cfg.eval_every and (t + 1) % cfg.eval_every == 0:
-                _, results = evaluate(t + 1, cfg.task.eval_duration)
+            if eval_every and (t + 1) % eval_every == 0:
+                _, results = evaluate(t + 1, eval_duration)
                 progress["eval_history"].append({"iteration": t + 1, "seeds": results})
             if i == T - 1:
                 progress["episode_returns"].append(episode_return.tolist())
                 for k, writer in enumerate(writers):
                     writer.add_scalar("charts/episodic_return", episode_return[k], t + 1)
-            if cfg.checkpoint_every and (t + 1) % cfg.checkpoint_every == 0:
+            if checkpoint_every and (t + 1) % checkpoint_every == 0:
                 save_checkpoint(t + 1)
             bar.update(1)
     bar.close()
@@ -193,8 +195,8 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     total = M * T
     save_checkpoint(total)
     elapsed = wall_seconds()
-    already_logged = bool(cfg.eval_every) and total % cfg.eval_every == 0
-    rollout, results = evaluate(total, cfg.task.eval_duration, log=not already_logged)
+    already_logged = bool(eval_every) and total % eval_every == 0
+    rollout, results = evaluate(total, eval_duration, log=not already_logged)
     final_epsilon = epsilon_at(total - 1, agent.epsilon_start, agent.epsilon_decay, agent.epsilon_min)
     all_metrics = []
     for k, (seed, directory, writer) in enumerate(zip(seeds, dirs, writers)):

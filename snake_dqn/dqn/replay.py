@@ -64,10 +64,8 @@ class ReplayMemory:
         """A uniform minibatch (with replacement) per seed from the stored transitions."""
         if self.size == 0:
             raise ValueError("cannot sample from an empty replay memory")
-        index = torch.as_tensor(
-            np.stack([g.integers(0, self.size, size=batch_size) for g in self.generators])
-        )
-        rows = torch.arange(len(self.generators))[:, None]
+        index = np.stack([g.integers(0, self.size, size=batch_size) for g in self.generators])
+        rows = self._rows
         return Transitions(
             self.observations[rows, index],
             self.actions[rows, index],

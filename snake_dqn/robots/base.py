@@ -100,6 +100,10 @@ def chain_maps(n_links: int, reference_index: int) -> tuple[np.ndarray, np.ndarr
     return angle_map, centre_map
 
 
+def _broadcast(array: np.ndarray, shape: tuple) -> np.ndarray:
+    return array if array.shape == shape else np.broadcast_to(array, shape)
+
+
 def _check_finite(name: str, value: np.ndarray) -> None:
     if not np.all(np.isfinite(value)):
         raise ValueError(f"{name} must be finite, got {value!r}")
@@ -122,7 +126,18 @@ class KinematicRobot:
 
     def connection(self, alpha: np.ndarray) -> np.ndarray:
         """Local connection A(alpha): (..., n_joints) -> (..., 3, n_joints), with xi = -A alpha_dot."""
+        return self._connection(self._check_alpha(alpha))
+
+    def _connection(self, alpha: np.ndarray) -> np.ndarray:
+        """`connection` without the input checks (the step's hot path); subclasses implement it."""
         raise NotImplementedError
+
+    def _planes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The singular planes (see `singular_planes`) and their normals' lengths, computed once."""
+        if getattr(self, "_cached_planes", None) is None:
+            normals, offsets = self.singular_planes()
+            self._cached_planes = (normals, offsets, np.linalg.norm(normals, axis=1))
+        return self._cached_planes
 
     def link_poses(self, pose, alpha) -> np.ndarray:
         """World poses (x, y, theta) of every link's centre, (..., n_links, 3), for drawing."""
@@ -155,8 +170,8 @@ class KinematicRobot:
                 f"exterior_derivative needs a two-joint robot, this one has n_joints={self.n_joints}"
             )
         alpha = self._check_alpha(alpha)
-        d_alpha1 = self.connection(alpha + np.array([1j * _COMPLEX_STEP, 0.0])).imag / _COMPLEX_STEP
-        d_alpha2 = self.connection(alpha + np.array([0.0, 1j * _COMPLEX_STEP])).imag / _COMPLEX_STEP
+        d_alpha1 = self._connection(alpha + np.array([1j * _COMPLEX_STEP, 0.0])).imag / _COMPLEX_STEP
+        d_alpha2 = self._connection(alpha + np.array([0.0, 1j * _COMPLEX_STEP])).imag / _COMPLEX_STEP
         return d_alpha1[..., :, 1] - d_alpha2[..., :, 0]
 
     def exterior_derivative_grid(self, n: int = 101) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -172,22 +187,20 @@ class KinematicRobot:
 
     def singularity_distance(self, alpha: np.ndarray) -> np.ndarray:
         """Euclidean distance in joint space to the nearest singular configuration (inf if none)."""
-        normals, offsets = self.singular_planes()
+        normals, offsets, scale = self._planes()
         alpha = np.asarray(alpha, dtype=float)
         if len(offsets) == 0:
             return np.full(alpha.shape[:-1], np.inf)
-        signed = (alpha @ normals.T - offsets) / np.linalg.norm(normals, axis=1)
-        return np.min(np.abs(signed), axis=-1)
+        return np.min(np.abs(alpha @ normals.T - offsets) / scale, axis=-1)
 
     def path_singularity_distance(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
         """Smallest singularity distance along the straight joint path from `start` to `end`.
 
         Distance to a hyperplane is linear along a segment, so its minimum is at an end unless the
         segment crosses the plane, where it is zero: exact, no sampling."""
-        normals, offsets = self.singular_planes()
+        normals, offsets, scale = self._planes()
         if len(offsets) == 0:
             return np.full(np.shape(start)[:-1], np.inf)
-        scale = np.linalg.norm(normals, axis=1)
         f0 = (start @ normals.T - offsets) / scale
         f1 = (end @ normals.T - offsets) / scale
         per_plane = np.where(f0 * f1 <= 0.0, 0.0, np.minimum(np.abs(f0), np.abs(f1)))
@@ -197,7 +210,7 @@ class KinematicRobot:
 
     def body_velocity(self, alpha: np.ndarray, alpha_dot: np.ndarray) -> np.ndarray:
         """Kinematic reconstruction equation (Eq. 4): xi = -A(alpha) alpha_dot, (..., 3)."""
-        return -np.einsum("...ij,...j->...i", self.connection(alpha), alpha_dot)
+        return -(self._connection(alpha) @ alpha_dot[..., None])[..., 0]
 
     def _segment_motion(
         self, alpha_start: np.ndarray, alpha_dot: np.ndarray, duration: np.ndarray
@@ -211,7 +224,7 @@ class KinematicRobot:
         nodes, cumulative = _chebyshev_rule(QUADRATURE_NODES)
         times = duration[..., None] * nodes
         alpha = alpha_start[..., None, :] + alpha_dot[..., None, :] * times[..., None]
-        xi = self.body_velocity(alpha, np.broadcast_to(alpha_dot[..., None, :], alpha.shape))
+        xi = self.body_velocity(alpha, alpha_dot[..., None, :])
         theta = duration[..., None] * (xi[..., 2] @ cumulative.T)
         c, s = np.cos(theta), np.sin(theta)
         weights = duration[..., None] * cumulative[-1]
@@ -235,8 +248,8 @@ class KinematicRobot:
         batch = duration.shape
         lower, upper = self.joint_limits[:, 0], self.joint_limits[:, 1]
         bound = np.where(alpha_dot > 0, upper, lower)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            hit_time = np.where(alpha_dot != 0, (bound - alpha) / alpha_dot, np.inf)
+        hit_time = np.full(alpha.shape, np.inf)
+        np.divide(bound - alpha, alpha_dot, out=hit_time, where=alpha_dot != 0)
         hit_time = np.maximum(hit_time, 0.0)
         at_limit = hit_time < duration[..., None]
 
@@ -266,26 +279,24 @@ class KinematicRobot:
         alpha = self._check_alpha(alpha)
         alpha_dot = np.asarray(alpha_dot, dtype=float)
         duration = np.asarray(duration, dtype=float)
-        _check_finite("pose", pose)
-        _check_finite("alpha_dot", alpha_dot)
-        _check_finite("duration", duration)
         if pose.shape[-1:] != (3,):
             raise ValueError(f"pose must have shape (..., 3), got shape {pose.shape}")
         if alpha_dot.shape[-1:] != (self.n_joints,):
             raise ValueError(f"alpha_dot must have shape (..., {self.n_joints}), got shape {alpha_dot.shape}")
+        for name, value in (("pose", pose), ("alpha_dot", alpha_dot), ("duration", duration)):
+            _check_finite(name, value)
         if np.any(duration <= 0):
             raise ValueError(f"duration must be positive, got {duration!r}")
-        batch = np.broadcast_shapes(pose.shape[:-1], alpha.shape[:-1], alpha_dot.shape[:-1], duration.shape)
-        pose = np.broadcast_to(pose, batch + (3,))
-        alpha = np.broadcast_to(alpha, batch + (self.n_joints,))
-        alpha_dot = np.broadcast_to(alpha_dot, batch + (self.n_joints,))
-        duration = np.broadcast_to(duration, batch)
         lower, upper = self.joint_limits[:, 0], self.joint_limits[:, 1]
         if np.any(alpha < lower - 1e-9) or np.any(alpha > upper + 1e-9):
             raise ValueError(
                 f"alpha must lie inside joint_limits {self.joint_limits.tolist()}, got {alpha!r}"
             )
-        alpha = np.clip(alpha, lower, upper)
+        batch = np.broadcast_shapes(pose.shape[:-1], alpha.shape[:-1], alpha_dot.shape[:-1], duration.shape)
+        pose = _broadcast(pose, batch + (3,))
+        alpha = _broadcast(np.clip(alpha, lower, upper), batch + (self.n_joints,))
+        alpha_dot = _broadcast(alpha_dot, batch + (self.n_joints,))
+        duration = _broadcast(duration, batch)
 
         path = self._joint_path(alpha, alpha_dot, duration)
         seg_alpha, seg_alpha_end, seg_velocity, seg_length = (

@@ -62,9 +62,8 @@ class Swimmer(KinematicRobot):
             f"got {reference_link!r}"
         )
 
-    def connection(self, alpha):
+    def _connection(self, alpha):
         """Eq. 5 solved for the connection: A = omega1^-1 omega2 with xi = -A alpha_dot."""
-        alpha = self._check_alpha(alpha)
         L, r = self.link_length, self.drag_ratio
         beta = alpha @ self._link_angle_map.T  # (..., n_links)
         cos_b, sin_b = np.cos(beta), np.sin(beta)

@@ -44,20 +44,20 @@ class WheeledSnake(KinematicRobot):
             f"singularity_margin={self.singularity_margin})"
         )
 
-    def connection(self, alpha):
+    def _connection(self, alpha):
         """Eq. 4: A(alpha) = (1/D) [[R/2 (cos a1 + cos(a1 - a2)), R/2 (1 + cos a1)], [0, 0],
         [sin a1 + sin(a1 - a2), sin a1]], D = sin a1 + sin(a1 - a2) - sin a2."""
-        alpha = self._check_alpha(alpha)
         a1, a2 = alpha[..., 0], alpha[..., 1]
         half = self.link_length / 2.0
-        denominator = np.sin(a1) + np.sin(a1 - a2) - np.sin(a2)
-        zero = np.zeros_like(a1)
-        rows = [
-            [half * (np.cos(a1) + np.cos(a1 - a2)), half * (1.0 + np.cos(a1))],
-            [zero, zero],
-            [np.sin(a1) + np.sin(a1 - a2), np.sin(a1)],
-        ]
-        return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2) / denominator[..., None, None]
+        sin1, cos1 = np.sin(a1), np.cos(a1)
+        sin12 = np.sin(a1 - a2)
+        inverse_d = 1.0 / (sin1 + sin12 - np.sin(a2))
+        A = np.zeros(alpha.shape[:-1] + (3, 2), dtype=alpha.dtype)
+        A[..., 0, 0] = half * (cos1 + np.cos(a1 - a2)) * inverse_d
+        A[..., 0, 1] = half * (1.0 + cos1) * inverse_d
+        A[..., 2, 0] = (sin1 + sin12) * inverse_d
+        A[..., 2, 1] = sin1 * inverse_d
+        return A
 
     def start_shape(self):
         """(-pi/4, pi/4), the released code's start: the centre of the default box."""
