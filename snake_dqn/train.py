@@ -161,10 +161,11 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
                 state_action = online.state_action(batch.observations, batch.actions)
                 q_values, layer_inputs = online.forward(state_action)
                 td_error = target - q_values
-                td_loss = np.mean(td_error**2, axis=1)  # (K,): each seed's own loss
-                # d(td_loss)/dQ; seeds share no parameter, so this is K separate gradients.
+                # The gradient of each seed's loss mean_j (y_j - Q(s_j, a_j))^2 with respect to its Q
+                # values; seeds share no parameter, so this is K separate gradient steps.
                 optimizer.step(online.backward(layer_inputs, -2.0 * td_error / agent.minibatch_size))
                 if (t + 1) % log_every == 0:
+                    td_loss = (td_error**2).mean(axis=1)  # (K,): each seed's own loss
                     for k, writer in enumerate(writers):
                         writer.add_scalar("losses/td_loss", td_loss[k], t + 1)
                         writer.add_scalar("losses/q_values", q_values[k].mean(), t + 1)

@@ -100,7 +100,7 @@ class FastQ:
         d = d_q[..., None]
         for i in range(len(self.weights) - 1, -1, -1):
             x = inputs[i]
-            grads += [np.sum(d, axis=1, keepdims=True), np.swapaxes(x, 1, 2) @ d]  # bias, weight
+            grads += [d.sum(axis=1, keepdims=True), np.swapaxes(x, 1, 2) @ d]  # bias, weight
             if i > 0:
                 d = (d @ np.swapaxes(self.weights[i], 1, 2)) * (x > 0)  # x = relu(previous) here
         return grads[::-1]
@@ -135,8 +135,10 @@ class RMSprop:
     def step(self, grads: list[np.ndarray]) -> None:
         for p, g, v in zip(self.parameters, grads, self.square_avg):
             v *= self.alpha
-            v += (1.0 - self.alpha) * g * g
-            p -= self.lr * g / (np.sqrt(v) + self.eps)
+            v += (1.0 - self.alpha) * (g * g)
+            denominator = np.sqrt(v)
+            denominator += self.eps
+            p -= self.lr * (g / denominator)
 
     def state_dict(self) -> dict:
         return {"square_avg": [torch.from_numpy(v.copy()) for v in self.square_avg]}

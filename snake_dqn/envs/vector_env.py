@@ -50,6 +50,8 @@ class SnakeVectorEnv(VectorEnv):
         self.theta_unwrapped = np.zeros(n)
         self.elapsed = np.zeros(n, dtype=int)
         self._autoreset = np.zeros(n, dtype=bool)
+        self._all_envs = np.ones(n, dtype=bool)
+        self._all_envs.flags.writeable = False
         self._generators = [seeding.np_random()[0] for _ in range(n)]
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
@@ -152,7 +154,8 @@ class SnakeVectorEnv(VectorEnv):
             "at_limit": np.asarray(at_limit),
             "time": self.elapsed * self.t_interval,
         }
-        info.update({f"_{key}": np.ones(self.num_envs, dtype=bool) for key in list(info)})
+        # Every key is present for every env (Gymnasium's "_key" masks), so one read-only mask serves all.
+        info.update({f"_{key}": self._all_envs for key in list(info)})
         return info
 
 

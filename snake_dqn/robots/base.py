@@ -105,7 +105,7 @@ def _broadcast(array: np.ndarray, shape: tuple) -> np.ndarray:
 
 
 def _check_finite(name: str, value: np.ndarray) -> None:
-    if not np.all(np.isfinite(value)):
+    if not np.isfinite(value).all():
         raise ValueError(f"{name} must be finite, got {value!r}")
 
 
@@ -228,9 +228,11 @@ class KinematicRobot:
         theta = duration[..., None] * (xi[..., 2] @ cumulative.T)
         c, s = np.cos(theta), np.sin(theta)
         weights = duration[..., None] * cumulative[-1]
-        dx = np.sum(weights * (c * xi[..., 0] - s * xi[..., 1]), axis=-1)
-        dy = np.sum(weights * (s * xi[..., 0] + c * xi[..., 1]), axis=-1)
-        return np.stack([dx, dy, theta[..., -1]], axis=-1)
+        motion = np.empty(duration.shape + (3,))
+        motion[..., 0] = (weights * (c * xi[..., 0] - s * xi[..., 1])).sum(axis=-1)
+        motion[..., 1] = (weights * (s * xi[..., 0] + c * xi[..., 1])).sum(axis=-1)
+        motion[..., 2] = theta[..., -1]
+        return motion
 
     def joint_path(self, alpha, alpha_dot, duration) -> JointPath:
         """The piecewise-straight joint path of one action: joint velocity `alpha_dot` for `duration`
@@ -261,9 +263,9 @@ class KinematicRobot:
         moving = hit_time[..., None, :] > seg_start[..., :, None]
         seg_velocity = np.where(moving, alpha_dot[..., None, :], 0.0)
         travelled = alpha_dot[..., None, :] * np.minimum(seg_start[..., :, None], hit_time[..., None, :])
-        seg_alpha = np.clip(alpha[..., None, :] + travelled, lower, upper)
+        seg_alpha = np.minimum(np.maximum(alpha[..., None, :] + travelled, lower), upper)
         seg_length = seg_end - seg_start
-        seg_alpha_end = np.clip(seg_alpha + seg_velocity * seg_length[..., None], lower, upper)
+        seg_alpha_end = np.minimum(np.maximum(seg_alpha + seg_velocity * seg_length[..., None], lower), upper)
 
         return JointPath(seg_alpha, seg_alpha_end, seg_velocity, seg_length, at_limit)
 
@@ -285,16 +287,16 @@ class KinematicRobot:
             raise ValueError(f"alpha_dot must have shape (..., {self.n_joints}), got shape {alpha_dot.shape}")
         for name, value in (("pose", pose), ("alpha_dot", alpha_dot), ("duration", duration)):
             _check_finite(name, value)
-        if np.any(duration <= 0):
+        if (duration <= 0).any():
             raise ValueError(f"duration must be positive, got {duration!r}")
         lower, upper = self.joint_limits[:, 0], self.joint_limits[:, 1]
-        if np.any(alpha < lower - 1e-9) or np.any(alpha > upper + 1e-9):
+        if (alpha < lower - 1e-9).any() or (alpha > upper + 1e-9).any():
             raise ValueError(
                 f"alpha must lie inside joint_limits {self.joint_limits.tolist()}, got {alpha!r}"
             )
         batch = np.broadcast_shapes(pose.shape[:-1], alpha.shape[:-1], alpha_dot.shape[:-1], duration.shape)
         pose = _broadcast(pose, batch + (3,))
-        alpha = _broadcast(np.clip(alpha, lower, upper), batch + (self.n_joints,))
+        alpha = _broadcast(np.minimum(np.maximum(alpha, lower), upper), batch + (self.n_joints,))
         alpha_dot = _broadcast(alpha_dot, batch + (self.n_joints,))
         duration = _broadcast(duration, batch)
 
@@ -317,14 +319,10 @@ class KinematicRobot:
         # Chain the segments: each one's motion is expressed in the frame where it starts.
         heading = np.cumsum(local[..., 2], axis=-1) - local[..., 2]
         c, s = np.cos(heading), np.sin(heading)
-        net = np.stack(
-            [
-                np.sum(c * local[..., 0] - s * local[..., 1], axis=-1),
-                np.sum(s * local[..., 0] + c * local[..., 1], axis=-1),
-                np.sum(local[..., 2], axis=-1),
-            ],
-            axis=-1,
-        )
+        net = np.empty(batch + (3,))
+        net[..., 0] = (c * local[..., 0] - s * local[..., 1]).sum(axis=-1)
+        net[..., 1] = (s * local[..., 0] + c * local[..., 1]).sum(axis=-1)
+        net[..., 2] = local[..., 2].sum(axis=-1)
         end_pose = se2_compose(pose, net)
         end_pose[..., 2] = wrap_angle(end_pose[..., 2])
         end_pose = np.where(rejected[..., None], pose, end_pose)
@@ -341,8 +339,8 @@ class KinematicRobot:
 
     def _check_alpha(self, alpha) -> np.ndarray:
         alpha = np.asarray(alpha)
-        if not np.iscomplexobj(alpha):
-            alpha = alpha.astype(float)
+        if not np.iscomplexobj(alpha):  # complex input comes from the complex-step derivative
+            alpha = np.asarray(alpha, dtype=float)
         if alpha.shape[-1:] != (self.n_joints,):
             raise ValueError(f"alpha must have shape (..., {self.n_joints}), got shape {alpha.shape}")
         _check_finite("alpha", alpha)
