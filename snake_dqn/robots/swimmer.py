@@ -40,6 +40,9 @@ class Swimmer(KinematicRobot):
         self.reference_index = self._reference_index(reference_link)
         self.joint_limits = validate_joint_limits(joint_limits, self.n_joints)
         self._link_angle_map, self._centre_map = chain_maps(self.n_links, self.reference_index)
+        # The drag wrench per unit body velocity of one link, in its own frame: k diag(L, r L, r L^3/12).
+        L = self.link_length
+        self._drag = self.drag_coefficient * np.array([L, self.drag_ratio * L, self.drag_ratio * L**3 / 12.0])
 
     def __repr__(self) -> str:
         return (
@@ -63,31 +66,29 @@ class Swimmer(KinematicRobot):
         )
 
     def _connection(self, alpha):
-        """Eq. 5 solved for the connection: A = omega1^-1 omega2 with xi = -A alpha_dot."""
-        L, r = self.link_length, self.drag_ratio
-        beta = alpha @ self._link_angle_map.T  # (..., n_links)
-        cos_b, sin_b = np.cos(beta), np.sin(beta)
-        heading = np.stack([cos_b, sin_b], axis=-1)  # (..., n_links, 2)
-        centre = (L / 2.0) * np.einsum("im,...md->...id", self._centre_map, heading)
-        # d centre_i / d alpha_k = sum_m C_im (L/2) J e(beta_m) B_mk, with J e = (-sin, cos).
-        turned = np.stack([-sin_b, cos_b], axis=-1)
-        d_centre = (L / 2.0) * np.einsum(
-            "im,...md,mk->...idk", self._centre_map, turned, self._link_angle_map
-        )
+        """Eq. 5 solved for the connection: A = omega1^-1 omega2 with xi = -A alpha_dot.
 
-        # Link-frame velocity = M_i xi + J_i alpha_dot, M_i = Ad of the link pose inverse:
-        # v_link = R_i^T (v + omega J p_i + d p_i/d alpha alpha_dot), omega_link = omega + B_i alpha_dot.
-        rot_t = np.stack([np.stack([cos_b, sin_b], -1), np.stack([-sin_b, cos_b], -1)], -2)  # R_i^T
-        point_velocity = np.stack([-centre[..., 1], centre[..., 0]], axis=-1)  # J p_i
-        frame_part = np.concatenate([np.broadcast_to(np.eye(2), rot_t.shape), point_velocity[..., None]], -1)
+        Link i (angle beta_i, centre p_i in the reference frame) moves in its own frame with
+        M_i xi + J_i alpha_dot, where M_i = Ad of the inverse link pose,
+        v_link = R_i^T (v + omega J p_i + dp_i/dalpha alpha_dot), omega_link = omega + B_i alpha_dot;
+        its drag wrench -K (M_i xi + J_i alpha_dot) seen in the reference frame is M_i^T of that, and
+        the wrenches sum to zero: omega1 = sum M_i^T K M_i, omega2 = sum M_i^T K J_i."""
+        half = self.link_length / 2.0
+        beta = alpha @ self._link_angle_map.T  # (..., n_links)
+        c, s = np.cos(beta), np.sin(beta)
+        px, py = half * (c @ self._centre_map.T), half * (s @ self._centre_map.T)
+        # dp_i/dalpha_k = sum_m C_im (L/2) (-sin beta_m, cos beta_m) B_mk
+        dpx = -half * np.einsum("im,...m,mk->...ik", self._centre_map, s, self._link_angle_map)
+        dpy = half * np.einsum("im,...m,mk->...ik", self._centre_map, c, self._link_angle_map)
         M = np.zeros(beta.shape + (3, 3), dtype=beta.dtype)
-        M[..., :2, :] = rot_t @ frame_part
+        M[..., 0, 0], M[..., 0, 1], M[..., 0, 2] = c, s, s * px - c * py
+        M[..., 1, 0], M[..., 1, 1], M[..., 1, 2] = -s, c, c * px + s * py
         M[..., 2, 2] = 1.0
-        J = np.zeros(beta.shape + (3, self.n_joints), dtype=beta.dtype)
-        J[..., :2, :] = rot_t @ d_centre
+        J = np.empty(beta.shape + (3, self.n_joints), dtype=beta.dtype)
+        J[..., 0, :] = c[..., None] * dpx + s[..., None] * dpy
+        J[..., 1, :] = c[..., None] * dpy - s[..., None] * dpx
         J[..., 2, :] = self._link_angle_map
-        drag = self.drag_coefficient * np.array([L, r * L, r * L**3 / 12.0])
-        MtK = np.swapaxes(M, -1, -2) * drag  # M_i^T K (K diagonal)
-        omega1 = np.sum(MtK @ M, axis=-3)
-        omega2 = np.sum(MtK @ J, axis=-3)
+        MtK = np.swapaxes(M, -1, -2) * self._drag  # M_i^T K, K diagonal
+        omega1 = (MtK @ M).sum(axis=-3)
+        omega2 = (MtK @ J).sum(axis=-3)
         return np.linalg.solve(omega1, omega2)
