@@ -56,7 +56,8 @@ def fig3_wheeled_exterior_derivative(robot, loop: np.ndarray | None, path_stem: 
         bound = np.nanmax(np.abs(values))
         mesh = ax.pcolormesh(a1, a2, values, cmap="RdBu_r", vmin=-bound, vmax=bound, shading="auto")
         ax.contour(a1, a2, values, levels=9, colors="k", linewidths=0.4)
-        fig.colorbar(mesh, ax=ax, label=rf"$\frac{{1}}{{{c:g}}}\arctan({c:g}\, dA_{COMPONENTS[component]})$")
+        label = rf"$\arctan(c\, dA_{COMPONENTS[component]})/c$, c = {c:g}"
+        fig.colorbar(mesh, ax=ax, label=label)
         if loop is not None:
             _draw_loop(ax, loop, "tab:orange", "learned forward gait")
         ax.set_xlabel(r"$\alpha_1$ (rad)")
@@ -64,7 +65,7 @@ def fig3_wheeled_exterior_derivative(robot, loop: np.ndarray | None, path_stem: 
         ax.set_title(rf"wheeled robot: $dA_{COMPONENTS[component]}$")
         ax.set_aspect("equal")
     if loop is not None:
-        axes[0].legend(loc="upper right")
+        fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center")
     return save(fig, path_stem)
 
 
@@ -108,7 +109,7 @@ def fig5_swimmer_contours(robot, loops: list[tuple[str, np.ndarray, str]], path_
         ax.set_aspect("equal")
     axes[0].set_ylabel(r"$\alpha_2$ (rad)")
     if loops:
-        axes[0].legend(loc="lower left")
+        fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=len(loops))
     return save(fig, path_stem)
 
 
