@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-fig5 grid-search long-run clean
+.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -58,6 +58,11 @@ reproduce-table1: install  ## the paper's Table 1, Figs. 3-5 and the t_interval 
 	echo "  results/table1/table1.md (.csv, seeds.csv), fig3_wheeled_dA, fig4_gaits, fig5_swimmer_dA (.png, .pdf)"; \
 	echo "  results/tinterval/tinterval.md, tinterval_curves.png"; \
 	echo "  TensorBoard: $(BIN)/tensorboard --logdir results/table1/runs"
+
+reproduce-tuned: install  ## Table 1 with the tuned config (lr 1e-3, C_update 100): results/table1_tuned/
+	rm -rf results/table1_tuned/runs
+	$(BIN)/python -m snake_dqn.train +experiment=table1_tuned n_seeds=$(SEEDS) || echo "!! some jobs failed"
+	$(BIN)/python -m snake_dqn.report table1 --runs results/table1_tuned/runs --out results/table1_tuned
 
 reproduce-fig5: install  ## the t_interval study alone: results/tinterval/ (SEEDS=5)
 	rm -rf results/tinterval/runs
