@@ -100,9 +100,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     if start == 0:
         text = "```yaml\n" + OmegaConf.to_yaml(cfg) + "```"
         for writer, seed in zip(writers, seeds):
-            writer.add_text(
-                "hyperparameters", text.replace("seed: ", f"seed: {seed} # run seed; config seed: ")
-            )
+            writer.add_text("hyperparameters", f"This learner's seed: {seed}\n\n{text}")
 
     def save_checkpoint(iteration: int) -> None:
         state = {
