@@ -78,8 +78,8 @@ class Swimmer(KinematicRobot):
         c, s = np.cos(beta), np.sin(beta)
         px, py = half * (c @ self._centre_map.T), half * (s @ self._centre_map.T)
         # dp_i/dalpha_k = sum_m C_im (L/2) (-sin beta_m, cos beta_m) B_mk
-        dpx = -half * np.einsum("im,...m,mk->...ik", self._centre_map, s, self._link_angle_map)
-        dpy = half * np.einsum("im,...m,mk->...ik", self._centre_map, c, self._link_angle_map)
+        dpx = -half * (self._centre_map @ (s[..., :, None] * self._link_angle_map))
+        dpy = half * (self._centre_map @ (c[..., :, None] * self._link_angle_map))
         M = np.zeros(beta.shape + (3, 3), dtype=beta.dtype)
         M[..., 0, 0], M[..., 0, 1], M[..., 0, 2] = c, s, s * px - c * py
         M[..., 1, 0], M[..., 1, 1], M[..., 1, 2] = -s, c, c * px + s * py
@@ -88,7 +88,29 @@ class Swimmer(KinematicRobot):
         J[..., 0, :] = c[..., None] * dpx + s[..., None] * dpy
         J[..., 1, :] = c[..., None] * dpy - s[..., None] * dpx
         J[..., 2, :] = self._link_angle_map
+        # The sums over links as one matmul each: sum_i X_i Y_i = [X_1 ... X_n] @ [Y_1; ...; Y_n].
+        batch, n = beta.shape[:-1], self.n_links
         MtK = np.swapaxes(M, -1, -2) * self._drag  # M_i^T K, K diagonal
-        omega1 = (MtK @ M).sum(axis=-3)
-        omega2 = (MtK @ J).sum(axis=-3)
-        return np.linalg.solve(omega1, omega2)
+        stacked_MtK = np.swapaxes(MtK, -3, -2).reshape(batch + (3, 3 * n))
+        omega1 = stacked_MtK @ M.reshape(batch + (3 * n, 3))
+        omega2 = stacked_MtK @ J.reshape(batch + (3 * n, self.n_joints))
+        return solve_symmetric_3x3(omega1, omega2)
+
+
+def solve_symmetric_3x3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a^-1 b for symmetric 3x3 matrices a (..., 3, 3) by the adjugate: a handful of elementwise
+    operations instead of a batched LAPACK call, whose per-matrix overhead dominates at this size.
+    omega1 is a sum of M^T K M with K positive, so it is positive definite and det > 0."""
+    a00, a01, a02 = a[..., 0, 0], a[..., 0, 1], a[..., 0, 2]
+    a11, a12, a22 = a[..., 1, 1], a[..., 1, 2], a[..., 2, 2]
+    c00 = a11 * a22 - a12 * a12
+    c01 = a02 * a12 - a01 * a22
+    c02 = a01 * a12 - a02 * a11
+    c11 = a00 * a22 - a02 * a02
+    c12 = a01 * a02 - a00 * a12
+    c22 = a00 * a11 - a01 * a01
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    adjugate = np.stack(
+        [np.stack([c00, c01, c02], -1), np.stack([c01, c11, c12], -1), np.stack([c02, c12, c22], -1)], -2
+    )
+    return (adjugate @ b) / det[..., None, None]
