@@ -15,4 +15,4 @@ hydra:
   job:
     config:
       override_dirname:
-        exclude_keys: [resume, progress]
+        exclude_keys: [resume, progress, experiment]
