@@ -138,17 +138,30 @@ def lattice(robot: KinematicRobot, values: np.ndarray, t_interval: float, start:
     return np.array(states), np.array(next_state), np.array(motion)
 
 
-def simple_cycles(next_state: np.ndarray, max_length: int):
+#: The most partial paths the cycle search may walk before it gives up (a few seconds of work).
+MAX_SEARCH_PATHS = 2_000_000
+
+
+def simple_cycles(next_state: np.ndarray, max_length: int, max_paths: int = MAX_SEARCH_PATHS):
     """Every simple cycle (no state twice) of the move graph up to `max_length` actions, as
-    (start state, action list). Moves between the same two states with the same motion are kept
-    once by the caller's scoring, not here: the graph has at most n_states * n_actions edges."""
+    (start state, action list); each cycle once, from its lowest-numbered state.
+
+    The count grows like n_actions^max_length: past `max_paths` partial paths it stops with a
+    ValueError rather than run for hours (a t_interval of 1 s makes an 81-state lattice)."""
     n_states = len(next_state)
-    cycles = []
+    moves = np.asarray(next_state).tolist()  # Python ints: the visited set is an unbounded bitmask
+    cycles, walked = [], 0
     for first in range(n_states):
         stack = [(first, [], 1 << first)]
         while stack:
             node, actions, visited = stack.pop()
-            for action, target in enumerate(next_state[node]):
+            walked += 1
+            if walked > max_paths:
+                raise ValueError(
+                    f"max_length={max_length} on a lattice of {n_states} joint states needs more than "
+                    f"{max_paths} partial paths; pass a smaller max_length"
+                )
+            for action, target in enumerate(moves[node]):
                 if target == first and (actions or target == node):
                     cycles.append((first, actions + [action]))
                 elif target > first and not visited >> target & 1 and len(actions) + 1 < max_length:

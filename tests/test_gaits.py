@@ -97,3 +97,10 @@ def test_best_gait_symmetry_and_oscillations():
     rewards = [mean_step_reward(robot, reward, o.start, o.velocities, 2.0, 200.0) for o in oscillations]
     assert max(rewards) == pytest.approx(1.0)
     assert mean_step_reward(robot, reward, forward.start, forward.velocities, 2.0, 200.0) > 1.0
+
+
+def test_best_gait_refuses_a_search_too_large_to_finish():
+    with pytest.raises(ValueError, match="max_length=10 on a lattice of 81 joint states"):
+        best_gait(Swimmer(), "forward", t_interval=1.0)
+    small, _ = best_gait(Swimmer(), "forward", t_interval=1.0, max_length=4)
+    assert small.score > 0 and len(small.actions) <= 4
