@@ -25,7 +25,8 @@ def greedy_rollout(network: QNetwork | FastQ, env_kwargs: dict, duration: float)
 
     Returns arrays with a leading seed axis: t (n+1,), x, y, theta (unwrapped), alpha (K, n+1, n_joints),
     action (K, n+1; -1 at t = 0) and rejected (K, n+1)."""
-    k = network.weights[0].shape[0]  # QNetwork or FastQ
+    network = network if isinstance(network, FastQ) else FastQ(network)
+    k = network.weights[0].shape[0]
     env = SnakeVectorEnv(k, max_episode_steps=None, **env_kwargs)
     n_steps = max(1, int(round(duration / env.t_interval)))
     obs, info = env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.0})

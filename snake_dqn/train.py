@@ -32,7 +32,7 @@ from tqdm import tqdm
 from .config import AgentConfig, ConfigError, env_kwargs, register_configs, run_seeds, validate
 from .dqn import FastQ, QNetwork, ReplayMemory, RMSprop, epsilon_at
 from .envs import SnakeVectorEnv
-from .evaluation import displacement, greedy_rollout, write_gait_figure, write_rollout_csv
+from .evaluation import displacement, greedy_actions, greedy_rollout, write_gait_figure, write_rollout_csv
 from .io import atomic_write, write_json
 
 CHECKPOINT = "checkpoint.pt"
@@ -40,7 +40,7 @@ CHECKPOINT = "checkpoint.pt"
 
 def select_actions(q: FastQ, obs: np.ndarray, epsilon: float, rngs: list[np.random.Generator]) -> np.ndarray:
     """Epsilon-greedy per seed: each seed draws from its own generator, in the same order every time."""
-    greedy = q.all_q_values(obs[:, None, :])[:, 0].argmax(axis=-1)
+    greedy = greedy_actions(q, obs)
     explore = np.array([rng.random() < epsilon for rng in rngs])
     random = np.array([rng.integers(len(q.action_values)) if e else -1 for rng, e in zip(rngs, explore)])
     return np.where(explore, random, greedy)

@@ -10,7 +10,6 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ..robots import wrap_angle
 from .snake_env import SnakeEnv, sample_alpha
 
 
@@ -146,7 +145,7 @@ class SnakeVectorEnv(VectorEnv):
         info = {
             "x": self.pose[:, 0].copy(),
             "y": self.pose[:, 1].copy(),
-            "theta": wrap_angle(self.pose[:, 2]),
+            "theta": self.pose[:, 2].copy(),  # already wrapped by reset and step
             "theta_unwrapped": self.theta_unwrapped.copy(),
             "dx": np.asarray(dx, dtype=float),
             "dtheta": np.asarray(dtheta, dtype=float),
