@@ -37,9 +37,8 @@ class TaskConfig:
     c1: float = 10.0  #: weight of delta_x (Eq. 8) or delta_theta (Eq. 10)
     c2: float = 10.0  #: weight of the zero-displacement penalty P0
     c3: float = 1.0  #: weight of R_theta (Eq. 9), translation only
-    eval_duration: float = (
-        MISSING  #: seconds of a greedy evaluation rollout (§5.1: 200 translation, 400 rotation)
-    )
+    #: seconds of a greedy evaluation rollout (§5.1: 200 translation, 400 rotation)
+    eval_duration: float = MISSING
 
 
 @dataclass
