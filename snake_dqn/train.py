@@ -255,7 +255,11 @@ def _after_config_error(run_dir: Path, error: ConfigError, multirun: bool) -> No
         shutil.rmtree(run_dir)
 
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="train")
+# An absolute path, so `python -m snake_dqn.train` and the `snake-dqn-train` script both find conf/.
+CONFIG_DIR = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+@hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="train")
 def main(cfg: DictConfig) -> None:
     hydra_cfg = HydraConfig.get()
     run_dir = Path(hydra_cfg.runtime.output_dir)

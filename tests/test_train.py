@@ -188,3 +188,20 @@ def test_evaluate_a_saved_run(tmp_path):
     assert first_40s["dx"] == pytest.approx(saved["eval"]["dx"])
     with pytest.raises(ValueError, match="run_dir"):
         evaluate_run(tmp_path / "missing")
+
+
+def test_console_scripts_work_from_any_directory(tmp_path):
+    scripts = Path(sys.executable).parent
+    shown = subprocess.run(
+        [str(scripts / "snake-dqn-train"), "robot=wheeled", "--cfg", "job"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert shown.returncode == 0, shown.stderr
+    assert "name: wheeled" in shown.stdout
+    usage = subprocess.run(
+        [str(scripts / "snake-dqn-evaluate")], cwd=tmp_path, capture_output=True, text=True, timeout=120
+    )
+    assert usage.returncode != 0 and "run_dir=PATH" in usage.stderr
