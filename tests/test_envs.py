@@ -1,5 +1,7 @@
 """The Gymnasium environments of §4.1: spaces, rewards (Eqs. 8-10), registration, batching."""
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -185,3 +187,11 @@ def test_bad_actions_and_reset_options():
     vector.reset(seed=0)
     with pytest.raises(ValueError, match="actions"):
         vector.step(np.array([0, 9]))
+
+
+def test_readme_gymnasium_example_runs():
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    example = readme.split("```python\n", 1)[1].split("```", 1)[0]
+    namespace = {}
+    exec(compile(example, "README.md", "exec"), namespace)
+    assert namespace["obs"].shape == (3,) and "dx" in namespace["info"]
