@@ -12,7 +12,6 @@ replay sampling and initial weights).
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import json
 import shutil
@@ -70,10 +69,11 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     # Initialise replay memory D to capacity N_memory; Q and Q-hat with random weights, theta- = theta.
     memory = ReplayMemory(agent.memory_size, obs_dim, seeds)
     q = QNetwork(obs_dim, torch.as_tensor(env.action_values), tuple(agent.hidden), seeds)
-    q_target = copy.deepcopy(q)
+    q_target = QNetwork(obs_dim, torch.as_tensor(env.action_values), tuple(agent.hidden), seeds)
+    q_target.load_state_dict(q.state_dict())
     # The loop works on numpy views of both networks' parameters (FastQ): same weights, less overhead.
     online, target_net = FastQ(q), FastQ(q_target)
-    optimizer = RMSprop(online.parameters, lr=agent.lr, alpha=agent.rmsprop_alpha, eps=agent.rmsprop_eps)
+    optimizer = RMSprop(online.flat, lr=agent.lr, alpha=agent.rmsprop_alpha, eps=agent.rmsprop_eps)
     explore_rngs = [np.random.default_rng([s, 0xE95]) for s in seeds]
     progress = {"iteration": 0, "wall_seconds": 0.0, "episode_returns": [], "eval_history": []}
     episode_return = np.zeros(len(seeds))

@@ -83,7 +83,7 @@ def test_hand_written_forward_and_backward_match_autograd():
     (q * weights).sum().backward()
     q_fast, inputs = fast.forward(x.numpy())
     np.testing.assert_allclose(q_fast, q.detach().numpy(), rtol=1e-5, atol=1e-6)
-    grads = fast.backward(inputs, weights.numpy())
+    grads = fast.split(fast.backward(inputs, weights.numpy()))
     autograd = [p.grad.numpy() for layer in zip(net.weights, net.biases) for p in layer]
     assert [g.shape for g in grads] == [g.shape for g in autograd]
     for mine, theirs in zip(grads, autograd):
@@ -99,13 +99,17 @@ def test_numpy_views_share_the_torch_parameters():
     fast = FastQ(net)
     fast.weights[0][0, 0, 0] = 123.0
     assert net.weights[0][0, 0, 0].item() == 123.0
+    fast.flat[-1] = -7.0  # the flat buffer is the last layer's bias at its end
+    assert net.biases[-1].flatten()[-1].item() == -7.0
+    net.load_state_dict(paper_network([5]).state_dict())  # loading keeps the shared memory
+    np.testing.assert_array_equal(fast.weights[0], net.weights[0].detach().numpy())
 
 
 def test_hand_written_rmsprop_matches_torch():
     reference, mine = paper_network([4, 5]), paper_network([4, 5])
     torch_opt = torch.optim.RMSprop(reference.parameters(), lr=2e-4, alpha=0.9, eps=1e-7)
     fast = FastQ(mine)
-    opt = RMSprop(fast.parameters, lr=2e-4, alpha=0.9, eps=1e-7)
+    opt = RMSprop(fast.flat, lr=2e-4, alpha=0.9, eps=1e-7)
     generator = torch.Generator().manual_seed(2)
     for _ in range(50):
         x = torch.randn(2, 8, 5, generator=generator)
@@ -118,10 +122,9 @@ def test_hand_written_rmsprop_matches_torch():
     for a, b in zip(reference.parameters(), mine.parameters()):
         np.testing.assert_allclose(a.detach().numpy(), b.detach().numpy(), rtol=1e-4, atol=1e-6)
     assert not torch.equal(reference.weights[0], paper_network([4, 5]).weights[0])  # it did train
-    restored = RMSprop([p.copy() for p in fast.parameters], lr=2e-4, alpha=0.9, eps=1e-7)
+    restored = RMSprop(fast.flat.copy(), lr=2e-4, alpha=0.9, eps=1e-7)
     restored.load_state_dict(opt.state_dict())
-    for a, b in zip(restored.square_avg, opt.square_avg):
-        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(restored.square_avg, opt.square_avg)
 
 
 def test_epsilon_schedule():

@@ -23,10 +23,17 @@ class QNetwork(nn.Module):
         super().__init__()
         self.register_buffer("action_values", torch.as_tensor(action_values, dtype=torch.float32))
         sizes = [obs_dim + self.action_values.shape[1], *hidden, 1]
-        weights, biases = [], []
+        shapes = []
         for fan_in, fan_out in zip(sizes[:-1], sizes[1:]):
-            weights.append(nn.Parameter(torch.empty(len(seeds), fan_in, fan_out)))
-            biases.append(nn.Parameter(torch.empty(len(seeds), 1, fan_out)))
+            shapes += [(len(seeds), fan_in, fan_out), (len(seeds), 1, fan_out)]
+        # Every parameter is a view into one flat buffer, so the optimizer and the target copy are a
+        # few operations on one array (FastQ, RMSprop) instead of a few per parameter.
+        self.flat = torch.zeros(sum(math.prod(shape) for shape in shapes))
+        views, offset = [], 0
+        for shape in shapes:
+            views.append(nn.Parameter(self.flat[offset : offset + math.prod(shape)].view(shape)))
+            offset += math.prod(shape)
+        weights, biases = views[0::2], views[1::2]
         for k, seed in enumerate(seeds):
             generator = torch.Generator().manual_seed(int(seed))
             with torch.no_grad():
@@ -75,13 +82,21 @@ class FastQ:
     """
 
     def __init__(self, network: QNetwork):
+        self.flat = network.flat.numpy()
         self.weights = [w.detach().numpy() for w in network.weights]
         self.biases = [b.detach().numpy() for b in network.biases]
         self.action_values = network.action_values.numpy()
+        self.grad = np.zeros_like(self.flat)
+        self._grad_weights, self._grad_biases = self.split(self.grad)[0::2], self.split(self.grad)[1::2]
 
-    @property
-    def parameters(self) -> list[np.ndarray]:
-        return [p for layer in zip(self.weights, self.biases) for p in layer]
+    def split(self, flat: np.ndarray) -> list[np.ndarray]:
+        """Views of a flat array (laid out like `flat`) shaped as weight 0, bias 0, weight 1, ..."""
+        views, offset = [], 0
+        for w, b in zip(self.weights, self.biases):
+            for p in (w, b):
+                views.append(flat[offset : offset + p.size].reshape(p.shape))
+                offset += p.size
+        return views
 
     def forward(self, x: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
         """(K, N, n_in) -> Q (K, N), and each layer's input (kept for the backward pass)."""
@@ -94,16 +109,17 @@ class FastQ:
                 x = np.maximum(x, 0.0)
         return x[..., 0], inputs
 
-    def backward(self, inputs: list[np.ndarray], d_q: np.ndarray) -> list[np.ndarray]:
-        """Gradients (in `parameters` order) of sum(d_q * Q) with respect to every weight and bias."""
-        grads = []
+    def backward(self, inputs: list[np.ndarray], d_q: np.ndarray) -> np.ndarray:
+        """The gradient of sum(d_q * Q) with respect to every weight and bias, written into and
+        returned as the flat array `grad` (laid out like `flat`; `split` gives each parameter's)."""
         d = d_q[..., None]
         for i in range(len(self.weights) - 1, -1, -1):
             x = inputs[i]
-            grads += [d.sum(axis=1, keepdims=True), np.swapaxes(x, 1, 2) @ d]  # bias, weight
+            np.sum(d, axis=1, keepdims=True, out=self._grad_biases[i])
+            np.matmul(np.swapaxes(x, 1, 2), d, out=self._grad_weights[i])
             if i > 0:
                 d = (d @ np.swapaxes(self.weights[i], 1, 2)) * (x > 0)  # x = relu(previous) here
-        return grads[::-1]
+        return self.grad
 
     def state_action(self, obs: np.ndarray, actions: np.ndarray) -> np.ndarray:
         return np.concatenate([obs, self.action_values[actions]], axis=-1)
@@ -119,30 +135,28 @@ class FastQ:
         return q.reshape(k, b, n)
 
     def copy_from(self, other: FastQ) -> None:
-        for mine, theirs in zip(self.parameters, other.parameters):
-            np.copyto(mine, theirs)
+        np.copyto(self.flat, other.flat)
 
 
 class RMSprop:
-    """RMSprop exactly as torch.optim.RMSprop without momentum or centering, on numpy parameters:
-    v <- alpha v + (1 - alpha) g^2;  p <- p - lr g / (sqrt(v) + eps). Elementwise, so one optimizer
-    over seed-stacked parameters is K independent optimizers."""
+    """RMSprop exactly as torch.optim.RMSprop without momentum or centering, on a flat numpy array of
+    parameters: v <- alpha v + (1 - alpha) g^2;  p <- p - lr g / (sqrt(v) + eps). Elementwise, so one
+    optimizer over seed-stacked parameters is K independent optimizers."""
 
-    def __init__(self, parameters: list[np.ndarray], lr: float, alpha: float, eps: float):
+    def __init__(self, parameters: np.ndarray, lr: float, alpha: float, eps: float):
         self.parameters, self.lr, self.alpha, self.eps = parameters, lr, alpha, eps
-        self.square_avg = [np.zeros_like(p) for p in parameters]
+        self.square_avg = np.zeros_like(parameters)
 
-    def step(self, grads: list[np.ndarray]) -> None:
-        for p, g, v in zip(self.parameters, grads, self.square_avg):
-            v *= self.alpha
-            v += (1.0 - self.alpha) * (g * g)
-            denominator = np.sqrt(v)
-            denominator += self.eps
-            p -= self.lr * (g / denominator)
+    def step(self, grad: np.ndarray) -> None:
+        v = self.square_avg
+        v *= self.alpha
+        v += (1.0 - self.alpha) * (grad * grad)
+        denominator = np.sqrt(v)
+        denominator += self.eps
+        self.parameters -= self.lr * (grad / denominator)
 
     def state_dict(self) -> dict:
-        return {"square_avg": [torch.from_numpy(v.copy()) for v in self.square_avg]}
+        return {"square_avg": torch.from_numpy(self.square_avg.copy())}
 
     def load_state_dict(self, state: dict) -> None:
-        for v, saved in zip(self.square_avg, state["square_avg"]):
-            np.copyto(v, saved.numpy())
+        np.copyto(self.square_avg, state["square_avg"].numpy())
