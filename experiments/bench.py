@@ -151,9 +151,14 @@ def main() -> None:
             print(f"| {label} | {micros:.1f} | {speedup:.1f}x | {err:.2e} | {acc} |")
 
     iterations = 1000 if args.quick else args.iterations
-    ours = snake_dqn_iteration(iterations)
-    sb3 = sb3_iteration(iterations)
-    print(f"\n### 2. One Algorithm 1 iteration ({iterations} iterations, wheeled forward, one seed)\n")
+    # The fastest of three runs each: timing noise on a shared machine only ever adds time.
+    repeats = 1 if args.quick else 3
+    ours = min(snake_dqn_iteration(iterations) for _ in range(repeats))
+    sb3 = min(sb3_iteration(iterations) for _ in range(repeats))
+    print(
+        f"\n### 2. One Algorithm 1 iteration ({iterations} iterations, wheeled forward, one seed, "
+        f"fastest of {repeats} runs)\n"
+    )
     print("| implementation | time per iteration (us) | ratio to Stable-Baselines3 |")
     print("|---|---:|---:|")
     print(f"| snake_dqn | {ours * 1e6:.1f} | {ours / sb3:.3f}x |")
@@ -164,7 +169,7 @@ def main() -> None:
     print("|---:|---:|---:|")
     batch_iterations = 500 if args.quick else 1000
     for k in (1, 8, 32, 128):
-        per = snake_dqn_iteration(batch_iterations, n_seeds=k)
+        per = min(snake_dqn_iteration(batch_iterations, n_seeds=k) for _ in range(repeats))
         print(f"| {k} | {per * 1e6:.1f} | {per / sb3:.4f}x (1/{sb3 / per:.0f}) |")
 
     print("\n### 4. Memory\n")
