@@ -63,14 +63,14 @@ def sample_steps(robot, duration, n, rng):
 
 
 def best_time(fn, repeats: int) -> float:
-    """Median seconds per call over `repeats` calls (after one warm-up call)."""
+    """The fastest of `repeats` calls, in seconds (after one warm-up call): noise only adds time."""
     fn()
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
         fn()
         times.append(time.perf_counter() - start)
-    return float(np.median(times))
+    return float(np.min(times))
 
 
 def error(a, b):
