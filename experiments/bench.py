@@ -30,21 +30,11 @@ import torch
 sys.path.insert(0, str(Path(__file__).parent))
 import bench_step  # noqa: E402
 
+from snake_dqn.config import compose_train_config  # noqa: E402
 from snake_dqn.robots import Swimmer, WheeledSnake  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 ENV_ID = "snake_dqn/WheeledSnake-v0"
-
-
-def compose(overrides):
-    from hydra import compose as hydra_compose
-    from hydra import initialize_config_dir
-
-    from snake_dqn.config import register_configs
-
-    register_configs()
-    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
-        return hydra_compose(config_name="train", overrides=list(overrides))
 
 
 def snake_dqn_iteration(iterations: int, n_seeds: int = 1) -> float:
@@ -52,7 +42,7 @@ def snake_dqn_iteration(iterations: int, n_seeds: int = 1) -> float:
     from snake_dqn.train import train
 
     episodes = max(1, iterations // 500)
-    cfg = compose(
+    cfg = compose_train_config(
         [
             "robot=wheeled",
             "task=forward",

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
@@ -78,8 +79,22 @@ class TrainConfig:
     write_gait_figure: bool = True  #: gait.png at the end of training
 
 
+#: conf/ at the top of the repository, as an absolute path (Hydra apps and scripts find it anywhere).
+CONFIG_DIR = str(Path(__file__).resolve().parents[1] / "conf")
+
+
 def register_configs() -> None:
     ConfigStore.instance().store(name="train_schema", node=TrainConfig)
+
+
+def compose_train_config(overrides=()) -> DictConfig:
+    """The training config as `python -m snake_dqn.train OVERRIDES` would compose it, for scripts,
+    notebooks and tests (no Hydra app, no run directory)."""
+    from hydra import compose, initialize_config_dir
+
+    register_configs()
+    with initialize_config_dir(config_dir=CONFIG_DIR, version_base="1.3"):
+        return compose(config_name="train", overrides=list(overrides))
 
 
 def run_seeds(cfg) -> list[int]:

@@ -28,7 +28,7 @@ from omegaconf import DictConfig, OmegaConf
 from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
-from .config import AgentConfig, ConfigError, env_kwargs, register_configs, run_seeds, validate
+from .config import CONFIG_DIR, AgentConfig, ConfigError, env_kwargs, register_configs, run_seeds, validate
 from .dqn import FastQ, QNetwork, ReplayMemory, RMSprop, epsilon_at
 from .envs import SnakeVectorEnv
 from .evaluation import displacement, greedy_actions, greedy_rollout, write_gait_figure, write_rollout_csv
@@ -255,20 +255,15 @@ def _after_config_error(run_dir: Path, error: ConfigError, multirun: bool) -> No
         shutil.rmtree(run_dir)
 
 
-# An absolute path, so `python -m snake_dqn.train` and the `snake-dqn-train` script both find conf/.
-CONFIG_DIR = str(Path(__file__).resolve().parents[1] / "conf")
-
-
 @hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="train")
 def main(cfg: DictConfig) -> None:
     hydra_cfg = HydraConfig.get()
     run_dir = Path(hydra_cfg.runtime.output_dir)
     try:
-        validate(cfg)
+        metrics = train(cfg, run_dir)  # validates before it writes anything
     except ConfigError as error:
         _after_config_error(run_dir, error, multirun=hydra_cfg.mode == RunMode.MULTIRUN)
         raise
-    metrics = train(cfg, run_dir)
     summary = [
         {key: m[key] for key in ("robot", "task", "seed", "wall_seconds")} | m["eval"] for m in metrics
     ]

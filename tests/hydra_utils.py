@@ -1,12 +1,7 @@
 """Composing the real Hydra configs of conf/ in tests."""
 
-from pathlib import Path
+from snake_dqn.config import compose_train_config as compose_train  # noqa: F401
 
-from hydra import compose, initialize_config_dir
-
-from snake_dqn.config import register_configs
-
-CONF = Path(__file__).resolve().parents[1] / "conf"
 QUICK = [
     "agent.episodes=2",
     "agent.iterations_per_episode=100",
@@ -17,9 +12,3 @@ QUICK = [
     "write_gait_figure=false",
     "task.eval_duration=40",
 ]
-
-
-def compose_train(overrides=()):
-    register_configs()
-    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        return compose(config_name="train", overrides=list(overrides))
