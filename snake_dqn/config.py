@@ -60,6 +60,30 @@ class AgentConfig:
     rmsprop_alpha: float = 0.9  #: RMSprop smoothing (Keras' rho, which the authors used)
     rmsprop_eps: float = 1e-7  #: RMSprop epsilon (Keras' default)
     hidden: list[int] = field(default_factory=lambda: [50, 10])  #: hidden ReLU layer sizes (§4.3)
+    # ---- DQN's parts as switches (snake_dqn/dqn/agent.py); each default is Algorithm 1 / Table 1.
+    #: "minibatch": one gradient step on the minibatch mean (Algorithm 1); "per_sample": one step per
+    #: transition of the minibatch (the released code)
+    update: str = "minibatch"
+    updates_per_iteration: int = 1  #: gradient steps (each on a fresh minibatch) per iteration
+    optimizer: str = "rmsprop"  #: "rmsprop" (Table 1) or "adam"
+    adam_eps: float = 1e-8  #: Adam's epsilon (torch's default)
+    loss: str = "mse"  #: "mse" (Algorithm 1) or "huber" (delta 1)
+    double: bool = False  #: Double DQN target: Q-hat(s', argmax_a Q(s', a))
+    n_step: int = 1  #: n-step returns (1: Algorithm 1)
+    #: scale every network input to [-1, 1]: joint angles by their limits, theta by pi, velocities by a_max
+    scale_inputs: bool = False
+    replacement: bool = True  #: minibatches drawn with replacement (False: distinct, as random.sample)
+    target_tau: float = 1.0  #: at each target update Q-hat <- tau Q + (1 - tau) Q-hat (1: a copy)
+    #: "exponential": epsilon_0 tau_decay^t (Table 1); "linear": to epsilon_min in epsilon_linear_iterations
+    epsilon_schedule: str = "exponential"
+    epsilon_linear_iterations: int = 2500  #: length of the linear schedule
+    reward_scale: float = 1.0  #: stored rewards are multiplied by this (the env's rewards are not)
+    #: augment each stored transition by these maps of snake_dqn/symmetry.py: time_reversal, mirror
+    symmetry: list[str] = field(default_factory=list)
+    #: "random": each episode from joint angles uniform over the box (Algorithm 1's random s_1);
+    #: "fixed": from the start shape and theta 0, as the released code
+    start: str = "random"
+    init: str = "torch"  #: initial weights: "torch" (torch.nn.Linear) or "glorot" (Keras' Dense)
 
 
 @dataclass
@@ -164,6 +188,40 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
     )
     _require(0 < a.epsilon_decay <= 1, "agent.epsilon_decay", a.epsilon_decay, "must lie in (0, 1]")
     _require(0 < a.rmsprop_alpha < 1, "agent.rmsprop_alpha", a.rmsprop_alpha, "must lie in (0, 1)")
+    for key, choices in [
+        ("update", ("minibatch", "per_sample")),
+        ("optimizer", ("rmsprop", "adam")),
+        ("loss", ("mse", "huber")),
+        ("epsilon_schedule", ("exponential", "linear")),
+        ("start", ("random", "fixed")),
+        ("init", ("torch", "glorot")),
+    ]:
+        _require(a[key] in choices, f"agent.{key}", a[key], f"one of {list(choices)}")
+    for key in ("updates_per_iteration", "n_step", "epsilon_linear_iterations"):
+        _require(a[key] >= 1, f"agent.{key}", a[key], "must be a positive integer")
+    _require(0 < a.target_tau <= 1, "agent.target_tau", a.target_tau, "must lie in (0, 1]")
+    _require(
+        math.isfinite(a.reward_scale) and a.reward_scale > 0,
+        "agent.reward_scale",
+        a.reward_scale,
+        "must be positive",
+    )
+    _require(math.isfinite(a.adam_eps) and a.adam_eps > 0, "agent.adam_eps", a.adam_eps, "must be positive")
+    _require(
+        a.replacement or a.minibatch_size <= a.replay_start,
+        "agent.minibatch_size",
+        a.minibatch_size,
+        f"sampling without replacement needs minibatch_size <= agent.replay_start={a.replay_start}",
+    )
+    _require(
+        not (len(a.symmetry) and a.n_step > 1),
+        "agent.symmetry",
+        list(a.symmetry),
+        "augmentation maps single transitions: use it with agent.n_step=1",
+    )
+    _require(
+        len(set(a.symmetry)) == len(a.symmetry), "agent.symmetry", list(a.symmetry), "must not repeat a map"
+    )
     _require(
         len(a.hidden) >= 1 and all(h >= 1 for h in a.hidden),
         "agent.hidden",
@@ -179,9 +237,19 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
     try:  # the environment checks its own arguments (action grid, robot parameters, ...)
         from .envs import SnakeEnv
 
-        SnakeEnv(**env_kwargs(cfg))
+        env = SnakeEnv(**env_kwargs(cfg))
     except (TypeError, ValueError) as error:
         raise ConfigError(f"robot/task/agent settings rejected by the environment: {error}") from error
+    from .symmetry import check_symmetry
+
+    for name in a.symmetry:
+        why = check_symmetry(env, name)
+        _require(
+            why is None,
+            "agent.symmetry",
+            list(a.symmetry),
+            f"{name!r} does not hold for robot {r.name}: {why}",
+        )
 
 
 def _plain(node):

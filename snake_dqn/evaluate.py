@@ -36,7 +36,7 @@ def load_network(checkpoint: dict) -> tuple[QNetwork, dict]:
         tuple(cfg.agent.hidden),
         checkpoint["seeds"],
     )
-    network.load_state_dict(checkpoint["q"])
+    network.load_state_dict(checkpoint["agent"]["q"])  # includes input_scale
     return network, kwargs
 
 

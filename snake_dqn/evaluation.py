@@ -19,30 +19,38 @@ def greedy_actions(network: QNetwork | FastQ, obs: np.ndarray) -> np.ndarray:
     return fast.all_q_values(np.asarray(obs, dtype=np.float32)[:, None, :])[:, 0].argmax(axis=-1)
 
 
-def greedy_rollout(network: QNetwork | FastQ, env_kwargs: dict, duration: float) -> dict[str, np.ndarray]:
-    """Roll the greedy policy of every seed of `network` out for `duration` seconds from the robot's
-    `start_shape()` (wheeled (-pi/4, pi/4), swimmer all joints 0, as the released code) and theta = 0.
+def rollout(policy, n_seeds: int, env_kwargs: dict, duration: float) -> dict[str, np.ndarray]:
+    """Roll `policy(obs, env) -> actions (K,)` out for `duration` seconds in K copies of the env from the
+    robot's `start_shape()` (wheeled (-pi/4, pi/4), swimmer all joints 0, as the released code) and
+    theta = 0.
 
     Returns arrays with a leading seed axis: t (n+1,), x, y, theta (unwrapped), alpha (K, n+1, n_joints),
-    action (K, n+1; -1 at t = 0) and rejected (K, n+1)."""
-    network = network if isinstance(network, FastQ) else FastQ(network)
-    k = network.weights[0].shape[0]
-    env = SnakeVectorEnv(k, max_episode_steps=None, **env_kwargs)
+    action (K, n+1; -1 at t = 0), rejected (K, n+1) and reward (K, n+1; 0 at t = 0)."""
+    env = SnakeVectorEnv(n_seeds, max_episode_steps=None, **env_kwargs)
     n_steps = max(1, int(round(duration / env.t_interval)))
     obs, info = env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.0})
     record = {key: [info[key]] for key in ("x", "y", "theta_unwrapped", "rejected")}
-    record["alpha"], record["action"] = [env.alpha.copy()], [np.full(k, -1)]
+    record["alpha"], record["action"] = [env.alpha.copy()], [np.full(n_seeds, -1)]
+    record["reward"] = [np.zeros(n_seeds)]
     for _ in range(n_steps):
-        actions = greedy_actions(network, obs)
-        obs, _, _, _, info = env.step(actions)
+        actions = policy(obs, env)
+        obs, reward, _, _, info = env.step(actions)
         for key in ("x", "y", "theta_unwrapped", "rejected"):
             record[key].append(info[key])
         record["alpha"].append(env.alpha.copy())
         record["action"].append(actions)
+        record["reward"].append(reward)
     out = {key: np.stack(values, axis=1) for key, values in record.items()}
     out["theta"] = out.pop("theta_unwrapped")
     out["t"] = np.arange(n_steps + 1) * env.t_interval
     return out
+
+
+def greedy_rollout(network: QNetwork | FastQ, env_kwargs: dict, duration: float) -> dict[str, np.ndarray]:
+    """Every seed's greedy policy (argmax_a Q) rolled out by `rollout`."""
+    network = network if isinstance(network, FastQ) else FastQ(network)
+    k = network.weights[0].shape[0]
+    return rollout(lambda obs, env: greedy_actions(network, obs), k, env_kwargs, duration)
 
 
 def displacement(rollout: dict, seed_index: int) -> dict[str, float]:

@@ -17,7 +17,7 @@ def test_replay_memory_is_a_ring_and_samples_what_is_stored():
     for step in range(8):
         obs = np.full((2, 3), step, dtype=float)
         memory.add(obs, [step, step], [step * 1.0, -step * 1.0], obs + 1)
-    assert len(memory) == 5 and memory.position == 3
+    assert len(memory) == 5 and memory.position.tolist() == [3, 3]
     assert sorted(memory.actions[0].tolist()) == [3, 4, 5, 6, 7]  # the oldest three were overwritten
     batch = memory.sample(64)
     assert batch.observations.shape == (2, 64, 3) and batch.actions.shape == (2, 64)

@@ -28,7 +28,7 @@ def run(tmp_path, name, overrides):
 
 
 def weights(run_dir):
-    return torch.load(Path(run_dir) / "checkpoint.pt", weights_only=False)["q"]
+    return torch.load(Path(run_dir) / "checkpoint.pt", weights_only=False)["agent"]["q"]
 
 
 def comparable(metrics):
@@ -55,7 +55,22 @@ def test_outputs_and_tensorboard_tags(tmp_path):
         "eval",
     } <= set(saved)
     assert saved["iterations"] == 200 and saved["seed"] == 3 and saved["robot"] == "wheeled"
-    assert set(saved["eval"]) == {"duration", "dx", "dy", "dtheta"} and saved["eval"]["duration"] == 40
+    assert set(saved["eval"]) == {
+        "duration",
+        "dx",
+        "dy",
+        "dtheta",
+        "progress",
+        "fraction_of_optimal",
+        "q_error",
+        "steady_rate",
+        "steady_fraction",
+    }
+    assert saved["eval"]["duration"] == 40
+    assert saved["eval"]["progress"] == pytest.approx(saved["eval"]["dtheta"])
+    assert saved["eval"]["fraction_of_optimal"] == pytest.approx(
+        saved["eval"]["progress"] / saved["optimal"]["progress"]
+    )
     assert [e["iteration"] for e in saved["eval_history"]] == [50, 100, 150, 200]
     with (out / "rollout.csv").open() as f:
         rows = list(csv.DictReader(f))
@@ -75,6 +90,8 @@ def test_outputs_and_tensorboard_tags(tmp_path):
         "eval/dx",
         "eval/dy",
         "eval/dtheta",
+        "eval/fraction_of_optimal",
+        "eval/q_error",
     }
     assert expected <= scalars
     assert [e.step for e in events.Scalars("eval/dtheta")] == [50, 100, 150, 200]

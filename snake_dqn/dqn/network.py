@@ -19,10 +19,26 @@ class QNetwork(nn.Module):
     network equals a one-seed network built with `seeds[k]`.
     """
 
-    def __init__(self, obs_dim: int, action_values: torch.Tensor, hidden: tuple[int, ...], seeds: list[int]):
+    def __init__(
+        self,
+        obs_dim: int,
+        action_values: torch.Tensor,
+        hidden: tuple[int, ...],
+        seeds: list[int],
+        input_scale: np.ndarray | None = None,
+        init: str = "torch",
+    ):
         super().__init__()
         self.register_buffer("action_values", torch.as_tensor(action_values, dtype=torch.float32))
-        sizes = [obs_dim + self.action_values.shape[1], *hidden, 1]
+        n_in = obs_dim + self.action_values.shape[1]
+        scale = np.ones(n_in) if input_scale is None else np.asarray(input_scale, dtype=float)
+        if scale.shape != (n_in,) or not np.all(np.isfinite(scale)) or np.any(scale <= 0):
+            raise ValueError(f"input_scale must be {n_in} positive numbers, got {input_scale!r}")
+        if init not in ("torch", "glorot"):
+            raise ValueError(f"init must be 'torch' or 'glorot', got {init!r}")
+        #: every input (state, then action) is multiplied by this before the first layer
+        self.register_buffer("input_scale", torch.as_tensor(scale, dtype=torch.float32))
+        sizes = [n_in, *hidden, 1]
         shapes = []
         for fan_in, fan_out in zip(sizes[:-1], sizes[1:]):
             shapes += [(len(seeds), fan_in, fan_out), (len(seeds), 1, fan_out)]
@@ -38,9 +54,13 @@ class QNetwork(nn.Module):
             generator = torch.Generator().manual_seed(int(seed))
             with torch.no_grad():
                 for w, b in zip(weights, biases):
-                    bound = 1.0 / math.sqrt(w.shape[1])
-                    w[k].uniform_(-bound, bound, generator=generator)
-                    b[k].uniform_(-bound, bound, generator=generator)
+                    if init == "torch":  # torch.nn.Linear: weights and biases uniform in +-1/sqrt(fan_in)
+                        bound = 1.0 / math.sqrt(w.shape[1])
+                        w[k].uniform_(-bound, bound, generator=generator)
+                        b[k].uniform_(-bound, bound, generator=generator)
+                    else:  # Keras' Dense default: Glorot-uniform weights, zero biases
+                        bound = math.sqrt(6.0 / (w.shape[1] + w.shape[2]))
+                        w[k].uniform_(-bound, bound, generator=generator)
         self.weights, self.biases = nn.ParameterList(weights), nn.ParameterList(biases)
 
     @property
@@ -48,8 +68,8 @@ class QNetwork(nn.Module):
         return self.action_values.shape[0]
 
     def forward(self, state_action: torch.Tensor) -> torch.Tensor:
-        """(K, N, obs_dim + n_joints) -> (K, N)."""
-        x = state_action
+        """(K, N, obs_dim + n_joints) -> (K, N); the inputs are scaled by `input_scale` first."""
+        x = state_action * self.input_scale
         last = len(self.weights) - 1
         for i, (w, b) in enumerate(zip(self.weights, self.biases)):
             x = torch.baddbmm(b, x, w)
@@ -86,6 +106,8 @@ class FastQ:
         self.weights = [w.detach().numpy() for w in network.weights]
         self.biases = [b.detach().numpy() for b in network.biases]
         self.action_values = network.action_values.numpy()
+        self.input_scale = network.input_scale.numpy()
+        self._scaled = not np.all(self.input_scale == 1)
         self.grad = np.zeros_like(self.flat)
         self._grad_weights, self._grad_biases = self.split(self.grad)[0::2], self.split(self.grad)[1::2]
 
@@ -122,7 +144,9 @@ class FastQ:
         return self.grad
 
     def state_action(self, obs: np.ndarray, actions: np.ndarray) -> np.ndarray:
-        return np.concatenate([obs, self.action_values[actions]], axis=-1)
+        """The network's input for (obs, action index) pairs, scaled as `QNetwork.forward` scales it."""
+        x = np.concatenate([obs, self.action_values[actions]], axis=-1)
+        return x * self.input_scale if self._scaled else x
 
     def all_q_values(self, obs: np.ndarray) -> np.ndarray:
         """Q(s, a) of every action, obs (K, B, n_obs) -> (K, B, n_actions), in one forward pass."""
@@ -131,11 +155,18 @@ class FastQ:
         pairs = np.empty((k, b, n, d + self.action_values.shape[1]), dtype=np.float32)
         pairs[..., :d] = obs[:, :, None, :]
         pairs[..., d:] = self.action_values
+        if self._scaled:
+            pairs *= self.input_scale
         q, _ = self.forward(pairs.reshape(k, b * n, -1))
         return q.reshape(k, b, n)
 
-    def copy_from(self, other: FastQ) -> None:
-        np.copyto(self.flat, other.flat)
+    def copy_from(self, other: FastQ, tau: float = 1.0) -> None:
+        """theta- <- theta (tau = 1), or the soft (Polyak) update theta- <- tau theta + (1 - tau) theta-."""
+        if tau == 1.0:
+            np.copyto(self.flat, other.flat)
+        else:
+            self.flat *= 1.0 - tau
+            self.flat += tau * other.flat
 
 
 class RMSprop:
@@ -160,3 +191,39 @@ class RMSprop:
 
     def load_state_dict(self, state: dict) -> None:
         np.copyto(self.square_avg, state["square_avg"].numpy())
+
+
+class Adam:
+    """Adam exactly as torch.optim.Adam (no weight decay, no amsgrad) on a flat numpy array:
+    m <- b1 m + (1 - b1) g;  v <- b2 v + (1 - b2) g^2;
+    p <- p - lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)."""
+
+    def __init__(self, parameters: np.ndarray, lr: float, betas=(0.9, 0.999), eps: float = 1e-8):
+        self.parameters, self.lr, self.eps = parameters, lr, eps
+        self.beta1, self.beta2 = betas
+        self.exp_avg = np.zeros_like(parameters)
+        self.exp_avg_sq = np.zeros_like(parameters)
+        self.steps = 0
+
+    def step(self, grad: np.ndarray) -> None:
+        self.steps += 1
+        m, v = self.exp_avg, self.exp_avg_sq
+        m *= self.beta1
+        m += (1.0 - self.beta1) * grad
+        v *= self.beta2
+        v += (1.0 - self.beta2) * (grad * grad)
+        denominator = np.sqrt(v) / math.sqrt(1.0 - self.beta2**self.steps)
+        denominator += self.eps
+        self.parameters -= (self.lr / (1.0 - self.beta1**self.steps)) * (m / denominator)
+
+    def state_dict(self) -> dict:
+        return {
+            "exp_avg": torch.from_numpy(self.exp_avg.copy()),
+            "exp_avg_sq": torch.from_numpy(self.exp_avg_sq.copy()),
+            "steps": self.steps,
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        np.copyto(self.exp_avg, state["exp_avg"].numpy())
+        np.copyto(self.exp_avg_sq, state["exp_avg_sq"].numpy())
+        self.steps = int(state["steps"])

@@ -15,14 +15,16 @@ class Transitions(NamedTuple):
     actions: np.ndarray
     rewards: np.ndarray
     next_observations: np.ndarray
+    discounts: np.ndarray  #: the factor of the bootstrapped value: gamma, or gamma^n for an n-step return
 
 
 class ReplayMemory:
     """Capacity-N ring buffer of (s, a, r, s') for `n_seeds` independent learners trained in lockstep.
 
-    Every seed writes one transition per iteration, so all seeds share the write position and size;
-    each samples its own uniform minibatch from what is stored with its own generator, so seed k of a
-    K-seed memory draws exactly what a one-seed memory seeded with `seeds[k]` draws. The storage is
+    Each seed has its own write position and size (a `mask` in `add` stores for some seeds only, as
+    symmetry augmentation does when a map does not apply) and samples its own uniform minibatch with
+    its own generator, so seed k of a K-seed memory draws exactly what a one-seed memory seeded with
+    `seeds[k]` draws. The storage is
     preallocated torch tensors, read and written through numpy views of the same memory (the training
     loop works in numpy; see FastQ).
     """
@@ -37,47 +39,62 @@ class ReplayMemory:
             "next_observations": torch.zeros(k, capacity, obs_dim),
             "actions": torch.zeros(k, capacity, dtype=torch.long),
             "rewards": torch.zeros(k, capacity),
+            "discounts": torch.zeros(k, capacity),
         }
         self.observations = self.tensors["observations"].numpy()
         self.next_observations = self.tensors["next_observations"].numpy()
         self.actions = self.tensors["actions"].numpy()
         self.rewards = self.tensors["rewards"].numpy()
+        self.discounts = self.tensors["discounts"].numpy()
         self._rows = np.arange(k)[:, None]
-        self.position = 0
-        self.size = 0
+        self.position = np.zeros(k, dtype=np.int64)
+        self.size = np.zeros(k, dtype=np.int64)
         self.generators = [np.random.default_rng([int(s), 0x5EED]) for s in seeds]
 
     def __len__(self) -> int:
-        return self.size
+        """Transitions stored by the seed that has stored the fewest."""
+        return int(self.size.min())
 
-    def add(self, obs, actions, rewards, next_obs) -> None:
-        """Store one transition per seed: obs (K, obs_dim), actions (K,), rewards (K,)."""
-        p = self.position
-        self.observations[:, p] = obs
-        self.next_observations[:, p] = next_obs
-        self.actions[:, p] = actions
-        self.rewards[:, p] = rewards
-        self.position = (p + 1) % self.capacity
-        self.size = min(self.size + 1, self.capacity)
+    def add(self, obs, actions, rewards, next_obs, discounts=0.99, mask=None) -> None:
+        """Store one transition per seed: obs (K, obs_dim), actions (K,), rewards (K,), discounts (K,)
+        or a scalar; with `mask` (K,) only for the seeds where it is True."""
+        rows = np.arange(len(self.generators)) if mask is None else np.flatnonzero(mask)
+        p = self.position[rows]
+        self.observations[rows, p] = np.asarray(obs)[rows]
+        self.next_observations[rows, p] = np.asarray(next_obs)[rows]
+        self.actions[rows, p] = np.asarray(actions)[rows]
+        self.rewards[rows, p] = np.asarray(rewards)[rows]
+        self.discounts[rows, p] = np.broadcast_to(discounts, (len(self.generators),))[rows]
+        self.position[rows] = (p + 1) % self.capacity
+        self.size[rows] = np.minimum(self.size[rows] + 1, self.capacity)
 
-    def sample(self, batch_size: int) -> Transitions:
-        """A uniform minibatch (with replacement) per seed from the stored transitions."""
-        if self.size == 0:
+    def sample(self, batch_size: int, replacement: bool = True) -> Transitions:
+        """A uniform minibatch per seed from its stored transitions, with replacement (or without, as
+        the released code's random.sample)."""
+        if self.size.min() == 0:
             raise ValueError("cannot sample from an empty replay memory")
-        index = np.stack([g.integers(0, self.size, size=batch_size) for g in self.generators])
+        if replacement:
+            index = np.stack([g.integers(0, n, size=batch_size) for g, n in zip(self.generators, self.size)])
+        else:
+            if batch_size > self.size.min():
+                raise ValueError(f"cannot draw {batch_size} distinct transitions from {self.size.min()}")
+            index = np.stack(
+                [g.choice(n, size=batch_size, replace=False) for g, n in zip(self.generators, self.size)]
+            )
         rows = self._rows
         return Transitions(
             self.observations[rows, index],
             self.actions[rows, index],
             self.rewards[rows, index],
             self.next_observations[rows, index],
+            self.discounts[rows, index],
         )
 
     def state_dict(self) -> dict:
         return {
             **{name: tensor.clone() for name, tensor in self.tensors.items()},
-            "position": self.position,
-            "size": self.size,
+            "position": self.position.copy(),
+            "size": self.size.copy(),
             "generators": [g.bit_generator.state for g in self.generators],
         }
 
@@ -89,6 +106,7 @@ class ReplayMemory:
             )
         for name, tensor in self.tensors.items():
             tensor.copy_(state[name])
-        self.position, self.size = int(state["position"]), int(state["size"])
+        self.position[:] = state["position"]
+        self.size[:] = state["size"]
         for g, s in zip(self.generators, state["generators"]):
             g.bit_generator.state = s

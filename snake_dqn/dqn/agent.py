@@ -1,0 +1,195 @@
+"""The learner behind Algorithm 1's loop: act, observe, update, and its state for checkpoints.
+
+`DQNAgent` holds Q and Q-hat, the optimizer, the replay memory D and the exploration generators for
+K seeds in lockstep. Every variant of DQN the package studies is an option of `AgentConfig`, read here
+and nowhere else; with the defaults this is Algorithm 1 with Table 1's settings:
+
+- update: "minibatch" (one gradient step on the minibatch's mean loss, Algorithm 1) or "per_sample"
+  (one step per sample, the released code's `train_on_batch` per transition);
+- updates_per_iteration (replay ratio); optimizer rmsprop | adam; loss mse | huber;
+- double: the Double DQN target r + gamma Q-hat(s', argmax_a Q(s', a));
+- n_step returns; input scaling; replay size, start and sampling; target period and soft updates;
+- reward_scale; symmetry augmentation of stored transitions (snake_dqn/symmetry.py).
+
+Seed k of a K-seed agent is the one-seed agent with seeds[k]: each seed draws from its own generators
+and no operation mixes seeds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from ..symmetry import Augmenter
+from .network import Adam, FastQ, QNetwork, RMSprop
+from .replay import ReplayMemory
+
+
+def input_scale(env, a_max: float) -> np.ndarray:
+    """Factors that bring every input of Q(s, a) to [-1, 1]: joint angles by their largest limit,
+    theta by pi, joint velocities by a_max."""
+    limits = np.abs(env.robot.joint_limits).max(axis=1)
+    parts = [1.0 / limits]
+    if env.single_observation_space.shape[0] > env.robot.n_joints:
+        parts.append([1.0 / np.pi])
+    parts.append(np.full(env.robot.n_joints, 1.0 / a_max))
+    return np.concatenate(parts)
+
+
+class NStepBuffer:
+    """The last n transitions of every seed; emits (s_t, a_t, sum_i gamma^i r_t+i, s_t+n, gamma^n).
+    All seeds step together, so one list serves the whole batch."""
+
+    def __init__(self, n: int, gamma: float):
+        self.n, self.gamma = n, gamma
+        self.pending: list[tuple] = []
+
+    def push(self, obs, actions, rewards, next_obs) -> list[tuple]:
+        self.pending.append((obs, actions, rewards, next_obs))
+        if len(self.pending) < self.n:
+            return []
+        out = [self._emit(self.pending)]
+        self.pending.pop(0)
+        return out
+
+    def flush(self) -> list[tuple]:
+        """At an episode's end: every pending start with the shorter return that remains."""
+        out = [self._emit(self.pending[i:]) for i in range(len(self.pending))]
+        self.pending = []
+        return out
+
+    def _emit(self, chain) -> tuple:
+        ret = sum(self.gamma**i * step[2] for i, step in enumerate(chain))
+        return chain[0][0], chain[0][1], ret, chain[-1][3], self.gamma ** len(chain)
+
+
+class DQNAgent:
+    def __init__(self, agent, env, seeds: list[int]):
+        self.cfg = agent
+        self.seeds = list(seeds)
+        obs_dim = env.single_observation_space.shape[0]
+        scale = input_scale(env, agent.a_max) if agent.scale_inputs else None
+        args = (obs_dim, torch.as_tensor(env.action_values), tuple(agent.hidden), self.seeds, scale)
+        self.q = QNetwork(*args, init=agent.init)
+        self.q_target = QNetwork(*args, init=agent.init)
+        self.q_target.load_state_dict(self.q.state_dict())
+        # The loop works on numpy views of both networks' parameters (FastQ): same weights, less overhead.
+        self.online, self.target = FastQ(self.q), FastQ(self.q_target)
+        if agent.optimizer == "adam":
+            self.optimizer = Adam(self.online.flat, lr=agent.lr, eps=agent.adam_eps)
+        else:
+            self.optimizer = RMSprop(
+                self.online.flat, lr=agent.lr, alpha=agent.rmsprop_alpha, eps=agent.rmsprop_eps
+            )
+        self.memory = ReplayMemory(agent.memory_size, obs_dim, self.seeds)
+        self.explore_rngs = [np.random.default_rng([s, 0xE95]) for s in self.seeds]
+        self.n_step = NStepBuffer(agent.n_step, agent.gamma) if agent.n_step > 1 else None
+        self.augmenter = (
+            Augmenter(agent.symmetry, env, env.reward_fn, agent.reward_scale) if agent.symmetry else None
+        )
+        self.updates = 0  # gradient steps taken (per seed)
+
+    # ------------------------------------------------------------------------------ acting
+
+    def greedy(self, obs: np.ndarray) -> np.ndarray:
+        return self.online.all_q_values(np.asarray(obs, dtype=np.float32)[:, None, :])[:, 0].argmax(axis=-1)
+
+    def act(self, obs: np.ndarray, epsilon: float) -> np.ndarray:
+        """Epsilon-greedy per seed: each seed draws from its own generator, in the same order every time."""
+        greedy = self.greedy(obs)
+        n = len(self.online.action_values)
+        explore = np.array([rng.random() < epsilon for rng in self.explore_rngs])
+        random = np.array([rng.integers(n) if e else -1 for rng, e in zip(self.explore_rngs, explore)])
+        return np.where(explore, random, greedy)
+
+    # --------------------------------------------------------------------------- observing
+
+    def observe(self, obs, actions, rewards, next_obs, info) -> None:
+        """Store the iteration's transition in D (as an n-step return when n_step > 1), and its images
+        under the configured symmetries."""
+        rewards = rewards * self.cfg.reward_scale if self.cfg.reward_scale != 1.0 else rewards
+        if self.n_step is None:
+            self.memory.add(obs, actions, rewards, next_obs, self.cfg.gamma)
+        else:
+            for transition in self.n_step.push(obs, actions, rewards, next_obs):
+                self.memory.add(*transition)
+        if self.augmenter is not None:
+            for o, a, r, o2, mask in self.augmenter.images(obs, actions, next_obs, info):
+                self.memory.add(o, a, r, o2, self.cfg.gamma, mask=mask)
+
+    def end_episode(self) -> None:
+        if self.n_step is not None:
+            for transition in self.n_step.flush():
+                self.memory.add(*transition)
+
+    # ---------------------------------------------------------------------------- learning
+
+    def ready(self) -> bool:
+        return len(self.memory) >= self.cfg.replay_start
+
+    def targets(self, batch) -> np.ndarray:
+        """y_j = r_j + discount_j max_a' Q-hat(s_j+1, a'), or with double: Q-hat at argmax_a' Q(s_j+1, a')."""
+        next_q = self.target.all_q_values(batch.next_observations)
+        if self.cfg.double:
+            chosen = self.online.all_q_values(batch.next_observations).argmax(axis=-1)
+            next_value = np.take_along_axis(next_q, chosen[..., None], axis=-1)[..., 0]
+        else:
+            next_value = next_q.max(axis=-1)
+        return batch.rewards + batch.discounts * next_value
+
+    def loss_gradient(self, td_error: np.ndarray) -> np.ndarray:
+        """d loss / d Q for the minibatch mean of (y - Q)^2 (mse) or of Huber(y - Q) with delta 1."""
+        n = td_error.shape[1]
+        if self.cfg.loss == "huber":
+            return -np.clip(td_error, -1.0, 1.0) / n
+        return -2.0 * td_error / n
+
+    def update(self) -> tuple[np.ndarray, np.ndarray]:
+        """`updates_per_iteration` gradient steps, each on a fresh minibatch from D. Returns the last
+        minibatch's TD errors and Q values (K, B), for logging."""
+        for _ in range(self.cfg.updates_per_iteration):
+            batch = self.memory.sample(self.cfg.minibatch_size, self.cfg.replacement)
+            target = self.targets(batch)
+            state_action = self.online.state_action(batch.observations, batch.actions)
+            if self.cfg.update == "per_sample":  # the released code: one step per transition
+                for j in range(state_action.shape[1]):
+                    q_j, inputs = self.online.forward(state_action[:, j : j + 1])
+                    error_j = target[:, j : j + 1] - q_j
+                    self.optimizer.step(self.online.backward(inputs, self.loss_gradient(error_j)))
+                q_values, _ = self.online.forward(state_action)
+                td_error = target - q_values
+            else:
+                q_values, inputs = self.online.forward(state_action)
+                td_error = target - q_values
+                # Seeds share no parameter, so this is K separate gradient steps.
+                self.optimizer.step(self.online.backward(inputs, self.loss_gradient(td_error)))
+            self.updates += 1
+        return td_error, q_values
+
+    def update_target(self) -> None:
+        """Q-hat = Q (target_tau = 1), or the soft update with target_tau."""
+        self.target.copy_from(self.online, self.cfg.target_tau)
+
+    # ------------------------------------------------------------------------- checkpoints
+
+    def state_dict(self) -> dict:
+        return {
+            "q": self.q.state_dict(),
+            "q_target": self.q_target.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
+            "memory": self.memory.state_dict(),
+            "explore_rngs": [rng.bit_generator.state for rng in self.explore_rngs],
+            "n_step_pending": self.n_step.pending if self.n_step is not None else [],
+            "updates": self.updates,
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        self.q.load_state_dict(state["q"])
+        self.q_target.load_state_dict(state["q_target"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.memory.load_state_dict(state["memory"])
+        for rng, s in zip(self.explore_rngs, state["explore_rngs"]):
+            rng.bit_generator.state = s
+        if self.n_step is not None:
+            self.n_step.pending = list(state["n_step_pending"])
+        self.updates = int(state["updates"])

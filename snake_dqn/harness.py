@@ -1,0 +1,212 @@
+"""The harness beside Algorithm 1's loop: TensorBoard, evaluations against the optimal policy,
+checkpoints and the run's outputs. `train.train` calls it; nothing here changes what is learned."""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import OmegaConf
+from torch.utils.tensorboard import SummaryWriter
+from tqdm import tqdm
+
+from .config import ConfigError, env_kwargs
+from .dqn import epsilon_at
+from .evaluation import displacement, greedy_rollout, write_gait_figure, write_rollout_csv
+from .io import atomic_write, write_json
+from .oracle import Yardstick
+
+CHECKPOINT = "checkpoint.pt"
+
+
+def seed_dirs(run_dir: Path, seeds: list[int]) -> list[Path]:
+    """Each seed's output folder: the run directory itself for one seed, else run_dir/seed_<s>."""
+    return [run_dir] if len(seeds) == 1 else [run_dir / f"seed_{s}" for s in seeds]
+
+
+class Harness:
+    def __init__(self, cfg, run_dir: Path, seeds: list[int], agent, env):
+        self.cfg, self.run_dir, self.seeds, self.agent, self.env = cfg, run_dir, seeds, agent, env
+        self.kwargs = env_kwargs(cfg)
+        self.total = cfg.agent.episodes * cfg.agent.iterations_per_episode
+        self.eval_duration = float(cfg.task.eval_duration)
+        self.yardstick = Yardstick(self.kwargs, cfg.agent.gamma, self.eval_duration, cfg.agent.reward_scale)
+        self.dirs = seed_dirs(run_dir, seeds)
+        self.progress = {"iteration": 0, "wall_seconds": 0.0, "episode_returns": [], "eval_history": []}
+        self.obs, self.episode_return = None, np.zeros(len(seeds))
+
+    # --------------------------------------------------------------------------- start
+
+    def begin(self):
+        """Resume from the checkpoint when asked; open the TensorBoard writers. Returns the iteration
+        to continue from, the observation and the running episode return."""
+        path = self.run_dir / CHECKPOINT
+        if self.cfg.resume:
+            if not path.exists():
+                raise ConfigError(f"resume=true but there is no {path}")
+            saved = torch.load(path, weights_only=False)
+            self.agent.load_state_dict(saved["agent"])
+            self.env.set_state(saved["env"])
+            self.progress, self.obs, self.episode_return = (
+                saved["progress"],
+                saved["obs"],
+                saved["episode_return"],
+            )
+        start = self.progress["iteration"]
+        # On resume, TensorBoard drops what the interrupted run logged after its checkpoint.
+        purge = start + 1 if self.cfg.resume else None
+        self.writers = [SummaryWriter(str(d / "tb"), purge_step=purge) for d in self.dirs]
+        if start == 0:
+            text = "```yaml\n" + OmegaConf.to_yaml(self.cfg) + "```"
+            for writer, seed in zip(self.writers, self.seeds):
+                writer.add_text("hyperparameters", f"This learner's seed: {seed}\n\n{text}")
+        self.started, self.wall_before = time.perf_counter(), self.progress["wall_seconds"]
+        self.sps_clock, self.sps_iteration = time.perf_counter(), start
+        show = self.cfg.progress and sys.stderr.isatty()
+        self.bar = tqdm(total=self.total, initial=start, disable=not show, desc="iterations")
+        return start, self.obs, self.episode_return
+
+    def wall_seconds(self) -> float:
+        return self.wall_before + time.perf_counter() - self.started
+
+    # ----------------------------------------------------------------------- each step
+
+    def log_losses(self, t: int, td_error: np.ndarray, q_values: np.ndarray) -> None:
+        if t % self.cfg.log_every:
+            return
+        td_loss = (td_error**2).mean(axis=1)  # (K,): each seed's own loss
+        for k, writer in enumerate(self.writers):
+            writer.add_scalar("losses/td_loss", td_loss[k], t)
+            writer.add_scalar("losses/q_values", q_values[k].mean(), t)
+
+    def after_iteration(self, t: int, epsilon: float, obs, episode_return, episode_end: bool) -> None:
+        cfg = self.cfg
+        self.obs, self.episode_return = obs, episode_return
+        if t % cfg.log_every == 0:
+            now = time.perf_counter()
+            sps = (t - self.sps_iteration) / max(now - self.sps_clock, 1e-9)
+            self.sps_clock, self.sps_iteration = now, t
+            for writer in self.writers:
+                writer.add_scalar("charts/epsilon", epsilon, t)
+                writer.add_scalar("charts/SPS", sps, t)
+        if cfg.eval_every and t % cfg.eval_every == 0:
+            _, results = self.evaluate(t)
+            self.progress["eval_history"].append({"iteration": t, "seeds": results})
+        if episode_end:
+            self.progress["episode_returns"].append(np.asarray(episode_return).tolist())
+            for k, writer in enumerate(self.writers):
+                writer.add_scalar("charts/episodic_return", episode_return[k], t)
+        if cfg.checkpoint_every and t % cfg.checkpoint_every == 0:
+            self.save_checkpoint(t)
+        self.bar.update(1)
+
+    def evaluate(self, iteration: int, log: bool = True):
+        """Greedy rollout of every seed; displacement, its fraction of the optimal policy's, and the
+        mean |Q - Q*| over the lattice."""
+        rollout = greedy_rollout(self.agent.online, self.kwargs, self.eval_duration)
+        q_error = self.yardstick.q_error(self.agent.online)
+        results = []
+        for k in range(len(self.seeds)):
+            result = displacement(rollout, k)
+            result["progress"] = self.yardstick.progress(rollout, k)
+            result["fraction_of_optimal"] = self.yardstick.fraction(result["progress"])
+            result["q_error"] = float(q_error[k])
+            results.append(result)
+        for writer, result in zip(self.writers, results if log else []):
+            for key in ("dx", "dy", "dtheta", "fraction_of_optimal", "q_error"):
+                writer.add_scalar(f"eval/{key}", result[key], iteration)
+        return rollout, results
+
+    def save_checkpoint(self, iteration: int) -> None:
+        state = {
+            "agent": self.agent.state_dict(),
+            "env": self.env.get_state(),
+            "progress": {**self.progress, "iteration": iteration, "wall_seconds": self.wall_seconds()},
+            "obs": self.obs,
+            "episode_return": self.episode_return,
+            "seeds": self.seeds,
+            "config": OmegaConf.to_container(self.cfg, resolve=True),
+        }
+        atomic_write(self.run_dir / CHECKPOINT, lambda tmp: torch.save(state, tmp))
+
+    # ----------------------------------------------------------------------------- end
+
+    def finish(self) -> list[dict]:
+        cfg, total = self.cfg, self.total
+        self.bar.close()
+        self.save_checkpoint(total)
+        elapsed = self.wall_seconds()
+        already_logged = bool(cfg.eval_every) and total % cfg.eval_every == 0
+        rollout, results = self.evaluate(total, log=not already_logged)
+        steady = self.yardstick.steady_rate(
+            greedy_rollout(self.agent.online, self.kwargs, self.yardstick.long_duration)
+        )
+        a = cfg.agent
+        final_epsilon = epsilon_at(
+            total - 1,
+            a.epsilon_start,
+            a.epsilon_decay,
+            a.epsilon_min,
+            a.epsilon_schedule,
+            a.epsilon_linear_iterations,
+        )
+        optimal = {
+            "progress": self.yardstick.optimal_progress,
+            "steady_rate": float(self.yardstick.optimal_steady),
+            "t_interval": self.yardstick.reference["t_interval"],
+        }
+        all_metrics = []
+        for k, (seed, directory, writer) in enumerate(zip(self.seeds, self.dirs, self.writers)):
+            results[k]["steady_rate"] = float(steady[k])
+            results[k]["steady_fraction"] = float(steady[k] / optimal["steady_rate"])
+            metrics = {
+                "robot": cfg.robot.name,
+                "task": cfg.task.name,
+                "seed": seed,
+                "t_interval": cfg.robot.t_interval,
+                "iterations": total,
+                "wall_seconds": elapsed,
+                "iterations_per_second": total / max(elapsed, 1e-9),
+                "n_seeds_in_process": len(self.seeds),
+                "final_epsilon": final_epsilon,
+                "eval": results[k],
+                "optimal": optimal,
+                "eval_history": [
+                    {"iteration": e["iteration"], **e["seeds"][k]} for e in self.progress["eval_history"]
+                ],
+                "episode_returns": [r[k] for r in self.progress["episode_returns"]],
+            }
+            write_json(directory / "metrics.json", metrics)
+            write_rollout_csv(directory / "rollout.csv", rollout, k, self.env.action_values)
+            if cfg.write_gait_figure:
+                title = f"{cfg.robot.name} {cfg.task.name}, seed {seed}: greedy gait after {total} iterations"
+                write_gait_figure(directory / "gait.png", rollout, k, title)
+            self._hparams(writer, seed, results[k])
+            all_metrics.append(metrics)
+        return all_metrics
+
+    def _hparams(self, writer, seed: int, result: dict) -> None:
+        cfg = self.cfg
+        agent = OmegaConf.to_object(cfg.agent)
+        hparams = {
+            f"agent/{key}": value
+            for key, value in dataclasses.asdict(agent).items()
+            if not isinstance(value, list)
+        }
+        hparams.update(
+            {
+                "robot": cfg.robot.name,
+                "task": cfg.task.name,
+                "t_interval": cfg.robot.t_interval,
+                "seed": seed,
+                "agent/hidden": str(list(agent.hidden)),
+                "agent/symmetry": str(list(agent.symmetry)),
+            }
+        )
+        metrics = {f"hparam/eval_{key}": result[key] for key in ("dx", "dy", "dtheta", "fraction_of_optimal")}
+        writer.add_hparams(hparams, metrics, run_name=".")
+        writer.close()

@@ -1,0 +1,260 @@
+"""The yardstick: Q* and V* of the task's own MDP, and the optimal policy's evaluation rollout.
+
+A kinematic snake is SE(2)-invariant: one action's motion in the body frame depends on the joint state
+alone. From the evaluation's start shape the discrete actions reach a small lattice of joint states
+(`gaits.lattice`: 9 for the swimmer at t_interval 4, 8 for the wheeled robot at t_interval 2 with the
+singularity guard, 81 at t_interval 1), so the §4.1 MDP seen from that start is (lattice state, theta)
+with theta continuous. On a periodic grid of theta values (linear interpolation between grid points)
+the discounted problem is a finite MDP, solved here exactly by policy iteration: the best that any
+learner with this reward and gamma can do, up to the grid's interpolation error.
+
+    from snake_dqn.oracle import optimal_q
+    oracle = optimal_q(env_kwargs, gamma=0.99)     # env_kwargs as SnakeEnv takes them
+    oracle.v_at(oracle.start_index, 0.0)           # V* of the evaluation start
+    rollout = optimal_rollout(env_kwargs, 200.0)   # greedy_rollout's semantics, optimal actions
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse.linalg import spsolve
+
+from .envs import RewardConfig, SnakeEnv, SnakeVectorEnv
+from .gaits import lattice
+
+#: theta grid points of the default solve: the interpolation error of V* is far below 1e-3 of it.
+THETA_BINS = 2048
+#: joint angles within this distance (rad) of a lattice point are that point.
+ON_LATTICE = 1e-6
+
+
+@dataclass(frozen=True)
+class OptimalQ:
+    """Q* of one task on (lattice state, theta grid, action), with what it was computed from."""
+
+    states: np.ndarray  #: (S, n_joints) lattice joint states; states[start_index] is the start shape
+    next_state: np.ndarray  #: (S, A) lattice index after each action
+    motion: np.ndarray  #: (S, A, 3) body-frame (x, y, theta) motion of each action
+    thetas: np.ndarray  #: (N,) the periodic grid, -pi + 2 pi j / N
+    q: np.ndarray  #: (S, N, A) Q* on the grid
+    gamma: float
+    reward: RewardConfig
+    start_index: int = 0
+
+    @property
+    def v(self) -> np.ndarray:
+        """(S, N) V* = max_a Q*."""
+        return self.q.max(axis=-1)
+
+    def state_index(self, alpha: np.ndarray) -> np.ndarray:
+        """Lattice indices of joint states (..., n_joints); ValueError for one off the lattice."""
+        alpha = np.asarray(alpha, dtype=float)
+        distance = np.abs(alpha[..., None, :] - self.states).max(axis=-1)
+        index = distance.argmin(axis=-1)
+        if (np.take_along_axis(distance, index[..., None], -1) > ON_LATTICE).any():
+            raise ValueError(f"joint state {alpha.tolist()} is not on the action lattice of this task")
+        return index
+
+    def _interpolate(self, table: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """table (S', N) at (index rows, theta) by periodic linear interpolation; theta any real."""
+        n = len(self.thetas)
+        position = (np.asarray(theta) + np.pi) * (n / (2 * np.pi))
+        low = np.floor(position)
+        weight = position - low
+        low = low.astype(np.int64) % n
+        return table[..., low] * (1 - weight) + table[..., (low + 1) % n] * weight
+
+    def v_at(self, index: int, theta: float) -> float:
+        """V*(lattice state `index`, theta)."""
+        return float(self._interpolate(self.v[index], theta))
+
+    def q_values(self, index: int, theta: float) -> np.ndarray:
+        """Q*(s, theta, a) for every action at any theta: the exact one-step reward plus gamma times
+        V* of the next state, interpolated (finer than interpolating Q* itself)."""
+        rewards, next_theta = step_rewards(self.motion[index], self.reward, np.asarray([theta]))
+        v = self.v
+        future = np.array(
+            [self._interpolate(v[s], next_theta[0, a]) for a, s in enumerate(self.next_state[index])]
+        )
+        return rewards[0] + self.gamma * future
+
+    def act(self, alpha: np.ndarray, theta: float) -> int:
+        """The optimal action at joint state `alpha` (on the lattice) and heading theta."""
+        return int(np.argmax(self.q_values(int(self.state_index(alpha)), theta)))
+
+
+def step_rewards(motion: np.ndarray, reward: RewardConfig, thetas: np.ndarray):
+    """Eqs. 8-10 for body-frame motions (A, 3) taken at headings thetas (N,): rewards (N, A) and the
+    heading after each action (N, A)."""
+    c, s = np.cos(thetas)[:, None], np.sin(thetas)[:, None]
+    dx = c * motion[None, :, 0] - s * motion[None, :, 1]
+    dtheta = np.broadcast_to(motion[None, :, 2], dx.shape)
+    next_theta = thetas[:, None] + dtheta
+    return reward(dx, dtheta, next_theta), next_theta
+
+
+def _transition_matrix(next_state: np.ndarray, next_theta: np.ndarray, n: int):
+    """Interpolation weights of every (s, theta_i, a) -> (s', theta'): indices and weights (S, N, A, 2)."""
+    position = (next_theta + np.pi) * (n / (2 * np.pi))
+    low = np.floor(position)
+    weight = position - low
+    low = low.astype(np.int64) % n
+    target = next_state[:, None, :] * n  # (S, 1, A)
+    columns = np.stack([target + low, target + (low + 1) % n], axis=-1)
+    weights = np.stack([1 - weight, weight], axis=-1)
+    return columns, weights
+
+
+def solve(next_state, motion, reward: RewardConfig, gamma: float, n_theta: int = THETA_BINS):
+    """Q* (S, N, A) of the lattice MDP on an N-point theta grid, by policy iteration (each policy
+    evaluated exactly with a sparse solve; stops when the greedy policy no longer changes)."""
+    n_states, n_actions = next_state.shape
+    thetas = -np.pi + 2 * np.pi * np.arange(n_theta) / n_theta
+    rewards, next_theta = zip(*(step_rewards(motion[s], reward, thetas) for s in range(n_states)))
+    rewards, next_theta = np.stack(rewards), np.stack(next_theta)  # (S, N, A)
+    columns, weights = _transition_matrix(next_state, next_theta, n_theta)
+    size = n_states * n_theta
+    rows = np.arange(size)
+
+    def backup(v):
+        return rewards + gamma * (v[columns] * weights).sum(axis=-1)
+
+    if gamma >= 1:
+        raise ValueError(f"the discounted MDP needs gamma < 1, got {gamma!r}")
+    policy = rewards.reshape(size, n_actions).argmax(axis=-1)
+    for _ in range(200):
+        cols = columns.reshape(size, n_actions, 2)[rows, policy]
+        wts = weights.reshape(size, n_actions, 2)[rows, policy]
+        transition = sparse.csr_matrix((wts.ravel(), (np.repeat(rows, 2), cols.ravel())), shape=(size, size))
+        r = rewards.reshape(size, n_actions)[rows, policy]
+        v = spsolve((sparse.identity(size, format="csc") - gamma * transition).tocsc(), r)
+        q = backup(v)
+        improved = q.reshape(size, n_actions).argmax(axis=-1)
+        # keep the current action on ties, so the iteration cannot cycle between equal policies
+        current = q.reshape(size, n_actions)[rows, policy]
+        best = q.reshape(size, n_actions)[rows, improved]
+        improved = np.where(best > current + 1e-10 * np.maximum(1.0, np.abs(current)), improved, policy)
+        if np.array_equal(improved, policy):
+            return thetas, q
+        policy = improved
+    raise RuntimeError("policy iteration did not settle in 200 iterations")
+
+
+def _key(env_kwargs: dict) -> str:
+    return json.dumps(env_kwargs, sort_keys=True, default=str)
+
+
+@lru_cache(maxsize=64)
+def _optimal_q(key: str, gamma: float, n_theta: int) -> OptimalQ:
+    env = SnakeEnv(**json.loads(key))
+    start = env.robot.start_shape()
+    states, next_state, motion = lattice(env.robot, env.action_values, env.t_interval, start)
+    thetas, q = solve(next_state, motion, env.reward_fn, gamma, n_theta)
+    return OptimalQ(states, next_state, motion, thetas, q, float(gamma), env.reward_fn, 0)
+
+
+def optimal_q(env_kwargs: dict, gamma: float = 0.99, n_theta: int = THETA_BINS) -> OptimalQ:
+    """Q* of the task `env_kwargs` describes (SnakeEnv's keyword arguments, robot given by name), on the
+    lattice reachable from the robot's start shape. Cached per settings within the process."""
+    return _optimal_q(_key(env_kwargs), float(gamma), int(n_theta))
+
+
+def optimal_rollout(env_kwargs: dict, duration: float, gamma: float = 0.99) -> dict[str, np.ndarray]:
+    """The optimal policy rolled out exactly as `evaluation.greedy_rollout` rolls out a network: from
+    the start shape and theta = 0, for round(duration / t_interval) actions, through the real env.
+    Returns the same arrays with a seed axis of length 1."""
+    from .evaluation import rollout
+
+    oracle = optimal_q(env_kwargs, gamma)
+
+    def policy(obs: np.ndarray, env: SnakeVectorEnv) -> np.ndarray:
+        return np.array([oracle.act(env.alpha[k], env.pose[k, 2]) for k in range(env.num_envs)])
+
+    return rollout(policy, 1, env_kwargs, duration)
+
+
+def discounted_return(rewards: np.ndarray, gamma: float) -> float:
+    return float(np.sum(np.asarray(rewards) * gamma ** np.arange(len(rewards))))
+
+
+#: §5.1's seconds per action: the task whose optimum measures every learned gait of a robot.
+PAPER_T_INTERVAL = {"wheeled": 2.0, "swimmer": 4.0}
+#: Table 1's reward weights.
+PAPER_WEIGHTS = {"c1": 10.0, "c2": 10.0, "c3": 1.0}
+
+
+def reference_kwargs(env_kwargs: dict) -> dict:
+    """The paper's task for the same robot, actions and direction: §5.1's t_interval and Table 1's
+    reward weights. A config may train on another t_interval or reward, but its gait is measured
+    against this task's optimum (a user wants the fastest gait, not the best score of a changed task)."""
+    out = dict(env_kwargs, **PAPER_WEIGHTS)
+    if isinstance(out.get("robot"), str) and out["robot"] in PAPER_T_INTERVAL:
+        out["t_interval"] = PAPER_T_INTERVAL[out["robot"]]
+    return out
+
+
+def task_progress(reward: RewardConfig, dx: float, dtheta: float) -> float:
+    """Displacement in the task's direction: +-x (translation) or +-theta (rotation)."""
+    return float(reward.progress(dx, dtheta))
+
+
+class Yardstick:
+    """What a run's evaluations are measured against: the optimal policy of the paper's task (its
+    evaluation progress and steady rate) and Q* of the run's own MDP (for eval/q_error)."""
+
+    #: long rollouts for the steady-state rate: STEADY_SPANS evaluation durations after one of warm-up
+    STEADY_SPANS = 10
+
+    def __init__(self, env_kwargs: dict, gamma: float, duration: float, reward_scale: float = 1.0):
+        self.env_kwargs, self.gamma, self.duration = dict(env_kwargs), float(gamma), float(duration)
+        self.reference = reference_kwargs(env_kwargs)
+        self.reward = SnakeEnv(**env_kwargs).reward_fn
+        optimal = optimal_rollout(self.reference, duration, gamma)
+        self.optimal_progress = self.progress(optimal, 0)
+        self.optimal_steady = self.steady_rate(optimal_rollout(self.reference, self.long_duration, gamma))[0]
+        self._own = optimal_q(env_kwargs, gamma)
+        self.reward_scale = float(reward_scale)
+
+    @property
+    def long_duration(self) -> float:
+        return self.duration * (self.STEADY_SPANS + 1)
+
+    def progress(self, rollout: dict, k: int) -> float:
+        return task_progress(
+            self.reward,
+            rollout["x"][k, -1] - rollout["x"][k, 0],
+            rollout["theta"][k, -1] - rollout["theta"][k, 0],
+        )
+
+    def fraction(self, progress: float) -> float:
+        return progress / self.optimal_progress if self.optimal_progress > 0 else float("nan")
+
+    def steady_rate(self, rollout: dict) -> np.ndarray:
+        """Per seed: task progress per evaluation duration over a long rollout, the first duration
+        (the way into the gait) and nothing after the last whole duration left out."""
+        t = rollout["t"]
+        first = int(np.searchsorted(t, self.duration - 1e-9))
+        x, theta = rollout["x"], rollout["theta"]
+        spans = (t[-1] - t[first]) / self.duration
+        dx, dtheta = x[:, -1] - x[:, first], theta[:, -1] - theta[:, first]
+        return np.asarray(self.reward.progress(dx, dtheta)) / spans
+
+    def q_error(self, network, n_theta: int = 64) -> np.ndarray:
+        """Per seed: mean |Q - Q*| over the lattice states, n_theta headings and every action, with Q*
+        of the run's own MDP (times reward_scale, as the stored rewards are)."""
+        own = self._own
+        step = max(1, len(own.thetas) // n_theta)
+        thetas = own.thetas[::step]
+        states = np.repeat(own.states, len(thetas), axis=0)
+        obs = np.concatenate([states, np.tile(thetas, len(own.states))[:, None]], axis=1)
+        n_seeds, n_inputs = network.weights[0].shape[:2]
+        if n_inputs == 2 * own.states.shape[1]:
+            obs = states  # a network that does not observe theta
+        q = network.all_q_values(np.broadcast_to(obs.astype(np.float32), (n_seeds, *obs.shape)))
+        target = own.q[:, ::step, :].reshape(-1, own.q.shape[-1]) * self.reward_scale
+        return np.abs(q - target).mean(axis=(1, 2))
