@@ -184,8 +184,9 @@ def discounted_return(rewards: np.ndarray, gamma: float) -> float:
 
 #: §5.1's seconds per action: the task whose optimum measures every learned gait of a robot.
 PAPER_T_INTERVAL = {"wheeled": 2.0, "swimmer": 4.0}
-#: Table 1's reward weights.
+#: Table 1's reward weights and discount.
 PAPER_WEIGHTS = {"c1": 10.0, "c2": 10.0, "c3": 1.0}
+PAPER_GAMMA = 0.99
 
 
 def reference_kwargs(env_kwargs: dict) -> dict:
@@ -204,8 +205,9 @@ def task_progress(reward: RewardConfig, dx: float, dtheta: float) -> float:
 
 
 class Yardstick:
-    """What a run's evaluations are measured against: the optimal policy of the paper's task (its
-    evaluation progress and steady rate) and Q* of the run's own MDP (for eval/q_error)."""
+    """What a run's evaluations are measured against: the optimal policy of the paper's task (§5.1's
+    t_interval, Table 1's weights and gamma; its evaluation progress and steady rate) and Q* of the
+    run's own MDP (its gamma, reward and t_interval; for eval/q_error)."""
 
     #: long rollouts for the steady-state rate: STEADY_SPANS evaluation durations after one of warm-up
     STEADY_SPANS = 10
@@ -214,9 +216,11 @@ class Yardstick:
         self.env_kwargs, self.gamma, self.duration = dict(env_kwargs), float(gamma), float(duration)
         self.reference = reference_kwargs(env_kwargs)
         self.reward = SnakeEnv(**env_kwargs).reward_fn
-        optimal = optimal_rollout(self.reference, duration, gamma)
+        optimal = optimal_rollout(self.reference, duration, PAPER_GAMMA)
         self.optimal_progress = self.progress(optimal, 0)
-        self.optimal_steady = self.steady_rate(optimal_rollout(self.reference, self.long_duration, gamma))[0]
+        self.optimal_steady = self.steady_rate(
+            optimal_rollout(self.reference, self.long_duration, PAPER_GAMMA)
+        )[0]
         self._own = optimal_q(env_kwargs, gamma)
         self.reward_scale = float(reward_scale)
 

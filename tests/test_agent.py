@@ -1,0 +1,291 @@
+"""DQN's parts as switches: each option against a hand computation or torch, and the symmetry maps
+against the env itself."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from hydra_utils import compose_train
+
+from snake_dqn.config import ConfigError, validate
+from snake_dqn.dqn import Adam, DQNAgent, FastQ, QNetwork, RMSprop, epsilon_at
+from snake_dqn.dqn.agent import NStepBuffer, input_scale
+from snake_dqn.dqn.replay import Transitions
+from snake_dqn.envs import SnakeEnv, SnakeVectorEnv, action_grid
+from snake_dqn.symmetry import Augmenter, check_symmetry
+from snake_dqn.train import train
+
+VALUES = torch.as_tensor(action_grid(2, math.pi / 8, math.pi / 8), dtype=torch.float32)
+
+
+def agent_for(overrides, n_seeds=2):
+    cfg = compose_train(overrides)
+    agent_cfg = __import__("omegaconf").OmegaConf.to_object(cfg.agent)
+    env = SnakeVectorEnv(n_seeds, max_episode_steps=None, robot="swimmer", robot_kwargs={"link_length": 4.0})
+    return DQNAgent(agent_cfg, env, list(range(n_seeds))), env
+
+
+def random_batch(rng, k=2, b=8):
+    obs = rng.uniform(-1.5, 1.5, size=(k, b, 3)).astype(np.float32)
+    return Transitions(
+        obs,
+        rng.integers(0, 8, size=(k, b)),
+        rng.normal(size=(k, b)).astype(np.float32),
+        rng.uniform(-1.5, 1.5, size=(k, b, 3)).astype(np.float32),
+        np.full((k, b), 0.99, dtype=np.float32),
+    )
+
+
+def test_double_dqn_target_by_hand(rng):
+    agent, _ = agent_for(["agent.double=true"])
+    with torch.no_grad():  # make the target network differ from the online one
+        agent.q_target.flat.mul_(-0.5)
+    batch = random_batch(rng)
+    target = agent.targets(batch)
+    nxt = torch.as_tensor(batch.next_observations)
+    with torch.no_grad():
+        chosen = agent.q.all_q_values(nxt).argmax(-1)
+        value = agent.q_target.all_q_values(nxt).gather(-1, chosen[..., None])[..., 0].numpy()
+        plain = agent.q_target.all_q_values(nxt).max(-1).values.numpy()
+    np.testing.assert_allclose(target, batch.rewards + 0.99 * value, rtol=1e-5, atol=1e-5)
+    assert not np.allclose(value, plain)  # the test would notice a plain max
+
+
+def test_n_step_returns_against_the_written_out_sum():
+    buffer = NStepBuffer(3, 0.9)
+    obs = [np.full((2, 3), t, dtype=float) for t in range(6)]
+    rewards = [np.array([1.0, 2.0]) * (t + 1) for t in range(5)]
+    out = []
+    for t in range(5):
+        out += buffer.push(obs[t], np.array([t, t]), rewards[t], obs[t + 1])
+    assert len(out) == 3  # starts 0, 1, 2
+    o, a, ret, nxt, discount = out[0]
+    np.testing.assert_array_equal(o, obs[0])
+    np.testing.assert_array_equal(nxt, obs[3])
+    np.testing.assert_allclose(ret, rewards[0] + 0.9 * rewards[1] + 0.81 * rewards[2])
+    assert discount == pytest.approx(0.9**3)
+    tail = buffer.flush()  # the episode ends: starts 3 and 4 with the returns that remain
+    assert [len(tail), tail[0][4], tail[1][4]] == [2, pytest.approx(0.81), pytest.approx(0.9)]
+    np.testing.assert_allclose(tail[0][2], rewards[3] + 0.9 * rewards[4])
+    np.testing.assert_array_equal(tail[1][3], obs[5])
+
+
+def test_huber_and_mse_gradients_match_autograd(rng):
+    for loss, torch_loss in (
+        ("huber", torch.nn.functional.smooth_l1_loss),
+        ("mse", torch.nn.functional.mse_loss),
+    ):
+        agent, _ = agent_for([f"agent.loss={loss}"], n_seeds=1)
+        batch = random_batch(rng, k=1)
+        target = torch.as_tensor(
+            agent.targets(batch) * 0 + rng.normal(scale=3, size=(1, 8)), dtype=torch.float32
+        )
+        x = torch.as_tensor(agent.online.state_action(batch.observations, batch.actions))
+        value = torch_loss(agent.q(x), target)
+        value.backward()
+        expected = torch.cat([p.grad.reshape(-1) for p in [*agent.q.weights, *agent.q.biases]])
+        q_values, inputs = agent.online.forward(x.numpy())
+        grad = agent.online.split(
+            agent.online.backward(inputs, agent.loss_gradient(target.numpy() - q_values))
+        )
+        ours = np.concatenate([g.reshape(-1) for g in grad[0::2] + grad[1::2]])
+        np.testing.assert_allclose(ours, expected.numpy(), rtol=1e-4, atol=1e-6)
+
+
+def test_adam_matches_torch_optim(rng):
+    p = rng.normal(size=50)
+    ours, theirs = p.copy(), torch.tensor(p, requires_grad=True)
+    adam = Adam(ours, lr=1e-2, eps=1e-8)
+    reference = torch.optim.Adam([theirs], lr=1e-2, eps=1e-8)
+    for _ in range(20):
+        g = rng.normal(size=50)
+        adam.step(g)
+        theirs.grad = torch.tensor(g)
+        reference.step()
+    np.testing.assert_allclose(ours, theirs.detach().numpy(), rtol=1e-10, atol=1e-12)
+
+
+def test_per_sample_update_is_one_torch_step_per_transition(rng):
+    agent, _ = agent_for(["agent.update=per_sample"], n_seeds=1)
+    reference = QNetwork(3, VALUES, (50, 10), [0])
+    reference.load_state_dict(agent.q.state_dict())
+    params = [*reference.weights, *reference.biases]
+    optimizer = torch.optim.RMSprop(params, lr=2e-4, alpha=0.9, eps=1e-7)
+    batch = random_batch(rng, k=1)
+    for i in range(agent.memory.capacity):  # fill D with copies of this batch, then draw it back
+        j = i % 8
+        agent.memory.add(
+            batch.observations[:, j], batch.actions[:, j], batch.rewards[:, j], batch.next_observations[:, j]
+        )
+    drawn = agent.memory.sample(8)
+    target = agent.targets(drawn)
+    state = {k: v.clone() for k, v in agent.q.state_dict().items()}
+    agent.memory.generators[0] = np.random.default_rng([0, 0x5EED])  # the update draws `drawn` again
+    agent.update()
+    reference.load_state_dict(state)
+    x = torch.as_tensor(agent.online.state_action(drawn.observations, drawn.actions))
+    for j in range(8):
+        optimizer.zero_grad()
+        loss = ((torch.as_tensor(target[:, j : j + 1]) - reference(x[:, j : j + 1])) ** 2).mean()
+        loss.backward()
+        optimizer.step()
+    for ours, theirs in zip(agent.q.parameters(), reference.parameters()):
+        torch.testing.assert_close(ours.detach(), theirs.detach(), rtol=1e-4, atol=1e-6)
+
+
+def test_soft_target_update_and_epsilon_schedules():
+    a, b = np.ones(4), np.zeros(4)
+    online, target = type("N", (), {"flat": a})(), FastQ.__new__(FastQ)
+    target.flat = b
+    FastQ.copy_from(target, online, tau=0.25)
+    np.testing.assert_allclose(b, 0.25)
+    assert epsilon_at(0, 1.0, 0.99954, 0.1) == 1.0
+    assert epsilon_at(1250, 1.0, 0.9, 0.1, "linear", 2500) == pytest.approx(0.55)
+    assert epsilon_at(9999, 1.0, 0.9, 0.1, "linear", 2500) == pytest.approx(0.1)
+
+
+def test_input_scaling_brings_inputs_to_the_unit_box_and_both_passes_agree():
+    env = SnakeVectorEnv(1, robot="swimmer")
+    scale = input_scale(env, math.pi / 8)
+    np.testing.assert_allclose(scale, [2 / np.pi, 2 / np.pi, 1 / np.pi, 8 / np.pi, 8 / np.pi])
+    net = QNetwork(3, VALUES, (50, 10), [0], input_scale=scale)
+    obs = torch.tensor([[[np.pi / 2, -np.pi / 2, np.pi]]], dtype=torch.float32)
+    np.testing.assert_allclose(
+        FastQ(net).all_q_values(obs.numpy()), net.all_q_values(obs).detach().numpy(), rtol=1e-5, atol=1e-6
+    )
+    plain = QNetwork(3, VALUES, (50, 10), [0])
+    plain.load_state_dict({**net.state_dict(), "input_scale": torch.ones(5)})
+    scaled_obs = obs * torch.as_tensor(scale[:3], dtype=torch.float32)
+    velocities = VALUES * float(scale[3])
+    x = torch.cat([scaled_obs.expand(1, 8, 3), velocities[None]], dim=-1)
+    torch.testing.assert_close(net.all_q_values(obs)[0, 0], plain(x)[0])
+
+
+def test_glorot_init_like_keras():
+    net = QNetwork(3, VALUES, (15050,), [0], init="glorot")
+    assert all(float(b.detach().abs().max()) == 0 for b in net.biases)
+    bound = math.sqrt(6 / (5 + 15050))
+    largest = float(net.weights[0].detach().abs().max())
+    assert 0.9 * bound < largest <= bound
+
+
+@pytest.mark.parametrize(
+    "robot,maps", [("swimmer", ["time_reversal", "mirror"]), ("wheeled", ["time_reversal"])]
+)
+def test_every_augmented_transition_is_what_the_env_returns(robot, maps, rng):
+    settings = {"robot": robot, "task": "rotate_left" if robot == "swimmer" else "forward", "t_interval": 1.0}
+    vector = SnakeVectorEnv(16, max_episode_steps=None, **settings)
+    augmenter = Augmenter(maps, vector, vector.reward_fn)
+    single = SnakeEnv(**settings)
+    obs, _ = vector.reset(seed=1)
+    checked = 0
+    for _ in range(8):
+        actions = rng.integers(0, 8, size=16)
+        next_obs, _, _, _, info = vector.step(actions)
+        for o, a, r, o2, mask in augmenter.images(obs, actions, next_obs, info):
+            for k in np.flatnonzero(mask):
+                alpha, theta = o[k, :-1].astype(float), float(o[k, -1])
+                limits = single.robot.joint_limits
+                if np.any(alpha < limits[:, 0]) or np.any(alpha > limits[:, 1]):
+                    continue
+                single.reset(options={"alpha": alpha, "theta": theta})
+                got, reward, _, _, _ = single.step(int(a[k]))
+                np.testing.assert_allclose(got[:-1], o2[k, :-1], atol=2e-6)
+                assert abs(np.angle(np.exp(1j * (got[-1] - o2[k, -1])))) < 2e-6
+                assert reward == pytest.approx(r[k], abs=1e-4)
+                checked += 1
+        obs = next_obs
+    assert checked > 60
+
+
+def test_mirror_does_not_hold_for_the_wheeled_box_and_time_reversal_does():
+    wheeled, swimmer = SnakeEnv(robot="wheeled", t_interval=2.0), SnakeEnv(robot="swimmer")
+    assert "not symmetric" in check_symmetry(wheeled, "mirror")
+    assert check_symmetry(wheeled, "time_reversal") is None
+    assert check_symmetry(swimmer, "mirror") is None
+
+
+@pytest.mark.parametrize(
+    "override,key",
+    [
+        ("agent.update=sometimes", "agent.update"),
+        ("agent.n_step=0", "agent.n_step"),
+        ("agent.updates_per_iteration=-1", "agent.updates_per_iteration"),
+        ("agent.optimizer=sgd", "agent.optimizer"),
+        ("agent.loss=l1", "agent.loss"),
+        ("agent.target_tau=0", "agent.target_tau"),
+        ("agent.reward_scale=-2", "agent.reward_scale"),
+        ("agent.start=somewhere", "agent.start"),
+        ("agent.symmetry=[flip]", "agent.symmetry"),
+        ("agent.epsilon_schedule=cosine", "agent.epsilon_schedule"),
+    ],
+)
+def test_bad_option_values_name_key_and_value(override, key):
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        validate(compose_train([override]))
+
+
+def test_a_symmetry_the_robot_does_not_have_is_refused_before_any_work():
+    with pytest.raises(ConfigError, match=r"agent\.symmetry.*'mirror' does not hold for robot wheeled"):
+        validate(compose_train(["robot=wheeled", "agent.symmetry=[mirror]"]))
+    with pytest.raises(ConfigError, match="n_step=1"):
+        validate(compose_train(["agent.symmetry=[time_reversal]", "agent.n_step=3"]))
+
+
+def _short(extra):
+    return [
+        "agent.episodes=2",
+        "agent.iterations_per_episode=60",
+        "eval_every=60",
+        "write_gait_figure=false",
+        "task.eval_duration=40",
+        *extra,
+    ]
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        ["agent.double=true", "agent.n_step=3", "agent.optimizer=adam", "agent.loss=huber"],
+        ["agent.update=per_sample", "agent.symmetry=[time_reversal,mirror]", "agent.scale_inputs=true"],
+        [
+            "agent.updates_per_iteration=3",
+            "agent.target_tau=0.1",
+            "agent.target_update=1",
+            "agent.start=fixed",
+        ],
+        [
+            "agent.replacement=false",
+            "agent.reward_scale=0.1",
+            "agent.epsilon_schedule=linear",
+            "agent.init=glorot",
+        ],
+    ],
+    ids=["double-nstep-adam-huber", "per_sample-symmetry-scaled", "replay_ratio-polyak-fixed", "misc"],
+)
+def test_seed_k_of_a_batch_equals_the_single_run_with_every_option(tmp_path, options):
+    batch = train(compose_train(_short(["seeds=[4,5]", *options])), tmp_path / "batch")
+    single = train(compose_train(_short(["seed=5", *options])), tmp_path / "single")
+    np.testing.assert_allclose(batch[1]["episode_returns"], single[0]["episode_returns"], rtol=1e-4)
+    for key in ("dx", "dtheta", "q_error"):
+        assert batch[1]["eval"][key] == pytest.approx(single[0]["eval"][key], rel=1e-3, abs=1e-4)
+
+
+def test_fixed_start_begins_every_episode_at_the_start_shape(tmp_path):
+    metrics = train(compose_train(_short(["agent.start=fixed", "robot=wheeled"])), tmp_path)
+    # Every episode from (-pi/4, pi/4), theta 0, so the two episodes' first transitions are the same.
+    checkpoint = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
+    memory = checkpoint["agent"]["memory"]["observations"][0]
+    np.testing.assert_allclose(memory[0].numpy(), [-np.pi / 4, np.pi / 4, 0.0], atol=1e-6)
+    np.testing.assert_allclose(memory[60].numpy(), [-np.pi / 4, np.pi / 4, 0.0], atol=1e-6)
+    assert metrics[0]["iterations"] == 120
+
+
+def test_rmsprop_state_round_trip():
+    p = np.zeros(3)
+    opt = RMSprop(p, 0.1, 0.9, 1e-7)
+    opt.step(np.ones(3))
+    other = RMSprop(np.zeros(3), 0.1, 0.9, 1e-7)
+    other.load_state_dict(opt.state_dict())
+    np.testing.assert_array_equal(other.square_avg, opt.square_avg)

@@ -1,0 +1,120 @@
+"""The yardstick: Q* of the lattice MDP, the optimal policy's rollout, and the evaluation's fractions."""
+
+import numpy as np
+import pytest
+
+from snake_dqn.envs import SnakeEnv
+from snake_dqn.evaluation import displacement
+from snake_dqn.oracle import (
+    Yardstick,
+    discounted_return,
+    optimal_q,
+    optimal_rollout,
+    reference_kwargs,
+    step_rewards,
+)
+
+SWIMMER = {"robot": "swimmer", "t_interval": 4.0, "robot_kwargs": {"link_length": 4.0}}
+WHEELED = {"robot": "wheeled", "t_interval": 2.0, "robot_kwargs": {"link_length": 2.0}}
+
+
+def kwargs(robot, task):
+    return {**(SWIMMER if robot == "swimmer" else WHEELED), "task": task}
+
+
+def test_lattice_sizes_and_the_bellman_equation_holds_on_the_grid():
+    oracle = optimal_q(kwargs("swimmer", "forward"))
+    assert oracle.q.shape == (9, 2048, 8)
+    assert len(optimal_q(kwargs("wheeled", "forward")).states) == 8  # the singular corner is never reached
+    # Q*(s, theta_i, a) = r + gamma V*(s', theta_i + dtheta), V* interpolated: the solver's fixed point.
+    v = oracle.v
+    for s in (0, 4, 8):
+        rewards, next_theta = step_rewards(oracle.motion[s], oracle.reward, oracle.thetas)
+        for a in range(8):
+            future = oracle._interpolate(v[oracle.next_state[s, a]], next_theta[:, a])
+            np.testing.assert_allclose(oracle.q[s, :, a], rewards[:, a] + 0.99 * future, rtol=1e-9, atol=1e-7)
+
+
+@pytest.mark.parametrize("robot", ["swimmer", "wheeled"])
+def test_tabular_q_learning_on_real_env_transitions_converges_to_q_star(robot):
+    """Rotation: Q* does not depend on theta, so a table over lattice states is the whole MDP. The
+    table learns from transitions the env itself returns (not from the oracle's model)."""
+    oracle = optimal_q(kwargs(robot, "rotate_left"))
+    env = SnakeEnv(**kwargs(robot, "rotate_left"))
+    rng = np.random.default_rng(0)
+    n_states, n_actions = oracle.next_state.shape
+    reward, successor = np.zeros((n_states, n_actions)), np.zeros((n_states, n_actions), dtype=int)
+    for s in range(n_states):
+        for a in range(n_actions):
+            env.reset(options={"alpha": oracle.states[s], "theta": rng.uniform(-np.pi, np.pi)})
+            _, r, _, _, _ = env.step(a)
+            reward[s, a], successor[s, a] = r, oracle.state_index(env.alpha)
+    q = np.zeros((n_states, n_actions))
+    pairs = [(s, a) for s in range(n_states) for a in range(n_actions)]
+    for _ in range(3000):  # asynchronous Q-learning, random order, step size 1 (deterministic MDP)
+        for index in rng.permutation(len(pairs)):
+            s, a = pairs[index]
+            q[s, a] = reward[s, a] + 0.99 * q[successor[s, a]].max()
+    np.testing.assert_allclose(oracle.q[:, 0, :], q, rtol=1e-6, atol=1e-6)
+
+
+@pytest.mark.parametrize("robot", ["swimmer", "wheeled"])
+@pytest.mark.parametrize("task", ["rotate_left", "rotate_right"])
+def test_rotation_q_star_does_not_depend_on_theta(robot, task):
+    q = optimal_q(kwargs(robot, task)).q
+    assert np.abs(q - q[:, :1, :]).max() < 1e-8 * np.abs(q).max()
+
+
+@pytest.mark.parametrize("robot,tolerance", [("swimmer", 1e-3), ("wheeled", 1e-2)])
+@pytest.mark.parametrize("task", ["forward", "backward", "rotate_left"])
+def test_the_optimal_policy_rollout_earns_v_star_from_the_start(robot, tolerance, task):
+    """The discounted return of 3,000 optimal actions (gamma^3000 ~ 1e-13) through the real env is
+    V*(start, theta = 0), to the theta grid's interpolation error."""
+    settings = kwargs(robot, task)
+    oracle = optimal_q(settings)
+    rollout = optimal_rollout(settings, 3000 * settings["t_interval"])
+    earned = discounted_return(rollout["reward"][0, 1:], 0.99)
+    assert earned == pytest.approx(oracle.v_at(oracle.start_index, 0.0), rel=tolerance)
+
+
+def test_the_grid_is_fine_enough():
+    coarse = optimal_q(kwargs("wheeled", "forward"), n_theta=1024)
+    fine = optimal_q(kwargs("wheeled", "forward"))
+    assert coarse.v_at(0, 0.0) == pytest.approx(fine.v_at(0, 0.0), rel=2e-3)
+
+
+@pytest.mark.parametrize(
+    "robot,task,duration,at_least",
+    [
+        ("swimmer", "forward", 200.0, 10.5),
+        ("swimmer", "backward", 200.0, 8.5),
+        ("swimmer", "rotate_left", 400.0, 7.5),
+        ("swimmer", "rotate_right", 400.0, 7.5),
+        ("wheeled", "forward", 200.0, 38.0),
+        ("wheeled", "backward", 200.0, 38.0),
+        ("wheeled", "rotate_left", 400.0, 8.0),
+        ("wheeled", "rotate_right", 400.0, 8.0),
+    ],
+)
+def test_the_optimal_policy_moves(robot, task, duration, at_least):
+    """Measured: swimmer 10.84 / 8.97 length units, 7.69 rad; wheeled 38.7 / 39.1, 8.10 rad."""
+    result = displacement(optimal_rollout(kwargs(robot, task), duration), 0)
+    sign = 1 if task in ("forward", "rotate_left") else -1
+    progress = sign * (result["dtheta"] if task.startswith("rotate") else result["dx"])
+    assert progress >= at_least
+
+
+def test_the_yardstick_measures_against_the_papers_task():
+    trained = {**kwargs("swimmer", "forward"), "t_interval": 8.0, "c1": 50.0, "c2": 50.0, "c3": 5.0}
+    reference = reference_kwargs(trained)
+    assert reference["t_interval"] == 4.0 and (reference["c1"], reference["c2"], reference["c3"]) == (
+        10,
+        10,
+        1,
+    )
+    stick = Yardstick(trained, gamma=0.99, duration=200.0)
+    optimal = displacement(optimal_rollout(kwargs("swimmer", "forward"), 200.0), 0)["dx"]
+    assert stick.optimal_progress == pytest.approx(optimal)
+    assert stick.fraction(optimal / 2) == pytest.approx(0.5)
+    # Its steady rate: the gait alone, per 200 s, without the way into it.
+    assert 0.8 * optimal < stick.optimal_steady < 1.2 * optimal
