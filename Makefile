@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run clean
+.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -76,6 +76,27 @@ grid-search: install  ## §4.4's hyperparameter grid on the wheeled robot: resul
 
 long-run: install  ## the paper's 2M-iteration t_interval = 1 run (not part of CI): results/long_run/
 	$(BIN)/python -m snake_dqn.train +experiment=long_tinterval1
+
+ablation: install  ## the study of DQN's parts: every conf/variant on all eight tasks, 32 seeds (0-31): results/ablation/
+	@start=$$(date +%s); rm -rf results/ablation/runs; \
+	$(BIN)/python -m snake_dqn.train +experiment=ablation || echo "!! some ablation jobs failed; the report lists them"; \
+	$(BIN)/python -m snake_dqn.report study --runs results/ablation/runs --out results/ablation \
+		--title "Ablation study: DQN's parts, 32 seeds (0-31) per cell, 5,000 iterations"; \
+	echo "ablation done in $$(( $$(date +%s) - start )) s: results/ablation/study.md"
+
+reproduce-reliable: install  ## the reliable config on held-out seeds 100-131, all eight tasks: results/reliable/
+	@start=$$(date +%s); rm -rf results/reliable/runs; \
+	$(BIN)/python -m snake_dqn.train +experiment=reliable || echo "!! some reliable jobs failed; the report lists them"; \
+	$(BIN)/python -m snake_dqn.report study --runs results/reliable/runs --out results/reliable \
+		--title "The reliable config on held-out seeds 100-131, 5,000 iterations" || exit 1; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/reliable/study.md"
+
+released-code: install  ## the authors' runner settings (+variant=released_code), SEEDS seeds, all eight tasks: results/released_code/
+	@start=$$(date +%s); rm -rf results/released_code/runs; \
+	$(BIN)/python -m snake_dqn.train +experiment=released_code n_seeds=$(SEEDS) || echo "!! some jobs failed"; \
+	$(BIN)/python -m snake_dqn.report study --runs results/released_code/runs --out results/released_code \
+		--title "The released code's settings, $(SEEDS) seeds, 5,000 iterations"; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/released_code/study.md"
 
 clean:  ## remove the virtual environment and caches
 	rm -rf $(VENV) .pytest_cache .ruff_cache

@@ -101,6 +101,7 @@ class TrainConfig:
     progress: bool = True  #: tqdm bar (quiet anyway when stderr is not a terminal)
     torch_threads: int = 1  #: the network is tiny: more threads only add overhead
     write_gait_figure: bool = True  #: gait.png at the end of training
+    tag: str = ""  #: a name for this configuration in reports (conf/variant/ files set it)
 
 
 #: conf/ at the top of the repository, as an absolute path (Hydra apps and scripts find it anywhere).
@@ -135,10 +136,36 @@ def _require(condition: bool, key: str, value: Any, expected: str) -> None:
         raise ConfigError(f"{key}={value!r} is invalid: {expected}")
 
 
+def unknown_keys(cfg: DictConfig, schema=TrainConfig, prefix: str = "") -> list[str]:
+    """Keys of `cfg` that the schema does not have (added with `+key=value`, which Hydra accepts even
+    on a structured config); `robot.params` is free-form."""
+    import dataclasses
+
+    fields = {f.name: f for f in dataclasses.fields(schema)}
+    unknown = []
+    for key in cfg.keys():
+        name = f"{prefix}{key}"
+        if key not in fields:
+            unknown.append(name)
+            continue
+        sub = fields[key].default_factory if fields[key].default_factory is not dataclasses.MISSING else None
+        if sub is not None and dataclasses.is_dataclass(sub) and OmegaConf.is_dict(cfg[key]):
+            unknown += unknown_keys(cfg[key], sub, f"{name}.")
+    return unknown
+
+
 def validate(cfg: DictConfig | TrainConfig) -> None:
     """Raise ConfigError (naming key and value) for any setting that cannot train."""
     if not isinstance(cfg, DictConfig):
         cfg = OmegaConf.structured(cfg)
+    unknown = unknown_keys(cfg)
+    if unknown:
+        first = unknown[0]
+        raise ConfigError(
+            f"{first}={OmegaConf.select(cfg, first)!r} is not a setting of this package (unknown keys: "
+            f"{unknown}); see `python -m snake_dqn.train --help` or snake_dqn/config.py. The training "
+            "budget is agent.episodes x agent.iterations_per_episode."
+        )
     for key in ("robot.name", "robot.t_interval", "robot.link_length", "task.name", "task.eval_duration"):
         _require(
             not OmegaConf.is_missing(cfg, key), key, "???", "must be set (choose robot=... and task=...)"
@@ -232,7 +259,9 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
         _require(cfg[key] >= 0, key, cfg[key], "must be >= 0")
     _require(cfg.log_every >= 1, "log_every", cfg.log_every, "must be >= 1")
     _require(cfg.torch_threads >= 1, "torch_threads", cfg.torch_threads, "must be >= 1")
+    _require(0 <= cfg.seed < 2**32, "seed", cfg.seed, "must lie in [0, 2**32)")
     seeds = run_seeds(cfg)
+    _require(all(0 <= s < 2**32 for s in seeds), "seeds", seeds, "must lie in [0, 2**32)")
     _require(len(set(seeds)) == len(seeds), "seeds", seeds, "must be distinct")
     try:  # the environment checks its own arguments (action grid, robot parameters, ...)
         from .envs import SnakeEnv

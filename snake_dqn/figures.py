@@ -135,3 +135,48 @@ def learning_curves(
     ax.set_title(title)
     ax.legend()
     return save(fig, path_stem)
+
+
+def performance_profile(scores: dict[str, list[list[float]]], path_stem: Path, top: int = 10):
+    """Agarwal et al.'s performance profile: the share of runs (every task and seed) whose score
+    exceeds tau, against tau, one line per configuration (the `top` best by area under the curve)."""
+    taus = np.linspace(0.0, 1.2, 121)
+    profiles = {}
+    for tag, groups in scores.items():
+        pooled = np.concatenate([np.asarray(g, dtype=float) for g in groups if len(g)] or [np.array([])])
+        if len(pooled):
+            profiles[tag] = (pooled[None, :] > taus[:, None]).mean(axis=1)
+    chosen = sorted(profiles, key=lambda t: -profiles[t].sum())[:top]
+    fig, ax = plt.subplots(figsize=(6.0, 3.8), constrained_layout=True)
+    for tag in chosen:
+        ax.plot(taus, profiles[tag], label=tag)
+    ax.axvline(0.9, color="k", ls=":", lw=0.8)
+    ax.set_xlabel(r"score $\tau$ (fraction of the optimal policy's displacement)")
+    ax.set_ylabel(r"share of runs with score $> \tau$")
+    ax.set_ylim(0, 1.02)
+    ax.legend(loc="outside right upper", fontsize=7)
+    return save(fig, path_stem)[0]
+
+
+def study_curves(cells_by_tag: dict, path_stem: Path, top: int = 6):
+    """IQM of the score over every task and seed against training iterations, per configuration."""
+    from scipy import stats
+
+    curves = {}
+    for tag, cells in cells_by_tag.items():
+        rows = [c for cell in cells for c in cell.curves if len(c)]
+        lengths = {len(r) for r in rows}
+        if rows and len(lengths) == 1:
+            iterations = next(cell.iterations for cell in cells if cell.curves)
+            curves[tag] = (np.asarray(iterations), stats.trim_mean(np.asarray(rows), 0.25, axis=0))
+    if not curves:
+        return None
+    chosen = sorted(curves, key=lambda t: -curves[t][1][-1])[:top]
+    fig, ax = plt.subplots(figsize=(6.0, 3.6), constrained_layout=True)
+    for tag in chosen:
+        ax.plot(*curves[tag], label=tag)
+    ax.axhline(0.9, color="k", ls=":", lw=0.8)
+    ax.set_xlabel("training iterations")
+    ax.set_ylabel("IQM fraction of the optimal policy")
+    ax.legend(loc="outside right upper", fontsize=7)
+    return save(fig, path_stem)[0]

@@ -23,6 +23,10 @@ from .oracle import Yardstick
 CHECKPOINT = "checkpoint.pt"
 
 
+class TrainingDiverged(ConfigError):
+    """The values exploded: a setting (most often agent.lr) cannot train."""
+
+
 def seed_dirs(run_dir: Path, seeds: list[int]) -> list[Path]:
     """Each seed's output folder: the run directory itself for one seed, else run_dir/seed_<s>."""
     return [run_dir] if len(seeds) == 1 else [run_dir / f"seed_{s}" for s in seeds]
@@ -38,6 +42,10 @@ class Harness:
         self.dirs = seed_dirs(run_dir, seeds)
         self.progress = {"iteration": 0, "wall_seconds": 0.0, "episode_returns": [], "eval_history": []}
         self.obs, self.episode_return = None, np.zeros(len(seeds))
+        # Q values beyond 100 times what any reward of the task could sum to mean divergence.
+        a, task = cfg.agent, cfg.task
+        per_step = a.reward_scale * (task.c1 * 100.0 + task.c2 + 3.0 * task.c3)
+        self.q_limit = 100.0 * per_step / max(1e-6, 1.0 - a.gamma) if a.gamma < 1 else 1e12
 
     # --------------------------------------------------------------------------- start
 
@@ -76,6 +84,17 @@ class Harness:
     # ----------------------------------------------------------------------- each step
 
     def log_losses(self, t: int, td_error: np.ndarray, q_values: np.ndarray) -> None:
+        if not (np.isfinite(q_values).all() and np.abs(q_values).max() < self.q_limit):
+            bad = [
+                s
+                for s, q in zip(self.seeds, q_values)
+                if not (np.isfinite(q).all() and np.abs(q).max() < self.q_limit)
+            ]
+            raise TrainingDiverged(
+                f"agent.lr={self.cfg.agent.lr!r} is likely too large: Q values of seeds {bad} left "
+                f"[-{self.q_limit:.3g}, {self.q_limit:.3g}] (or became non-finite) at iteration {t}; "
+                f"the last checkpoint written before that is kept"
+            )
         if t % self.cfg.log_every:
             return
         td_loss = (td_error**2).mean(axis=1)  # (K,): each seed's own loss

@@ -4,6 +4,7 @@
         --out results/table1
     python -m snake_dqn.report tinterval --runs results/tinterval/runs --out results/tinterval
     python -m snake_dqn.report grid --runs results/grid/runs --out results/grid
+    python -m snake_dqn.report study --runs results/ablation/runs --out results/ablation
 
 A job directory is one Hydra job of a multirun (its .hydra/config.yaml, and metrics.json and
 rollout.csv per seed); a job without them is reported as failed.
@@ -805,6 +806,10 @@ def grid_report(runs: Path, out: Path) -> Path:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m snake_dqn.report", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
+    study = sub.add_parser("study", help="IQM, bootstrap CIs, success shares, profiles: any set of configs")
+    study.add_argument("--runs", type=Path, required=True, help="a sweep directory (jobs at any depth)")
+    study.add_argument("--out", type=Path, required=True, help="where to write tables and figures")
+    study.add_argument("--title", default="Ablation study")
     for name in ("table1", "tinterval", "grid"):
         p = sub.add_parser(name)
         p.add_argument("--runs", type=Path, required=True, help="the multirun sweep directory")
@@ -816,6 +821,14 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if not args.runs.is_dir():
         raise SystemExit(f"--runs {args.runs} is not a directory")
+    if args.command == "study":
+        from .study import study_report
+
+        path, failed = study_report(args.runs, args.out, args.title)
+        print(f"wrote {path}")
+        if failed:
+            raise SystemExit(f"some jobs failed or were skipped: see {path}")
+        return
     if args.command == "table1":
         path = table1_report(args.runs, args.out, args.tinterval)
     elif args.command == "tinterval":

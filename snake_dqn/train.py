@@ -15,7 +15,10 @@ replay sampling and initial weights).
 from __future__ import annotations
 
 import json
+import os
 import shutil
+import sys
+import time
 from pathlib import Path
 
 import hydra
@@ -86,13 +89,21 @@ register_configs()
 register_configs()
 
 
-def _after_config_error(run_dir: Path, error: ConfigError, multirun: bool) -> None:
-    """A single run leaves no directory behind (it holds only Hydra's own files); a job of a sweep
-    keeps its directory with error.txt, so the sweep's report can say which job failed and why."""
+#: When this process started using the package: a run directory made after it is this run's own.
+_STARTED = time.time()
+
+
+def _after_config_error(run_dir: Path, error: ConfigError, multirun: bool, resume: bool) -> None:
+    """A job of a sweep keeps its directory with error.txt, so the sweep's report can say which job
+    failed and why. A single run removes the directory Hydra made for it, but only when this run made
+    it (new since the process started, nothing in it but Hydra's own files) and it is not a resume:
+    a directory the run did not create is never deleted."""
     if multirun:
         atomic_write(run_dir / "error.txt", lambda tmp: tmp.write_text(f"{error}\n"))
         return
-    if run_dir.exists() and all(p.name == ".hydra" or p.suffix == ".log" for p in run_dir.iterdir()):
+    if resume or not run_dir.exists() or run_dir.stat().st_mtime < _STARTED - 1.0:
+        return
+    if all(p.name == ".hydra" or p.suffix == ".log" for p in run_dir.iterdir()):
         shutil.rmtree(run_dir)
 
 
@@ -100,11 +111,15 @@ def _after_config_error(run_dir: Path, error: ConfigError, multirun: bool) -> No
 def main(cfg: DictConfig) -> None:
     hydra_cfg = HydraConfig.get()
     run_dir = Path(hydra_cfg.runtime.output_dir)
+    multirun = hydra_cfg.mode == RunMode.MULTIRUN
     try:
         metrics = train(cfg, run_dir)  # validates before it writes anything
     except ConfigError as error:
-        _after_config_error(run_dir, error, multirun=hydra_cfg.mode == RunMode.MULTIRUN)
-        raise
+        _after_config_error(run_dir, error, multirun, bool(cfg.get("resume")))
+        if multirun or os.environ.get("HYDRA_FULL_ERROR") == "1":
+            raise
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(1)
     summary = [
         {key: m[key] for key in ("robot", "task", "seed", "wall_seconds")} | m["eval"] for m in metrics
     ]

@@ -289,3 +289,16 @@ def test_rmsprop_state_round_trip():
     other = RMSprop(np.zeros(3), 0.1, 0.9, 1e-7)
     other.load_state_dict(opt.state_dict())
     np.testing.assert_array_equal(other.square_avg, opt.square_avg)
+
+
+@pytest.mark.parametrize(
+    "override,key", [("+foo=1", "foo"), ("+iterations=1000", "iterations"), ("+agent.lrr=1e-3", "agent.lrr")]
+)
+def test_keys_outside_the_schema_are_refused_even_with_plus(override, key):
+    with pytest.raises(ConfigError, match=rf"^{key.replace('.', chr(92) + '.')}=.*not a setting"):
+        validate(compose_train([override]))
+
+
+def test_a_negative_seed_names_the_key():
+    with pytest.raises(ConfigError, match=r"seed=-1 is invalid"):
+        validate(compose_train(["seed=-1"]))

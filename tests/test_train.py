@@ -222,3 +222,22 @@ def test_console_scripts_work_from_any_directory(tmp_path):
         [str(scripts / "snake-dqn-evaluate")], cwd=tmp_path, capture_output=True, text=True, timeout=120
     )
     assert usage.returncode != 0 and "run_dir=PATH" in usage.stderr
+
+
+def test_exploding_values_stop_the_run_naming_lr_and_keep_the_last_good_checkpoint(tmp_path):
+    from snake_dqn.harness import TrainingDiverged
+
+    cfg = compose_train(
+        [
+            "agent.lr=1e9",
+            "agent.episodes=2",
+            "agent.iterations_per_episode=100",
+            "checkpoint_every=50",
+            "write_gait_figure=false",
+        ]
+    )
+    with pytest.raises(TrainingDiverged, match=r"agent\.lr=1000000000\.0 is likely too large"):
+        train(cfg, tmp_path)
+    saved = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
+    assert saved["progress"]["iteration"] == 50
+    assert all(torch.isfinite(v).all() for v in saved["agent"]["q"].values())

@@ -146,7 +146,12 @@ class DQNAgent:
 
     def update(self) -> tuple[np.ndarray, np.ndarray]:
         """`updates_per_iteration` gradient steps, each on a fresh minibatch from D. Returns the last
-        minibatch's TD errors and Q values (K, B), for logging."""
+        minibatch's TD errors and Q values (K, B), for logging (and for the harness's divergence
+        check, which is why floating-point overflow is left to it instead of warned about here)."""
+        with np.errstate(over="ignore", invalid="ignore"):
+            return self._update()
+
+    def _update(self) -> tuple[np.ndarray, np.ndarray]:
         for _ in range(self.cfg.updates_per_iteration):
             batch = self.memory.sample(self.cfg.minibatch_size, self.cfg.replacement)
             target = self.targets(batch)
