@@ -80,6 +80,7 @@ long-run: install  ## the paper's 2M-iteration t_interval = 1 run (not part of C
 ablation: install  ## the study of DQN's parts: every conf/variant on all eight tasks, 32 seeds (0-31): results/ablation/
 	@start=$$(date +%s); rm -rf results/ablation/runs; \
 	$(BIN)/python -m snake_dqn.train +experiment=ablation || echo "!! some ablation jobs failed; the report lists them"; \
+	$(BIN)/python -m snake_dqn.train +experiment=ablation +variant=mirror robot=swimmer || echo "!! some mirror jobs failed"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/ablation/runs --out results/ablation \
 		--title "Ablation study: DQN's parts, 32 seeds (0-31) per cell, 5,000 iterations"; \
 	echo "ablation done in $$(( $$(date +%s) - start )) s: results/ablation/study.md"
