@@ -154,7 +154,7 @@ def performance_profile(scores: dict[str, list[list[float]]], path_stem: Path, t
     ax.set_xlabel(r"score $\tau$ (fraction of the optimal policy's displacement)")
     ax.set_ylabel(r"share of runs with score $> \tau$")
     ax.set_ylim(0, 1.02)
-    ax.legend(loc="outside right upper", fontsize=7)
+    ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=7)
     return save(fig, path_stem)[0]
 
 
@@ -178,5 +178,5 @@ def study_curves(cells_by_tag: dict, path_stem: Path, top: int = 6):
     ax.axhline(0.9, color="k", ls=":", lw=0.8)
     ax.set_xlabel("training iterations")
     ax.set_ylabel("IQM fraction of the optimal policy")
-    ax.legend(loc="outside right upper", fontsize=7)
+    ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=7)
     return save(fig, path_stem)[0]

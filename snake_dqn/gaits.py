@@ -96,7 +96,7 @@ def cycle_geometry(robot: KinematicRobot, alpha: np.ndarray, velocities: np.ndar
     vertices = joint_loop(robot, alpha, velocities, t_interval)
     stokes = -loop_integral(robot, vertices) if len(vertices) > 1 else np.zeros(3)
     area = float(signed_area(vertices)) if robot.n_joints == 2 and len(vertices) > 2 else 0.0
-    direction = "none" if abs(area) < 1e-12 else ("ccw" if area > 0 else "cw")
+    direction = "none" if abs(area) < 1e-9 else ("ccw" if area > 0 else "cw")
     return CycleGeometry(len(velocities), motion, stokes, direction, area)
 
 

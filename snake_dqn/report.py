@@ -49,8 +49,8 @@ TABLE1 = {
     "task.c3": ("c3", 1),
     "robot.t_interval": ("t_interval", "4 (swimmer), 2 (wheeled) in §5.1"),
 }
-#: A seed "moves" when its evaluation progress reaches this fraction of the best gait's.
-MOVING_FRACTION = 0.1
+#: A seed succeeds when its evaluation progress reaches this fraction of the optimal policy's.
+SUCCESS_FRACTION = 0.9
 
 
 @dataclass
@@ -190,6 +190,7 @@ def analyse_job(job: Job) -> dict:
         duration=duration,
     )
     best_progress = best.score * duration
+    optimal = _optimal_of(job, duration)
     seeds = []
     for run in job.seeds:
         progress = progress_of(reward, run.metrics["eval"])
@@ -201,11 +202,7 @@ def analyse_job(job: Job) -> dict:
             if geometry is not None
             else None
         )
-        moving = (
-            loop_score >= MOVING_FRACTION * best.score
-            if loop_score is not None
-            else progress >= MOVING_FRACTION * best_progress
-        )
+        fraction = progress / optimal["progress"] if optimal["progress"] > 0 else math.nan
         seeds.append(
             {
                 "seed": run.seed,
@@ -213,7 +210,9 @@ def analyse_job(job: Job) -> dict:
                 "dx": run.metrics["eval"]["dx"],
                 "dy": run.metrics["eval"]["dy"],
                 "dtheta": run.metrics["eval"]["dtheta"],
-                "moving": bool(moving),
+                "moving": bool(fraction >= SUCCESS_FRACTION),
+                "fraction_of_optimal": fraction,
+                "steady_fraction": run.metrics["eval"].get("steady_fraction"),
                 "loop_fraction_of_best": loop_score / best.score
                 if loop_score is not None and best.score > 0
                 else None,
@@ -239,6 +238,7 @@ def analyse_job(job: Job) -> dict:
         "seeds": seeds,
         "best": best,
         "best_progress": best_progress,
+        "optimal_progress": optimal["progress"],
         "best_geometry": cycle_geometry(env.robot, best.start, best.velocities, env.t_interval),
         "best_step_reward": mean_step_reward(
             env.robot, reward, best.start, best.velocities, env.t_interval, duration
@@ -249,6 +249,18 @@ def analyse_job(job: Job) -> dict:
         "iterations": job.seeds[0].metrics["iterations"],
         "env": env,
     }
+
+
+def _optimal_of(job: Job, duration: float) -> dict:
+    """The optimal policy's evaluation progress for a job: from its metrics.json (written by runs of
+    this version), else computed (snake_dqn.oracle) for runs written before the yardstick existed."""
+    saved = job.seeds[0].metrics.get("optimal") if job.seeds else None
+    if saved is not None:
+        return saved
+    from .oracle import Yardstick
+
+    stick = Yardstick(env_kwargs(job.cfg), float(job.cfg.agent.gamma), duration)
+    return {"progress": stick.optimal_progress, "steady_rate": stick.optimal_steady}
 
 
 def best_seed(analysis: dict) -> dict | None:
@@ -302,7 +314,7 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
         "mean",
         "95% CI ±",
         "per seed",
-        "seeds moving",
+        "seeds >= 0.9 of optimal",
         "iterations to 90%",
         "job wall time (s)",
     ]
@@ -350,7 +362,7 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
                     a["wall_seconds"],
                     a["n_seeds_in_process"],
                     a["best_progress"],
-                    top["fraction_of_best"],
+                    top["fraction_of_optimal"],
                     float(np.mean([s["step_reward"] for s in a["seeds"]])),
                     a["best_step_reward"],
                     a["oscillation_step_reward"],
@@ -376,7 +388,7 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
                         s["moving"],
                         s["converged_at"],
                         s["step_reward"],
-                        s["fraction_of_best"],
+                        s["fraction_of_optimal"],
                         s["loop_fraction_of_best"],
                         g.period if g else None,
                         g.direction if g else None,
@@ -408,16 +420,17 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
                 bg.stokes[2],
             ]
         )
-        fractions = [s["fraction_of_best"] for s in a["seeds"]]
+        fractions = [s["fraction_of_optimal"] for s in a["seeds"]]
         loop_fractions = [s["loop_fraction_of_best"] or 0.0 for s in a["seeds"]]
         quality_rows.append(
             [
                 robot,
                 task,
+                a["optimal_progress"],
                 a["best_progress"],
                 len(a["best"].actions),
                 top["progress"],
-                top["fraction_of_best"],
+                top["fraction_of_optimal"],
                 float(np.mean(fractions)),
                 max(loop_fractions),
                 float(np.mean([s["step_reward"] for s in a["seeds"]])),
@@ -527,11 +540,11 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
         "Greedy rollout after training from the start state "
         "(wheeled (-pi/4, pi/4), swimmer (0, 0), theta 0): "
         "dx over 200 s for translation, dtheta over 400 s for rotation, signed so that the task's direction "
-        "is positive. Mean and 95% CI (Student t) over seeds. A seed *moves* when "
-        f"the loop it settles into moves at least {MOVING_FRACTION:.0%} as fast as the best available gait "
-        "(table below); a two-step back-and-forth goes nowhere, whatever it did on the way. "
-        "Iterations to 90%: "
-        "median over moving seeds of the first periodic evaluation reaching 90% of that seed's final value. "
+        "is positive. Mean and 95% CI (Student t) over seeds. A seed *succeeds* when its evaluation "
+        f"displacement reaches {SUCCESS_FRACTION:.0%} of the optimal policy's in the same rollout "
+        "(snake_dqn.oracle: Q* of the lattice MDP). Iterations to 90%: "
+        "median over succeeding seeds of the first periodic evaluation reaching 90% of that seed's final "
+        "value. "
         "Wall time: the whole job, its seeds trained in lockstep in one process.",
         "",
         markdown_table(header, rows),
@@ -569,22 +582,25 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
     text += [
         "## How good is the learned gait?",
         "",
-        "Best gait: exhaustive search over every simple cycle of the discrete actions on the joint lattice "
-        "reachable from the start (`snake_dqn.gaits.best_gait`), scored like the evaluation "
-        "(repeated over its "
-        "duration; translation with the best start heading within |theta| <= pi/4). Mean per-step reward "
+        "Optimal policy: the greedy policy of Q* of the task's lattice MDP (`snake_dqn.oracle`), rolled "
+        "out exactly as the evaluation rolls out a learned policy; fractions are of its displacement. "
+        "Best gait: the geometric view, the best simple cycle of the discrete actions on the joint "
+        "lattice (`snake_dqn.gaits.best_gait`), scored at its best start heading within |theta| <= pi/4; "
+        "it is not an upper bound on the evaluation (a rollout can end further by its last strokes, and "
+        "mixing turning cycles can beat the best simple one). Best loop's fraction: the learned loop "
+        "alone, scored like the best gait, of the best gait's score. Mean per-step reward "
         "(Eqs. 8-10) of the learned rollouts, of the best gait, and of the best zero-displacement two-step "
-        "oscillation. Fractions: of the best gait's displacement, by the evaluation rollout (which includes "
-        "the way into the loop) and by the learned loop alone, scored like the best gait.",
+        "oscillation.",
         "",
         markdown_table(
             [
                 "robot",
                 "task",
+                "optimal policy displacement",
                 "best gait displacement",
                 "its length",
                 "best seed",
-                "fraction",
+                "fraction of optimal",
                 "mean fraction over seeds",
                 "best loop's fraction",
                 "reward/step learned",
@@ -630,13 +646,13 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
             "mean",
             "ci95",
             "per_seed",
-            "seeds_moving",
+            "seeds_at_0.9_of_optimal",
             "seeds",
             "iterations_to_90pct",
             "job_wall_seconds",
             "seeds_in_process",
             "best_gait_displacement",
-            "best_seed_fraction_of_best",
+            "best_seed_fraction_of_optimal",
             "reward_per_step_learned",
             "reward_per_step_best_gait",
             "reward_per_step_oscillation",
@@ -659,10 +675,10 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
             "dy",
             "dtheta",
             "progress",
-            "moving",
+            "succeeds",
             "iterations_to_90pct",
             "reward_per_step",
-            "fraction_of_best",
+            "fraction_of_optimal",
             "loop_fraction_of_best",
             "loop_period",
             "loop_direction",

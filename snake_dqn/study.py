@@ -146,8 +146,8 @@ def aggregate_row(tag: str, cells: list[Cell], rng) -> dict:
         "ci_high": high,
         "share_success": float(np.mean(pooled >= SUCCESS)) if len(pooled) else math.nan,
         "worst_task_share": min(shares) if shares else math.nan,
-        "goal_tasks": sum(
-            np.mean(g >= SUCCESS) >= GOAL_SHARE and np.median(g) >= GOAL_MEDIAN for g in groups
+        "goal_tasks": int(
+            sum(bool(np.mean(g >= SUCCESS) >= GOAL_SHARE and np.median(g) >= GOAL_MEDIAN) for g in groups)
         ),
     }
 

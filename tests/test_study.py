@@ -1,0 +1,66 @@
+"""The study report: IQM and its bootstrap CI, success shares, failures named, figures written."""
+
+import json
+
+import numpy as np
+import pytest
+from omegaconf import OmegaConf
+
+from snake_dqn.report import main as report_main
+from snake_dqn.study import bootstrap_iqm, iqm, load_cells, study_report
+
+
+def make_job(root, tag, robot, task, scores, corrupt=None, error=None):
+    job = root / tag / f"{robot}-{task}"
+    (job / ".hydra").mkdir(parents=True)
+    cfg = {"tag": tag, "robot": {"name": robot}, "task": {"name": task}}
+    (job / ".hydra" / "config.yaml").write_text(OmegaConf.to_yaml(cfg))
+    if error:
+        (job / "error.txt").write_text(error)
+        return job
+    for seed, score in enumerate(scores):
+        metrics = {
+            "seed": seed,
+            "wall_seconds": 1.0,
+            "eval": {"fraction_of_optimal": score, "steady_fraction": score},
+            "eval_history": [
+                {"iteration": 500, "fraction_of_optimal": score / 2},
+                {"iteration": 1000, "fraction_of_optimal": score},
+            ],
+        }
+        path = job / f"seed_{seed}" / "metrics.json"
+        path.parent.mkdir()
+        path.write_text("{ truncated" if seed == corrupt else json.dumps(metrics))
+    return job
+
+
+def test_iqm_is_the_mean_of_the_middle_half_and_its_ci_covers_it():
+    values = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 100.0])
+    assert iqm(values) == pytest.approx(np.mean([2.0, 3.0, 4.0, 5.0]))
+    low, high = bootstrap_iqm([values], np.random.default_rng(0), n=500)
+    assert low <= iqm(values) <= high
+    assert bootstrap_iqm([np.ones(10)], np.random.default_rng(0), n=50) == (1.0, 1.0)
+
+
+def test_the_report_keeps_going_names_what_failed_and_says_so(tmp_path):
+    runs = tmp_path / "runs"
+    make_job(runs, "good", "swimmer", "forward", [1.0, 0.95, 0.92, 0.2])
+    make_job(runs, "good", "wheeled", "forward", [1.0, 1.0, 1.0, 1.0])
+    make_job(runs, "bad", "swimmer", "forward", [0.1, 0.2, 0.3], corrupt=1)
+    make_job(runs, "bad", "wheeled", "forward", [], error="agent.symmetry=['mirror'] is invalid")
+    cells, failures = load_cells(runs)
+    assert cells[("good", "swimmer", "forward")].scores == [1.0, 0.95, 0.92, 0.2]
+    assert cells[("bad", "swimmer", "forward")].scores == [0.1, 0.3]
+    assert any("seed_1/metrics.json: unreadable" in f for f in failures)
+    assert any("mirror" in f for f in failures)
+    path, failed = study_report(runs, tmp_path / "out")
+    assert failed
+    text = path.read_text()
+    assert "| good | 2 | 8 |" in text  # tasks, runs
+    assert "share >= 0.9" in text and "Failed or skipped" in text and "failed" in text
+    assert (tmp_path / "out" / "performance_profile.png").is_file()
+    assert (tmp_path / "out" / "learning_curves.png").is_file()
+    rows = (tmp_path / "out" / "cells.csv").read_text().splitlines()
+    assert len(rows) == 1 + 4
+    with pytest.raises(SystemExit, match="some jobs failed"):
+        report_main(["study", "--runs", str(runs), "--out", str(tmp_path / "again")])
