@@ -6,4 +6,12 @@ Importing the package registers the Gymnasium environments `snake_dqn/WheeledSna
 
 from . import envs  # noqa: F401  (registers the environments)
 
+
+def load_policy(run_dir, seed=None):
+    """The greedy policy of a saved training run: `action = policy(obs)` (snake_dqn.evaluate.Policy)."""
+    from .evaluate import load_policy as _load
+
+    return _load(run_dir, seed)
+
+
 __version__ = "0.1.0"

@@ -4,26 +4,56 @@ Loads run_dir/checkpoint.pt (with the config saved inside it), rolls every seed'
 from the documented start state (robot.start_shape(), theta = 0) for `duration` seconds (default: the
 task's eval_duration, 200 s translation and 400 s rotation), and writes, per seed, eval_<duration>s/
 rollout.csv, metrics.json and gait.png; prints the displacements as JSON.
+
+From Python, `snake_dqn.load_policy(run_dir)` gives the trained greedy policy as a callable.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
+import numpy as np
 import torch
 from omegaconf import OmegaConf
 
 from .config import env_kwargs
-from .dqn import QNetwork
+from .dqn import FastQ, QNetwork
 from .envs import SnakeEnv
-from .evaluation import displacement, greedy_rollout, write_gait_figure, write_rollout_csv
+from .evaluation import displacement, greedy_actions, greedy_rollout, write_gait_figure, write_rollout_csv
 from .io import write_json
 from .train import CHECKPOINT, seed_dirs
 
-USAGE = "usage: python -m snake_dqn.evaluate run_dir=PATH [duration=SECONDS] [gait_figure=true|false]"
+USAGE = """usage: python -m snake_dqn.evaluate run_dir=PATH [duration=SECONDS] [gait_figure=true|false]
+
+  run_dir      a training run's directory (it holds checkpoint.pt)
+  duration     seconds of the greedy rollout (default: the task's eval_duration, 200 or 400)
+  gait_figure  also draw gait.png per seed (default: true)"""
+KEYS = {"run_dir", "duration", "gait_figure"}
+
+
+class EvaluationError(ValueError):
+    """A bad argument or an unreadable run; the message names the key and the value."""
+
+
+def load_checkpoint(run_dir: str | Path) -> dict:
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise EvaluationError(f"run_dir={str(run_dir)!r} is not a directory")
+    path = run_dir / CHECKPOINT
+    if not path.is_file():
+        raise EvaluationError(f"run_dir={str(run_dir)!r} holds no {CHECKPOINT}")
+    try:
+        checkpoint = torch.load(path, weights_only=False)
+        checkpoint["agent"]["q"], checkpoint["config"], checkpoint["seeds"]
+    except Exception as error:  # truncated zip, pickle garbage, another program's file
+        raise EvaluationError(
+            f"{path} is not a checkpoint of this package, or is damaged ({type(error).__name__})"
+        ) from error
+    return checkpoint
 
 
 def load_network(checkpoint: dict) -> tuple[QNetwork, dict]:
@@ -40,16 +70,47 @@ def load_network(checkpoint: dict) -> tuple[QNetwork, dict]:
     return network, kwargs
 
 
+class Policy:
+    """The greedy policy argmax_a Q(s, a) of one seed of a trained run, for any Gymnasium loop:
+    `policy(obs)` takes one observation (n_obs,) and returns an int, or a batch (B, n_obs) and
+    returns B actions. `env_kwargs` are the settings it was trained with (SnakeEnv's arguments)."""
+
+    def __init__(self, network: QNetwork, env_kwargs: dict, seed_index: int, seed: int):
+        self.q, self.env_kwargs, self.seed = FastQ(network), env_kwargs, seed
+        self._k = seed_index
+
+    def __call__(self, obs):
+        obs = np.asarray(obs, dtype=np.float32)
+        batch = obs[None] if obs.ndim == 1 else obs
+        stacked = np.zeros((self.q.weights[0].shape[0], *batch.shape), dtype=np.float32)
+        stacked[self._k] = batch
+        actions = self.q.all_q_values(stacked)[self._k].argmax(axis=-1)
+        return int(actions[0]) if obs.ndim == 1 else actions
+
+
+def load_policy(run_dir: str | Path, seed: int | None = None) -> Policy:
+    """The greedy policy of a saved run (its first seed, or `seed`)."""
+    checkpoint = load_checkpoint(run_dir)
+    network, kwargs = load_network(checkpoint)
+    seeds = list(checkpoint["seeds"])
+    if seed is not None and seed not in seeds:
+        raise EvaluationError(f"seed={seed!r} is not one of this run's seeds {seeds}")
+    index = 0 if seed is None else seeds.index(seed)
+    return Policy(network, kwargs, index, seeds[index])
+
+
 def evaluate_run(run_dir: str | Path, duration: float | None = None, gait_figure: bool = True) -> list[dict]:
     run_dir = Path(run_dir)
-    path = run_dir / CHECKPOINT
-    if not path.is_file():
-        raise ValueError(f"run_dir={str(run_dir)!r} holds no {CHECKPOINT}")
-    checkpoint = torch.load(path, weights_only=False)
+    if duration is not None:
+        try:
+            duration = float(duration)
+        except (TypeError, ValueError):
+            raise EvaluationError(f"duration={duration!r} is invalid: must be a positive number") from None
+        if not math.isfinite(duration) or duration <= 0:
+            raise EvaluationError(f"duration={duration!r} is invalid: must be a positive number")
+    checkpoint = load_checkpoint(run_dir)
     cfg = OmegaConf.create(checkpoint["config"])
     duration = float(cfg.task.eval_duration if duration is None else duration)
-    if not math.isfinite(duration) or duration <= 0:
-        raise ValueError(f"duration={duration!r} must be positive")
     network, kwargs = load_network(checkpoint)
     rollout = greedy_rollout(network, kwargs, duration)
     seeds = checkpoint["seeds"]
@@ -72,11 +133,29 @@ def evaluate_run(run_dir: str | Path, duration: float | None = None, gait_figure
 
 
 def main(argv: list[str] | None = None) -> None:
-    args = OmegaConf.from_dotlist(sys.argv[1:] if argv is None else argv)
-    unknown = set(args) - {"run_dir", "duration", "gait_figure"}
-    if "run_dir" not in args or unknown:
-        raise SystemExit(f"{USAGE}\n(unknown keys: {sorted(unknown)})" if unknown else USAGE)
-    results = evaluate_run(args.run_dir, args.get("duration"), bool(args.get("gait_figure", True)))
+    argv = sys.argv[1:] if argv is None else argv
+    if any(a in ("-h", "--help", "help") for a in argv):
+        print(USAGE)
+        return
+    try:
+        malformed = [a for a in argv if "=" not in a]
+        if malformed:
+            raise EvaluationError(f"{malformed[0]!r} is not key=value ({USAGE.splitlines()[0]})")
+        args = OmegaConf.from_dotlist(argv)
+        unknown = sorted(set(args) - KEYS)
+        if unknown:
+            raise EvaluationError(f"{unknown[0]}={args[unknown[0]]!r} is not a key (keys: {sorted(KEYS)})")
+        if "run_dir" not in args:
+            raise EvaluationError("run_dir is required (python -m snake_dqn.evaluate run_dir=PATH)")
+        gait = args.get("gait_figure", True)
+        if not isinstance(gait, bool):
+            raise EvaluationError(f"gait_figure={gait!r} is invalid: must be true or false")
+        results = evaluate_run(str(args.run_dir), args.get("duration"), gait)
+    except EvaluationError as error:
+        if os.environ.get("HYDRA_FULL_ERROR") == "1":
+            raise
+        print(f"error: {error}", file=sys.stderr)
+        raise SystemExit(1) from None
     print(json.dumps(results if len(results) > 1 else results[0]))
 
 

@@ -221,7 +221,7 @@ def test_console_scripts_work_from_any_directory(tmp_path):
     usage = subprocess.run(
         [str(scripts / "snake-dqn-evaluate")], cwd=tmp_path, capture_output=True, text=True, timeout=120
     )
-    assert usage.returncode != 0 and "run_dir=PATH" in usage.stderr
+    assert usage.returncode != 0 and "run_dir is required" in usage.stderr
 
 
 def test_exploding_values_stop_the_run_naming_lr_and_keep_the_last_good_checkpoint(tmp_path):
@@ -241,3 +241,44 @@ def test_exploding_values_stop_the_run_naming_lr_and_keep_the_last_good_checkpoi
     saved = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
     assert saved["progress"]["iteration"] == 50
     assert all(torch.isfinite(v).all() for v in saved["agent"]["q"].values())
+
+
+def test_evaluate_cli_errors_are_one_line_naming_key_and_value(tmp_path):
+    run(tmp_path, "a", ["robot=swimmer", "task=forward"])
+    damaged = tmp_path / "damaged"
+    damaged.mkdir()
+    (damaged / "checkpoint.pt").write_bytes((tmp_path / "a" / "checkpoint.pt").read_bytes()[:500])
+    scripts = Path(sys.executable).parent
+    cases = {
+        "run_dir=/nonexistent": "run_dir='/nonexistent' is not a directory",
+        f"run_dir={damaged}": "is not a checkpoint of this package, or is damaged",
+        f"run_dir={tmp_path / 'a'} duration=-5": "duration=-5.0 is invalid",
+        f"run_dir={tmp_path / 'a'} speed=3": "speed=3 is not a key",
+    }
+    for args, message in cases.items():
+        out = subprocess.run(
+            [str(scripts / "snake-dqn-evaluate"), *args.split()], capture_output=True, text=True, timeout=120
+        )
+        assert out.returncode == 1 and message in out.stderr, (args, out.stderr)
+        assert out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
+    shown = subprocess.run([str(scripts / "snake-dqn-evaluate"), "--help"], capture_output=True, text=True)
+    assert shown.returncode == 0 and "duration" in shown.stdout
+
+
+def test_load_policy_acts_in_a_plain_gymnasium_loop(tmp_path):
+    import gymnasium as gym
+
+    import snake_dqn
+
+    run(tmp_path, "a", ["robot=swimmer", "task=forward", "seeds=[3,4]"])
+    policy = snake_dqn.load_policy(tmp_path / "a", seed=4)
+    env = gym.make("snake_dqn/Swimmer-v0", task="forward")
+    obs, _ = env.reset(seed=0, options={"alpha": [0.0, 0.0], "theta": 0.0})
+    dx = 0.0
+    for _ in range(10):  # 40 s, the run's evaluation
+        obs, _, _, _, info = env.step(policy(obs))
+        dx += info["dx"]
+    saved = json.loads((tmp_path / "a" / "seed_4" / "metrics.json").read_text())
+    assert dx == pytest.approx(saved["eval"]["dx"], abs=1e-6)
+    batch = policy(np.zeros((5, 3), dtype=np.float32))
+    assert batch.shape == (5,) and isinstance(policy(obs), int)
