@@ -23,7 +23,7 @@ from omegaconf import OmegaConf
 from .config import env_kwargs
 from .dqn import FastQ, QNetwork
 from .envs import SnakeEnv
-from .evaluation import displacement, greedy_actions, greedy_rollout, write_gait_figure, write_rollout_csv
+from .evaluation import displacement, greedy_rollout, write_gait_figure, write_rollout_csv
 from .io import write_json
 from .train import CHECKPOINT, seed_dirs
 

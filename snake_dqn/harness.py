@@ -4,6 +4,7 @@ checkpoints and the run's outputs. `train.train` calls it; nothing here changes 
 from __future__ import annotations
 
 import dataclasses
+import logging
 import sys
 import time
 from pathlib import Path
@@ -21,6 +22,7 @@ from .io import atomic_write, write_json
 from .oracle import Yardstick
 
 CHECKPOINT = "checkpoint.pt"
+log = logging.getLogger("snake_dqn.train")
 
 
 class TrainingDiverged(ConfigError):
@@ -68,6 +70,18 @@ class Harness:
         # On resume, TensorBoard drops what the interrupted run logged after its checkpoint.
         purge = start + 1 if self.cfg.resume else None
         self.writers = [SummaryWriter(str(d / "tb"), purge_step=purge) for d in self.dirs]
+        log.info(
+            "run directory %s: %s %s, seeds %s, %d iterations from %d; optimal policy's evaluation "
+            "progress %.4g",
+            self.run_dir,
+            self.cfg.robot.name,
+            self.cfg.task.name,
+            self.seeds,
+            self.total,
+            start,
+            self.yardstick.optimal_progress,
+        )
+        log.info("config: %s", OmegaConf.to_container(self.cfg, resolve=True))
         if start == 0:
             text = "```yaml\n" + OmegaConf.to_yaml(self.cfg) + "```"
             for writer, seed in zip(self.writers, self.seeds):
@@ -115,6 +129,15 @@ class Harness:
         if cfg.eval_every and t % cfg.eval_every == 0:
             _, results = self.evaluate(t)
             self.progress["eval_history"].append({"iteration": t, "seeds": results})
+            fractions = [r["fraction_of_optimal"] for r in results]
+            log.info(
+                "iteration %d: fraction of the optimal policy median %.3f (min %.3f, max %.3f), epsilon %.3f",
+                t,
+                float(np.median(fractions)),
+                min(fractions),
+                max(fractions),
+                epsilon,
+            )
         if episode_end:
             self.progress["episode_returns"].append(np.asarray(episode_return).tolist())
             for k, writer in enumerate(self.writers):

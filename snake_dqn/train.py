@@ -15,6 +15,7 @@ replay sampling and initial weights).
 from __future__ import annotations
 
 import json
+import logging
 import os
 import shutil
 import sys
@@ -89,6 +90,8 @@ register_configs()
 register_configs()
 
 
+log = logging.getLogger("snake_dqn.train")
+
 #: When this process started using the package: a run directory made after it is this run's own.
 _STARTED = time.time()
 
@@ -123,7 +126,17 @@ def main(cfg: DictConfig) -> None:
     summary = [
         {key: m[key] for key in ("robot", "task", "seed", "wall_seconds")} | m["eval"] for m in metrics
     ]
-    print(json.dumps(summary if len(summary) > 1 else summary[0]))
+    fractions = np.array([m["eval"]["fraction_of_optimal"] for m in metrics])
+    line = (
+        f"{cfg.robot.name} {cfg.task.name}: {len(metrics)} seed(s), fraction of the optimal policy "
+        f"median {np.median(fractions):.3f}, {int((fractions >= 0.9).sum())}/{len(fractions)} seeds >= 0.9, "
+        f"{metrics[0]['wall_seconds']:.0f} s; outputs in {run_dir}"
+    )
+    log.info(line)
+    if multirun:
+        print(line, flush=True)  # one progress line per finished job; the details are in metrics.json
+    else:
+        print(json.dumps(summary if len(summary) > 1 else summary[0]))
 
 
 if __name__ == "__main__":
