@@ -22,7 +22,9 @@ from .io import atomic_write, write_json
 from .oracle import Yardstick
 
 CHECKPOINT = "checkpoint.pt"
-log = logging.getLogger("snake_dqn.train")
+log = logging.getLogger(
+    "snake_dqn.harness"
+)  # per-run detail: the job's train.log (and a single run's console)
 
 
 class TrainingDiverged(ConfigError):
@@ -32,6 +34,15 @@ class TrainingDiverged(ConfigError):
 def seed_dirs(run_dir: Path, seeds: list[int]) -> list[Path]:
     """Each seed's output folder: the run directory itself for one seed, else run_dir/seed_<s>."""
     return [run_dir] if len(seeds) == 1 else [run_dir / f"seed_{s}" for s in seeds]
+
+
+def _hydra_overrides() -> list[str] | None:
+    """The command line's overrides of a Hydra app run (kept in the checkpoint for resume)."""
+    from hydra.core.hydra_config import HydraConfig
+
+    if not HydraConfig.initialized():
+        return None
+    return [o for o in HydraConfig.get().overrides.task if not o.startswith("resume=")]
 
 
 class Harness:
@@ -44,6 +55,7 @@ class Harness:
         self.dirs = seed_dirs(run_dir, seeds)
         self.progress = {"iteration": 0, "wall_seconds": 0.0, "episode_returns": [], "eval_history": []}
         self.obs, self.episode_return = None, np.zeros(len(seeds))
+        self.overrides = _hydra_overrides()  # the command line that started the run (a resume keeps it)
         # Q values beyond 100 times what any reward of the task could sum to mean divergence.
         a, task = cfg.agent, cfg.task
         per_step = a.reward_scale * (task.c1 * 100.0 + task.c2 + 3.0 * task.c3)
@@ -58,7 +70,11 @@ class Harness:
         if self.cfg.resume:
             if not path.exists():
                 raise ConfigError(f"resume=true but there is no {path}")
+            from .resume import check_resume
+
             saved = torch.load(path, weights_only=False)
+            check_resume(self.cfg, path, saved["progress"]["iteration"])
+            self.overrides = saved.get("overrides")
             self.agent.load_state_dict(saved["agent"])
             self.env.set_state(saved["env"])
             self.progress, self.obs, self.episode_return = (
@@ -172,6 +188,7 @@ class Harness:
             "episode_return": self.episode_return,
             "seeds": self.seeds,
             "config": OmegaConf.to_container(self.cfg, resolve=True),
+            "overrides": self.overrides,
         }
         atomic_write(self.run_dir / CHECKPOINT, lambda tmp: torch.save(state, tmp))
 

@@ -110,12 +110,42 @@ def _after_config_error(run_dir: Path, error: ConfigError, multirun: bool, resum
         shutil.rmtree(run_dir)
 
 
+def _resume_config(run_dir: Path, overrides: list[str]) -> DictConfig:
+    """On resume the configuration is the checkpoint's, with only the command line's own overrides on
+    top (train() then refuses any that change what was trained); Hydra's files in .hydra/ are put
+    back to the run's (Hydra rewrote them for this command)."""
+    from .resume import load_saved_config, resumed_config
+
+    path = run_dir / CHECKPOINT
+    if not path.is_file():
+        raise ConfigError(f"resume=true but there is no {path}")
+    saved = load_saved_config(path)
+    cfg = resumed_config(saved, [o for o in overrides if not o.startswith(("resume=", "hydra."))])
+    cfg.resume = True
+    hydra_dir = run_dir / ".hydra"
+    if hydra_dir.is_dir():
+        atomic_write(hydra_dir / "config.yaml", lambda tmp: tmp.write_text(OmegaConf.to_yaml(cfg)))
+        saved_overrides = torch.load(path, weights_only=False).get("overrides")
+        if saved_overrides is not None:
+            text = OmegaConf.to_yaml(
+                OmegaConf.create(saved_overrides + [o for o in overrides if o not in saved_overrides])
+            )
+            atomic_write(hydra_dir / "overrides.yaml", lambda tmp: tmp.write_text(text))
+    return cfg
+
+
 @hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="train")
 def main(cfg: DictConfig) -> None:
     hydra_cfg = HydraConfig.get()
     run_dir = Path(hydra_cfg.runtime.output_dir)
     multirun = hydra_cfg.mode == RunMode.MULTIRUN
+    if multirun:  # a sweep's console gets one line per finished job; each job's train.log gets it all
+        for handler in logging.getLogger().handlers:
+            if not isinstance(handler, logging.FileHandler):
+                handler.addFilter(lambda record: record.name != "snake_dqn.harness")
     try:
+        if cfg.resume:
+            cfg = _resume_config(run_dir, list(hydra_cfg.overrides.task))
         metrics = train(cfg, run_dir)  # validates before it writes anything
     except ConfigError as error:
         _after_config_error(run_dir, error, multirun, bool(cfg.get("resume")))
@@ -132,10 +162,8 @@ def main(cfg: DictConfig) -> None:
         f"median {np.median(fractions):.3f}, {int((fractions >= 0.9).sum())}/{len(fractions)} seeds >= 0.9, "
         f"{metrics[0]['wall_seconds']:.0f} s; outputs in {run_dir}"
     )
-    log.info(line)
-    if multirun:
-        print(line, flush=True)  # one progress line per finished job; the details are in metrics.json
-    else:
+    log.info(line)  # in a sweep: the one progress line per finished job on the console
+    if not multirun:
         print(json.dumps(summary if len(summary) > 1 else summary[0]))
 
 

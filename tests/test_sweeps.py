@@ -101,3 +101,17 @@ def test_tinterval_sweep_through_submitit_local_and_its_report(tmp_path):
     text = tinterval_report(runs, tmp_path / "out").read_text()
     assert "| 2 |" in text and "| 4 |" in text
     assert (tmp_path / "out" / "tinterval_curves.png").is_file()
+
+
+def test_a_sweep_prints_one_line_per_job_and_each_job_logs_its_evaluations(tmp_path):
+    runs = tmp_path / "runs"
+    result = multirun(runs, "robot=wheeled,swimmer")
+    finished = [
+        line for line in result.stderr.splitlines() + result.stdout.splitlines() if "seeds >= 0.9" in line
+    ]
+    assert len(finished) == 2 and not [line for line in result.stdout.splitlines() if line.startswith("[{")]
+    assert "iteration 50:" not in result.stdout + result.stderr  # the evaluations go to train.log only
+    for job in (p for p in runs.iterdir() if p.is_dir()):
+        log = (job / "train.log").read_text()
+        assert "run directory" in log and "iteration 50: fraction of the optimal policy" in log
+        assert "seeds >= 0.9" in log

@@ -282,3 +282,46 @@ def test_load_policy_acts_in_a_plain_gymnasium_loop(tmp_path):
     assert dx == pytest.approx(saved["eval"]["dx"], abs=1e-6)
     batch = policy(np.zeros((5, 3), dtype=np.float32))
     assert batch.shape == (5,) and isinstance(policy(obs), int)
+
+
+def test_resume_takes_the_runs_config_and_refuses_what_would_mix_runs(tmp_path):
+    run_dir = tmp_path / "w"
+    short = [
+        "agent.episodes=1",
+        "agent.iterations_per_episode=200",
+        "write_gait_figure=false",
+        "progress=false",
+    ]
+    first = subprocess.run(
+        train_command(run_dir, "robot=wheeled", *short), cwd=REPO, capture_output=True, text=True, timeout=300
+    )
+    assert first.returncode == 0, first.stderr
+    # No robot= on the command line: the run continues as the wheeled run it was, with a larger budget.
+    grown = subprocess.run(
+        train_command(run_dir, "resume=true", "agent.episodes=2"), cwd=REPO, capture_output=True, text=True
+    )
+    assert grown.returncode == 0, grown.stderr
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    assert metrics["robot"] == "wheeled" and metrics["iterations"] == 400
+    assert "robot=wheeled" in (run_dir / ".hydra" / "overrides.yaml").read_text()
+    for override, message in (
+        ("robot=swimmer", "robot.name='swimmer' is invalid on resume"),
+        ("agent.lr=0.001", "agent.lr=0.001 is invalid on resume"),
+        ("seed=3", "invalid on resume"),
+        ("agent.episodes=1", "agent.episodes=1 is invalid on resume: 200 iterations is below the 400"),
+    ):
+        refused = subprocess.run(
+            train_command(run_dir, "resume=true", override), cwd=REPO, capture_output=True, text=True
+        )
+        assert refused.returncode == 1 and message in refused.stderr, (override, refused.stderr)
+    assert json.loads((run_dir / "metrics.json").read_text())["iterations"] == 400  # untouched
+
+
+def test_resume_without_a_checkpoint_deletes_nothing(tmp_path):
+    mine = tmp_path / "mine"
+    (mine / ".hydra").mkdir(parents=True)
+    (mine / "notes.log").write_text("my notes")
+    time.sleep(1.1)  # older than the run
+    refused = subprocess.run(train_command(mine, "resume=true"), cwd=REPO, capture_output=True, text=True)
+    assert refused.returncode == 1 and "no " in refused.stderr and "checkpoint.pt" in refused.stderr
+    assert (mine / "notes.log").read_text() == "my notes"

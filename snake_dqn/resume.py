@@ -1,0 +1,99 @@
+"""Resuming a run must never mix runs: the configuration comes from the checkpoint, and an override
+that would change what was trained is refused, naming the keys.
+
+What may change on resume: progress, logging, evaluation and checkpoint cadence, threads, figures,
+and the budget growing (agent.episodes, never below the iterations already done)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from .config import ConfigError, run_seeds
+
+#: Keys that only change how a run is watched, never what it learns.
+FREE_KEYS = {
+    "resume",
+    "progress",
+    "log_every",
+    "eval_every",
+    "checkpoint_every",
+    "torch_threads",
+    "write_gait_figure",
+    "tag",
+    "agent.episodes",
+}
+
+
+def _flat(node, prefix=""):
+    out = {}
+    for key, value in node.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(_flat(value, f"{name}."))
+        else:
+            out[name] = value
+    return out
+
+
+def load_saved_config(checkpoint_path: Path) -> dict:
+    try:
+        return torch.load(checkpoint_path, weights_only=False)["config"]
+    except Exception as error:
+        raise ConfigError(f"{checkpoint_path} is not a checkpoint of this package, or is damaged") from error
+
+
+def conflicts(cfg: DictConfig, saved: dict) -> list[str]:
+    """Keys where `cfg` would train something other than the saved run did."""
+    now = _flat(OmegaConf.to_container(cfg, resolve=True))
+    before = _flat(saved)
+    keys = sorted((set(now) | set(before)) - FREE_KEYS - {"seed", "seeds", "n_seeds"})
+    changed = [k for k in keys if now.get(k) != before.get(k)]
+    if run_seeds(cfg) != run_seeds(OmegaConf.create(saved)):
+        changed.append("seeds")
+    return changed
+
+
+def check_resume(cfg: DictConfig, checkpoint_path: Path, done: int) -> None:
+    """Refuse (ConfigError) a resume that changes what was trained or shrinks the budget."""
+    saved = load_saved_config(checkpoint_path)
+    changed = conflicts(cfg, saved)
+    if changed:
+        before, now = _flat(saved), _flat(OmegaConf.to_container(cfg, resolve=True))
+        first = changed[0]
+        raise ConfigError(
+            f"{first}={now.get(first)!r} is invalid on resume: the run in {checkpoint_path.parent} was "
+            f"trained with {first}={before.get(first)!r}; resume may not change {changed} (only "
+            f"{sorted(FREE_KEYS)})"
+        )
+    total = cfg.agent.episodes * cfg.agent.iterations_per_episode
+    if total < done:
+        raise ConfigError(
+            f"agent.episodes={cfg.agent.episodes} is invalid on resume: {total} iterations is below the "
+            f"{done} already done"
+        )
+
+
+def resumed_config(saved: dict, overrides: list[str]) -> DictConfig:
+    """The saved run's configuration with the command line's overrides applied on top (Hydra's
+    `key=value` strings; `+key=value` and `~key` forms are not allowed on resume)."""
+    from .config import TrainConfig
+
+    cfg = OmegaConf.merge(OmegaConf.structured(TrainConfig), saved)  # typed, as Hydra composes it
+    for override in overrides:
+        if override.startswith(("+", "~")) or "=" not in override:
+            raise ConfigError(f"{override!r} is invalid on resume: only key=value overrides of the saved run")
+        key, value = override.split("=", 1)
+        if key in ("robot", "task"):  # a config group: the choice must be the saved run's
+            if value != saved[key]["name"]:
+                raise ConfigError(
+                    f"{key}.name={value!r} is invalid on resume: the run was trained with "
+                    f"{key}.name={saved[key]['name']!r}"
+                )
+            continue
+        if key == "agent" or "/" in key:  # agent=dqn, hydra/launcher=...: nothing the run learns from
+            continue
+        OmegaConf.update(cfg, key, OmegaConf.create({"v": OmegaConf.from_dotlist([f"v={value}"]).v}).v)
+    return cfg
