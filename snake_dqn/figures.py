@@ -137,6 +137,10 @@ def learning_curves(
     return save(fig, path_stem)
 
 
+def _short(label: str, width: int = 36) -> str:
+    return label if len(label) <= width else label[: width - 3] + "..."
+
+
 def performance_profile(scores: dict[str, list[list[float]]], path_stem: Path, top: int = 10):
     """Agarwal et al.'s performance profile: the share of runs (every task and seed) whose score
     exceeds tau, against tau, one line per configuration (the `top` best by area under the curve)."""
@@ -149,7 +153,7 @@ def performance_profile(scores: dict[str, list[list[float]]], path_stem: Path, t
     chosen = sorted(profiles, key=lambda t: -profiles[t].sum())[:top]
     fig, ax = plt.subplots(figsize=(6.0, 3.8), constrained_layout=True)
     for tag in chosen:
-        ax.plot(taus, profiles[tag], label=tag)
+        ax.plot(taus, profiles[tag], label=_short(tag))
     ax.axvline(0.9, color="k", ls=":", lw=0.8)
     ax.set_xlabel(r"score $\tau$ (fraction of the optimal policy's displacement)")
     ax.set_ylabel(r"share of runs with score $> \tau$")
@@ -174,7 +178,7 @@ def study_curves(cells_by_tag: dict, path_stem: Path, top: int = 6):
     chosen = sorted(curves, key=lambda t: -curves[t][1][-1])[:top]
     fig, ax = plt.subplots(figsize=(6.0, 3.6), constrained_layout=True)
     for tag in chosen:
-        ax.plot(*curves[tag], label=tag)
+        ax.plot(*curves[tag], label=_short(tag))
     ax.axhline(0.9, color="k", ls=":", lw=0.8)
     ax.set_xlabel("training iterations")
     ax.set_ylabel("IQM fraction of the optimal policy")

@@ -65,6 +65,7 @@ class Job:
     path: Path
     cfg: object | None
     seeds: list[SeedRun] = field(default_factory=list)
+    problems: list[str] = field(default_factory=list)  #: seeds left out: the file and why
 
     @property
     def failed(self) -> bool:
@@ -98,11 +99,17 @@ def load_job(path: Path) -> Job:
     config = path / ".hydra" / "config.yaml"
     cfg = OmegaConf.load(config) if config.is_file() else None
     job = Job(path, cfg)
-    for metrics_path in sorted(path.glob("metrics.json")) + sorted(path.glob("seed_*/metrics.json")):
-        rollout_path = metrics_path.parent / "rollout.csv"
-        if rollout_path.is_file():
+    seed_dirs = sorted(p for p in path.glob("seed_*") if p.is_dir())
+    for directory in seed_dirs or [path]:
+        metrics_path, rollout_path = directory / "metrics.json", directory / "rollout.csv"
+        if not seed_dirs and not metrics_path.exists():
+            break  # a one-seed job without results: the job itself failed (error.txt or killed)
+        try:
             metrics = json.loads(metrics_path.read_text())
-            job.seeds.append(SeedRun(metrics["seed"], metrics, read_rollout(rollout_path)))
+            rollout = read_rollout(rollout_path)
+            job.seeds.append(SeedRun(metrics["seed"], metrics, rollout))
+        except (OSError, ValueError, KeyError, IndexError) as error:
+            job.problems.append(f"{directory}: left out, {type(error).__name__}: {error}")
     job.seeds.sort(key=lambda s: s.seed)
     return job
 
@@ -267,10 +274,19 @@ def best_seed(analysis: dict) -> dict | None:
     return max(analysis["seeds"], key=lambda s: s["progress"]) if analysis["seeds"] else None
 
 
-def hyperparameter_rows(cfg) -> list[list]:
+def hyperparameter_rows(cfg, jobs: dict | None = None) -> list[list]:
+    """Table 1 beside the values used; t_interval per robot (from each robot's own jobs)."""
     rows = []
     for key, (name, paper) in TABLE1.items():
         used = OmegaConf.select(cfg, key)
+        if key == "robot.t_interval" and jobs:
+            per_robot = {}
+            for (robot, _), job in sorted(jobs.items()):
+                per_robot.setdefault(robot, set()).add(float(job.cfg.robot.t_interval))
+            used = ", ".join(
+                f"{', '.join(f'{v:g}' for v in sorted(values))} ({robot})"
+                for robot, values in per_robot.items()
+            )
         if key in ("agent.a_max", "agent.a_interval"):
             used = f"{used:.6g} (pi/8 = {math.pi / 8:.6g})"
         rows.append([name, key, paper, used])
@@ -527,11 +543,18 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
     ]
     if failed:
         text += ["**Failed jobs:** " + "; ".join(f"{r} {t} ({why})" for r, t, why in failed), ""]
+    problems = [p for job in jobs.values() for p in job.problems]
+    if problems:
+        text += ["**Seeds left out:** " + "; ".join(problems), ""]
+    for problem in problems:
+        print(f"  warning: {problem}", flush=True)
     if any_job is not None:
         text += [
             "## Hyperparameters (as used, beside Table 1)",
             "",
-            markdown_table(["Table 1", "config key", "paper", "used"], hyperparameter_rows(any_job.cfg), 6),
+            markdown_table(
+                ["Table 1", "config key", "paper", "used"], hyperparameter_rows(any_job.cfg, jobs), 6
+            ),
             "",
         ]
     text += [
@@ -826,6 +849,12 @@ def main(argv: list[str] | None = None) -> None:
     study.add_argument("--runs", type=Path, required=True, help="a sweep directory (jobs at any depth)")
     study.add_argument("--out", type=Path, required=True, help="where to write tables and figures")
     study.add_argument("--title", default="Ablation study")
+    sweep = sub.add_parser(
+        "sweep", help="any sweep: one row per job (its overrides, or its tag) x seed summary"
+    )
+    sweep.add_argument("--runs", type=Path, required=True, help="a sweep directory (jobs at any depth)")
+    sweep.add_argument("--out", type=Path, required=True, help="where to write tables and figures")
+    sweep.add_argument("--title", default="Sweep")
     for name in ("table1", "tinterval", "grid"):
         p = sub.add_parser(name)
         p.add_argument("--runs", type=Path, required=True, help="the multirun sweep directory")
@@ -837,7 +866,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if not args.runs.is_dir():
         raise SystemExit(f"--runs {args.runs} is not a directory")
-    if args.command == "study":
+    if args.command in ("study", "sweep"):
         from .study import study_report
 
         path, failed = study_report(args.runs, args.out, args.title)
@@ -852,6 +881,10 @@ def main(argv: list[str] | None = None) -> None:
     else:
         path = grid_report(args.runs, args.out)
     print(f"wrote {path}")
+    if args.command == "table1" and any(
+        job.failed or job.problems for job in load_jobs(args.runs) if job.cfg is not None
+    ):
+        raise SystemExit(f"some jobs or seeds failed or were left out: see {path}")
 
 
 if __name__ == "__main__":

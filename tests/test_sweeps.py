@@ -5,10 +5,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from hydra_utils import QUICK
 from tensorboard.backend.event_processing.event_multiplexer import EventMultiplexer
 
 from snake_dqn.report import grid_report, table1_report, tinterval_report
+from snake_dqn.report import main as report_main
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -67,6 +69,18 @@ def test_table1_sweep_through_joblib_and_its_report(tmp_path):
         assert (out / name).is_file(), name
     seeds = (out / "seeds.csv").read_text().splitlines()
     assert len(seeds) == 1 + 4 and seeds[1].startswith("wheeled,forward,0,")
+    assert (
+        "| t_interval | robot.t_interval | 4 (swimmer), 2 (wheeled) in §5.1 | 4 (swimmer), 2 (wheeled) |"
+        in text
+    )
+
+    # A damaged seed is left out by name, the rest stays, and the command says so by its exit code.
+    (runs / "swimmer-forward" / "seed_1" / "metrics.json").write_text('{"seed": 1, "ev')
+    with pytest.raises(SystemExit, match="left out"):
+        report_main(["table1", "--runs", str(runs), "--out", str(tmp_path / "again")])
+    again = (tmp_path / "again" / "table1.md").read_text()
+    assert "swimmer-forward/seed_1: left out, JSONDecodeError" in again
+    assert len((tmp_path / "again" / "seeds.csv").read_text().splitlines()) == 1 + 3
 
 
 def test_a_failed_job_loses_none_of_the_others(tmp_path):
@@ -87,6 +101,14 @@ def test_a_failed_job_loses_none_of_the_others(tmp_path):
     assert "agent.lr=-1" in (bad / "error.txt").read_text() and not (bad / "metrics.json").exists()
     text = grid_report(runs, tmp_path / "grid").read_text()
     assert text.index("agent.lr=0.001") < text.index("failed: agent.lr=-1")
+    # `report sweep`: any sweep, one row per job (named by its overrides), the failed one listed.
+    with pytest.raises(SystemExit, match="failed"):
+        report_main(["sweep", "--runs", str(runs), "--out", str(tmp_path / "sweep")])
+    summary = (tmp_path / "sweep" / "study.md").read_text()
+    assert (
+        "agent.lr=0.001" in summary.split("Failed or skipped")[0]
+        and "agent.lr=-1" in summary.split("Failed or skipped")[1]
+    )
 
 
 def test_tinterval_sweep_through_submitit_local_and_its_report(tmp_path):
