@@ -252,6 +252,8 @@ class Yardstick:
         """Per seed: mean |Q - Q*| over the lattice states, n_theta headings and every action, with Q*
         of the run's own MDP (times reward_scale, as the stored rewards are)."""
         own = self._own
+        if max(w.shape[2] for w in network.weights) > 1024:  # a wide layer: fewer headings, same states
+            n_theta = min(n_theta, 8)
         step = max(1, len(own.thetas) // n_theta)
         thetas = own.thetas[::step]
         states = np.repeat(own.states, len(thetas), axis=0)

@@ -181,3 +181,19 @@ def test_bad_values_name_the_key_and_the_value(override, key):
     with pytest.raises(ConfigError, match=key) as error:
         validate(cfg)
     assert value.strip("[]").split(",")[0] in str(error.value)
+
+
+def test_the_torch_path_of_wide_layers_equals_the_numpy_path(monkeypatch):
+    values = torch.as_tensor(action_grid(2, math.pi / 8, math.pi / 8), dtype=torch.float32)
+    net = QNetwork(3, values, (1500,), seeds=[0, 1])
+    wide = FastQ(net)
+    monkeypatch.setattr(FastQ, "WIDE", 10**9)
+    narrow = FastQ(net)
+    assert wide._wide and not narrow._wide
+    x = np.random.default_rng(0).uniform(-1, 1, size=(2, 16, 5)).astype(np.float32)
+    (q_wide, inputs_wide), (q_narrow, inputs_narrow) = wide.forward(x), narrow.forward(x)
+    np.testing.assert_allclose(q_wide, q_narrow, rtol=1e-5, atol=1e-5)
+    d = np.random.default_rng(1).normal(size=(2, 16)).astype(np.float32)
+    np.testing.assert_allclose(
+        wide.backward(inputs_wide, d), narrow.backward(inputs_narrow, d), rtol=1e-4, atol=1e-4
+    )

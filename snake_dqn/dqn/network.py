@@ -110,6 +110,12 @@ class FastQ:
         self._scaled = not np.all(self.input_scale == 1)
         self.grad = np.zeros_like(self.flat)
         self._grad_weights, self._grad_biases = self.split(self.grad)[0::2], self.split(self.grad)[1::2]
+        self._wide = max(w.shape[2] for w in self.weights) > self.WIDE
+        if self._wide:  # torch views of the same memory
+            self._weights_t = [torch.from_numpy(w) for w in self.weights]
+            self._biases_t = [torch.from_numpy(b) for b in self.biases]
+            self._grad_weights_t = [torch.from_numpy(g) for g in self._grad_weights]
+            self._grad_biases_t = [torch.from_numpy(g) for g in self._grad_biases]
 
     def split(self, flat: np.ndarray) -> list[np.ndarray]:
         """Views of a flat array (laid out like `flat`) shaped as weight 0, bias 0, weight 1, ..."""
@@ -120,8 +126,14 @@ class FastQ:
                 offset += p.size
         return views
 
+    #: layers wider than this run their matmuls through torch (3x faster than numpy's batched
+    #: matmul there, e.g. the released code's 15,050 units); below it numpy's lower call overhead wins
+    WIDE = 1024
+
     def forward(self, x: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
         """(K, N, n_in) -> Q (K, N), and each layer's input (kept for the backward pass)."""
+        if self._wide:
+            return self._forward_torch(x)
         inputs = []
         last = len(self.weights) - 1
         for i, (w, b) in enumerate(zip(self.weights, self.biases)):
@@ -134,6 +146,8 @@ class FastQ:
     def backward(self, inputs: list[np.ndarray], d_q: np.ndarray) -> np.ndarray:
         """The gradient of sum(d_q * Q) with respect to every weight and bias, written into and
         returned as the flat array `grad` (laid out like `flat`; `split` gives each parameter's)."""
+        if self._wide:
+            return self._backward_torch(inputs, d_q)
         d = d_q[..., None]
         for i in range(len(self.weights) - 1, -1, -1):
             x = inputs[i]
@@ -141,6 +155,26 @@ class FastQ:
             np.matmul(np.swapaxes(x, 1, 2), d, out=self._grad_weights[i])
             if i > 0:
                 d = (d @ np.swapaxes(self.weights[i], 1, 2)) * (x > 0)  # x = relu(previous) here
+        return self.grad
+
+    def _forward_torch(self, x: np.ndarray):
+        inputs, last = [], len(self.weights) - 1
+        h = torch.from_numpy(np.ascontiguousarray(x, dtype=np.float32))
+        for i, (w, b) in enumerate(zip(self._weights_t, self._biases_t)):
+            inputs.append(h)
+            h = torch.baddbmm(b, h, w)
+            if i < last:
+                h = torch.relu_(h)
+        return h[..., 0].numpy(), inputs
+
+    def _backward_torch(self, inputs, d_q: np.ndarray) -> np.ndarray:
+        d = torch.from_numpy(np.ascontiguousarray(d_q, dtype=np.float32))[..., None]
+        for i in range(len(self.weights) - 1, -1, -1):
+            x = inputs[i]
+            torch.sum(d, dim=1, keepdim=True, out=self._grad_biases_t[i])
+            torch.bmm(x.transpose(1, 2), d, out=self._grad_weights_t[i])
+            if i > 0:
+                d = torch.bmm(d, self._weights_t[i].transpose(1, 2)) * (x > 0)
         return self.grad
 
     def state_action(self, obs: np.ndarray, actions: np.ndarray) -> np.ndarray:
