@@ -95,6 +95,7 @@ reproduce-reliable: install  ## the reliable config on held-out seeds 100-131, a
 released-code: install  ## the authors' runner settings (+variant=released_code), SEEDS seeds, all eight tasks: results/released_code/
 	@start=$$(date +%s); rm -rf results/released_code/runs; \
 	$(BIN)/python -m snake_dqn.train +experiment=released_code n_seeds=$(SEEDS) || echo "!! some jobs failed"; \
+	$(BIN)/python -m snake_dqn.train +experiment=released_code_parts n_seeds=$(SEEDS) || echo "!! some jobs failed"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/released_code/runs --out results/released_code \
 		--title "The released code's settings, $(SEEDS) seeds, 5,000 iterations"; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/released_code/study.md"

@@ -7,6 +7,8 @@ defaults:
   - _self_
 
 hydra:
+  help:
+    template: ${snake_dqn_help:}
   run:
     dir: outputs/${robot.name}-${task.name}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

@@ -56,7 +56,7 @@ class AgentConfig:
     target_update: int = 20  #: C_update, iterations between copies Q -> Q-hat
     a_max: float = math.pi / 8  #: maximum joint velocity (rad/s)
     a_interval: float = math.pi / 8  #: joint velocity discretization
-    lr: float = 0.0002  #: RMSprop learning rate
+    lr: float = 0.0002  #: learning rate (of RMSprop, Table 1, or of Adam)
     rmsprop_alpha: float = 0.9  #: RMSprop smoothing (Keras' rho, which the authors used)
     rmsprop_eps: float = 1e-7  #: RMSprop epsilon (Keras' default)
     hidden: list[int] = field(default_factory=lambda: [50, 10])  #: hidden ReLU layer sizes (§4.3)
@@ -108,8 +108,63 @@ class TrainConfig:
 CONFIG_DIR = str(Path(__file__).resolve().parents[1] / "conf")
 
 
+def field_docs() -> dict[str, str]:
+    """Each schema key's documentation: the `#:` comment on its line or on the lines just above it in
+    this file (the single source of the docs shown by --help and listed in the README)."""
+    import dataclasses
+    import inspect
+    import re
+
+    docs = {}
+    for prefix, schema in (
+        ("robot.", RobotConfig),
+        ("task.", TaskConfig),
+        ("agent.", AgentConfig),
+        ("", TrainConfig),
+    ):
+        lines = inspect.getsource(schema).splitlines()
+        pending: list[str] = []
+        for line in lines[1:]:
+            stripped = line.strip()
+            if stripped.startswith("#:"):
+                pending.append(stripped[2:].strip())
+                continue
+            match = re.match(r"(\w+): [^=]+(=.*?)?(#:(.*))?$", stripped)
+            if match and match.group(1) in {f.name for f in dataclasses.fields(schema)}:
+                text = " ".join(pending + ([match.group(4).strip()] if match.group(4) else []))
+                if dataclasses.is_dataclass(
+                    getattr(schema, "__dataclass_fields__")[match.group(1)].default_factory
+                ):
+                    text = text or "(a group)"
+                docs[prefix + match.group(1)] = text
+            pending = [] if not stripped.startswith("#") else pending
+    return docs
+
+
+def help_text() -> str:
+    """`python -m snake_dqn.train --help`: usage, the groups, and every key with its documentation."""
+    docs = field_docs()
+    width = max(len(k) for k in docs)
+    lines = [
+        "Train DQN (Algorithm 1 of Shi, Dear and Kelly 2020) on a kinematic snake robot.",
+        "",
+        "  python -m snake_dqn.train robot=swimmer task=forward seed=0",
+        "  python -m snake_dqn.train -m +experiment=table1          (sweeps: conf/experiment/)",
+        "  python -m snake_dqn.train +variant=reliable ...          (named configs: conf/variant/)",
+        "",
+        "The training budget is agent.episodes x agent.iterations_per_episode iterations.",
+        "Unknown keys are refused, even with +key=value. Every key, with its documentation:",
+        "",
+    ]
+    lines += [f"  {key:<{width}}  {doc}" for key, doc in docs.items() if doc != "(a group)"]
+    lines += ["", "== Configuration groups ==", "$APP_CONFIG_GROUPS", "== Config ==", "$CONFIG"]
+    return "\n".join(lines)
+
+
 def register_configs() -> None:
     ConfigStore.instance().store(name="train_schema", node=TrainConfig)
+    if not OmegaConf.has_resolver("snake_dqn_help"):
+        OmegaConf.register_new_resolver("snake_dqn_help", help_text)
 
 
 def compose_train_config(overrides=()) -> DictConfig:

@@ -325,3 +325,27 @@ def test_resume_without_a_checkpoint_deletes_nothing(tmp_path):
     refused = subprocess.run(train_command(mine, "resume=true"), cwd=REPO, capture_output=True, text=True)
     assert refused.returncode == 1 and "no " in refused.stderr and "checkpoint.pt" in refused.stderr
     assert (mine / "notes.log").read_text() == "my notes"
+
+
+def test_help_documents_every_key_of_the_schema():
+    import dataclasses
+
+    from snake_dqn.config import AgentConfig, RobotConfig, TaskConfig, TrainConfig, field_docs
+
+    docs = field_docs()
+    expected = {
+        f"{p}{f.name}"
+        for p, s in (("robot.", RobotConfig), ("task.", TaskConfig), ("agent.", AgentConfig))
+        for f in dataclasses.fields(s)
+    }
+    expected |= {f.name for f in dataclasses.fields(TrainConfig) if f.name not in ("robot", "task", "agent")}
+    assert expected <= set(docs) and all(docs[k] for k in expected), sorted(
+        k for k in expected if not docs.get(k)
+    )
+    shown = subprocess.run(
+        [sys.executable, "-m", "snake_dqn.train", "--help"], cwd=REPO, capture_output=True, text=True
+    )
+    assert shown.returncode == 0
+    for key in ("agent.double", "agent.symmetry", "robot.t_interval", "n_seeds"):
+        assert f"  {key} " in shown.stdout and docs[key] in shown.stdout
+    assert "agent.episodes x agent.iterations_per_episode" in shown.stdout
