@@ -133,7 +133,7 @@ def field_docs() -> dict[str, str]:
             if match and match.group(1) in {f.name for f in dataclasses.fields(schema)}:
                 text = " ".join(pending + ([match.group(4).strip()] if match.group(4) else []))
                 if dataclasses.is_dataclass(
-                    getattr(schema, "__dataclass_fields__")[match.group(1)].default_factory
+                    schema.__dataclass_fields__[match.group(1)].default_factory
                 ):
                     text = text or "(a group)"
                 docs[prefix + match.group(1)] = text
