@@ -68,11 +68,11 @@ def test_rotation_q_star_does_not_depend_on_theta(robot, task):
 @pytest.mark.parametrize("robot,tolerance", [("swimmer", 1e-3), ("wheeled", 1e-2)])
 @pytest.mark.parametrize("task", ["forward", "backward", "rotate_left"])
 def test_the_optimal_policy_rollout_earns_v_star_from_the_start(robot, tolerance, task):
-    """The discounted return of 3,000 optimal actions (gamma^3000 ~ 1e-13) through the real env is
+    """The discounted return of 1,500 optimal actions (gamma^1500 ~ 3e-7) through the real env is
     V*(start, theta = 0), to the theta grid's interpolation error."""
     settings = kwargs(robot, task)
     oracle = optimal_q(settings)
-    rollout = optimal_rollout(settings, 3000 * settings["t_interval"])
+    rollout = optimal_rollout(settings, 1500 * settings["t_interval"])
     earned = discounted_return(rollout["reward"][0, 1:], 0.99)
     assert earned == pytest.approx(oracle.v_at(oracle.start_index, 0.0), rel=tolerance)
 
