@@ -132,9 +132,7 @@ def field_docs() -> dict[str, str]:
             match = re.match(r"(\w+): [^=]+(=.*?)?(#:(.*))?$", stripped)
             if match and match.group(1) in {f.name for f in dataclasses.fields(schema)}:
                 text = " ".join(pending + ([match.group(4).strip()] if match.group(4) else []))
-                if dataclasses.is_dataclass(
-                    schema.__dataclass_fields__[match.group(1)].default_factory
-                ):
+                if dataclasses.is_dataclass(schema.__dataclass_fields__[match.group(1)].default_factory):
                     text = text or "(a group)"
                 docs[prefix + match.group(1)] = text
             pending = [] if not stripped.startswith("#") else pending

@@ -119,3 +119,27 @@ def write_gait_figure(path: Path, rollout: dict, seed_index: int, title: str) ->
     fig.tight_layout()
     atomic_write(path, lambda tmp: fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", dpi=120))
     plt.close(fig)
+
+
+def write_learning_curve(path: Path, history: list[dict], title: str) -> None:
+    """learning_curve.png: the periodic evaluations' displacement and its fraction of the optimal
+    policy's, against training iterations."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if not history:
+        return
+    iterations = [e["iteration"] for e in history]
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(6, 4.5), sharex=True)
+    top.plot(iterations, [e["progress"] for e in history], "-o", ms=3)
+    top.set_ylabel("evaluation progress")
+    bottom.plot(iterations, [e["fraction_of_optimal"] for e in history], "-o", ms=3)
+    bottom.axhline(0.9, color="k", ls=":", lw=0.8)
+    bottom.set_ylabel("fraction of optimal")
+    bottom.set_xlabel("training iterations")
+    top.set_title(title)
+    fig.tight_layout()
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=120))
+    plt.close(fig)

@@ -17,7 +17,13 @@ from tqdm import tqdm
 
 from .config import ConfigError, env_kwargs
 from .dqn import epsilon_at
-from .evaluation import displacement, greedy_rollout, write_gait_figure, write_rollout_csv
+from .evaluation import (
+    displacement,
+    greedy_rollout,
+    write_gait_figure,
+    write_learning_curve,
+    write_rollout_csv,
+)
 from .io import atomic_write, write_json
 from .oracle import Yardstick
 
@@ -244,6 +250,11 @@ class Harness:
             if cfg.write_gait_figure:
                 title = f"{cfg.robot.name} {cfg.task.name}, seed {seed}: greedy gait after {total} iterations"
                 write_gait_figure(directory / "gait.png", rollout, k, title)
+                write_learning_curve(
+                    directory / "learning_curve.png",
+                    metrics["eval_history"],
+                    f"{cfg.robot.name} {cfg.task.name}, seed {seed}",
+                )
             self._hparams(writer, seed, results[k])
             all_metrics.append(metrics)
         return all_metrics

@@ -40,7 +40,7 @@ def test_outputs_and_tensorboard_tags(tmp_path):
         tmp_path, "a", ["robot=wheeled", "task=rotate_left", "seed=3", "write_gait_figure=true"]
     )
     out = tmp_path / "a"
-    for name in ("metrics.json", "checkpoint.pt", "rollout.csv", "gait.png"):
+    for name in ("metrics.json", "checkpoint.pt", "rollout.csv", "gait.png", "learning_curve.png"):
         assert (out / name).is_file(), name
     saved = json.loads((out / "metrics.json").read_text())
     assert saved == json.loads(json.dumps(metrics))
