@@ -46,9 +46,14 @@ def _draw_loop(ax, loop, color, label):
     )
 
 
-def fig3_wheeled_exterior_derivative(robot, loop: np.ndarray | None, path_stem: Path, c: float = 1.0):
+def fig3_wheeled_exterior_derivative(robot, loops, path_stem: Path, c: float = 1.0):
     """Fig. 3: x and theta components of the wheeled robot's dA over the joint box, shown as
-    (1/c) arctan(c dA) so the singular corner stays visible, with a learned forward gait on top."""
+    (1/c) arctan(c dA) so the singular corner stays visible, with gaits on top. `loops` holds
+    (label, joint-space polygon, colour), or is one learned polygon (or None)."""
+    if loops is None:
+        loops = []
+    elif isinstance(loops, np.ndarray):
+        loops = [("learned forward gait", loops, "tab:orange")]
     a1, a2, dA = robot.exterior_derivative_grid(201)
     fig, axes = plt.subplots(1, 2, figsize=(7.2, 3.2), constrained_layout=True)
     for ax, component in zip(axes, (0, 2)):
@@ -56,17 +61,41 @@ def fig3_wheeled_exterior_derivative(robot, loop: np.ndarray | None, path_stem: 
         bound = np.nanmax(np.abs(values))
         mesh = ax.pcolormesh(a1, a2, values, cmap="RdBu_r", vmin=-bound, vmax=bound, shading="auto")
         ax.contour(a1, a2, values, levels=9, colors="k", linewidths=0.4)
-        label = rf"$\arctan(c\, dA_{COMPONENTS[component]})/c$, c = {c:g}"
+        label = rf"$\arctan(c\, dA_{COMPONENTS[component]})/c$ (c = {c:g})"
         fig.colorbar(mesh, ax=ax, label=label)
-        if loop is not None:
-            _draw_loop(ax, loop, "tab:orange", "learned forward gait")
+        for name, loop, color in loops:
+            _draw_loop(ax, loop, color, name)
+        _round_ticks(ax, a1, a2)
         ax.set_xlabel(r"$\alpha_1$ (rad)")
         ax.set_ylabel(r"$\alpha_2$ (rad)")
         ax.set_title(rf"wheeled robot: $dA_{COMPONENTS[component]}$")
         ax.set_aspect("equal")
-    if loop is not None:
-        fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center")
+    if loops:
+        fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=len(loops))
     return save(fig, path_stem)
+
+
+def _round_ticks(ax, a1, a2) -> None:
+    """Joint-angle axes ticked at multiples of pi/4 inside the plotted range."""
+    ticks = np.arange(-4, 5) * np.pi / 4
+    names = {
+        -4: r"$-\pi$",
+        -3: r"$-3\pi/4$",
+        -2: r"$-\pi/2$",
+        -1: r"$-\pi/4$",
+        0: "0",
+        1: r"$\pi/4$",
+        2: r"$\pi/2$",
+        3: r"$3\pi/4$",
+        4: r"$\pi$",
+    }
+    for axis, values in ((ax.xaxis, a1), (ax.yaxis, a2)):
+        inside = [
+            (t, names[int(round(t / (np.pi / 4)))])
+            for t in ticks
+            if np.min(values) - 1e-9 <= t <= np.max(values) + 1e-9
+        ]
+        axis.set_ticks([t for t, _ in inside], [n for _, n in inside])
 
 
 def fig4_gaits(panels: list[tuple[str, dict]], path_stem: Path):
@@ -104,6 +133,7 @@ def fig5_swimmer_contours(robot, loops: list[tuple[str, np.ndarray, str]], path_
         fig.colorbar(filled, ax=ax, label=rf"$dA_{COMPONENTS[component]}$")
         for label, loop, color in loops:
             _draw_loop(ax, loop, color, label)
+        _round_ticks(ax, a1, a2)
         ax.set_title(rf"swimmer: $dA_{COMPONENTS[component]}$")
         ax.set_xlabel(r"$\alpha_1$ (rad)")
         ax.set_aspect("equal")

@@ -255,6 +255,7 @@ def analyse_job(job: Job) -> dict:
         "n_seeds_in_process": job.seeds[0].metrics.get("n_seeds_in_process", 1),
         "iterations": job.seeds[0].metrics["iterations"],
         "env": env,
+        "env_kwargs": env_kwargs(job.cfg),
     }
 
 
@@ -498,8 +499,11 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
         a = analyses[("wheeled", "forward")]
         top = best_seed(a)
         env = a["env"]
-        loop = joint_loop(env.robot, *top["cycle"], env.t_interval) if top["cycle"] is not None else None
-        figures_made += figures.fig3_wheeled_exterior_derivative(env.robot, loop, out / "fig3_wheeled_dA")
+        loops = _reference_loops(a)
+        if top["cycle"] is not None:
+            learned = joint_loop(env.robot, *top["cycle"], env.t_interval)
+            loops.append((f"learned (seed {top['seed']})", learned, "tab:orange"))
+        figures_made += figures.fig3_wheeled_exterior_derivative(env.robot, loops, out / "fig3_wheeled_dA")
     panels = []
     for robot, task in (
         ("wheeled", "forward"),
@@ -518,7 +522,7 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
     if ("swimmer", "forward") in analyses:
         a = analyses[("swimmer", "forward")]
         env = a["env"]
-        loops = []
+        loops = _reference_loops(a)
         fine = _finest_tinterval_gait(tinterval_runs) if tinterval_runs else None
         if fine is not None:
             loops.append(fine)
@@ -723,6 +727,19 @@ def table1_report(runs: Path, out: Path, tinterval_runs: Path | None = None) -> 
 
 
 # ------------------------------------------------------------------------------------- t_interval
+
+
+def _reference_loops(analysis: dict) -> list:
+    """The best simple cycle and the loop the optimal policy settles into, as figure overlays."""
+    from .oracle import optimal_rollout
+
+    env, best = analysis["env"], analysis["best"]
+    loops = [("best gait", joint_loop(env.robot, best.start, best.velocities, env.t_interval), "tab:green")]
+    rollout = optimal_rollout(analysis["env_kwargs"], max(800.0, analysis["duration"]))
+    cycle = learned_cycle(env, {"alpha": rollout["alpha"][0], "action": rollout["action"][0]})
+    if cycle is not None:  # the loop it settles into (its way in depends on the heading)
+        loops.append(("optimal policy's loop", joint_loop(env.robot, *cycle, env.t_interval), "k"))
+    return loops
 
 
 def _finest_tinterval_gait(runs: Path | None):
