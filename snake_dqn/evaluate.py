@@ -27,12 +27,13 @@ from .evaluation import displacement, greedy_rollout, write_gait_figure, write_r
 from .io import write_json
 from .train import CHECKPOINT, seed_dirs
 
-USAGE = """usage: python -m snake_dqn.evaluate run_dir=PATH [duration=SECONDS] [gait_figure=true|false]
+USAGE = """usage: python -m snake_dqn.evaluate run_dir=PATH [duration=SECONDS] [gait_figure=BOOL] [video=BOOL]
 
   run_dir      a training run's directory (it holds checkpoint.pt)
   duration     seconds of the greedy rollout (default: the task's eval_duration, 200 or 400)
-  gait_figure  also draw gait.png per seed (default: true)"""
-KEYS = {"run_dir", "duration", "gait_figure"}
+  gait_figure  also draw gait.png per seed (default: true)
+  video        also write rollout.gif per seed (and rollout.mp4 where ffmpeg exists; default: false)"""
+KEYS = {"run_dir", "duration", "gait_figure", "video"}
 
 
 class EvaluationError(ValueError):
@@ -99,7 +100,9 @@ def load_policy(run_dir: str | Path, seed: int | None = None) -> Policy:
     return Policy(network, kwargs, index, seeds[index])
 
 
-def evaluate_run(run_dir: str | Path, duration: float | None = None, gait_figure: bool = True) -> list[dict]:
+def evaluate_run(
+    run_dir: str | Path, duration: float | None = None, gait_figure: bool = True, video: bool = False
+) -> list[dict]:
     run_dir = Path(run_dir)
     if duration is not None:
         try:
@@ -128,6 +131,12 @@ def evaluate_run(run_dir: str | Path, duration: float | None = None, gait_figure
         write_rollout_csv(out / "rollout.csv", rollout, k, SnakeEnv(**kwargs).action_values)
         if gait_figure:
             write_gait_figure(out / "gait.png", rollout, k, f"{cfg.robot.name} {cfg.task.name}, seed {seed}")
+        if video:
+            from .animation import write_rollout_animation
+
+            robot = SnakeEnv(**kwargs).robot
+            title = f"{cfg.robot.name} {cfg.task.name}, seed {seed}, greedy rollout"
+            write_rollout_animation(out / "rollout.gif", robot, rollout, k, title)
         results.append(result)
     return results
 
@@ -147,10 +156,11 @@ def main(argv: list[str] | None = None) -> None:
             raise EvaluationError(f"{unknown[0]}={args[unknown[0]]!r} is not a key (keys: {sorted(KEYS)})")
         if "run_dir" not in args:
             raise EvaluationError("run_dir is required (python -m snake_dqn.evaluate run_dir=PATH)")
-        gait = args.get("gait_figure", True)
-        if not isinstance(gait, bool):
-            raise EvaluationError(f"gait_figure={gait!r} is invalid: must be true or false")
-        results = evaluate_run(str(args.run_dir), args.get("duration"), gait)
+        flags = {key: args.get(key, key == "gait_figure") for key in ("gait_figure", "video")}
+        for key, value in flags.items():
+            if not isinstance(value, bool):
+                raise EvaluationError(f"{key}={value!r} is invalid: must be true or false")
+        results = evaluate_run(str(args.run_dir), args.get("duration"), flags["gait_figure"], flags["video"])
     except EvaluationError as error:
         if os.environ.get("HYDRA_FULL_ERROR") == "1":
             raise

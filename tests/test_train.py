@@ -201,7 +201,11 @@ def test_evaluate_a_saved_run(tmp_path):
     assert result["duration"] == 80 and result["iteration"] == 200
     assert (tmp_path / "a" / "eval_80s" / "rollout.csv").is_file()
     saved = json.loads((tmp_path / "a" / "metrics.json").read_text())
-    first_40s = evaluate_run(tmp_path / "a", duration=40, gait_figure=False)[0]
+    first_40s = evaluate_run(tmp_path / "a", duration=40, gait_figure=False, video=True)[0]
+    from PIL import Image
+
+    with Image.open(tmp_path / "a" / "eval_40s" / "rollout.gif") as gif:
+        assert gif.n_frames == 11  # the start and ten 4 s actions
     assert first_40s["dx"] == pytest.approx(saved["eval"]["dx"])
     with pytest.raises(ValueError, match="run_dir"):
         evaluate_run(tmp_path / "missing")

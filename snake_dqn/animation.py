@@ -1,0 +1,68 @@
+"""Rollout animations: the links moving, the trail of the reference frame, time and displacement in
+the corner. matplotlib.animation with its Pillow writer (Pillow comes with matplotlib); an MP4 beside
+the GIF where ffmpeg is on the PATH."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from .io import atomic_write
+
+
+def write_rollout_animation(
+    path: Path, robot, rollout: dict, seed_index: int, title: str, fps: int = 8
+) -> list[Path]:
+    """rollout.gif (and rollout.mp4 with ffmpeg) of one seed of a rollout (evaluation.rollout's arrays)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib import animation
+
+    k = seed_index
+    poses = np.stack([rollout["x"][k], rollout["y"][k], rollout["theta"][k]], axis=-1)
+    alphas = rollout["alpha"][k]
+    links = robot.link_poses(poses, alphas)  # (n + 1, n_links, 3)
+    half = robot.link_length / 2.0
+    direction = np.stack([np.cos(links[..., 2]), np.sin(links[..., 2])], axis=-1)
+    starts, ends = links[..., :2] - half * direction, links[..., :2] + half * direction
+    reach = robot.n_links * robot.link_length / 2.0
+    low = np.minimum(starts.min(axis=(0, 1)), ends.min(axis=(0, 1))) - 0.5
+    high = np.maximum(starts.max(axis=(0, 1)), ends.max(axis=(0, 1))) + 0.5
+    fig, ax = plt.subplots(figsize=(5, 5 * max(0.4, (high[1] - low[1]) / max(high[0] - low[0], reach))))
+    ax.set_xlim(low[0], high[0])
+    ax.set_ylim(low[1], high[1])
+    ax.set_aspect("equal")
+    ax.set_title(title, fontsize=9)
+    ax.set_xlabel("x (length)")
+    ax.set_ylabel("y (length)")
+    (trail,) = ax.plot([], [], color="0.6", lw=1)
+    segments = [
+        ax.plot([], [], color="tab:blue", lw=5, solid_capstyle="round")[0] for _ in range(robot.n_links)
+    ]
+    fig.tight_layout()
+    label = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=8, family="monospace")
+
+    def draw(i):
+        trail.set_data(poses[: i + 1, 0], poses[: i + 1, 1])
+        for j, segment in enumerate(segments):
+            segment.set_data([starts[i, j, 0], ends[i, j, 0]], [starts[i, j, 1], ends[i, j, 1]])
+        d = poses[i] - poses[0]
+        label.set_text(
+            f"t = {rollout['t'][i]:6.1f} s\ndx = {d[0]:7.2f}  dy = {d[1]:7.2f}\ndtheta = {d[2]:6.2f} rad"
+        )
+        return [trail, *segments, label]
+
+    movie = animation.FuncAnimation(fig, draw, frames=len(poses), blit=False)
+    written = []
+    atomic_write(path, lambda tmp: movie.save(str(tmp), writer=animation.PillowWriter(fps=fps)))
+    written.append(path)
+    if shutil.which("ffmpeg"):
+        mp4 = path.with_suffix(".mp4")
+        atomic_write(mp4, lambda tmp: movie.save(str(tmp), writer=animation.FFMpegWriter(fps=fps)))
+        written.append(mp4)
+    plt.close(fig)
+    return written
