@@ -99,24 +99,37 @@ def _round_ticks(ax, a1, a2) -> None:
 
 
 def fig4_gaits(panels: list[tuple[str, dict]], path_stem: Path):
-    """Fig. 4: each learned gait as joint angles (top) and x, y, theta (bottom) against time.
-    `panels` holds (title, rollout) with rollout arrays t, alpha (n, j), x, y, theta."""
+    """Fig. 4: each learned gait as joint angles (top) and the pose against time (bottom: x and y in
+    link lengths on the left axis, theta in rad on the right). `panels` holds (title, rollout) with
+    rollout arrays t, alpha (n, j), x, y, theta. One legend for all panels, below them."""
     fig, axes = plt.subplots(
-        2, len(panels), figsize=(3.0 * len(panels), 4.2), sharex="col", squeeze=False, constrained_layout=True
+        2, len(panels), figsize=(3.0 * len(panels), 4.6), sharex="col", squeeze=False, constrained_layout=True
     )
+    handles = []
     for col, (title, rollout) in enumerate(panels):
         top, bottom = axes[0, col], axes[1, col]
-        for j in range(rollout["alpha"].shape[1]):
-            top.plot(rollout["t"], rollout["alpha"][:, j], label=rf"$\alpha_{j + 1}$")
-        for key, label in (("x", "x"), ("y", "y"), ("theta", r"$\theta$")):
-            bottom.plot(rollout["t"], rollout[key], label=label)
+        angle = bottom.twinx()
+        lines = [
+            top.plot(rollout["t"], rollout["alpha"][:, j], label=rf"$\alpha_{j + 1}$ (rad)")[0]
+            for j in range(rollout["alpha"].shape[1])
+        ]
+        lines += [
+            bottom.plot(rollout["t"], rollout[key], label=f"{key} (length)", color=color)[0]
+            for key, color in (("x", "tab:green"), ("y", "tab:red"))
+        ]
+        lines += angle.plot(
+            rollout["t"], rollout["theta"], label=r"$\theta$ (rad)", color="tab:purple", ls="--"
+        )
         top.set_title(title)
         bottom.set_xlabel("time (s)")
+        angle.tick_params(axis="y", labelcolor="tab:purple")
         if col == 0:
             top.set_ylabel("joint angles (rad)")
-            bottom.set_ylabel("x, y (length), θ (rad)")
-            top.legend(loc="upper right")
-            bottom.legend(loc="upper left")
+            bottom.set_ylabel("x, y (link lengths)")
+            handles = lines
+        if col == len(panels) - 1:
+            angle.set_ylabel(r"$\theta$ (rad)", color="tab:purple")
+    fig.legend(handles, [h.get_label() for h in handles], loc="outside lower center", ncol=len(handles))
     return save(fig, path_stem)
 
 
