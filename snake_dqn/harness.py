@@ -62,6 +62,9 @@ class Harness:
         self.progress = {"iteration": 0, "wall_seconds": 0.0, "episode_returns": [], "eval_history": []}
         self.obs, self.episode_return = None, np.zeros(len(seeds))
         self.overrides = _hydra_overrides()  # the command line that started the run (a resume keeps it)
+        # plain ints: a DictConfig lookup costs microseconds, and these are read every iteration
+        self.log_every, self.eval_every = int(cfg.log_every), int(cfg.eval_every)
+        self.checkpoint_every = int(cfg.checkpoint_every)
         # Q values beyond 100 times what any reward of the task could sum to mean divergence.
         a, task = cfg.agent, cfg.task
         per_step = a.reward_scale * (task.c1 * 100.0 + task.c2 + 3.0 * task.c3)
@@ -131,7 +134,7 @@ class Harness:
                 f"[-{self.q_limit:.3g}, {self.q_limit:.3g}] (or became non-finite) at iteration {t}; "
                 f"the last checkpoint written before that is kept"
             )
-        if t % self.cfg.log_every:
+        if t % self.log_every:
             return
         td_loss = (td_error**2).mean(axis=1)  # (K,): each seed's own loss
         for k, writer in enumerate(self.writers):
@@ -139,16 +142,15 @@ class Harness:
             writer.add_scalar("losses/q_values", q_values[k].mean(), t)
 
     def after_iteration(self, t: int, epsilon: float, obs, episode_return, episode_end: bool) -> None:
-        cfg = self.cfg
         self.obs, self.episode_return = obs, episode_return
-        if t % cfg.log_every == 0:
+        if t % self.log_every == 0:
             now = time.perf_counter()
             sps = (t - self.sps_iteration) / max(now - self.sps_clock, 1e-9)
             self.sps_clock, self.sps_iteration = now, t
             for writer in self.writers:
                 writer.add_scalar("charts/epsilon", epsilon, t)
                 writer.add_scalar("charts/SPS", sps, t)
-        if cfg.eval_every and t % cfg.eval_every == 0:
+        if self.eval_every and t % self.eval_every == 0:
             _, results = self.evaluate(t)
             self.progress["eval_history"].append({"iteration": t, "seeds": results})
             fractions = [r["fraction_of_optimal"] for r in results]
@@ -164,7 +166,7 @@ class Harness:
             self.progress["episode_returns"].append(np.asarray(episode_return).tolist())
             for k, writer in enumerate(self.writers):
                 writer.add_scalar("charts/episodic_return", episode_return[k], t)
-        if cfg.checkpoint_every and t % cfg.checkpoint_every == 0:
+        if self.checkpoint_every and t % self.checkpoint_every == 0:
             self.save_checkpoint(t)
         self.bar.update(1)
 
