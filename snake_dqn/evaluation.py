@@ -8,15 +8,9 @@ from pathlib import Path
 import numpy as np
 
 from .dqn import FastQ, QNetwork
+from .dqn.network import greedy_actions  # noqa: F401  (public here too)
 from .envs import SnakeVectorEnv
 from .io import atomic_write
-
-
-def greedy_actions(network: QNetwork | FastQ, obs: np.ndarray) -> np.ndarray:
-    """argmax_a Q(s, a) per seed for obs (K, obs_dim), one batched network evaluation (the same
-    numpy forward pass as training's action selection)."""
-    fast = network if isinstance(network, FastQ) else FastQ(network)
-    return fast.all_q_values(np.asarray(obs, dtype=np.float32)[:, None, :])[:, 0].argmax(axis=-1)
 
 
 def rollout(policy, n_seeds: int, env_kwargs: dict, duration: float) -> dict[str, np.ndarray]:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 from scipy import sparse
@@ -46,7 +46,7 @@ class OptimalQ:
     reward: RewardConfig
     start_index: int = 0
 
-    @property
+    @cached_property
     def v(self) -> np.ndarray:
         """(S, N) V* = max_a Q*."""
         return self.q.max(axis=-1)
@@ -77,9 +77,8 @@ class OptimalQ:
         """Q*(s, theta, a) for every action at any theta: the exact one-step reward plus gamma times
         V* of the next state, interpolated (finer than interpolating Q* itself)."""
         rewards, next_theta = step_rewards(self.motion[index], self.reward, np.asarray([theta]))
-        v = self.v
         future = np.array(
-            [self._interpolate(v[s], next_theta[0, a]) for a, s in enumerate(self.next_state[index])]
+            [self._interpolate(self.v[s], next_theta[0, a]) for a, s in enumerate(self.next_state[index])]
         )
         return rewards[0] + self.gamma * future
 

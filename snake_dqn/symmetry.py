@@ -25,8 +25,8 @@ from .envs import SnakeEnv, sample_alpha
 SYMMETRIES = ("time_reversal", "mirror")
 
 
-def action_inverse(action_values: np.ndarray, sign: np.ndarray | None = None) -> np.ndarray:
-    """Index of the action with velocities -a (sign None) for every action; -1 where none exists."""
+def action_inverse(action_values: np.ndarray) -> np.ndarray:
+    """Index of the action with velocities -a for every action; -1 where none exists."""
     values = np.asarray(action_values)
     target = -values
     index = np.full(len(values), -1)

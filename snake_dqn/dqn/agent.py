@@ -21,7 +21,7 @@ import numpy as np
 import torch
 
 from ..symmetry import Augmenter
-from .network import Adam, FastQ, QNetwork, RMSprop
+from .network import Adam, FastQ, QNetwork, RMSprop, greedy_actions
 from .replay import ReplayMemory
 
 
@@ -91,12 +91,9 @@ class DQNAgent:
 
     # ------------------------------------------------------------------------------ acting
 
-    def greedy(self, obs: np.ndarray) -> np.ndarray:
-        return self.online.all_q_values(np.asarray(obs, dtype=np.float32)[:, None, :])[:, 0].argmax(axis=-1)
-
     def act(self, obs: np.ndarray, epsilon: float) -> np.ndarray:
         """Epsilon-greedy per seed: each seed draws from its own generator, in the same order every time."""
-        greedy = self.greedy(obs)
+        greedy = greedy_actions(self.online, obs)
         n = len(self.online.action_values)
         explore = np.array([rng.random() < epsilon for rng in self.explore_rngs])
         random = np.array([rng.integers(n) if e else -1 for rng, e in zip(self.explore_rngs, explore)])

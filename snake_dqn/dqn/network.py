@@ -203,6 +203,13 @@ class FastQ:
             self.flat += tau * other.flat
 
 
+def greedy_actions(network: QNetwork | FastQ, obs: np.ndarray) -> np.ndarray:
+    """argmax_a Q(s, a) per seed for obs (K, obs_dim), one batched network evaluation: the one
+    greedy-action function of training (epsilon-greedy) and evaluation."""
+    fast = network if isinstance(network, FastQ) else FastQ(network)
+    return fast.all_q_values(np.asarray(obs, dtype=np.float32)[:, None, :])[:, 0].argmax(axis=-1)
+
+
 class RMSprop:
     """RMSprop exactly as torch.optim.RMSprop without momentum or centering, on a flat numpy array of
     parameters: v <- alpha v + (1 - alpha) g^2;  p <- p - lr g / (sqrt(v) + eps). Elementwise, so one
