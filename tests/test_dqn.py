@@ -197,3 +197,35 @@ def test_the_torch_path_of_wide_layers_equals_the_numpy_path(monkeypatch):
     np.testing.assert_allclose(
         wide.backward(inputs_wide, d), narrow.backward(inputs_narrow, d), rtol=1e-4, atol=1e-4
     )
+    # Without a backward pass the wide layer is taken in blocks (BLOCK units, the last one shorter).
+    q_blocked, kept = wide.forward(x, keep=False)
+    assert kept == [] and 1500 % FastQ.BLOCK != 0
+    np.testing.assert_allclose(q_blocked, q_narrow, rtol=1e-5, atol=1e-5)
+    obs = x[:, :4, :3]
+    np.testing.assert_allclose(wide.all_q_values(obs), narrow.all_q_values(obs), rtol=1e-5, atol=1e-5)
+
+
+def test_reused_buffers_never_change_a_returned_value_or_the_numbers():
+    """Layers write into buffers kept per shape: values handed out stay put, and the result is the
+    plain formula's to the bit (the same exactly rounded operations)."""
+    values = torch.as_tensor(action_grid(2, math.pi / 8, math.pi / 8), dtype=torch.float32)
+    net = QNetwork(3, values, (50, 10), seeds=[0, 1], input_scale=np.linspace(0.5, 2.0, 5))
+    fast = FastQ(net)
+    rng = np.random.default_rng(3)
+    x1, x2 = (rng.uniform(-1, 1, size=(2, 7, 5)).astype(np.float32) for _ in range(2))
+    q1, _ = fast.forward(x1)
+    before = q1.copy()
+    fast.forward(x2)
+    np.testing.assert_array_equal(q1, before)
+    h = x1
+    for i, (w, b) in enumerate(zip(fast.weights, fast.biases)):
+        h = h @ w + b
+        h = np.maximum(h, 0.0) if i < len(fast.weights) - 1 else h
+    np.testing.assert_array_equal(before, h[..., 0])
+    obs = rng.uniform(-1, 1, size=(2, 4, 3)).astype(np.float32)
+    first = fast.all_q_values(obs)
+    fast.all_q_values(rng.uniform(-1, 1, size=(2, 4, 3)).astype(np.float32))
+    np.testing.assert_array_equal(fast.all_q_values(obs), first)
+    np.testing.assert_allclose(
+        first, net.all_q_values(torch.from_numpy(obs)).detach().numpy(), rtol=1e-5, atol=1e-6
+    )

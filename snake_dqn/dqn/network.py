@@ -96,10 +96,18 @@ class FastQ:
     hand-written forward and backward pass.
 
     The network is tiny (5 -> 50 -> 10 -> 1), so the cost of a step is the per-call overhead of the
-    array library; numpy's is several times lower than torch's for matrices this small. Updating the
-    numpy views updates the torch parameters in place, so checkpoints, evaluation and the autograd
-    forward pass (`QNetwork.forward`, which tests compare this with) always see the same weights.
+    array library and, on this machine, the page faults of fresh megabyte-sized temporaries: every
+    layer writes into a buffer kept per input shape. Updating the numpy views updates the torch
+    parameters in place, so checkpoints, evaluation and the autograd forward pass
+    (`QNetwork.forward`, which tests compare this with) always see the same weights.
     """
+
+    #: layers wider than this run their matmuls through torch (3x faster than numpy's batched
+    #: matmul there, e.g. the released code's 15,050 units); below it numpy's lower call overhead wins
+    WIDE = 1024
+    #: hidden units per block when a wide one-hidden-layer network evaluates many rows without a
+    #: backward pass (targets, greedy actions): the blocks' activations stay in cache
+    BLOCK = 1024
 
     def __init__(self, network: QNetwork):
         self.flat = network.flat.numpy()
@@ -110,10 +118,12 @@ class FastQ:
         self._scaled = not np.all(self.input_scale == 1)
         self.grad = np.zeros_like(self.flat)
         self._grad_weights, self._grad_biases = self.split(self.grad)[0::2], self.split(self.grad)[1::2]
+        self._buffers: dict[tuple, list[np.ndarray]] = {}
         self._wide = max(w.shape[2] for w in self.weights) > self.WIDE
-        if self._wide:  # torch views of the same memory
-            self._weights_t = [torch.from_numpy(w) for w in self.weights]
-            self._biases_t = [torch.from_numpy(b) for b in self.biases]
+        # torch views of the same memory
+        self._weights_t = [torch.from_numpy(w) for w in self.weights]
+        self._biases_t = [torch.from_numpy(b) for b in self.biases]
+        if self._wide:
             self._grad_weights_t = [torch.from_numpy(g) for g in self._grad_weights]
             self._grad_biases_t = [torch.from_numpy(g) for g in self._grad_biases]
 
@@ -126,22 +136,38 @@ class FastQ:
                 offset += p.size
         return views
 
-    #: layers wider than this run their matmuls through torch (3x faster than numpy's batched
-    #: matmul there, e.g. the released code's 15,050 units); below it numpy's lower call overhead wins
-    WIDE = 1024
+    def _layer_buffers(self, k: int, n: int, dtype) -> list[tuple[np.ndarray, torch.Tensor]]:
+        """One output array per layer for K x N rows (with a torch view of the same memory), made
+        once per shape and reused."""
+        key = (k, n, np.dtype(dtype))
+        if key not in self._buffers:
+            arrays = [np.empty((k, n, w.shape[2]), dtype=dtype) for w in self.weights]
+            self._buffers[key] = [(a, torch.from_numpy(a)) for a in arrays]
+        return self._buffers[key]
 
-    def forward(self, x: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
-        """(K, N, n_in) -> Q (K, N), and each layer's input (kept for the backward pass)."""
+    def forward(self, x: np.ndarray, keep: bool = True) -> tuple[np.ndarray, list[np.ndarray]]:
+        """(K, N, n_in) -> Q (K, N), and each layer's input (for the backward pass; valid until the
+        next forward pass of the same shape, since the layers' outputs live in reused buffers).
+        With keep=False nothing is kept for a backward pass (a wide network then works in blocks)."""
         if self._wide:
+            if not keep and len(self.weights) == 2:
+                return self._values_blocked(x), []
             return self._forward_torch(x)
         inputs = []
         last = len(self.weights) - 1
-        for i, (w, b) in enumerate(zip(self.weights, self.biases)):
+        dtype = np.result_type(x, self.weights[0])
+        biases = self._biases_t if dtype == np.float32 else [torch.from_numpy(b) for b in self.biases]
+        buffers = self._layer_buffers(x.shape[0], x.shape[1], dtype)
+        # numpy's matmul is the faster for these shapes, torch's in-place elementwise kernels are
+        # (3-5x here); both are exactly rounded, so the result does not depend on the choice.
+        for i, (w, b, (out, out_t)) in enumerate(zip(self.weights, biases, buffers)):
             inputs.append(x)
-            x = x @ w + b
+            np.matmul(x, w, out=out)
+            out_t.add_(b)
             if i < last:
-                x = np.maximum(x, 0.0)
-        return x[..., 0], inputs
+                out_t.relu_()
+            x = out
+        return x[..., 0].copy(), inputs
 
     def backward(self, inputs: list[np.ndarray], d_q: np.ndarray) -> np.ndarray:
         """The gradient of sum(d_q * Q) with respect to every weight and bias, written into and
@@ -167,6 +193,22 @@ class FastQ:
                 h = torch.relu_(h)
         return h[..., 0].numpy(), inputs
 
+    def _values_blocked(self, x: np.ndarray) -> np.ndarray:
+        """Q of a one-hidden-layer wide network, the hidden layer taken BLOCK units at a time:
+        Q = b2 + sum over blocks of relu(x W1[:, block] + b1[block]) W2[block]."""
+        (w1, w2), (b1, b2) = self._weights_t, self._biases_t
+        h_in = torch.from_numpy(np.ascontiguousarray(x, dtype=np.float32))
+        k, n, width = h_in.shape[0], h_in.shape[1], w1.shape[2]
+        q = b2.expand(k, n, 1).clone()
+        hidden = torch.empty(k, n, min(self.BLOCK, width))
+        for start in range(0, width, self.BLOCK):
+            stop = min(start + self.BLOCK, width)
+            h = hidden[:, :, : stop - start]
+            torch.baddbmm(b1[:, :, start:stop], h_in, w1[:, :, start:stop], out=h)
+            torch.relu_(h)
+            q.baddbmm_(h, w2[:, start:stop])
+        return q[..., 0].numpy()
+
     def _backward_torch(self, inputs, d_q: np.ndarray) -> np.ndarray:
         d = torch.from_numpy(np.ascontiguousarray(d_q, dtype=np.float32))[..., None]
         for i in range(len(self.weights) - 1, -1, -1):
@@ -186,12 +228,19 @@ class FastQ:
         """Q(s, a) of every action, obs (K, B, n_obs) -> (K, B, n_actions), in one forward pass."""
         k, b, d = obs.shape
         n = len(self.action_values)
-        pairs = np.empty((k, b, n, d + self.action_values.shape[1]), dtype=np.float32)
-        pairs[..., :d] = obs[:, :, None, :]
-        pairs[..., d:] = self.action_values
+        key = ("pairs", k, b, d)
+        if key not in self._buffers:  # the action columns never change: filled (and scaled) once
+            pairs = np.empty((k, b, n, d + self.action_values.shape[1]), dtype=np.float32)
+            pairs[..., d:] = self.action_values
+            if self._scaled:
+                pairs[..., d:] *= self.input_scale[d:]
+            self._buffers[key] = pairs
+        pairs = self._buffers[key]
         if self._scaled:
-            pairs *= self.input_scale
-        q, _ = self.forward(pairs.reshape(k, b * n, -1))
+            np.multiply(obs[:, :, None, :], self.input_scale[:d], out=pairs[..., :d])
+        else:
+            pairs[..., :d] = obs[:, :, None, :]
+        q, _ = self.forward(pairs.reshape(k, b * n, -1), keep=False)
         return q.reshape(k, b, n)
 
     def copy_from(self, other: FastQ, tau: float = 1.0) -> None:
@@ -213,19 +262,25 @@ def greedy_actions(network: QNetwork | FastQ, obs: np.ndarray) -> np.ndarray:
 class RMSprop:
     """RMSprop exactly as torch.optim.RMSprop without momentum or centering, on a flat numpy array of
     parameters: v <- alpha v + (1 - alpha) g^2;  p <- p - lr g / (sqrt(v) + eps). Elementwise, so one
-    optimizer over seed-stacked parameters is K independent optimizers."""
+    optimizer over seed-stacked parameters is K independent optimizers. Every pass writes into one
+    reused temporary, in the order the formula reads (so the result is the same to the bit)."""
 
     def __init__(self, parameters: np.ndarray, lr: float, alpha: float, eps: float):
         self.parameters, self.lr, self.alpha, self.eps = parameters, lr, alpha, eps
         self.square_avg = np.zeros_like(parameters)
+        self._work = np.empty_like(parameters)
 
     def step(self, grad: np.ndarray) -> None:
-        v = self.square_avg
+        v, work = self.square_avg, self._work
         v *= self.alpha
-        v += (1.0 - self.alpha) * (grad * grad)
-        denominator = np.sqrt(v)
-        denominator += self.eps
-        self.parameters -= self.lr * (grad / denominator)
+        np.multiply(grad, grad, out=work)
+        work *= 1.0 - self.alpha
+        v += work
+        np.sqrt(v, out=work)
+        work += self.eps
+        np.divide(grad, work, out=work)
+        work *= self.lr
+        self.parameters -= work
 
     def state_dict(self) -> dict:
         return {"square_avg": torch.from_numpy(self.square_avg.copy())}
@@ -237,7 +292,7 @@ class RMSprop:
 class Adam:
     """Adam exactly as torch.optim.Adam (no weight decay, no amsgrad) on a flat numpy array:
     m <- b1 m + (1 - b1) g;  v <- b2 v + (1 - b2) g^2;
-    p <- p - lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)."""
+    p <- p - lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps). One reused temporary, as RMSprop."""
 
     def __init__(self, parameters: np.ndarray, lr: float, betas=(0.9, 0.999), eps: float = 1e-8):
         self.parameters, self.lr, self.eps = parameters, lr, eps
@@ -245,17 +300,24 @@ class Adam:
         self.exp_avg = np.zeros_like(parameters)
         self.exp_avg_sq = np.zeros_like(parameters)
         self.steps = 0
+        self._work = np.empty_like(parameters)
 
     def step(self, grad: np.ndarray) -> None:
         self.steps += 1
-        m, v = self.exp_avg, self.exp_avg_sq
+        m, v, work = self.exp_avg, self.exp_avg_sq, self._work
         m *= self.beta1
-        m += (1.0 - self.beta1) * grad
+        np.multiply(grad, 1.0 - self.beta1, out=work)
+        m += work
         v *= self.beta2
-        v += (1.0 - self.beta2) * (grad * grad)
-        denominator = np.sqrt(v) / math.sqrt(1.0 - self.beta2**self.steps)
-        denominator += self.eps
-        self.parameters -= (self.lr / (1.0 - self.beta1**self.steps)) * (m / denominator)
+        np.multiply(grad, grad, out=work)
+        work *= 1.0 - self.beta2
+        v += work
+        np.sqrt(v, out=work)
+        work /= math.sqrt(1.0 - self.beta2**self.steps)
+        work += self.eps
+        np.divide(m, work, out=work)
+        work *= self.lr / (1.0 - self.beta1**self.steps)
+        self.parameters -= work
 
     def state_dict(self) -> dict:
         return {
