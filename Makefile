@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code clean
+.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code test-cluster clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -26,6 +26,9 @@ test: install  ## run the fast test suite
 
 test-slow: install  ## run only the slow tests
 	$(BIN)/python -m pytest -m slow
+
+test-cluster: install  ## one-node SLURM here (root; installs slurm-wlm, munge if missing), a real two-job sweep through hydra/launcher=slurm, then stops its daemons
+	experiments/test_cluster.sh
 
 lint: install  ## ruff check and format check
 	$(BIN)/ruff check snake_dqn tests experiments
