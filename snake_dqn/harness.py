@@ -188,6 +188,10 @@ class Harness:
         return rollout, results
 
     def save_checkpoint(self, iteration: int) -> None:
+        # Everything logged up to the checkpoint reaches the disk first: a run killed right after
+        # it resumes with no gap in its TensorBoard curves.
+        for writer in self.writers:
+            writer.flush()
         state = {
             "agent": self.agent.state_dict(),
             "env": self.env.get_state(),

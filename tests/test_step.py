@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from reference import reference_step
 
-from snake_dqn.robots import Swimmer, WheeledSnake, wrap_angle
+from snake_dqn.envs import action_grid
+from snake_dqn.robots import StepMemo, Swimmer, WheeledSnake, wrap_angle
 
 WIDE = ((-np.pi / 2, np.pi / 2), (-np.pi / 2, np.pi / 2))
 
@@ -111,3 +112,47 @@ def test_bad_step_input_names_the_parameter(kwargs, match):
     args.update({k: np.asarray(v) for k, v in kwargs.items()})
     with pytest.raises(ValueError, match=match):
         Swimmer().step(**args)
+
+
+@pytest.mark.parametrize("robot", [Swimmer(), WheeledSnake()], ids=["swimmer", "wheeled"])
+def test_remembered_steps_equal_computed_steps_bit_for_bit(robot, rng):
+    """StepMemo: the first visit computes and stores, later ones compose the stored relative motion
+    onto a new pose; every field equals KinematicRobot.step's for that step alone exactly, rejected
+    steps included (and the batched step's to the last bit or so: its matrix products may round
+    differently with the batch's size)."""
+    memo = StepMemo(robot)
+    values = action_grid(2, np.pi / 8, np.pi / 8)
+    k = 64
+    lower, upper = robot.joint_limits[:, 0], robot.joint_limits[:, 1]
+    alpha = np.tile(robot.start_shape(), (k, 1))
+    alpha[:8] = rng.uniform(lower, upper, size=(8, 2))  # off the lattice
+    pose = rng.uniform(-3, 3, size=(k, 3))
+    for _ in range(12):  # a random walk: the lattice states repeat, the off-lattice ones drift
+        velocity = values[rng.integers(len(values), size=k)]
+        got = memo.step(pose, alpha, velocity, 4.0)
+        alone = [robot.step(pose[i : i + 1], alpha[i : i + 1], velocity[i : i + 1], 4.0) for i in range(k)]
+        for field in ("pose", "alpha", "dtheta", "rejected", "at_limit"):
+            want_field = np.concatenate([getattr(one, field) for one in alone])
+            np.testing.assert_array_equal(getattr(got, field), want_field, err_msg=field)
+            assert getattr(got, field).dtype == want_field.dtype
+        batched = robot.step(pose, alpha, velocity, 4.0)
+        np.testing.assert_allclose(got.pose, batched.pose, rtol=1e-14, atol=1e-14)
+        np.testing.assert_array_equal(got.rejected, batched.rejected)
+        pose, alpha = got.pose, got.alpha
+    assert memo.hits > memo.misses > 0
+
+
+def test_the_memo_is_bounded_and_falls_back_for_other_shapes(rng):
+    robot = Swimmer()
+    memo = StepMemo(robot, max_entries=5)
+    alpha = rng.uniform(-1, 1, size=(4, 2))
+    velocity = np.full((4, 2), np.pi / 8)
+    for _ in range(3):
+        memo.step(np.zeros((4, 3)), alpha + rng.uniform(-0.1, 0.1, size=(4, 2)), velocity, 1.0)
+        assert len(memo) <= 5
+    single = memo.step(np.zeros(3), alpha[0], velocity[0], 1.0)  # a 0-d batch: computed directly
+    np.testing.assert_array_equal(single.pose, robot.step(np.zeros(3), alpha[0], velocity[0], 1.0).pose)
+    with pytest.raises(ValueError, match="max_entries"):
+        StepMemo(robot, max_entries=0)
+    with pytest.raises(ValueError, match="duration"):
+        memo.step(np.zeros((4, 3)), alpha, velocity, -1.0)

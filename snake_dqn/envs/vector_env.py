@@ -10,11 +10,13 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from ..robots.memo import StepMemo
 from .snake_env import SnakeEnv, sample_alpha
 
 
 class SnakeVectorEnv(VectorEnv):
-    """`num_envs` copies of one SnakeEnv configuration, all stepped by a single `robot.step` call.
+    """`num_envs` copies of one SnakeEnv configuration, all stepped by a single `robot.step` call
+    (through `StepMemo`: a joint state and action seen before costs one SE(2) composition).
 
     With the same seeds it gives exactly the trajectories of gymnasium's SyncVectorEnv over
     `num_envs` registered single envs: each copy keeps its own random generator, episodes are
@@ -37,6 +39,8 @@ class SnakeVectorEnv(VectorEnv):
         self.max_episode_steps = max_episode_steps
         self.template = SnakeEnv(**env_kwargs)  # validates the configuration once
         self.robot, self.reward_fn = self.template.robot, self.template.reward_fn
+        #: exact steps remembered per (joint state, action): bit for bit the computed ones
+        self.step_memo = StepMemo(self.robot)
         self.action_values = self.template.action_values
         self.t_interval = self.template.t_interval
         self.single_observation_space = self.template.observation_space
@@ -81,7 +85,7 @@ class SnakeVectorEnv(VectorEnv):
                 f"actions must be {self.num_envs} integers in [0, {len(self.action_values)}), got {actions!r}"
             )
         resetting = self._autoreset.copy()
-        result = self.robot.step(self.pose, self.alpha, self.action_values[actions], self.t_interval)
+        result = self.step_memo.step(self.pose, self.alpha, self.action_values[actions], self.t_interval)
         dx = result.pose[:, 0] - self.pose[:, 0]
         rewards = self.reward_fn(dx, result.dtheta, result.pose[:, 2])
         self.pose, self.alpha = result.pose, result.alpha

@@ -43,6 +43,21 @@ class StepResult:
     at_limit: np.ndarray
 
 
+class RelativeStep(NamedTuple):
+    """The pose-independent part of a step (leading batch shape as the input's).
+
+    motion: (..., 3) net (x, y, theta) in the frame at the step's start, theta unwrapped.
+    alpha: (..., n_joints) joint angles at the end (the start's where rejected).
+    rejected: (...,) the path came within the singularity margin.
+    at_limit: (..., n_joints) a joint was stopped by its limit (never where rejected).
+    """
+
+    motion: np.ndarray
+    alpha: np.ndarray
+    rejected: np.ndarray
+    at_limit: np.ndarray
+
+
 class JointPath(NamedTuple):
     """Constant-velocity segments of one action's joint path (see KinematicRobot.joint_path)."""
 
@@ -276,7 +291,16 @@ class KinematicRobot:
         at most n_joints + 1 constant-velocity segments at the hitting times. A step whose joint
         path comes within `singularity_margin` of a singular configuration is rejected whole.
         Accepts a leading batch shape on every argument (duration may be a scalar).
-        """
+
+        The robot is SE(2)-invariant: everything but the last composition depends on the joint
+        state, the joint velocity and the duration alone (`relative_step`), which is what
+        `StepMemo` remembers."""
+        pose, alpha, alpha_dot, duration = self.prepare_step(pose, alpha, alpha_dot, duration)
+        return self.compose_step(pose, self.relative_step(alpha, alpha_dot, duration))
+
+    def prepare_step(self, pose, alpha, alpha_dot, duration):
+        """`step`'s arguments checked (one error naming the argument), alpha clipped onto its
+        limits, and all broadcast to one batch shape."""
         pose = np.asarray(pose, dtype=float)
         alpha = self._check_alpha(alpha)
         alpha_dot = np.asarray(alpha_dot, dtype=float)
@@ -299,7 +323,11 @@ class KinematicRobot:
         alpha = _broadcast(np.minimum(np.maximum(alpha, lower), upper), batch + (self.n_joints,))
         alpha_dot = _broadcast(alpha_dot, batch + (self.n_joints,))
         duration = _broadcast(duration, batch)
+        return pose, alpha, alpha_dot, duration
 
+    def relative_step(self, alpha, alpha_dot, duration) -> RelativeStep:
+        """The pose-independent part of `step` for prepared (checked, broadcast) arguments: the net
+        motion in the frame at the step's start, the joint state at its end, rejection and limits."""
         path = self._joint_path(alpha, alpha_dot, duration)
         seg_alpha, seg_alpha_end, seg_velocity, seg_length = (
             path.start,
@@ -307,8 +335,7 @@ class KinematicRobot:
             path.velocity,
             path.duration,
         )
-        at_limit = path.at_limit
-
+        batch = duration.shape
         closest = np.min(self.path_singularity_distance(seg_alpha, seg_alpha_end), axis=-1)
         rejected = closest < self.singularity_margin
         # Integrate only the segments that move: the others contribute nothing (and rejected ones
@@ -323,16 +350,25 @@ class KinematicRobot:
         net[..., 0] = (c * local[..., 0] - s * local[..., 1]).sum(axis=-1)
         net[..., 1] = (s * local[..., 0] + c * local[..., 1]).sum(axis=-1)
         net[..., 2] = local[..., 2].sum(axis=-1)
-        end_pose = se2_compose(pose, net)
+        return RelativeStep(
+            motion=net,
+            alpha=np.where(rejected[..., None], alpha, seg_alpha_end[..., -1, :]),
+            rejected=rejected,
+            at_limit=path.at_limit & ~rejected[..., None],
+        )
+
+    @staticmethod
+    def compose_step(pose: np.ndarray, relative: RelativeStep) -> StepResult:
+        """A step from `pose`: the relative motion composed onto it (a rejected step stays put)."""
+        end_pose = se2_compose(pose, relative.motion)
         end_pose[..., 2] = wrap_angle(end_pose[..., 2])
-        end_pose = np.where(rejected[..., None], pose, end_pose)
-        end_alpha = np.where(rejected[..., None], alpha, seg_alpha_end[..., -1, :])
+        end_pose = np.where(relative.rejected[..., None], pose, end_pose)
         return StepResult(
             pose=end_pose,
-            alpha=end_alpha,
-            dtheta=np.where(rejected, 0.0, net[..., 2]),
-            rejected=rejected,
-            at_limit=at_limit & ~rejected[..., None],
+            alpha=relative.alpha,
+            dtheta=np.where(relative.rejected, 0.0, relative.motion[..., 2]),
+            rejected=relative.rejected,
+            at_limit=relative.at_limit,
         )
 
     # ------------------------------------------------------------------------------------ checks
