@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from hydra_utils import QUICK
+from hydra_utils import QUICK, compose_train
 from tensorboard.backend.event_processing.event_multiplexer import EventMultiplexer
 
 from snake_dqn.report import grid_report, table1_report, tinterval_report
@@ -137,3 +137,35 @@ def test_a_sweep_prints_one_line_per_job_and_each_job_logs_its_evaluations(tmp_p
         log = (job / "train.log").read_text()
         assert "run directory" in log and "iteration 50: fraction of the optimal policy" in log
         assert "seeds >= 0.9" in log
+
+
+def test_the_reliable_experiment_is_one_job_per_pair_with_its_documented_discount():
+    """+experiment=reliable sweeps conf/pair/: all eight robot x task pairs, held-out seeds 100-131,
+    one tag; gamma 0.99 for the wheeled robot's rotations only, every other setting the reliable
+    variant's."""
+    import yaml
+
+    experiment = yaml.safe_load((REPO / "conf" / "experiment" / "reliable.yaml").read_text())
+    pairs = experiment["hydra"]["sweeper"]["params"]["+pair"].split(",")
+    expected = {
+        f"{r}-{t}"
+        for r in ("wheeled", "swimmer")
+        for t in ("forward", "backward", "rotate_left", "rotate_right")
+    }
+    assert set(pairs) == expected == {p.stem for p in (REPO / "conf" / "pair").glob("*.yaml")}
+    base = compose_train(["+variant=reliable"])
+    for pair in pairs:
+        cfg = compose_train(["+experiment=reliable", f"+pair={pair}"])
+        robot, task = pair.split("-")
+        assert (cfg.robot.name, cfg.task.name, cfg.tag, cfg.seed, cfg.n_seeds) == (
+            robot,
+            task,
+            "reliable",
+            100,
+            32,
+        )
+        gamma = 0.99 if robot == "wheeled" and task.startswith("rotate") else 0.9
+        assert cfg.agent.gamma == gamma
+        for key in ("lr", "optimizer", "double", "updates_per_iteration", "memory_size", "reward_scale"):
+            assert cfg.agent[key] == base.agent[key], key
+        assert (cfg.task.c2, cfg.task.c3) == (base.task.c2, base.task.c3)

@@ -1,6 +1,8 @@
 # @package _global_
-# The reliable config (conf/variant/reliable.yaml) on all eight robot x task pairs, reported on seeds
-# 100-131: seeds never looked at while the config was chosen (on seeds 0-31, make ablation).
+# The reliable configuration on all eight robot x task pairs, reported on seeds 100-131: seeds never
+# looked at while it was chosen (on seeds 0-31, make ablation). One job per conf/pair/ file: the
+# reliable variant (conf/variant/reliable.yaml), except the wheeled robot's two rotation tasks,
+# which take reliable_gamma_0.99 (Table 1's discount; the reason is in that file).
 #   python -m snake_dqn.train +experiment=reliable       (make reproduce-reliable)
 defaults:
   - /variant: reliable
@@ -16,8 +18,7 @@ hydra:
   mode: MULTIRUN
   sweeper:
     params:
-      robot: wheeled,swimmer
-      task: forward,backward,rotate_left,rotate_right
+      +pair: wheeled-forward,wheeled-backward,wheeled-rotate_left,wheeled-rotate_right,swimmer-forward,swimmer-backward,swimmer-rotate_left,swimmer-rotate_right
   sweep:
     dir: results/reliable/runs
     subdir: ${robot.name}-${task.name}
