@@ -8,8 +8,11 @@
    on the same registered env and settings (buffer 250, learning_starts 50, batch 8, gamma 0.99,
    target_update_interval 20, RMSprop lr 2e-4, net_arch [50, 10], train_freq 1, gradient_steps 1),
    one torch thread each;
-3. the seed batch: time per seed-iteration for K = 1, 8, 32, 128 seeds in lockstep;
-4. peak resident memory of a default 5,000-iteration training run (a fresh process).
+3. the seed batch: time per seed-iteration for K = 1, 8, 32, 128, 256 seeds in lockstep;
+4. peak resident memory of a default 5,000-iteration training run (a fresh process), which also
+   gives the default run's own iterations_per_second (evaluations, checkpoints, TensorBoard included);
+5. the performance issue's goals, each beside what this run measured: the 2M-iteration t_interval = 1
+   run estimated from 20,000 of its iterations, Table 1's training time summed over its eight jobs.
 """
 
 from __future__ import annotations
@@ -37,15 +40,16 @@ REPO = Path(__file__).resolve().parents[1]
 ENV_ID = "snake_dqn/WheeledSnake-v0"
 
 
-def snake_dqn_iteration(iterations: int, n_seeds: int = 1) -> float:
+def snake_dqn_iteration(
+    iterations: int, n_seeds: int = 1, overrides=("robot=wheeled", "task=forward")
+) -> float:
     """Seconds per iteration (per seed-iteration with n_seeds) of Algorithm 1, nothing but training."""
     from snake_dqn.train import train
 
     episodes = max(1, iterations // 500)
     cfg = compose_train_config(
         [
-            "robot=wheeled",
-            "task=forward",
+            *overrides,
             f"agent.episodes={episodes}",
             f"n_seeds={n_seeds}",
             "eval_every=0",
@@ -58,6 +62,30 @@ def snake_dqn_iteration(iterations: int, n_seeds: int = 1) -> float:
     with tempfile.TemporaryDirectory() as tmp:
         metrics = train(cfg, tmp)
     return metrics[0]["wall_seconds"] / (episodes * 500) / n_seeds
+
+
+def table1_training_seconds() -> float:
+    """Training seconds of `make reproduce-table1`'s first part: the eight robot x task jobs at Table 1's
+    settings with 5 seeds each, summed (one after another here; the make target runs two at once)."""
+    from snake_dqn.train import train
+
+    total = 0.0
+    for robot in ("wheeled", "swimmer"):
+        for task in ("forward", "backward", "rotate_left", "rotate_right"):
+            cfg = compose_train_config(
+                [
+                    "+variant=table1",
+                    f"robot={robot}",
+                    f"task={task}",
+                    "n_seeds=5",
+                    "progress=false",
+                    "write_gait_figure=false",
+                    "checkpoint_every=0",
+                ]
+            )
+            with tempfile.TemporaryDirectory() as tmp:
+                total += train(cfg, tmp)[0]["wall_seconds"]
+    return total
 
 
 def sb3_iteration(iterations: int) -> float:
@@ -93,8 +121,9 @@ def sb3_iteration(iterations: int) -> float:
     return (time.perf_counter() - start) / iterations
 
 
-def peak_memory_mb() -> float:
-    """Peak resident memory (MB) of a default training run in a fresh process."""
+def default_run() -> tuple[float, float]:
+    """A default training run in a fresh process: its peak resident memory (MB) and the seconds per
+    iteration its metrics.json reports (evaluations, checkpoints and TensorBoard included)."""
     with tempfile.TemporaryDirectory() as tmp:
         before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
         subprocess.run(
@@ -112,9 +141,10 @@ def peak_memory_mb() -> float:
             capture_output=True,
         )
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+        metrics = json.loads((Path(tmp) / "run" / "seed_0" / "metrics.json").read_text())
     if peak <= before:
         raise RuntimeError("could not measure the child's peak memory")
-    return peak / 1024.0
+    return peak / 1024.0, 1.0 / metrics["iterations_per_second"]
 
 
 def main() -> None:
@@ -135,8 +165,11 @@ def main() -> None:
     print("### 1. Environment step\n")
     print(bench_step.HEADER)
     steps = 5 if args.quick else 20
+    step_rows = []
     for name, robot, duration in [("wheeled", WheeledSnake(), 2.0), ("swimmer", Swimmer(), 4.0)]:
-        for label, micros, speedup, err, accuracy in bench_step.bench(name, robot, duration, steps, rng):
+        rows = bench_step.bench(name, robot, duration, steps, rng)
+        step_rows += rows
+        for label, micros, speedup, err, accuracy in rows:
             acc = "" if accuracy is None else f"{accuracy:.3g}x"
             print(f"| {label} | {micros:.1f} | {speedup:.1f}x | {err:.2e} | {acc} |")
 
@@ -158,15 +191,79 @@ def main() -> None:
     print("| seeds K | time per seed-iteration (us) | ratio to Stable-Baselines3's iteration |")
     print("|---:|---:|---:|")
     batch_iterations = 500 if args.quick else 1000
-    for k in (1, 8, 32, 128):
-        per = min(snake_dqn_iteration(batch_iterations, n_seeds=k) for _ in range(repeats))
+    per_seed = {}
+    for k in (1, 8, 32, 128, 256):
+        per = per_seed[k] = min(snake_dqn_iteration(batch_iterations, n_seeds=k) for _ in range(repeats))
         print(f"| {k} | {per * 1e6:.1f} | {per / sb3:.4f}x (1/{sb3 / per:.0f}) |")
 
-    print("\n### 4. Memory\n")
+    print("\n### 4. A default run\n")
+    peak, default_iteration = default_run()
     print(
-        f"Peak resident memory of `python -m snake_dqn.train robot=wheeled task=forward` (5,000 iterations): "
-        f"{peak_memory_mb():.0f} MB"
+        f"`python -m snake_dqn.train robot=wheeled task=forward` (5,000 iterations, a fresh process): peak "
+        f"resident memory {peak:.0f} MB; {default_iteration * 1e6:.0f} us per iteration by its metrics.json "
+        f"(evaluations, checkpoints and TensorBoard included), {default_iteration / sb3:.3f}x "
+        "Stable-Baselines3's"
     )
+
+    long_iterations = 2000 if args.quick else 20000
+    long_overrides = ("robot=swimmer", "task=forward", "robot.t_interval=1.0")
+    long_run = snake_dqn_iteration(long_iterations, overrides=long_overrides) * 2_000_000
+    table1 = table1_training_seconds()
+    cold = {row[0].split()[0]: row for row in step_rows if "`step`, single" in row[0]}
+    batched = {row[0].split()[0]: row for row in step_rows if "`step`, batch" in row[0]}
+    memo = {row[0].split()[0]: row for row in step_rows if "StepMemo" in row[0]}
+    worst_error = max(row[3] for row in step_rows if "`step`" in row[0] or "StepMemo" in row[0])
+    goals = [
+        (
+            "one seed, a default run, per iteration",
+            "<= 0.10x SB3",
+            default_iteration / sb3,
+            default_iteration / sb3 <= 0.10,
+            "x",
+        ),
+        (
+            "K = 32 in lockstep, per seed-iteration",
+            "<= 1/50 of SB3",
+            per_seed[32] / sb3,
+            per_seed[32] / sb3 <= 1 / 50,
+            "x",
+        ),
+        ("K = 256 in lockstep, per seed-iteration", "reported", per_seed[256] / sb3, None, "x"),
+        *[
+            (f"{name} step, cold, {kind}", ">= 20x odeint-11", rows[name][2], rows[name][2] >= 20, "x")
+            for kind, rows in (("single", cold), ("batch of 64", batched))
+            for name in ("wheeled", "swimmer")
+        ],
+        *[
+            (
+                f"{name} step as training uses it (memo)",
+                ">= 200x odeint-11",
+                memo[name][2],
+                memo[name][2] >= 200,
+                "x",
+            )
+            for name in ("wheeled", "swimmer")
+        ],
+        ("step error against DOP853", "<= 1e-9", worst_error, worst_error <= 1e-9, "e"),
+        (
+            f"2M-iteration t_interval = 1 run (from {long_iterations} iterations)",
+            "<= 300 s",
+            long_run,
+            long_run <= 300,
+            "s",
+        ),
+        ("Table 1's training, 8 jobs x 5 seeds, summed", "<= 60 s", table1, table1 <= 60, "s"),
+        ("peak memory of a default run", "<= 400 MB", peak, peak <= 400, "MB"),
+    ]
+    print("\n### 5. The performance goals, measured in this run\n")
+    print("| goal | target | this run | met |")
+    print("|---|---|---:|---|")
+    for label, target, value, met, unit in goals:
+        shown = {"x": f"{value:.4g}x", "e": f"{value:.2e}", "s": f"{value:.0f} s", "MB": f"{value:.0f} MB"}[
+            unit
+        ]
+        print(f"| {label} | {target} | {shown} | {'-' if met is None else ('yes' if met else 'no')} |")
+    print("| `make ablation` | <= 30 min | not timed here: the make target prints its own time | - |")
     json.dump({"ours_us": ours * 1e6, "sb3_us": sb3 * 1e6}, sys.stderr)
 
 

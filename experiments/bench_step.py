@@ -17,7 +17,7 @@ import time
 import numpy as np
 from scipy.integrate import odeint, solve_ivp
 
-from snake_dqn.robots import Swimmer, WheeledSnake, wrap_angle
+from snake_dqn.robots import StepMemo, Swimmer, WheeledSnake, wrap_angle
 
 BATCH = 64
 HEADER = (
@@ -95,6 +95,15 @@ def bench(name, robot, duration, n_steps, rng):
     batch = [steps[i % len(steps)] for i in range(BATCH)]
     poses, alphas, alpha_dots = (np.array(column) for column in zip(*batch))
     t_batch = best_time(lambda: robot.step(poses, alphas, alpha_dots, duration), 20) / BATCH
+    # As training uses it: every (joint state, action) seen before, so each step is a memo lookup and
+    # one SE(2) composition (the values are the exact step's, bit for bit).
+    memo = StepMemo(robot)
+    memo.step(poses, alphas, alpha_dots, duration)
+    t_memo = best_time(lambda: memo.step(poses, alphas, alpha_dots, duration), 20) / BATCH
+    memo_err = max(
+        error(memo.step(poses[i : i + 1], alphas[i : i + 1], alpha_dots[i : i + 1], duration).pose[0], ref_i)
+        for i, ref_i in ((i, reference_step(robot, *batch[i], duration)) for i in range(0, BATCH, 8))
+    )
     us = 1e6
     rows = [
         (
@@ -105,6 +114,13 @@ def bench(name, robot, duration, n_steps, rng):
             odeint_err / max(exact_err, 1e-16),
         ),
         (f"{name} `step`, batch of {BATCH} (per state)", t_batch * us, t_odeint / t_batch, exact_err, None),
+        (
+            f"{name} `StepMemo.step`, batch of {BATCH}, states seen before (training)",
+            t_memo * us,
+            t_odeint / t_memo,
+            memo_err,
+            None,
+        ),
         (f"{name} odeint, 11 points (released code)", t_odeint * us, 1.0, odeint_err, 1.0),
         (f"{name} solve_ivp DOP853 1e-12 (reference)", t_ref * us, t_odeint / t_ref, 0.0, None),
     ]
