@@ -141,8 +141,8 @@ def test_a_sweep_prints_one_line_per_job_and_each_job_logs_its_evaluations(tmp_p
 
 def test_the_reliable_experiment_is_one_job_per_pair_with_its_documented_discount():
     """+experiment=reliable sweeps conf/pair/: all eight robot x task pairs, held-out seeds 100-131,
-    one tag; gamma 0.99 for the wheeled robot's rotations only, every other setting the reliable
-    variant's."""
+    one tag; gamma 0.99 for the wheeled robot's rotations only, no input scaling for its forward task
+    only, every other setting the reliable variant's."""
     import yaml
 
     experiment = yaml.safe_load((REPO / "conf" / "experiment" / "reliable.yaml").read_text())
@@ -166,6 +166,7 @@ def test_the_reliable_experiment_is_one_job_per_pair_with_its_documented_discoun
         )
         gamma = 0.99 if robot == "wheeled" and task.startswith("rotate") else 0.9
         assert cfg.agent.gamma == gamma
+        assert cfg.agent.scale_inputs == (pair != "wheeled-forward")
         for key in ("lr", "optimizer", "double", "updates_per_iteration", "memory_size", "reward_scale"):
             assert cfg.agent[key] == base.agent[key], key
         assert (cfg.task.c2, cfg.task.c3) == (base.task.c2, base.task.c3)

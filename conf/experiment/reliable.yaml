@@ -1,8 +1,9 @@
 # @package _global_
 # The reliable configuration on all eight robot x task pairs, reported on seeds 100-131: seeds never
 # looked at while it was chosen (on seeds 0-31, make ablation). One job per conf/pair/ file: the
-# reliable variant (conf/variant/reliable.yaml), except the wheeled robot's two rotation tasks,
-# which take reliable_gamma_0.99 (Table 1's discount; the reason is in that file).
+# reliable variant (conf/variant/reliable.yaml), except on the wheeled robot: its two rotation tasks
+# take reliable_gamma_0.99 (Table 1's discount) and its forward task reliable_no_scaling (inputs not
+# scaled); the measured reasons are in those pair files.
 #   python -m snake_dqn.train +experiment=reliable       (make reproduce-reliable)
 defaults:
   - /variant: reliable
