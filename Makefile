@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code test-cluster clean
+.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code test-cluster navigate clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -26,6 +26,18 @@ test: install  ## run the fast test suite
 
 test-slow: install  ## run only the slow tests
 	$(BIN)/python -m pytest -m slow
+
+navigate: install  ## navigation from learned primitives: reliable forward/rotate_left/rotate_right (8 held-out seeds), 50 random courses per robot: results/navigate/
+	@start=$$(date +%s); rm -rf results/navigate/runs; \
+	$(BIN)/python -m snake_dqn.train -m +experiment=reliable n_seeds=8 hydra.sweep.dir=results/navigate/runs \
+		+pair=wheeled-forward,wheeled-rotate_left,wheeled-rotate_right,swimmer-forward,swimmer-rotate_left,swimmer-rotate_right \
+		|| echo "!! some primitive trainings failed"; \
+	for robot in wheeled swimmer; do \
+		$(BIN)/python -m snake_dqn.navigate out=results/navigate/$$robot courses=50 \
+			run_dirs=[results/navigate/runs/$$robot-forward,results/navigate/runs/$$robot-rotate_left,results/navigate/runs/$$robot-rotate_right] \
+			|| exit 1; \
+	done; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/navigate/{wheeled,swimmer}/navigate.md, navigate_courses.png"
 
 test-cluster: install  ## one-node SLURM here (root; installs slurm-wlm, munge if missing), a real two-job sweep through hydra/launcher=slurm, then stops its daemons
 	experiments/test_cluster.sh
