@@ -155,7 +155,8 @@ def test_the_reliable_experiment_is_one_job_per_pair_with_its_documented_discoun
     assert set(pairs) == expected == {p.stem for p in (REPO / "conf" / "pair").glob("*.yaml")}
     base = compose_train(["+variant=reliable"])
     for pair in pairs:
-        cfg = compose_train(["+experiment=reliable", f"+pair={pair}"])
+        cfg = compose_train([f"+pair={pair}", "+experiment=reliable"])  # the sweeper's order
+        assert cfg == compose_train(["+experiment=reliable", f"+pair={pair}"])
         robot, task = pair.split("-")
         assert (cfg.robot.name, cfg.task.name, cfg.tag, cfg.seed, cfg.n_seeds) == (
             robot,

@@ -6,7 +6,6 @@
 # scaled); the measured reasons are in those pair files.
 #   python -m snake_dqn.train +experiment=reliable       (make reproduce-reliable)
 defaults:
-  - /variant: reliable
   - override /hydra/launcher: local
 
 seed: 100

@@ -1,8 +1,8 @@
 # @package _global_
 # +experiment=reliable's job for the wheeled robot's backward task: the reliable config.
 defaults:
+  - /variant: reliable
   - override /robot: wheeled
   - override /task: backward
-  - override /variant: reliable
 
 tag: reliable  # one row of the held-out study: the experiment is one configuration
