@@ -141,7 +141,7 @@ def default_run() -> tuple[float, float]:
             capture_output=True,
         )
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-        metrics = json.loads((Path(tmp) / "run" / "seed_0" / "metrics.json").read_text())
+        metrics = json.loads((Path(tmp) / "run" / "metrics.json").read_text())  # one seed: in the run dir
     if peak <= before:
         raise RuntimeError("could not measure the child's peak memory")
     return peak / 1024.0, 1.0 / metrics["iterations_per_second"]
