@@ -105,6 +105,8 @@ class FastQ:
     #: layers wider than this run their matmuls through torch (3x faster than numpy's batched
     #: matmul there, e.g. the released code's 15,050 units); below it numpy's lower call overhead wins
     WIDE = 1024
+    #: elementwise passes over at least this many numbers run through torch's kernels
+    TORCH_ELEMENTWISE = 4096
     #: hidden units per block when a wide one-hidden-layer network evaluates many rows without a
     #: backward pass (targets, greedy actions): the blocks' activations stay in cache
     BLOCK = 1024
@@ -158,14 +160,20 @@ class FastQ:
         dtype = np.result_type(x, self.weights[0])
         biases = self._biases_t if dtype == np.float32 else [torch.from_numpy(b) for b in self.biases]
         buffers = self._layer_buffers(x.shape[0], x.shape[1], dtype)
-        # numpy's matmul is the faster for these shapes, torch's in-place elementwise kernels are
-        # (3-5x here); both are exactly rounded, so the result does not depend on the choice.
+        # numpy's matmul is the faster for these shapes; for the elementwise passes torch's in-place
+        # kernels are (3-5x) on large arrays and numpy's lower call overhead on small ones. Both are
+        # exactly rounded, so the result does not depend on the choice.
         for i, (w, b, (out, out_t)) in enumerate(zip(self.weights, biases, buffers)):
             inputs.append(x)
             np.matmul(x, w, out=out)
-            out_t.add_(b)
-            if i < last:
-                out_t.relu_()
+            if out.size >= self.TORCH_ELEMENTWISE:
+                out_t.add_(b)
+                if i < last:
+                    out_t.relu_()
+            else:
+                np.add(out, self.biases[i], out=out)
+                if i < last:
+                    np.maximum(out, 0.0, out=out)
             x = out
         return x[..., 0].copy(), inputs
 
