@@ -141,32 +141,50 @@ def evaluate_run(
     return results
 
 
-def main(argv: list[str] | None = None) -> None:
+def parse_key_values(argv: list[str], keys: set[str], usage: str) -> dict:
+    """Command-line key=value arguments as a plain dict; an EvaluationError naming the first one that
+    is not key=value or not one of `keys`."""
+    malformed = [a for a in argv if "=" not in a]
+    if malformed:
+        raise EvaluationError(f"{malformed[0]!r} is not key=value ({usage.splitlines()[0]})")
+    args = OmegaConf.to_container(OmegaConf.from_dotlist(argv))
+    unknown = sorted(set(args) - keys)
+    if unknown:
+        raise EvaluationError(f"{unknown[0]}={args[unknown[0]]!r} is not a key (keys: {sorted(keys)})")
+    return args
+
+
+def run_command(argv: list[str] | None, usage: str, body) -> None:
+    """A key=value command: --help prints `usage`; `body(argv)`'s result is printed as JSON; an
+    EvaluationError is one line on stderr and exit status 1 (its traceback with HYDRA_FULL_ERROR=1)."""
     argv = sys.argv[1:] if argv is None else argv
     if any(a in ("-h", "--help", "help") for a in argv):
-        print(USAGE)
+        print(usage)
         return
     try:
-        malformed = [a for a in argv if "=" not in a]
-        if malformed:
-            raise EvaluationError(f"{malformed[0]!r} is not key=value ({USAGE.splitlines()[0]})")
-        args = OmegaConf.from_dotlist(argv)
-        unknown = sorted(set(args) - KEYS)
-        if unknown:
-            raise EvaluationError(f"{unknown[0]}={args[unknown[0]]!r} is not a key (keys: {sorted(KEYS)})")
-        if "run_dir" not in args:
-            raise EvaluationError("run_dir is required (python -m snake_dqn.evaluate run_dir=PATH)")
-        flags = {key: args.get(key, key == "gait_figure") for key in ("gait_figure", "video")}
-        for key, value in flags.items():
-            if not isinstance(value, bool):
-                raise EvaluationError(f"{key}={value!r} is invalid: must be true or false")
-        results = evaluate_run(str(args.run_dir), args.get("duration"), flags["gait_figure"], flags["video"])
+        result = body(argv)
     except EvaluationError as error:
         if os.environ.get("HYDRA_FULL_ERROR") == "1":
             raise
         print(f"error: {error}", file=sys.stderr)
         raise SystemExit(1) from None
-    print(json.dumps(results if len(results) > 1 else results[0]))
+    print(json.dumps(result))
+
+
+def _evaluate_command(argv: list[str]):
+    args = parse_key_values(argv, KEYS, USAGE)
+    if "run_dir" not in args:
+        raise EvaluationError("run_dir is required (python -m snake_dqn.evaluate run_dir=PATH)")
+    flags = {key: args.get(key, key == "gait_figure") for key in ("gait_figure", "video")}
+    for key, value in flags.items():
+        if not isinstance(value, bool):
+            raise EvaluationError(f"{key}={value!r} is invalid: must be true or false")
+    results = evaluate_run(str(args["run_dir"]), args.get("duration"), flags["gait_figure"], flags["video"])
+    return results if len(results) > 1 else results[0]
+
+
+def main(argv: list[str] | None = None) -> None:
+    run_command(argv, USAGE, _evaluate_command)
 
 
 if __name__ == "__main__":

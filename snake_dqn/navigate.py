@@ -34,20 +34,16 @@ metrics.json (the rate its gait keeps up over a long rollout), or the one asked 
 
 from __future__ import annotations
 
-import csv
 import json
 import math
-import os
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from omegaconf import OmegaConf
 
 from .envs import SnakeEnv
-from .evaluate import EvaluationError, Policy, load_policy
-from .io import atomic_write, write_json
+from .evaluate import EvaluationError, Policy, load_policy, parse_key_values, run_command
+from .io import atomic_write, write_csv, write_json
 from .robots import StepMemo, wrap_angle
 
 PRIMITIVES = ("forward", "rotate_left", "rotate_right")
@@ -369,34 +365,28 @@ def navigation_study(
     robot = primitives.forward.env_kwargs["robot"]
     seeds = {name: getattr(primitives, name).seed for name in PRIMITIVES}
 
-    def write_csv(tmp: Path) -> None:
-        with tmp.open("w", newline="") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(
-                [
-                    "course",
-                    "success",
-                    "waypoints_reached",
-                    "time_s",
-                    "path_length",
-                    "course_length",
-                    "turning_share",
-                ]
-            )
-            for k in range(courses):
-                writer.writerow(
-                    [
-                        k,
-                        int(result.success[k]),
-                        int(result.reached[k]),
-                        f"{result.time[k]:g}",
-                        f"{result.path_length[k]:.4f}",
-                        f"{result.course_length[k]:.4f}",
-                        f"{result.turning_share[k]:.4f}",
-                    ]
-                )
-
-    atomic_write(out / "courses.csv", write_csv)
+    header = [
+        "course",
+        "success",
+        "waypoints_reached",
+        "time_s",
+        "path_length",
+        "course_length",
+        "turning_share",
+    ]
+    rows = [
+        [
+            k,
+            int(result.success[k]),
+            int(result.reached[k]),
+            f"{result.time[k]:g}",
+            f"{result.path_length[k]:.4f}",
+            f"{result.course_length[k]:.4f}",
+            f"{result.turning_share[k]:.4f}",
+        ]
+        for k in range(courses)
+    ]
+    write_csv(out / "courses.csv", header, rows)
     q_time, q_ratio = stats["time_s_quartiles"], stats["path_over_course_quartiles"]
     low, high = stats["success_ci95"]
     text = "\n".join(
@@ -442,13 +432,7 @@ KEYS = {"run_dirs", "waypoints", "out", "courses", "seed"}
 
 
 def _parse(argv: list[str]) -> dict:
-    malformed = [a for a in argv if "=" not in a]
-    if malformed:
-        raise NavigationError(f"{malformed[0]!r} is not key=value ({USAGE.splitlines()[0]})")
-    args = OmegaConf.to_container(OmegaConf.from_dotlist(argv))
-    unknown = sorted(set(args) - KEYS)
-    if unknown:
-        raise NavigationError(f"{unknown[0]}={args[unknown[0]]!r} is not a key (keys: {sorted(KEYS)})")
+    args = parse_key_values(argv, KEYS, USAGE)
     if "run_dirs" not in args:
         raise NavigationError("run_dirs is required (run_dirs=[FORWARD,ROTATE_LEFT,ROTATE_RIGHT])")
     if not isinstance(args["run_dirs"], list):
@@ -470,33 +454,24 @@ def _parse(argv: list[str]) -> dict:
     return args
 
 
+def _navigate_command(argv: list[str]) -> dict:
+    args = _parse(argv)
+    primitives = load_primitives(args["run_dirs"])
+    if "waypoints" not in args:
+        courses, seed = int(args.get("courses", 50)), int(args.get("seed", 0))
+        return navigation_study(primitives, Path(args["out"]), courses, seed)
+    result = navigate(primitives, np.asarray(args["waypoints"], dtype=float))
+    return {
+        "success": bool(result.success[0]),
+        "waypoints_reached": int(result.reached[0]),
+        "time_s": float(result.time[0]),
+        "path_length": float(result.path_length[0]),
+        "course_length": float(result.course_length[0]),
+    }
+
+
 def main(argv: list[str] | None = None) -> None:
-    argv = sys.argv[1:] if argv is None else argv
-    if any(a in ("-h", "--help", "help") for a in argv):
-        print(USAGE)
-        return
-    try:
-        args = _parse(argv)
-        primitives = load_primitives(args["run_dirs"])
-        if "waypoints" in args:
-            result = navigate(primitives, np.asarray(args["waypoints"], dtype=float))
-            out = {
-                "success": bool(result.success[0]),
-                "waypoints_reached": int(result.reached[0]),
-                "time_s": float(result.time[0]),
-                "path_length": float(result.path_length[0]),
-                "course_length": float(result.course_length[0]),
-            }
-        else:
-            out = navigation_study(
-                primitives, Path(args["out"]), int(args.get("courses", 50)), int(args.get("seed", 0))
-            )
-    except EvaluationError as error:
-        if os.environ.get("HYDRA_FULL_ERROR") == "1":
-            raise
-        print(f"error: {error}", file=sys.stderr)
-        raise SystemExit(1) from None
-    print(json.dumps(out))
+    run_command(argv, USAGE, _navigate_command)
 
 
 if __name__ == "__main__":

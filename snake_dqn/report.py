@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import io
 import json
 import math
 from dataclasses import dataclass, field
@@ -27,7 +26,7 @@ from scipy import stats
 from .config import AgentConfig, env_kwargs
 from .envs import TASKS, RewardConfig, SnakeEnv
 from .gaits import best_gait, cycle_geometry, find_cycle, joint_loop, mean_step_reward, score_motion
-from .io import atomic_write, write_json
+from .io import atomic_write, write_csv, write_json
 
 ROBOT_ORDER = ("wheeled", "swimmer")
 #: Table 1 of the paper, keyed by this package's config names.
@@ -170,14 +169,6 @@ def markdown_table(header: list[str], rows: list[list], digits: int = 3) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(fmt(c, digits) for c in row) + " |" for row in rows]
     return "\n".join(lines)
-
-
-def write_csv(path: Path, header: list[str], rows: list[list]) -> None:
-    buffer = io.StringIO()
-    writer = csv.writer(buffer)
-    writer.writerow(header)
-    writer.writerows([["" if c is None else c for c in row] for row in rows])
-    atomic_write(path, lambda tmp: tmp.write_text(buffer.getvalue()))
 
 
 # ------------------------------------------------------------------------------------------- table 1
