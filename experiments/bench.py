@@ -20,7 +20,6 @@ from __future__ import annotations
 import argparse
 import json
 import platform
-import resource
 import subprocess
 import sys
 import tempfile
@@ -122,10 +121,11 @@ def sb3_iteration(iterations: int) -> float:
 
 
 def default_run() -> tuple[float, float]:
-    """A default training run in a fresh process: its peak resident memory (MB) and the seconds per
-    iteration its metrics.json reports (evaluations, checkpoints and TensorBoard included)."""
+    """A default training run in a fresh process: its peak resident memory (MB, as the run itself
+    records it in metrics.json: a parent's RUSAGE_CHILDREN can count the forked copy of a large
+    parent) and the seconds per iteration its metrics.json reports (evaluations, checkpoints and
+    TensorBoard included)."""
     with tempfile.TemporaryDirectory() as tmp:
-        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
         subprocess.run(
             [
                 sys.executable,
@@ -140,11 +140,8 @@ def default_run() -> tuple[float, float]:
             check=True,
             capture_output=True,
         )
-        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
         metrics = json.loads((Path(tmp) / "run" / "metrics.json").read_text())  # one seed: in the run dir
-    if peak <= before:
-        raise RuntimeError("could not measure the child's peak memory")
-    return peak / 1024.0, 1.0 / metrics["iterations_per_second"]
+    return metrics["peak_memory_mb"], 1.0 / metrics["iterations_per_second"]
 
 
 def main() -> None:

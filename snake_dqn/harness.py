@@ -28,6 +28,16 @@ from .io import atomic_write, write_json
 from .oracle import Yardstick
 
 CHECKPOINT = "checkpoint.pt"
+
+
+def peak_memory_mb() -> float:
+    """This process's peak resident memory so far, in MB (shared by every seed it trains)."""
+    import resource
+
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / 2**20 if sys.platform == "darwin" else peak / 1024  # bytes on macOS, kB on Linux
+
+
 log = logging.getLogger(
     "snake_dqn.harness"
 )  # per-run detail: the job's train.log (and a single run's console)
@@ -243,6 +253,7 @@ class Harness:
                 "wall_seconds": elapsed,
                 "iterations_per_second": total / max(elapsed, 1e-9),
                 "n_seeds_in_process": len(self.seeds),
+                "peak_memory_mb": peak_memory_mb(),
                 "final_epsilon": final_epsilon,
                 "eval": results[k],
                 "optimal": optimal,

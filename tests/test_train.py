@@ -19,7 +19,7 @@ from snake_dqn.evaluate import evaluate_run
 from snake_dqn.train import train
 
 REPO = Path(__file__).resolve().parents[1]
-TIMING_KEYS = {"wall_seconds", "iterations_per_second"}
+TIMING_KEYS = {"wall_seconds", "iterations_per_second", "peak_memory_mb"}  # of the process, not the run
 
 
 def run(tmp_path, name, overrides):
@@ -55,6 +55,7 @@ def test_outputs_and_tensorboard_tags(tmp_path):
         "eval",
     } <= set(saved)
     assert saved["iterations"] == 200 and saved["seed"] == 3 and saved["robot"] == "wheeled"
+    assert 100 < saved["peak_memory_mb"] < 8000  # this process's own peak: torch alone is 100+ MB
     assert set(saved["eval"]) == {
         "duration",
         "dx",
