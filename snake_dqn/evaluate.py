@@ -82,11 +82,14 @@ class Policy:
 
     def __call__(self, obs):
         obs = np.asarray(obs, dtype=np.float32)
-        batch = obs[None] if obs.ndim == 1 else obs
-        stacked = np.zeros((self.q.weights[0].shape[0], *batch.shape), dtype=np.float32)
-        stacked[self._k] = batch
-        actions = self.q.all_q_values(stacked)[self._k].argmax(axis=-1)
+        actions = self.q_values(obs[None] if obs.ndim == 1 else obs).argmax(axis=-1)
         return int(actions[0]) if obs.ndim == 1 else actions
+
+    def q_values(self, obs: np.ndarray) -> np.ndarray:
+        """Q(s, a) of every action for a batch of observations (B, n_obs) -> (B, n_actions)."""
+        stacked = np.zeros((self.q.weights[0].shape[0], *np.shape(obs)), dtype=np.float32)
+        stacked[self._k] = obs
+        return self.q.all_q_values(stacked)[self._k]
 
 
 def load_policy(run_dir: str | Path, seed: int | None = None) -> Policy:

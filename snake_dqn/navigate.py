@@ -136,16 +136,13 @@ def _moving_actions(primitives: Primitives, memo: StepMemo, alpha: np.ndarray) -
 def _best_moving(policy: Policy, obs: np.ndarray, moves: np.ndarray) -> np.ndarray:
     """The policy's greedy action among those that move the joints: a deterministic policy whose
     argmax is an action that changes nothing would repeat it forever."""
-    k = policy._k
-    stacked = np.zeros((policy.q.weights[0].shape[0], *obs.shape), dtype=np.float32)
-    stacked[k] = obs
-    q = policy.q.all_q_values(stacked)[k]
-    return np.where(moves, q, -np.inf).argmax(axis=1)
+    return np.where(moves, policy.q_values(obs), -np.inf).argmax(axis=1)
 
 
 def primitive_rates(primitives: Primitives) -> dict:
-    """Each primitive alone from the evaluation start for its evaluation duration: forward speed per
-    action, the largest |theta| its gait swings through, the rotation policies' dtheta per action."""
+    """Each primitive alone from the evaluation start for its evaluation duration: its speed (dx and
+    dtheta per action) and, from the second half, its gait's cycle (joint state -> the headings it
+    passes there) and mean heading."""
     memo, robot = StepMemo(primitives.robot), primitives.robot
     rates = {}
     for name in PRIMITIVES:
@@ -153,20 +150,18 @@ def primitive_rates(primitives: Primitives) -> dict:
         duration = EVAL_SECONDS["forward" if name == "forward" else "rotation"]
         actions = int(round(duration / primitives.env.t_interval))
         pose, alpha = np.zeros((1, 3)), robot.start_shape()[None].copy()
-        theta_unwrapped, swing, cycle, headings = 0.0, 0.0, {}, []
+        theta_unwrapped, cycle, headings = 0.0, {}, []
         for i in range(actions):
             action = policy(_observations(policy, alpha, pose[:, 2]))
             result = _step_all(primitives, memo, pose, alpha, action)
             pose, alpha = result.pose, result.alpha
             theta_unwrapped += float(result.dtheta[0])
-            swing = max(swing, abs(float(pose[0, 2])))
             if i >= actions // 2:  # the gait's own cycle, past its first strokes
                 cycle.setdefault(alpha[0].tobytes(), []).append(float(pose[0, 2]))
                 headings.append(float(pose[0, 2]))
         rates[name] = {
             "dx": float(pose[0, 0]) / actions,
             "dtheta": theta_unwrapped / actions,
-            "swing": swing,
             "cycle": cycle,
             "mean_heading": float(np.angle(np.exp(1j * np.array(headings)).mean())) if headings else 0.0,
         }

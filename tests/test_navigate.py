@@ -12,6 +12,8 @@ from hydra_utils import QUICK, compose_train
 
 from snake_dqn.navigate import (
     NavigationError,
+    _best_moving,
+    _moving_actions,
     load_primitives,
     main,
     navigate,
@@ -46,8 +48,6 @@ def test_a_far_waypoint_ahead_is_the_forward_policy_alone(runs):
     memo, robot, policy = StepMemo(primitives.robot), primitives.robot, primitives.forward
     pose, alpha = np.zeros((1, 3)), robot.start_shape()[None]
     for _ in range(40):  # the policy's argmax among moving actions, as the rule takes it
-        from snake_dqn.navigate import _best_moving, _moving_actions
-
         action = _best_moving(
             policy, np.column_stack([alpha, pose[:, 2]]), _moving_actions(primitives, memo, alpha)
         )

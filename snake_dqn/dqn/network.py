@@ -96,8 +96,9 @@ class FastQ:
     hand-written forward and backward pass.
 
     The network is tiny (5 -> 50 -> 10 -> 1), so the cost of a step is the per-call overhead of the
-    array library and, on this machine, the page faults of fresh megabyte-sized temporaries: every
-    layer writes into a buffer kept per input shape. Updating the numpy views updates the torch
+    array library and, for the all-actions evaluation of a 32-seed minibatch, numpy's elementwise
+    passes: every layer writes into a buffer kept per input shape, and large elementwise passes run
+    through torch's kernels on the same memory. Updating the numpy views updates the torch
     parameters in place, so checkpoints, evaluation and the autograd forward pass
     (`QNetwork.forward`, which tests compare this with) always see the same weights.
     """
@@ -120,7 +121,7 @@ class FastQ:
         self._scaled = not np.all(self.input_scale == 1)
         self.grad = np.zeros_like(self.flat)
         self._grad_weights, self._grad_biases = self.split(self.grad)[0::2], self.split(self.grad)[1::2]
-        self._buffers: dict[tuple, list[np.ndarray]] = {}
+        self._buffers: dict[tuple, list | np.ndarray] = {}  # layer outputs per shape; all-actions inputs
         self._wide = max(w.shape[2] for w in self.weights) > self.WIDE
         # torch views of the same memory
         self._weights_t = [torch.from_numpy(w) for w in self.weights]
@@ -157,13 +158,11 @@ class FastQ:
             return self._forward_torch(x)
         inputs = []
         last = len(self.weights) - 1
-        dtype = np.result_type(x, self.weights[0])
-        biases = self._biases_t if dtype == np.float32 else [torch.from_numpy(b) for b in self.biases]
-        buffers = self._layer_buffers(x.shape[0], x.shape[1], dtype)
+        buffers = self._layer_buffers(x.shape[0], x.shape[1], np.result_type(x, self.weights[0]))
         # numpy's matmul is the faster for these shapes; for the elementwise passes torch's in-place
         # kernels are (3-5x) on large arrays and numpy's lower call overhead on small ones. Both are
         # exactly rounded, so the result does not depend on the choice.
-        for i, (w, b, (out, out_t)) in enumerate(zip(self.weights, biases, buffers)):
+        for i, (w, b, (out, out_t)) in enumerate(zip(self.weights, self._biases_t, buffers)):
             inputs.append(x)
             np.matmul(x, w, out=out)
             if out.size >= self.TORCH_ELEMENTWISE:
