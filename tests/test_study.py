@@ -7,7 +7,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from snake_dqn.report import main as report_main
-from snake_dqn.study import bootstrap_iqm, iqm, load_cells, study_report
+from snake_dqn.report.study import bootstrap_iqm, iqm, load_cells, study_report
 
 
 def make_job(root, tag, robot, task, scores, corrupt=None, error=None):

@@ -21,9 +21,10 @@ from pathlib import Path
 
 import numpy as np
 from omegaconf import OmegaConf
-from scipy import stats
 
-from .io import atomic_write, write_json
+from ..io import write_json
+from .statistics import bootstrap_iqm, iqm
+from .tables import fmt_fixed, markdown_table, write_dict_csv, write_markdown
 
 TASK_ORDER = [
     (robot, task)
@@ -31,7 +32,6 @@ TASK_ORDER = [
     for task in ("forward", "backward", "rotate_left", "rotate_right")
 ]
 SUCCESS = 0.9  #: a seed succeeds when it reaches this fraction of the optimal policy's displacement
-BOOTSTRAP = 2000  #: bootstrap resamples
 #: The reliable config's goal (issue "Learning that works"): on every task >= 90% of seeds succeed
 #: and the median is >= 0.95.
 GOAL_SHARE, GOAL_MEDIAN = 0.9, 0.95
@@ -51,24 +51,6 @@ class Cell:
     iterations: list[int] = field(default_factory=list)
     wall_seconds: float = math.nan
     failures: list[str] = field(default_factory=list)
-
-
-def iqm(values) -> float:
-    values = np.asarray(values, dtype=float)
-    return float(stats.trim_mean(values, 0.25)) if len(values) else math.nan
-
-
-def bootstrap_iqm(groups: list[np.ndarray], rng: np.random.Generator, n: int = BOOTSTRAP):
-    """95% CI of the IQM of the pooled groups, each group (task) resampled on its own (stratified)."""
-    groups = [np.asarray(g, dtype=float) for g in groups if len(g)]
-    if not groups:
-        return math.nan, math.nan
-    draws = np.empty(n)
-    for i in range(n):
-        pooled = np.concatenate([g[rng.integers(0, len(g), len(g))] for g in groups])
-        draws[i] = stats.trim_mean(pooled, 0.25)
-    low, high = np.percentile(draws, [2.5, 97.5])
-    return float(low), float(high)
 
 
 def _read_metrics(path: Path) -> tuple[dict | None, str | None]:
@@ -152,31 +134,56 @@ def aggregate_row(tag: str, cells: list[Cell], rng) -> dict:
     }
 
 
-def _fmt(value, digits=2) -> str:
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "n/a"
-    if isinstance(value, float):
-        return f"{value:.{digits}f}"
-    return str(value)
+AGGREGATE_HEADER = [
+    "config",
+    "tasks",
+    "runs",
+    "IQM",
+    "CI low",
+    "CI high",
+    "share >= 0.9",
+    "worst task's share",
+    "tasks meeting the goal",
+]
+AGGREGATE_KEYS = [
+    "tag",
+    "tasks",
+    "runs",
+    "iqm",
+    "ci_low",
+    "ci_high",
+    "share_success",
+    "worst_task_share",
+    "goal_tasks",
+]
 
 
 def _table(header, rows) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in rows]
-    return "\n".join(lines)
+    return markdown_table(header, rows, 2, cell=fmt_fixed)
 
 
-def _write_csv(path: Path, rows: list[dict]) -> None:
-    import csv
-    import io
+def _per_task_cell(r: dict | None) -> str:
+    if r is None:
+        return "-"
+    if not r["n_seeds"]:
+        return "failed"
+    ci = f"[{r['ci_low']:.2f}, {r['ci_high']:.2f}]"
+    return f"{r['iqm']:.2f} {ci} / {r['share_success']:.2f} / {r['median']:.2f}"
 
-    if not rows:
-        return
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]))
-    writer.writeheader()
-    writer.writerows(rows)
-    atomic_write(path, lambda tmp: tmp.write_text(buffer.getvalue()))
+
+def _seed_rows(cells: dict) -> list[dict]:
+    return [
+        {
+            "tag": c.tag,
+            "robot": c.robot,
+            "task": c.task,
+            "seed": s,
+            "fraction_of_optimal": f,
+            "steady_fraction": st,
+        }
+        for c in cells.values()
+        for s, f, st in zip(c.seeds, c.scores, c.steady)
+    ]
 
 
 def study_report(runs: Path, out: Path, title: str = "Ablation study") -> tuple[Path, bool]:
@@ -192,81 +199,33 @@ def study_report(runs: Path, out: Path, title: str = "Ablation study") -> tuple[
     rows = [cell_row(cells[k], rng) for k in cells]
     by_tag = {t: [cells[k] for k in cells if k[0] == t] for t in tags}
     aggregates = sorted((aggregate_row(t, by_tag[t], rng) for t in tags), key=lambda r: -r["iqm"])
-    seeds = [
-        {
-            "tag": c.tag,
-            "robot": c.robot,
-            "task": c.task,
-            "seed": s,
-            "fraction_of_optimal": f,
-            "steady_fraction": st,
-        }
-        for c in cells.values()
-        for s, f, st in zip(c.seeds, c.scores, c.steady)
-    ]
     out.mkdir(parents=True, exist_ok=True)
-    _write_csv(out / "cells.csv", rows)
-    _write_csv(out / "aggregate.csv", aggregates)
-    _write_csv(out / "seeds.csv", seeds)
+    write_dict_csv(out / "cells.csv", rows)
+    write_dict_csv(out / "aggregate.csv", aggregates)
+    write_dict_csv(out / "seeds.csv", _seed_rows(cells))
     write_json(out / "study.json", {"cells": rows, "aggregate": aggregates, "failures": failures})
     present = [rt for rt in TASK_ORDER if any((t, *rt) in cells for t in tags)]
+    index = {(r["tag"], r["robot"], r["task"]): r for r in rows}
+    per_task = [
+        [agg["tag"]] + [_per_task_cell(index.get((agg["tag"], robot, task))) for robot, task in present]
+        for agg in aggregates
+    ]
     text = [
         f"# {title}",
         "",
         f"Runs: `{runs}`. Score: the final greedy evaluation's displacement as a",
         "fraction of the optimal policy's (same start, duration and measure); success: >= 0.9.",
         "",
+        "## Over all tasks (IQM with stratified-bootstrap 95% CI)",
+        "",
+        _table(AGGREGATE_HEADER, [[r[k] for k in AGGREGATE_KEYS] for r in aggregates]),
+        "",
+        "## Per task: IQM [95% CI] / share of seeds >= 0.9 / median",
+        "",
+        _table(["config"] + [f"{r} {t}" for r, t in present], per_task),
+        "",
+        f"Seeds per cell: {', '.join(map(str, sorted({r['n_seeds'] for r in rows})))}.",
     ]
-    text += ["## Over all tasks (IQM with stratified-bootstrap 95% CI)", ""]
-    text.append(
-        _table(
-            [
-                "config",
-                "tasks",
-                "runs",
-                "IQM",
-                "CI low",
-                "CI high",
-                "share >= 0.9",
-                "worst task's share",
-                "tasks meeting the goal",
-            ],
-            [
-                [
-                    r["tag"],
-                    r["tasks"],
-                    r["runs"],
-                    r["iqm"],
-                    r["ci_low"],
-                    r["ci_high"],
-                    r["share_success"],
-                    r["worst_task_share"],
-                    r["goal_tasks"],
-                ]
-                for r in aggregates
-            ],
-        )
-    )
-    text += ["", "## Per task: IQM [95% CI] / share of seeds >= 0.9 / median", ""]
-    index = {(r["tag"], r["robot"], r["task"]): r for r in rows}
-    body = []
-    for agg in aggregates:
-        line = [agg["tag"]]
-        for robot, task in present:
-            r = index.get((agg["tag"], robot, task))
-            if r is None:
-                line.append("-")
-            elif not r["n_seeds"]:
-                line.append("failed")
-            else:
-                line.append(
-                    f"{r['iqm']:.2f} [{r['ci_low']:.2f}, {r['ci_high']:.2f}] / {r['share_success']:.2f}"
-                    f" / {r['median']:.2f}"
-                )
-        body.append(line)
-    text.append(_table(["config"] + [f"{r} {t}" for r, t in present], body))
-    seeds_per_cell = sorted({r["n_seeds"] for r in rows})
-    text += ["", f"Seeds per cell: {', '.join(map(str, seeds_per_cell))}."]
     if failures:
         text += ["", "## Failed or skipped", ""] + [f"- {f}" for f in failures]
     figures = [
@@ -274,5 +233,4 @@ def study_report(runs: Path, out: Path, title: str = "Ablation study") -> tuple[
         study_curves(by_tag, out / "learning_curves"),
     ]
     text += ["", "Figures: " + ", ".join(f"`{p.name}`" for p in figures if p is not None)]
-    atomic_write(out / "study.md", lambda tmp: tmp.write_text("\n".join(text) + "\n"))
-    return out / "study.md", bool(failures)
+    return write_markdown(out / "study.md", text), bool(failures)

@@ -1,0 +1,60 @@
+"""`python -m snake_dqn.report {table1,tinterval,grid,study,sweep} --runs DIR --out DIR`."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .grid import grid_report
+from .jobs import load_jobs
+from .study import study_report
+from .table1 import table1_report
+from .tinterval import tinterval_report
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m snake_dqn.report", description="Aggregate sweeps into the paper's table and figures."
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    helps = {
+        "study": "IQM, bootstrap CIs, success shares, profiles: any set of configs",
+        "sweep": "any sweep: one row per job (its overrides, or its tag) x seed summary",
+    }
+    for name, title in (("study", "Ablation study"), ("sweep", "Sweep")):
+        p = sub.add_parser(name, help=helps[name])
+        p.add_argument("--runs", type=Path, required=True, help="a sweep directory (jobs at any depth)")
+        p.add_argument("--out", type=Path, required=True, help="where to write tables and figures")
+        p.add_argument("--title", default=title)
+    for name in ("table1", "tinterval", "grid"):
+        p = sub.add_parser(name)
+        p.add_argument("--runs", type=Path, required=True, help="the multirun sweep directory")
+        p.add_argument("--out", type=Path, required=True, help="where to write tables and figures")
+        if name == "table1":
+            p.add_argument(
+                "--tinterval", type=Path, default=None, help="t_interval study runs (Fig. 5's gait)"
+            )
+    return parser
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = _parser().parse_args(argv)
+    if not args.runs.is_dir():
+        raise SystemExit(f"--runs {args.runs} is not a directory")
+    if args.command in ("study", "sweep"):
+        path, failed = study_report(args.runs, args.out, args.title)
+        print(f"wrote {path}")
+        if failed:
+            raise SystemExit(f"some jobs failed or were skipped: see {path}")
+        return
+    if args.command == "table1":
+        path = table1_report(args.runs, args.out, args.tinterval)
+    elif args.command == "tinterval":
+        path = tinterval_report(args.runs, args.out)
+    else:
+        path = grid_report(args.runs, args.out)
+    print(f"wrote {path}")
+    if args.command == "table1" and any(
+        job.failed or job.problems for job in load_jobs(args.runs) if job.cfg is not None
+    ):
+        raise SystemExit(f"some jobs or seeds failed or were left out: see {path}")

@@ -1,0 +1,39 @@
+"""Statistics over seeds: the Student-t mean of the Table 1 reports, and the interquartile mean with
+a (stratified) bootstrap CI that Agarwal et al. (2021, "Deep RL at the Edge of the Statistical
+Precipice") advise, for the study reports."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import stats
+
+BOOTSTRAP = 2000  #: bootstrap resamples
+
+
+def mean_ci(values) -> tuple[float, float]:
+    """Mean and the half-width of its 95% confidence interval (Student t) over seeds."""
+    values = np.asarray(values, dtype=float)
+    if len(values) < 2:
+        return float(values.mean()) if len(values) else math.nan, math.nan
+    half = stats.t.ppf(0.975, len(values) - 1) * values.std(ddof=1) / math.sqrt(len(values))
+    return float(values.mean()), float(half)
+
+
+def iqm(values) -> float:
+    values = np.asarray(values, dtype=float)
+    return float(stats.trim_mean(values, 0.25)) if len(values) else math.nan
+
+
+def bootstrap_iqm(groups: list[np.ndarray], rng: np.random.Generator, n: int = BOOTSTRAP):
+    """95% CI of the IQM of the pooled groups, each group (task) resampled on its own (stratified)."""
+    groups = [np.asarray(g, dtype=float) for g in groups if len(g)]
+    if not groups:
+        return math.nan, math.nan
+    draws = np.empty(n)
+    for i in range(n):
+        pooled = np.concatenate([g[rng.integers(0, len(g), len(g))] for g in groups])
+        draws[i] = stats.trim_mean(pooled, 0.25)
+    low, high = np.percentile(draws, [2.5, 97.5])
+    return float(low), float(high)
