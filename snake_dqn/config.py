@@ -84,6 +84,10 @@ class AgentConfig:
     #: "fixed": from the start shape and theta 0, as the released code
     start: str = "random"
     init: str = "torch"  #: initial weights: "torch" (torch.nn.Linear) or "glorot" (Keras' Dense)
+    #: choose only among actions that change the joint state (epsilon-greedy's random and greedy
+    #: choices, the TD target's max, the evaluation): an action pinned at a joint limit or rejected by
+    #: the singularity guard leaves the robot where it is (SnakeEnv.action_masks)
+    mask_null_actions: bool = False
 
 
 @dataclass

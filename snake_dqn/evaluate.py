@@ -76,13 +76,22 @@ class Policy:
     `policy(obs)` takes one observation (n_obs,) and returns an int, or a batch (B, n_obs) and
     returns B actions. `env_kwargs` are the settings it was trained with (SnakeEnv's arguments)."""
 
-    def __init__(self, network: QNetwork, env_kwargs: dict, seed_index: int, seed: int):
+    def __init__(self, network: QNetwork, env_kwargs: dict, seed_index: int, seed: int, masked: bool = False):
         self.q, self.env_kwargs, self.seed = FastQ(network), env_kwargs, seed
         self._k = seed_index
+        #: trained with agent.mask_null_actions: the argmax runs over the actions that move the joints
+        self.masked = bool(masked)
+        self._env = SnakeEnv(**env_kwargs) if self.masked else None
 
     def __call__(self, obs):
         obs = np.asarray(obs, dtype=np.float32)
-        actions = self.q_values(obs[None] if obs.ndim == 1 else obs).argmax(axis=-1)
+        batch = obs[None] if obs.ndim == 1 else obs
+        q = self.q_values(batch)
+        if self.masked:
+            robot, env = self._env.robot, self._env
+            allowed = robot.moving_actions(batch[:, : robot.n_joints], env.action_values, env.t_interval)
+            q = np.where(allowed, q, -np.inf)
+        actions = q.argmax(axis=-1)
         return int(actions[0]) if obs.ndim == 1 else actions
 
     def q_values(self, obs: np.ndarray) -> np.ndarray:
@@ -100,7 +109,12 @@ def load_policy(run_dir: str | Path, seed: int | None = None) -> Policy:
     if seed is not None and seed not in seeds:
         raise EvaluationError(f"seed={seed!r} is not one of this run's seeds {seeds}")
     index = 0 if seed is None else seeds.index(seed)
-    return Policy(network, kwargs, index, seeds[index])
+    return Policy(network, kwargs, index, seeds[index], _masked(OmegaConf.create(checkpoint["config"])))
+
+
+def _masked(cfg) -> bool:
+    """Whether the run chose among the actions that move the joints (a run from before the option: no)."""
+    return bool(OmegaConf.select(cfg, "agent.mask_null_actions", default=False))
 
 
 def evaluate_run(
@@ -118,7 +132,7 @@ def evaluate_run(
     cfg = OmegaConf.create(checkpoint["config"])
     duration = float(cfg.task.eval_duration if duration is None else duration)
     network, kwargs = load_network(checkpoint)
-    rollout = greedy_rollout(network, kwargs, duration)
+    rollout = greedy_rollout(network, kwargs, duration, _masked(cfg))
     seeds = checkpoint["seeds"]
     results = []
     for k, (seed, directory) in enumerate(zip(seeds, seed_dirs(run_dir, seeds))):

@@ -40,11 +40,18 @@ def rollout(policy, n_seeds: int, env_kwargs: dict, duration: float) -> dict[str
     return out
 
 
-def greedy_rollout(network: QNetwork | FastQ, env_kwargs: dict, duration: float) -> dict[str, np.ndarray]:
-    """Every seed's greedy policy (argmax_a Q) rolled out by `rollout`."""
+def greedy_rollout(
+    network: QNetwork | FastQ, env_kwargs: dict, duration: float, masked: bool = False
+) -> dict[str, np.ndarray]:
+    """Every seed's greedy policy (argmax_a Q; with `masked`, over the actions that move the joints,
+    as agent.mask_null_actions trains it) rolled out by `rollout`."""
     network = network if isinstance(network, FastQ) else FastQ(network)
     k = network.weights[0].shape[0]
-    return rollout(lambda obs, env: greedy_actions(network, obs), k, env_kwargs, duration)
+
+    def policy(obs, env):
+        return greedy_actions(network, obs, env.action_masks() if masked else None)
+
+    return rollout(policy, k, env_kwargs, duration)
 
 
 def displacement(rollout: dict, seed_index: int) -> dict[str, float]:

@@ -52,6 +52,34 @@ def test_double_dqn_target_by_hand(rng):
     assert not np.allclose(value, plain)  # the test would notice a plain max
 
 
+def test_masked_agent_chooses_and_bootstraps_only_actions_that_move_the_joints(rng):
+    agent, env = agent_for(["agent.mask_null_actions=true", "agent.double=true"], n_seeds=2)
+    exact = np.array([[np.pi / 2, -np.pi / 2, 0.3], [0.0, np.pi / 2, -1.0]])
+    corner = exact.astype(np.float32)
+    allowed = agent.allowed(corner)
+    env.reset(options={"alpha": exact[0, :2], "theta": 0.0})
+    np.testing.assert_array_equal(allowed[0], env.action_masks()[0])
+    assert 0 < allowed.sum(axis=1).min() < 8
+    for epsilon in (1.0, 0.0):  # the random and the greedy choice
+        chosen = np.stack([agent.act(corner, epsilon) for _ in range(50)])
+        assert allowed[np.arange(2), chosen].all()
+    # the target's max (and Double DQN's argmax) run over the allowed actions at s' only
+    batch = random_batch(rng)
+    batch = batch._replace(next_observations=np.broadcast_to(corner[:, None], (2, 8, 3)).copy())
+    # forbid also the action the unmasked argmax would take, so that the check can tell the two apart
+    plain_best = agent.online.all_q_values(batch.next_observations).argmax(-1)
+    masks = np.broadcast_to(allowed[:, None], (2, 8, 8)) & (np.arange(8) != plain_best[..., None])
+    with torch.no_grad():
+        agent.q_target.flat.mul_(-0.5)
+    target = agent.targets(batch._replace(next_masks=masks))
+    online = np.where(masks, agent.online.all_q_values(batch.next_observations), -np.inf)
+    hat = agent.target.all_q_values(batch.next_observations)
+    value = np.take_along_axis(hat, online.argmax(-1)[..., None], -1)[..., 0]
+    np.testing.assert_allclose(target, batch.rewards + 0.99 * value, rtol=1e-6)
+    unmasked = agent.targets(batch)
+    assert not np.allclose(unmasked, target)  # the test would notice an unmasked argmax
+
+
 def test_n_step_returns_against_the_written_out_sum():
     buffer = NStepBuffer(3, 0.9)
     obs = [np.full((2, 3), t, dtype=float) for t in range(6)]
@@ -250,6 +278,12 @@ def _short(extra):
         ["agent.double=true", "agent.n_step=3", "agent.optimizer=adam", "agent.loss=huber"],
         ["agent.update=per_sample", "agent.symmetry=[time_reversal,mirror]", "agent.scale_inputs=true"],
         [
+            "agent.mask_null_actions=true",
+            "agent.double=true",
+            "agent.symmetry=[time_reversal]",
+            "agent.start=fixed",
+        ],
+        [
             "agent.updates_per_iteration=3",
             "agent.target_tau=0.1",
             "agent.target_update=1",
@@ -262,7 +296,13 @@ def _short(extra):
             "agent.init=glorot",
         ],
     ],
-    ids=["double-nstep-adam-huber", "per_sample-symmetry-scaled", "replay_ratio-polyak-fixed", "misc"],
+    ids=[
+        "double-nstep-adam-huber",
+        "per_sample-symmetry-scaled",
+        "mask",
+        "replay_ratio-polyak-fixed",
+        "misc",
+    ],
 )
 def test_seed_k_of_a_batch_equals_the_single_run_with_every_option(tmp_path, options):
     batch = train(compose_train(_short(["seeds=[4,5]", *options])), tmp_path / "batch")

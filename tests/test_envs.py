@@ -195,3 +195,47 @@ def test_readme_gymnasium_example_runs():
     namespace = {}
     exec(compile(example, "README.md", "exec"), namespace)
     assert namespace["obs"].shape == (3,) and "dx" in namespace["info"]
+
+
+@pytest.mark.parametrize(
+    "robot, kwargs, t_interval",
+    [("wheeled", {}, 2.0), ("swimmer", {}, 4.0), ("swimmer", {"n_links": 4}, 4.0), ("wheeled", {}, 1.0)],
+)
+def test_action_masks_are_the_actions_that_move_the_joints(robot, kwargs, t_interval):
+    """On the lattice the training visits and at random joint states, an action is masked exactly when
+    the env's own step leaves the joint state unchanged; float32 observations give the same mask."""
+    env = SnakeVectorEnv(1, max_episode_steps=None, robot=robot, robot_kwargs=kwargs, t_interval=t_interval)
+    r, values = env.robot, env.action_values
+    found = {tuple(np.round(r.start_shape(), 9)): r.start_shape()}
+    frontier = [r.start_shape()]
+    while frontier:  # the joint states reachable from the start shape
+        ends = r.step(
+            np.zeros((len(values), 3)), np.tile(frontier.pop(), (len(values), 1)), values, t_interval
+        )
+        for end in ends.alpha:
+            if tuple(np.round(end, 9)) not in found:
+                found[tuple(np.round(end, 9))] = end
+                frontier.append(end)
+    low, high = r.joint_limits[:, 0], r.joint_limits[:, 1]
+    states = np.concatenate(
+        [np.array(list(found.values())), np.random.default_rng(0).uniform(low, high, (50, r.n_joints))]
+    )
+    moved = np.stack(
+        [
+            np.any(
+                r.step(np.zeros((len(values), 3)), np.tile(s, (len(values), 1)), values, t_interval).alpha
+                != s,
+                axis=1,
+            )
+            for s in states
+        ]
+    )
+    assert not moved.all() and moved.any(axis=1).all()  # some actions are null, never all of them
+    np.testing.assert_array_equal(r.moving_actions(states, values, t_interval), moved)
+    np.testing.assert_array_equal(r.moving_actions(states.astype(np.float32), values, t_interval), moved)
+    single = SnakeEnv(robot=robot, robot_kwargs=kwargs, t_interval=t_interval)
+    for s, row in zip(states[:10], moved[:10]):
+        single.reset(options={"alpha": s, "theta": 0.0})
+        env.reset(options={"alpha": s, "theta": 0.0})
+        np.testing.assert_array_equal(single.action_masks(), row)
+        np.testing.assert_array_equal(env.action_masks()[0], row)

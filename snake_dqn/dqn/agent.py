@@ -9,7 +9,8 @@ and nowhere else; with the defaults this is Algorithm 1 with Table 1's settings:
 - updates_per_iteration (replay ratio); optimizer rmsprop | adam; loss mse | huber;
 - double: the Double DQN target r + gamma Q-hat(s', argmax_a Q(s', a));
 - n_step returns; input scaling; replay size, start and sampling; target period and soft updates;
-- reward_scale; symmetry augmentation of stored transitions (snake_dqn/symmetry.py).
+- reward_scale; symmetry augmentation of stored transitions (snake_dqn/symmetry.py);
+- mask_null_actions: choices and the target's max only among actions that move the joints.
 
 Seed k of a K-seed agent is the one-seed agent with seeds[k]: each seed draws from its own generators
 and no operation mixes seeds.
@@ -81,7 +82,11 @@ class DQNAgent:
             self.optimizer = RMSprop(
                 self.online.flat, lr=agent.lr, alpha=agent.rmsprop_alpha, eps=agent.rmsprop_eps
             )
-        self.memory = ReplayMemory(agent.memory_size, obs_dim, self.seeds)
+        n_actions = len(env.action_values)
+        self._robot, self._t_interval = env.robot, env.t_interval
+        self.memory = ReplayMemory(
+            agent.memory_size, obs_dim, self.seeds, n_actions if agent.mask_null_actions else None
+        )
         self.explore_rngs = [np.random.default_rng([s, 0xE95]) for s in self.seeds]
         self.n_step = NStepBuffer(agent.n_step, agent.gamma) if agent.n_step > 1 else None
         self.augmenter = (
@@ -91,13 +96,28 @@ class DQNAgent:
 
     # ------------------------------------------------------------------------------ acting
 
+    def allowed(self, obs: np.ndarray) -> np.ndarray | None:
+        """(..., n_actions) the actions that move the joints from obs's joint angles, or None when
+        every action is allowed (mask_null_actions off)."""
+        if not self.cfg.mask_null_actions:
+            return None
+        alpha = np.asarray(obs, dtype=float)[..., : self._robot.n_joints]
+        return self._robot.moving_actions(alpha, self.online.action_values, self._t_interval)
+
     def act(self, obs: np.ndarray, epsilon: float) -> np.ndarray:
         """Epsilon-greedy per seed: each seed draws from its own generator, in the same order every time."""
-        greedy = greedy_actions(self.online, obs)
+        allowed = self.allowed(obs)
+        greedy = greedy_actions(self.online, obs, allowed)
         n = len(self.online.action_values)
         explore = np.array([rng.random() < epsilon for rng in self.explore_rngs])
-        random = np.array([rng.integers(n) if e else -1 for rng, e in zip(self.explore_rngs, explore)])
-        return np.where(explore, random, greedy)
+        if allowed is None:
+            random = [rng.integers(n) if e else -1 for rng, e in zip(self.explore_rngs, explore)]
+        else:  # uniform over the allowed actions
+            choices = [np.flatnonzero(row) for row in allowed]
+            random = [
+                c[rng.integers(len(c))] if e else -1 for rng, e, c in zip(self.explore_rngs, explore, choices)
+            ]
+        return np.where(explore, np.array(random), greedy)
 
     # --------------------------------------------------------------------------- observing
 
@@ -106,18 +126,23 @@ class DQNAgent:
         under the configured symmetries."""
         rewards = rewards * self.cfg.reward_scale if self.cfg.reward_scale != 1.0 else rewards
         if self.n_step is None:
-            self.memory.add(obs, actions, rewards, next_obs, self.cfg.gamma)
+            self._store(obs, actions, rewards, next_obs, self.cfg.gamma)
         else:
             for transition in self.n_step.push(obs, actions, rewards, next_obs):
-                self.memory.add(*transition)
+                self._store(*transition)
         if self.augmenter is not None:
             for o, a, r, o2, mask in self.augmenter.images(obs, actions, next_obs, info):
-                self.memory.add(o, a, r, o2, self.cfg.gamma, mask=mask)
+                self._store(o, a, r, o2, self.cfg.gamma, mask=mask)
+
+    def _store(self, obs, actions, rewards, next_obs, discounts, mask=None) -> None:
+        self.memory.add(
+            obs, actions, rewards, next_obs, discounts, mask=mask, next_masks=self.allowed(next_obs)
+        )
 
     def end_episode(self) -> None:
         if self.n_step is not None:
             for transition in self.n_step.flush():
-                self.memory.add(*transition)
+                self._store(*transition)
 
     # ---------------------------------------------------------------------------- learning
 
@@ -125,10 +150,16 @@ class DQNAgent:
         return len(self.memory) >= self.cfg.replay_start
 
     def targets(self, batch) -> np.ndarray:
-        """y_j = r_j + discount_j max_a' Q-hat(s_j+1, a'), or with double: Q-hat at argmax_a' Q(s_j+1, a')."""
+        """y_j = r_j + discount_j max_a' Q-hat(s_j+1, a'), or with double: Q-hat at argmax_a' Q(s_j+1, a');
+        a' over the allowed actions at s_j+1 when masking."""
         next_q = self.target.all_q_values(batch.next_observations)
+        if batch.next_masks is not None:
+            next_q = np.where(batch.next_masks, next_q, -np.inf)
         if self.cfg.double:
-            chosen = self.online.all_q_values(batch.next_observations).argmax(axis=-1)
+            online_q = self.online.all_q_values(batch.next_observations)
+            if batch.next_masks is not None:
+                online_q = np.where(batch.next_masks, online_q, -np.inf)
+            chosen = online_q.argmax(axis=-1)
             next_value = np.take_along_axis(next_q, chosen[..., None], axis=-1)[..., 0]
         else:
             next_value = next_q.max(axis=-1)

@@ -259,11 +259,15 @@ class FastQ:
             self.flat += tau * other.flat
 
 
-def greedy_actions(network: QNetwork | FastQ, obs: np.ndarray) -> np.ndarray:
+def greedy_actions(
+    network: QNetwork | FastQ, obs: np.ndarray, allowed: np.ndarray | None = None
+) -> np.ndarray:
     """argmax_a Q(s, a) per seed for obs (K, obs_dim), one batched network evaluation: the one
-    greedy-action function of training (epsilon-greedy) and evaluation."""
+    greedy-action function of training (epsilon-greedy) and evaluation. With `allowed` (K, n_actions)
+    the argmax runs over the allowed actions only."""
     fast = network if isinstance(network, FastQ) else FastQ(network)
-    return fast.all_q_values(np.asarray(obs, dtype=np.float32)[:, None, :])[:, 0].argmax(axis=-1)
+    q = fast.all_q_values(np.asarray(obs, dtype=np.float32)[:, None, :])[:, 0]
+    return (q if allowed is None else np.where(allowed, q, -np.inf)).argmax(axis=-1)
 
 
 class RMSprop:

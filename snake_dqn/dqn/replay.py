@@ -16,6 +16,8 @@ class Transitions(NamedTuple):
     rewards: np.ndarray
     next_observations: np.ndarray
     discounts: np.ndarray  #: the factor of the bootstrapped value: gamma, or gamma^n for an n-step return
+    #: (n_seeds, batch, n_actions) the actions allowed at s' (agent.mask_null_actions), else None
+    next_masks: np.ndarray | None = None
 
 
 class ReplayMemory:
@@ -29,7 +31,7 @@ class ReplayMemory:
     loop works in numpy; see FastQ).
     """
 
-    def __init__(self, capacity: int, obs_dim: int, seeds: list[int]):
+    def __init__(self, capacity: int, obs_dim: int, seeds: list[int], n_actions: int | None = None):
         if capacity < 1:
             raise ValueError(f"capacity must be >= 1, got {capacity!r}")
         self.capacity, self.obs_dim = int(capacity), int(obs_dim)
@@ -41,6 +43,9 @@ class ReplayMemory:
             "rewards": torch.zeros(k, capacity),
             "discounts": torch.zeros(k, capacity),
         }
+        if n_actions is not None:  # the allowed actions at s', stored with each transition
+            self.tensors["next_masks"] = torch.zeros(k, capacity, n_actions, dtype=torch.bool)
+        self.next_masks = self.tensors["next_masks"].numpy() if n_actions is not None else None
         self.observations = self.tensors["observations"].numpy()
         self.next_observations = self.tensors["next_observations"].numpy()
         self.actions = self.tensors["actions"].numpy()
@@ -55,9 +60,10 @@ class ReplayMemory:
         """Transitions stored by the seed that has stored the fewest."""
         return int(self.size.min())
 
-    def add(self, obs, actions, rewards, next_obs, discounts=0.99, mask=None) -> None:
+    def add(self, obs, actions, rewards, next_obs, discounts=0.99, mask=None, next_masks=None) -> None:
         """Store one transition per seed: obs (K, obs_dim), actions (K,), rewards (K,), discounts (K,)
-        or a scalar; with `mask` (K,) only for the seeds where it is True."""
+        or a scalar; with `mask` (K,) only for the seeds where it is True; `next_masks` (K, n_actions)
+        the actions allowed at s' (a memory made with n_actions needs them)."""
         rows = np.arange(len(self.generators)) if mask is None else np.flatnonzero(mask)
         p = self.position[rows]
         self.observations[rows, p] = np.asarray(obs)[rows]
@@ -65,6 +71,8 @@ class ReplayMemory:
         self.actions[rows, p] = np.asarray(actions)[rows]
         self.rewards[rows, p] = np.asarray(rewards)[rows]
         self.discounts[rows, p] = np.broadcast_to(discounts, (len(self.generators),))[rows]
+        if self.next_masks is not None:
+            self.next_masks[rows, p] = np.asarray(next_masks)[rows]
         self.position[rows] = (p + 1) % self.capacity
         self.size[rows] = np.minimum(self.size[rows] + 1, self.capacity)
 
@@ -88,6 +96,7 @@ class ReplayMemory:
             self.rewards[rows, index],
             self.next_observations[rows, index],
             self.discounts[rows, index],
+            self.next_masks[rows, index] if self.next_masks is not None else None,
         )
 
     def state_dict(self) -> dict:

@@ -181,6 +181,12 @@ class SnakeEnv(gym.Env):
         )
         return self._observation(), reward, False, False, info
 
+    def action_masks(self) -> np.ndarray:
+        """(n_actions,) bool: the actions that change the joint state from here (the others are
+        pinned at a joint limit or rejected by the singularity guard: the robot stays put). The
+        method name is sb3-contrib's MaskablePPO convention."""
+        return self.robot.moving_actions(self.alpha, self.action_values, self.t_interval)
+
     def render(self):
         if self.render_mode != "rgb_array":
             return None

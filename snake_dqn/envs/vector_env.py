@@ -106,6 +106,10 @@ class SnakeVectorEnv(VectorEnv):
         info = self._info(dx, dtheta, rejected, at_limit)
         return self._observation(), rewards, np.zeros(self.num_envs, dtype=bool), truncated, info
 
+    def action_masks(self) -> np.ndarray:
+        """(num_envs, n_actions) bool: SnakeEnv.action_masks for every env."""
+        return self.robot.moving_actions(self.alpha, self.action_values, self.t_interval)
+
     def get_state(self) -> dict[str, Any]:
         """Everything needed to continue exactly where this env is (for checkpoints)."""
         return {

@@ -371,6 +371,28 @@ class KinematicRobot:
             at_limit=relative.at_limit,
         )
 
+    def moving_actions(self, alpha, action_values, duration, tolerance: float = 1e-6) -> np.ndarray:
+        """(..., A): True where action a, held for `duration`, changes the joint state from `alpha`
+        (..., n_joints): some joint it drives is more than `tolerance` from the limit it drives
+        toward, and the singularity guard does not reject the step. The others leave the robot where
+        it is. The tolerance lets float32 observations stand in for the joint state: a joint within
+        it of a limit counts as at the limit, as the step itself would leave it there."""
+        lower, upper = self.joint_limits[:, 0], self.joint_limits[:, 1]
+        alpha = np.minimum(np.maximum(np.asarray(alpha, dtype=float), lower), upper)
+        alpha = np.where(
+            upper - alpha <= tolerance, upper, np.where(alpha - lower <= tolerance, lower, alpha)
+        )
+        values = np.asarray(action_values, dtype=float)
+        alpha = np.broadcast_to(alpha[..., None, :], alpha.shape[:-1] + values.shape)
+        room = np.where(values > 0, upper - alpha, np.where(values < 0, alpha - lower, 0.0))
+        moves = np.any(room > 0.0, axis=-1)
+        if self.singularity_margin > 0 and len(self._planes()[1]):
+            velocity = np.broadcast_to(values, alpha.shape)
+            path = self._joint_path(alpha, velocity, np.broadcast_to(float(duration), alpha.shape[:-1]))
+            closest = np.min(self.path_singularity_distance(path.start, path.end), axis=-1)
+            moves &= closest >= self.singularity_margin
+        return moves
+
     # ------------------------------------------------------------------------------------ checks
 
     def _check_alpha(self, alpha) -> np.ndarray:
