@@ -57,6 +57,9 @@ class AgentConfig:
     a_max: float = math.pi / 8  #: maximum joint velocity (rad/s)
     a_interval: float = math.pi / 8  #: joint velocity discretization
     lr: float = 0.0002  #: learning rate (of RMSprop, Table 1, or of Adam)
+    #: the learning rate of the last gradient step as a fraction of `lr`, reached linearly over the
+    #: run (1: constant, Table 1)
+    lr_final_fraction: float = 1.0
     rmsprop_alpha: float = 0.9  #: RMSprop smoothing (Keras' rho, which the authors used)
     rmsprop_eps: float = 1e-7  #: RMSprop epsilon (Keras' default)
     hidden: list[int] = field(default_factory=lambda: [50, 10])  #: hidden ReLU layer sizes (§4.3)
@@ -291,6 +294,9 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
         "must be positive",
     )
     _require(math.isfinite(a.adam_eps) and a.adam_eps > 0, "agent.adam_eps", a.adam_eps, "must be positive")
+    _require(
+        0 <= a.lr_final_fraction <= 1, "agent.lr_final_fraction", a.lr_final_fraction, "must lie in [0, 1]"
+    )
     _require(
         a.replacement or a.minibatch_size <= a.replay_start,
         "agent.minibatch_size",

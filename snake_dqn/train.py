@@ -87,7 +87,6 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
 
 
 register_configs()
-register_configs()
 
 
 log = logging.getLogger("snake_dqn.train")

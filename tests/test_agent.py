@@ -80,6 +80,28 @@ def test_masked_agent_chooses_and_bootstraps_only_actions_that_move_the_joints(r
     assert not np.allclose(unmasked, target)  # the test would notice an unmasked argmax
 
 
+def test_learning_rate_decays_linearly_to_its_final_fraction(rng):
+    agent, env = agent_for(
+        ["agent.lr_final_fraction=0.25", "agent.episodes=1", "agent.iterations_per_episode=150"]
+    )
+    total = (150 - agent.cfg.replay_start + 1) * agent.cfg.updates_per_iteration
+    for updates, expected in ((0, 1.0), (total // 2, 0.625), (total, 0.25), (10 * total, 0.25)):
+        agent.updates = updates
+        assert agent.learning_rate() == pytest.approx(agent.cfg.lr * expected, rel=1e-2 if updates else 1e-12)
+    agent, env = agent_for(
+        ["agent.lr_final_fraction=0", "agent.episodes=1", "agent.iterations_per_episode=150"]
+    )
+    for _ in range(agent.cfg.replay_start):
+        agent.memory.add(*[np.asarray(v)[0] for v in random_batch(rng, b=2)[:4]], 0.99)
+    agent.updates = total  # the last step: a learning rate of 0 leaves the weights as they are
+    before = agent.online.flat.copy()
+    agent.update()
+    np.testing.assert_array_equal(agent.online.flat, before)
+    agent.updates = 0
+    agent.update()
+    assert not np.array_equal(agent.online.flat, before)
+
+
 def test_n_step_returns_against_the_written_out_sum():
     buffer = NStepBuffer(3, 0.9)
     obs = [np.full((2, 3), t, dtype=float) for t in range(6)]
@@ -282,6 +304,7 @@ def _short(extra):
             "agent.double=true",
             "agent.symmetry=[time_reversal]",
             "agent.start=fixed",
+            "agent.lr_final_fraction=0.1",
         ],
         [
             "agent.updates_per_iteration=3",

@@ -93,6 +93,8 @@ class DQNAgent:
             Augmenter(agent.symmetry, env, env.reward_fn, agent.reward_scale) if agent.symmetry else None
         )
         self.updates = 0  # gradient steps taken (per seed)
+        iterations = agent.episodes * agent.iterations_per_episode
+        self._total_updates = max(1, (iterations - agent.replay_start + 1) * agent.updates_per_iteration)
 
     # ------------------------------------------------------------------------------ acting
 
@@ -179,8 +181,15 @@ class DQNAgent:
         with np.errstate(over="ignore", invalid="ignore"):
             return self._update()
 
+    def learning_rate(self) -> float:
+        """lr, decayed linearly to lr * lr_final_fraction over the run's gradient steps."""
+        done = min(1.0, self.updates / self._total_updates)
+        return self.cfg.lr * (1.0 - (1.0 - self.cfg.lr_final_fraction) * done)
+
     def _update(self) -> tuple[np.ndarray, np.ndarray]:
         for _ in range(self.cfg.updates_per_iteration):
+            if self.cfg.lr_final_fraction != 1.0:
+                self.optimizer.lr = self.learning_rate()
             batch = self.memory.sample(self.cfg.minibatch_size, self.cfg.replacement)
             target = self.targets(batch)
             state_action = self.online.state_action(batch.observations, batch.actions)

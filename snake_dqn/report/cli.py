@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from .gaits import gaits_report
 from .grid import grid_report
 from .jobs import load_jobs
 from .study import study_report
@@ -26,6 +27,9 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--runs", type=Path, required=True, help="a sweep directory (jobs at any depth)")
         p.add_argument("--out", type=Path, required=True, help="where to write tables and figures")
         p.add_argument("--title", default=title)
+    gaits = sub.add_parser("gaits", help="every job's best seed drawn: joint angles and the robot's body")
+    gaits.add_argument("--runs", type=Path, required=True, help="a sweep directory (jobs at any depth)")
+    gaits.add_argument("--out", type=Path, required=True, help="where to write the table and the figure")
     for name in ("table1", "tinterval", "grid"):
         p = sub.add_parser(name)
         p.add_argument("--runs", type=Path, required=True, help="the multirun sweep directory")
@@ -49,6 +53,8 @@ def main(argv: list[str] | None = None) -> None:
         return
     if args.command == "table1":
         path = table1_report(args.runs, args.out, args.tinterval)
+    elif args.command == "gaits":
+        path = gaits_report(args.runs, args.out)
     elif args.command == "tinterval":
         path = tinterval_report(args.runs, args.out)
     else:

@@ -227,3 +227,45 @@ def study_curves(cells_by_tag: dict, path_stem: Path, top: int = 6):
     ax.set_ylabel("IQM fraction of the optimal policy")
     ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=7)
     return save(fig, path_stem)[0]
+
+
+def _draw_bodies(ax, robot, rollout: dict, every: int, color) -> None:
+    """The robot's links at every `every`-th action of a rollout, later ones darker, and the path
+    of its reference frame."""
+    ax.plot(rollout["x"], rollout["y"], color="0.6", lw=0.8)
+    moments = range(0, len(rollout["t"]), every)
+    half = robot.link_length / 2.0
+    for n, i in enumerate(moments):
+        pose = np.array([rollout["x"][i], rollout["y"][i], rollout["theta"][i]])
+        links = robot.link_poses(pose, rollout["alpha"][i])
+        direction = np.stack([np.cos(links[:, 2]), np.sin(links[:, 2])], axis=-1)
+        ends = np.stack([links[:, :2] - half * direction, links[:, :2] + half * direction], axis=1)
+        shade = 0.25 + 0.75 * (n + 1) / len(moments)
+        for segment in ends:
+            ax.plot(segment[:, 0], segment[:, 1], color=color, alpha=shade, lw=2.5, solid_capstyle="round")
+    ax.set_aspect("equal")
+
+
+def body_gaits(panels: list[tuple[str, object, dict]], path_stem: Path, actions: int = 16):
+    """Learned gaits of any number of links: per panel (title, robot, rollout) the joint angles over
+    the first `actions` actions (top) and the robot drawn along the whole rollout (bottom)."""
+    fig, axes = plt.subplots(
+        2, len(panels), figsize=(3.2 * len(panels), 6.0), squeeze=False, constrained_layout=True
+    )
+    for col, (title, robot, rollout) in enumerate(panels):
+        top, bottom = axes[0, col], axes[1, col]
+        stop = min(actions + 1, len(rollout["t"]))
+        for j in range(rollout["alpha"].shape[1]):
+            top.step(
+                rollout["t"][:stop], rollout["alpha"][:stop, j], where="post", label=rf"$\alpha_{j + 1}$"
+            )
+        top.set_title(title)
+        top.set_xlabel("time (s)")
+        top.legend(loc="upper right", ncol=2)
+        every = max(1, len(rollout["t"]) // 12)
+        _draw_bodies(bottom, robot, rollout, every, "tab:blue")
+        bottom.set_xlabel("x (length)")
+        if col == 0:
+            top.set_ylabel("joint angles (rad)")
+            bottom.set_ylabel("y (length)")
+    return save(fig, path_stem)
