@@ -18,7 +18,7 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	# The CPU wheel first: a looser torch requirement would pull a multi-GB CUDA build.
 	$(BIN)/python -m pip install --quiet torch==2.13.0
-	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	$(BIN)/python -m pip install --quiet -e '.[dev,physics]'
 	touch $(STAMP)
 
 test: install  ## run the fast test suite
@@ -47,7 +47,7 @@ lint: install  ## ruff check and format check
 	$(BIN)/ruff format --check snake_dqn tests experiments
 
 $(VENV)/.bench-installed: $(STAMP)
-	$(BIN)/python -m pip install --quiet -e '.[dev,bench]'
+	$(BIN)/python -m pip install --quiet -e '.[dev,physics,bench]'
 	touch $@
 
 bench: $(VENV)/.bench-installed  ## the benchmark suite: env step, Algorithm 1 vs Stable-Baselines3, seed batch, memory

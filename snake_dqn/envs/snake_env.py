@@ -163,13 +163,14 @@ class SnakeEnv(gym.Env):
         self.theta_unwrapped = theta
         self.time = 0.0
         self._path = [self.pose[:2].copy()]
+        self._placed()
         info = self._info(dx=0.0, dtheta=0.0, rejected=False, at_limit=np.zeros(self.robot.n_joints, bool))
         return self._observation(), info
 
     def step(self, action):
         if not self.action_space.contains(action):
             raise ValueError(f"action must be an integer in [0, {self.action_space.n}), got {action!r}")
-        result = self.robot.step(self.pose, self.alpha, self.action_values[int(action)], self.t_interval)
+        result = self._advance(self.action_values[int(action)])
         dx, dtheta = result.pose[0] - self.pose[0], float(result.dtheta)
         reward = float(self.reward_fn(dx, dtheta, result.pose[2]))
         self.pose, self.alpha = result.pose, result.alpha
@@ -180,6 +181,14 @@ class SnakeEnv(gym.Env):
             dx=float(dx), dtheta=dtheta, rejected=bool(result.rejected), at_limit=result.at_limit
         )
         return self._observation(), reward, False, False, info
+
+    def _advance(self, alpha_dot: np.ndarray):
+        """The motion over one action (a StepResult): the exact kinematic step. A backend that
+        simulates the robot instead (snake_dqn.physics) overrides this and `_placed`."""
+        return self.robot.step(self.pose, self.alpha, alpha_dot, self.t_interval)
+
+    def _placed(self) -> None:
+        """Called when reset has set pose and alpha."""
 
     def action_masks(self) -> np.ndarray:
         """(n_actions,) bool: the actions that change the joint state from here (the others are

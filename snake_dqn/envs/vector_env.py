@@ -85,7 +85,7 @@ class SnakeVectorEnv(VectorEnv):
                 f"actions must be {self.num_envs} integers in [0, {len(self.action_values)}), got {actions!r}"
             )
         resetting = self._autoreset.copy()
-        result = self.step_memo.step(self.pose, self.alpha, self.action_values[actions], self.t_interval)
+        result = self._advance(self.action_values[actions])
         dx = result.pose[:, 0] - self.pose[:, 0]
         rewards = self.reward_fn(dx, result.dtheta, result.pose[:, 2])
         self.pose, self.alpha = result.pose, result.alpha
@@ -143,6 +143,15 @@ class SnakeVectorEnv(VectorEnv):
             self.theta_unwrapped[i] = self.template.theta_unwrapped
         self.elapsed[mask] = 0
         self._autoreset[mask] = False
+        self._placed(mask)
+
+    def _advance(self, alpha_dot: np.ndarray):
+        """Every copy's motion over one action (a StepResult): the exact kinematic step, remembered.
+        A backend that simulates the robot instead (snake_dqn.physics) overrides this and `_placed`."""
+        return self.step_memo.step(self.pose, self.alpha, alpha_dot, self.t_interval)
+
+    def _placed(self, mask: np.ndarray) -> None:
+        """Called when the copies in `mask` have been reset (pose and alpha set)."""
 
     def _observation(self) -> np.ndarray:
         if self.template.observe_theta:

@@ -1,0 +1,91 @@
+"""MuJoCo as the physical robot: the env passes Gymnasium's checker, the simulated swimmer approaches
+the kinematic one as its links get light and its servos stiff, and K swimmers in one model move as K
+separate ones."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import snake_dqn  # noqa: F401  (registers the environments)
+from snake_dqn.robots import Swimmer
+
+mujoco = pytest.importorskip("mujoco")
+
+from snake_dqn.envs import SnakeVectorEnv  # noqa: E402
+from snake_dqn.physics import PhysicsParams  # noqa: E402
+from snake_dqn.physics.env import MujocoSwimmerVectorEnv  # noqa: E402
+from snake_dqn.physics.sim import MujocoSwimmers  # noqa: E402
+from snake_dqn.physics.validation import SQUARE, departure  # noqa: E402
+
+ROBOT = Swimmer(link_length=4.0)
+GAIT = np.array(SQUARE, dtype=float) * (np.pi / 8)
+
+
+@pytest.mark.parametrize("task", ["forward", "rotate_left"])
+def test_gymnasium_env_checker(task):
+    env = gym.make("snake_dqn/MujocoSwimmer-v0", task=task)
+    check_env(env.unwrapped)
+    assert env.spec.max_episode_steps == 500
+
+
+def test_light_stiff_swimmer_approaches_the_kinematic_gait_cycle():
+    """Measured (python -m snake_dqn.physics.validation): 0.13% of the cycle's displacement at link
+    mass 0.01, 1.0% at mass 1, 10% at mass 10; the bounds leave a factor of about 2."""
+    light = departure(ROBOT, GAIT, 4.0, 1, PhysicsParams(link_mass=0.01, timestep=0.001))
+    heavy = departure(ROBOT, GAIT, 4.0, 1, PhysicsParams(link_mass=10.0, timestep=0.002))
+    assert light["translation_error"] < 0.003 and light["rotation_error_rad_per_cycle"] < 2e-3
+    assert heavy["translation_error"] > 0.05  # inertia shows: the test can tell the models apart
+    exact = np.array(light["exact_per_cycle"])
+    assert np.hypot(*exact[:2]) > 0.5  # the gait moves
+
+
+def test_k_swimmers_in_one_model_move_as_k_separate_ones():
+    rng = np.random.default_rng(0)
+    alpha, pose = rng.uniform(-1.5, 1.5, (3, 2)), rng.normal(size=(3, 3))
+    many = MujocoSwimmers(ROBOT, 3)
+    many.reset(alpha, pose)
+    np.testing.assert_allclose(many.pose(), pose, atol=1e-12)
+    single = [MujocoSwimmers(ROBOT, 1) for _ in range(3)]
+    for k, sim in enumerate(single):
+        sim.reset(alpha[k : k + 1], pose[k : k + 1])
+    for _ in range(3):
+        v = rng.choice([-np.pi / 8, 0.0, np.pi / 8], size=(3, 2))
+        turned = many.act(v, 4.0)
+        alone = [sim.act(v[k : k + 1], 4.0)[0] for k, sim in enumerate(single)]
+        np.testing.assert_allclose(turned, alone, atol=1e-12)
+    np.testing.assert_allclose(many.pose(), np.concatenate([s.pose() for s in single]), atol=1e-12)
+    np.testing.assert_allclose(many.alpha(), np.concatenate([s.alpha() for s in single]), atol=1e-12)
+
+
+def test_vector_env_measures_what_the_kinematic_env_predicts():
+    kwargs = {"robot": "swimmer", "robot_kwargs": {"link_length": 4.0}, "task": "forward", "t_interval": 4.0}
+    sim = MujocoSwimmerVectorEnv(4, max_episode_steps=None, **kwargs)
+    exact = SnakeVectorEnv(4, max_episode_steps=None, **kwargs)
+    obs_sim, _ = sim.reset(seed=[1, 2, 3, 4])
+    obs_exact, _ = exact.reset(seed=[1, 2, 3, 4])
+    np.testing.assert_array_equal(obs_sim, obs_exact)  # the same random starts
+    for i in range(4):
+        actions = np.array([0, 2, 5, 7])[(np.arange(4) + i) % 4]
+        obs_sim, _, _, _, info_sim = sim.step(actions)
+        obs_exact, _, _, _, info_exact = exact.step(actions)
+        np.testing.assert_allclose(info_sim["dx"], info_exact["dx"], atol=0.03)
+        np.testing.assert_allclose(obs_sim, obs_exact, atol=0.02)
+    assert sim.observation_space.contains(obs_sim)
+
+
+@pytest.mark.parametrize(
+    "physics, match",
+    [
+        ({"link_mass": -1.0}, "physics.link_mass must be a positive number, got -1.0"),
+        ({"mass": 1}, "unknown physics keys"),
+    ],
+)
+def test_bad_physics_names_the_key(physics, match):
+    with pytest.raises(ValueError, match=match):
+        MujocoSwimmerVectorEnv(1, physics=physics)
+
+
+def test_the_wheeled_robot_is_refused_by_the_swimmer_backend():
+    with pytest.raises(ValueError, match="simulates the swimmer, got robot=WheeledSnake"):
+        MujocoSwimmerVectorEnv(1, robot="wheeled", t_interval=2.0)
