@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code test-cluster navigate clean
+.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code test-cluster navigate physics nlink clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -38,6 +38,14 @@ navigate: install  ## navigation from learned primitives: reliable forward/rotat
 			|| exit 1; \
 	done; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/navigate/{wheeled,swimmer}/navigate.md, navigate_courses.png"
+
+physics: install  ## MuJoCo as the physical swimmer: validation, the reliable config (10 held-out seeds) trained kinematic and in MuJoCo, transfer: results/physics/
+	@start=$$(date +%s); rm -rf results/physics/runs; \
+	$(BIN)/python -m snake_dqn.physics.validation out=results/physics || exit 1; \
+	$(BIN)/python -m snake_dqn.train +experiment=physics || echo "!! some physics jobs failed"; \
+	$(BIN)/python -m snake_dqn.physics.transfer kinematic=results/physics/runs/kinematic \
+		mujoco=results/physics/runs/mujoco out=results/physics || exit 1; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/physics/validation.md, transfer.md"
 
 test-cluster: install  ## one-node SLURM here (root; installs slurm-wlm, munge if missing), a real two-job sweep through hydra/launcher=slurm, then stops its daemons
 	experiments/test_cluster.sh

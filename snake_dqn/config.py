@@ -30,6 +30,12 @@ class RobotConfig:
     link_length: float = MISSING  #: the released code's lengths: 2 (wheeled), 4 (swimmer)
     #: extra constructor arguments of the robot (singularity_margin, n_links, drag_ratio, reference_link, ...)
     params: dict[str, Any] = field(default_factory=dict)
+    #: "kinematic": the exact reconstruction of Eqs. 4-5; "mujoco": the swimmer simulated in MuJoCo
+    #: (snake_dqn/physics/, the physics extra), scored against the kinematic optimum
+    backend: str = "kinematic"
+    #: the MuJoCo model's parameters (snake_dqn.physics.PhysicsParams: link_mass, link_radius,
+    #: timestep, servo_kp, servo_kv, torque_limit)
+    physics: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -332,6 +338,7 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
         env = SnakeEnv(**env_kwargs(cfg))
     except (TypeError, ValueError) as error:
         raise ConfigError(f"robot/task/agent settings rejected by the environment: {error}") from error
+    _validate_backend(r)
     from .symmetry import check_symmetry
 
     for name in a.symmetry:
@@ -342,6 +349,36 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
             list(a.symmetry),
             f"{name!r} does not hold for robot {r.name}: {why}",
         )
+
+
+def _validate_backend(r) -> None:
+    _require(
+        r.backend in ("kinematic", "mujoco"), "robot.backend", r.backend, "one of ['kinematic', 'mujoco']"
+    )
+    if r.backend == "kinematic":
+        return
+    _require(
+        r.name == "swimmer", "robot.backend", r.backend, f"simulates the swimmer only, not robot {r.name}"
+    )
+    from .physics.model import PhysicsParams
+
+    physics = _plain(r.physics)
+    known = sorted(PhysicsParams.__dataclass_fields__)
+    for key, value in physics.items():
+        _require(key in known, f"robot.physics.{key}", value, f"not a physics parameter (known: {known})")
+    try:
+        PhysicsParams(**physics)
+    except (TypeError, ValueError) as error:
+        raise ConfigError(f"robot.physics={physics!r} is invalid: {error}") from error
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        _require(False, "robot.backend", r.backend, "needs MuJoCo: pip install -e '.[physics]'")
+
+
+def backend_kwargs(cfg) -> dict[str, Any]:
+    """How a run's envs simulate the robot (make_backend_env's arguments)."""
+    return {"backend": str(cfg.robot.backend), "physics": _plain(cfg.robot.physics)}
 
 
 def _plain(node):

@@ -20,20 +20,24 @@ import numpy as np
 import torch
 from omegaconf import OmegaConf
 
-from .config import env_kwargs
+from .config import backend_kwargs, env_kwargs
 from .dqn import FastQ, QNetwork
 from .envs import SnakeEnv
 from .evaluation import displacement, greedy_rollout, write_gait_figure, write_rollout_csv
 from .io import write_json
+from .oracle import Yardstick
 from .train import CHECKPOINT, seed_dirs
 
 USAGE = """usage: python -m snake_dqn.evaluate run_dir=PATH [duration=SECONDS] [gait_figure=BOOL] [video=BOOL]
+                                    [backend=kinematic|mujoco]
 
   run_dir      a training run's directory (it holds checkpoint.pt)
   duration     seconds of the greedy rollout (default: the task's eval_duration, 200 or 400)
   gait_figure  also draw gait.png per seed (default: true)
-  video        also write rollout.gif per seed (and rollout.mp4 where ffmpeg exists; default: false)"""
-KEYS = {"run_dir", "duration", "gait_figure", "video"}
+  video        also write rollout.gif per seed (and rollout.mp4 where ffmpeg exists; default: false)
+  backend      the robot to roll the policy out on (default: the one it trained on); another one
+               writes eval_<duration>s_<backend>/ (a kinematic-trained gait run in MuJoCo: transfer)"""
+KEYS = {"run_dir", "duration", "gait_figure", "video", "backend"}
 
 
 class EvaluationError(ValueError):
@@ -117,8 +121,30 @@ def _masked(cfg) -> bool:
     return bool(OmegaConf.select(cfg, "agent.mask_null_actions", default=False))
 
 
+def _backend(cfg, backend: str | None) -> tuple[dict, str]:
+    """The rollout's backend arguments, and the suffix of its output folder ('' for the run's own)."""
+    own = (
+        backend_kwargs(cfg)
+        if OmegaConf.select(cfg, "robot.backend")
+        else {"backend": "kinematic", "physics": {}}
+    )
+    if backend is None or backend == own["backend"]:
+        return own, ""
+    if backend not in ("kinematic", "mujoco"):
+        raise EvaluationError(f"backend={backend!r} is invalid: one of ['kinematic', 'mujoco']")
+    if backend == "mujoco" and cfg.robot.name != "swimmer":
+        raise EvaluationError(
+            f"backend={backend!r} is invalid: it simulates the swimmer, not {cfg.robot.name}"
+        )
+    return {"backend": backend, "physics": {}}, f"_{backend}"
+
+
 def evaluate_run(
-    run_dir: str | Path, duration: float | None = None, gait_figure: bool = True, video: bool = False
+    run_dir: str | Path,
+    duration: float | None = None,
+    gait_figure: bool = True,
+    video: bool = False,
+    backend: str | None = None,
 ) -> list[dict]:
     run_dir = Path(run_dir)
     if duration is not None:
@@ -131,18 +157,22 @@ def evaluate_run(
     checkpoint = load_checkpoint(run_dir)
     cfg = OmegaConf.create(checkpoint["config"])
     duration = float(cfg.task.eval_duration if duration is None else duration)
+    backend_args, suffix = _backend(cfg, backend)
     network, kwargs = load_network(checkpoint)
-    rollout = greedy_rollout(network, kwargs, duration, _masked(cfg))
+    rollout = greedy_rollout(network, kwargs, duration, _masked(cfg), backend_args)
+    stick = Yardstick(kwargs, float(cfg.agent.gamma), duration)
     seeds = checkpoint["seeds"]
     results = []
     for k, (seed, directory) in enumerate(zip(seeds, seed_dirs(run_dir, seeds))):
-        out = directory / f"eval_{duration:g}s"
+        out = directory / f"eval_{duration:g}s{suffix}"
         result = {
             "robot": cfg.robot.name,
             "task": cfg.task.name,
             "seed": seed,
             "iteration": checkpoint["progress"]["iteration"],
+            "backend": backend_args["backend"],
             **displacement(rollout, k),
+            "fraction_of_optimal": stick.fraction(stick.progress(rollout, k)),
         }
         write_json(out / "metrics.json", result)
         write_rollout_csv(out / "rollout.csv", rollout, k, SnakeEnv(**kwargs).action_values)
@@ -196,7 +226,10 @@ def _evaluate_command(argv: list[str]):
     for key, value in flags.items():
         if not isinstance(value, bool):
             raise EvaluationError(f"{key}={value!r} is invalid: must be true or false")
-    results = evaluate_run(str(args["run_dir"]), args.get("duration"), flags["gait_figure"], flags["video"])
+    backend = args.get("backend")
+    results = evaluate_run(
+        str(args["run_dir"]), args.get("duration"), flags["gait_figure"], flags["video"], backend
+    )
     return results if len(results) > 1 else results[0]
 
 

@@ -15,7 +15,7 @@ from omegaconf import OmegaConf
 from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
-from .config import ConfigError, env_kwargs
+from .config import ConfigError, backend_kwargs, env_kwargs
 from .dqn import epsilon_at
 from .evaluation import (
     displacement,
@@ -68,6 +68,7 @@ class Harness:
         self.total = cfg.agent.episodes * cfg.agent.iterations_per_episode
         self.eval_duration = float(cfg.task.eval_duration)
         self.masked = bool(cfg.agent.mask_null_actions)  # evaluate the policy as it was trained
+        self.backend = backend_kwargs(cfg)  # and on the robot it was trained on
         self.yardstick = Yardstick(self.kwargs, cfg.agent.gamma, self.eval_duration, cfg.agent.reward_scale)
         self.dirs = seed_dirs(run_dir, seeds)
         self.progress = {"iteration": 0, "wall_seconds": 0.0, "episode_returns": [], "eval_history": []}
@@ -184,7 +185,9 @@ class Harness:
     def evaluate(self, iteration: int, log: bool = True):
         """Greedy rollout of every seed; displacement, its fraction of the optimal policy's, and the
         mean |Q - Q*| over the lattice."""
-        rollout = greedy_rollout(self.agent.online, self.kwargs, self.eval_duration, self.masked)
+        rollout = greedy_rollout(
+            self.agent.online, self.kwargs, self.eval_duration, self.masked, self.backend
+        )
         q_error = self.yardstick.q_error(self.agent.online)
         results = []
         for k in range(len(self.seeds)):
@@ -225,7 +228,9 @@ class Harness:
         already_logged = bool(cfg.eval_every) and total % cfg.eval_every == 0
         rollout, results = self.evaluate(total, log=not already_logged)
         steady = self.yardstick.steady_rate(
-            greedy_rollout(self.agent.online, self.kwargs, self.yardstick.long_duration, self.masked)
+            greedy_rollout(
+                self.agent.online, self.kwargs, self.yardstick.long_duration, self.masked, self.backend
+            )
         )
         a = cfg.agent
         final_epsilon = epsilon_at(

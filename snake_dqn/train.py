@@ -29,9 +29,18 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-from .config import CONFIG_DIR, AgentConfig, ConfigError, env_kwargs, register_configs, run_seeds, validate
+from .config import (
+    CONFIG_DIR,
+    AgentConfig,
+    ConfigError,
+    backend_kwargs,
+    env_kwargs,
+    register_configs,
+    run_seeds,
+    validate,
+)
 from .dqn import DQNAgent, epsilon_at
-from .envs import SnakeVectorEnv
+from .envs import make_backend_env
 from .harness import CHECKPOINT, Harness, seed_dirs  # noqa: F401  (CHECKPOINT, seed_dirs: public here)
 from .io import atomic_write
 
@@ -45,7 +54,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     seeds = run_seeds(cfg)
     torch.set_num_threads(cfg.torch_threads)
     kwargs = env_kwargs(cfg)
-    env = SnakeVectorEnv(len(seeds), max_episode_steps=None, **kwargs)
+    env = make_backend_env(len(seeds), **backend_kwargs(cfg), **kwargs)
     M, T = agent_cfg.episodes, agent_cfg.iterations_per_episode
     start_options = {"alpha": env.robot.start_shape(), "theta": 0.0} if agent_cfg.start == "fixed" else None
 

@@ -89,3 +89,54 @@ def test_bad_physics_names_the_key(physics, match):
 def test_the_wheeled_robot_is_refused_by_the_swimmer_backend():
     with pytest.raises(ValueError, match="simulates the swimmer, got robot=WheeledSnake"):
         MujocoSwimmerVectorEnv(1, robot="wheeled", t_interval=2.0)
+
+
+def _short_mujoco(extra):
+    return [
+        "robot=swimmer",
+        "task=forward",
+        "robot.backend=mujoco",
+        "agent.episodes=1",
+        "agent.iterations_per_episode=60",
+        "eval_every=60",
+        "write_gait_figure=false",
+        "task.eval_duration=40",
+        *extra,
+    ]
+
+
+def test_training_in_mujoco_seed_k_equals_the_single_run_and_evaluates_across_backends(tmp_path):
+    from hydra_utils import compose_train
+
+    from snake_dqn.evaluate import evaluate_run
+    from snake_dqn.train import train
+
+    batch = train(compose_train(_short_mujoco(["seeds=[4,5]"])), tmp_path / "batch")
+    single = train(compose_train(_short_mujoco(["seed=5"])), tmp_path / "single")
+    np.testing.assert_allclose(batch[1]["episode_returns"], single[0]["episode_returns"], rtol=1e-9)
+    assert batch[1]["eval"]["dx"] == pytest.approx(single[0]["eval"]["dx"], abs=1e-9)
+    # the same policy on the kinematic robot: its own folder, the same kind of result
+    on_kinematic = evaluate_run(tmp_path / "single", gait_figure=False, backend="kinematic")[0]
+    assert on_kinematic["backend"] == "kinematic"
+    assert (tmp_path / "single" / "eval_40s_kinematic" / "metrics.json").is_file()
+    assert on_kinematic["dx"] == pytest.approx(single[0]["eval"]["dx"], abs=0.05 * 40 / 4)
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("robot.backend=bullet", "robot.backend='bullet' is invalid: one of ['kinematic', 'mujoco']"),
+        ("+robot.physics.mass=2", "robot.physics.mass=2 is invalid: not a physics parameter"),
+        ("+robot.physics.timestep=0", "physics.timestep must be a positive number, got 0"),
+    ],
+)
+def test_bad_backend_settings_name_key_and_value(override, message):
+    from hydra_utils import compose_train
+
+    from snake_dqn.config import ConfigError, validate
+
+    overrides = [o for o in _short_mujoco([]) if not o.startswith("robot.backend")] + ["robot.backend=mujoco"]
+    with pytest.raises(
+        ConfigError, match=message.replace("[", r"\[").replace("]", r"\]").replace("(", r"\(")
+    ):
+        validate(compose_train([*overrides, override]))

@@ -175,10 +175,28 @@ class SnakeVectorEnv(VectorEnv):
         return info
 
 
+def make_backend_env(
+    num_envs: int,
+    backend: str = "kinematic",
+    physics: dict | None = None,
+    max_episode_steps=None,
+    **env_kwargs,
+) -> SnakeVectorEnv:
+    """K envs of SnakeEnv's settings whose motion is the exact kinematic step ("kinematic") or a
+    MuJoCo simulation ("mujoco", the swimmer; snake_dqn.physics, `physics` its PhysicsParams)."""
+    if backend == "kinematic":
+        return SnakeVectorEnv(num_envs, max_episode_steps=max_episode_steps, **env_kwargs)
+    if backend == "mujoco":
+        from ..physics.env import MujocoSwimmerVectorEnv
+
+        return MujocoSwimmerVectorEnv(num_envs, max_episode_steps, physics=physics, **env_kwargs)
+    raise ValueError(f"backend must be 'kinematic' or 'mujoco', got {backend!r}")
+
+
 def make_vector_env(num_envs: int, env_id: str = "snake_dqn/Swimmer-v0", **kwargs) -> SnakeVectorEnv:
     """A SnakeVectorEnv with a registered env's settings (and its TimeLimit), overridden by kwargs."""
     spec = gym.spec(env_id)
     return SnakeVectorEnv(num_envs, max_episode_steps=spec.max_episode_steps, **{**spec.kwargs, **kwargs})
 
 
-__all__ = ["SnakeVectorEnv", "make_vector_env", "sample_alpha"]
+__all__ = ["SnakeVectorEnv", "make_backend_env", "make_vector_env", "sample_alpha"]

@@ -26,20 +26,6 @@ def _mujoco():
     return mujoco
 
 
-def rft_wrench(drag: np.ndarray, angle: np.ndarray, velocity: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    """Resistive-force drag on links, (..., 6) as [force; torque] in the world frame, from the
-    links' world angles (...), centre velocities (..., 2) and angular velocities (...); `drag` is
-    (k L, k r L, k r L^3 / 12) as the kinematic swimmer's."""
-    c, s = np.cos(angle), np.sin(angle)
-    f_par = -drag[0] * (c * velocity[..., 0] + s * velocity[..., 1])
-    f_perp = -drag[1] * (-s * velocity[..., 0] + c * velocity[..., 1])
-    wrench = np.zeros(angle.shape + (6,))
-    wrench[..., 0] = c * f_par - s * f_perp
-    wrench[..., 1] = s * f_par + c * f_perp
-    wrench[..., 5] = -drag[2] * omega
-    return wrench
-
-
 class MujocoSwimmers:
     """K simulated swimmers. `pose()` (K, 3) is each reference link's centre and angle, `alpha()`
     (K, n_joints) the joint angles; `act(alpha_dot, duration)` tracks the commanded joint paths
@@ -56,6 +42,11 @@ class MujocoSwimmers:
         self._bodies = np.array([[self.model.body(b).id for b in row] for row in names])  # (K, n_links)
         self._roots = self.model.body_rootid[self._bodies]
         self._ref = self._bodies[:, robot.reference_index]
+        flat = self._bodies.reshape(-1)
+        if not np.array_equal(flat, np.arange(flat[0], flat[0] + len(flat))):
+            raise AssertionError("the swimmers' bodies are expected to be numbered consecutively")
+        self._span = slice(int(flat[0]), int(flat[0]) + len(flat))  # a view, not a copy, of every link
+        self._roots_flat = self._roots.reshape(-1)
         self._width = 3 + robot.n_joints  # qpos and qvel entries per swimmer
         self.command = np.zeros((self.n, robot.n_joints))
 
@@ -94,12 +85,21 @@ class MujocoSwimmers:
         return self._q(self.data.qpos)[:, 3:].copy()
 
     def _apply_drag(self) -> None:
-        d, bodies = self.data, self._bodies
-        cvel = d.cvel[bodies]  # (K, n, 6): [omega; v] at each tree's centre of mass, world frame
-        lever = d.xipos[bodies] - d.subtree_com[self._roots]
-        velocity = cvel[..., 3:5] + np.cross(cvel[..., :3], lever)[..., :2]
-        angle = np.arctan2(d.xmat[bodies, 3], d.xmat[bodies, 0])
-        d.xfrc_applied[bodies] = rft_wrench(self.robot._drag, angle, velocity, cvel[..., 2])
+        """RFT drag of every link from this step's velocities. Planar: each body's rotation is about z,
+        so xmat's first column is (cos, sin) of its angle; the swimmers' bodies are ids 1..K*n."""
+        d, b = self.data, self._span
+        cvel = d.cvel[b]  # [omega; v] at each tree's centre of mass, world frame
+        com = d.subtree_com[self._roots_flat]
+        rx, ry = d.xipos[b, 0] - com[:, 0], d.xipos[b, 1] - com[:, 1]
+        wz = cvel[:, 2]
+        vx, vy = cvel[:, 3] - wz * ry, cvel[:, 4] + wz * rx
+        c, s = d.xmat[b, 0], d.xmat[b, 3]
+        k_par, k_perp, k_rot = self.robot._drag
+        f_par, f_perp = -k_par * (c * vx + s * vy), -k_perp * (c * vy - s * vx)
+        wrench = d.xfrc_applied[b]
+        wrench[:, 0] = c * f_par - s * f_perp
+        wrench[:, 1] = s * f_par + c * f_perp
+        wrench[:, 5] = -k_rot * wz
 
     def act(self, alpha_dot: np.ndarray, duration: float) -> np.ndarray:
         """Hold joint velocities alpha_dot (K, n_joints) for `duration` seconds; returns the unwrapped
