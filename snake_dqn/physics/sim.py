@@ -46,7 +46,7 @@ class MujocoSwimmers:
         if not np.array_equal(flat, np.arange(flat[0], flat[0] + len(flat))):
             raise AssertionError("the swimmers' bodies are expected to be numbered consecutively")
         self._span = slice(int(flat[0]), int(flat[0]) + len(flat))  # a view, not a copy, of every link
-        self._roots_flat = self._roots.reshape(-1)
+        self._views()
         self._width = 3 + robot.n_joints  # qpos and qvel entries per swimmer
         self.command = np.zeros((self.n, robot.n_joints))
 
@@ -84,22 +84,32 @@ class MujocoSwimmers:
     def alpha(self) -> np.ndarray:
         return self._q(self.data.qpos)[:, 3:].copy()
 
+    def _views(self) -> None:
+        """(K, n_links, .) views of the MjData buffers the drag reads and writes (they never move)."""
+        d, b, k = self.data, self._span, self.n
+        shape = (k, self.robot.n_links)
+        self._cvel = d.cvel[b].reshape(*shape, 6)
+        self._xipos = d.xipos[b].reshape(*shape, 3)
+        self._xmat = d.xmat[b].reshape(*shape, 9)
+        self._xfrc = d.xfrc_applied[b].reshape(*shape, 6)
+        self._com = d.subtree_com[b].reshape(*shape, 3)[:, :1]  # each tree's root: the whole swimmer
+        self._ctrl = d.ctrl.reshape(k, self.robot.n_joints, 2)
+
     def _apply_drag(self) -> None:
         """RFT drag of every link from this step's velocities. Planar: each body's rotation is about z,
-        so xmat's first column is (cos, sin) of its angle; the swimmers' bodies are ids 1..K*n."""
-        d, b = self.data, self._span
-        cvel = d.cvel[b]  # [omega; v] at each tree's centre of mass, world frame
-        com = d.subtree_com[self._roots_flat]
-        rx, ry = d.xipos[b, 0] - com[:, 0], d.xipos[b, 1] - com[:, 1]
-        wz = cvel[:, 2]
-        vx, vy = cvel[:, 3] - wz * ry, cvel[:, 4] + wz * rx
-        c, s = d.xmat[b, 0], d.xmat[b, 3]
+        so xmat's first column is (cos, sin) of its angle."""
+        cvel, xmat, xfrc = self._cvel, self._xmat, self._xfrc
+        lever = self._xipos - self._com
+        wz = cvel[..., 2]
+        vx = cvel[..., 3] - wz * lever[..., 1]
+        vy = cvel[..., 4] + wz * lever[..., 0]
+        c, s = xmat[..., 0], xmat[..., 3]
         k_par, k_perp, k_rot = self.robot._drag
-        f_par, f_perp = -k_par * (c * vx + s * vy), -k_perp * (c * vy - s * vx)
-        wrench = d.xfrc_applied[b]
-        wrench[:, 0] = c * f_par - s * f_perp
-        wrench[:, 1] = s * f_par + c * f_perp
-        wrench[:, 5] = -k_rot * wz
+        f_par = -k_par * (c * vx + s * vy)
+        f_perp = -k_perp * (c * vy - s * vx)
+        xfrc[..., 0] = c * f_par - s * f_perp
+        xfrc[..., 1] = s * f_par + c * f_perp
+        xfrc[..., 5] = -k_rot * wz
 
     def act(self, alpha_dot: np.ndarray, duration: float) -> np.ndarray:
         """Hold joint velocities alpha_dot (K, n_joints) for `duration` seconds; returns the unwrapped
@@ -107,22 +117,23 @@ class MujocoSwimmers:
         mj, m, d = self._mj, self.model, self.data
         lower, upper = self.robot.joint_limits[:, 0], self.robot.joint_limits[:, 1]
         alpha_dot = np.asarray(alpha_dot, dtype=float).reshape(self.n, -1)
-        start = self.command
         steps = max(1, int(round(duration / m.opt.timestep)))
-        dt = duration / steps
-        ctrl = d.ctrl.reshape(self.n, self.robot.n_joints, 2)
+        times = (np.arange(1, steps + 1) * (duration / steps))[:, None, None]
+        # the commanded joint path of every step: position, and velocity while inside the limits
+        targets = np.minimum(np.maximum(self.command + alpha_dot * times, lower), upper)
+        velocities = np.where((targets > lower) & (targets < upper), alpha_dot, 0.0)
+        ctrl = self._ctrl
         previous = self.pose()[:, 2]
         turned = np.zeros(self.n)
-        for n in range(1, steps + 1):
+        for n in range(steps):
             mj.mj_step1(m, d)
             self._apply_drag()
-            target = np.minimum(np.maximum(start + alpha_dot * (n * dt), lower), upper)
-            ctrl[..., 0] = target
-            ctrl[..., 1] = np.where((target > lower) & (target < upper), alpha_dot, 0.0)
+            ctrl[..., 0] = targets[n]
+            ctrl[..., 1] = velocities[n]
             mj.mj_step2(m, d)
-            if n % 16 == 0 or n == steps:  # no reference link turns by pi in 16 steps
+            if (n + 1) % 16 == 0 or n + 1 == steps:  # no reference link turns by pi in 16 steps
                 theta = self.pose()[:, 2]
                 turned += wrap_angle(theta - previous)
                 previous = theta
-        self.command = np.minimum(np.maximum(start + alpha_dot * duration, lower), upper)
+        self.command = targets[-1]
         return turned
