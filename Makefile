@@ -47,6 +47,14 @@ physics: install  ## MuJoCo as the physical swimmer: validation, the reliable co
 		mujoco=results/physics/runs/mujoco out=results/physics || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/physics/validation.md, transfer.md"
 
+nlink: install  ## 4- and 5-link swimmers, forward and rotate_left, the nlink variant on 10 held-out seeds: results/nlink/
+	@start=$$(date +%s); rm -rf results/nlink/runs; \
+	$(BIN)/python -m snake_dqn.train +experiment=nlink || echo "!! some nlink jobs failed"; \
+	$(BIN)/python -m snake_dqn.report study --runs results/nlink/runs --out results/nlink \
+		--title "More joints: the nlink variant on held-out seeds 100-109" || exit 1; \
+	$(BIN)/python -m snake_dqn.report gaits --runs results/nlink/runs --out results/nlink || exit 1; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/nlink/study.md, gaits.md, gaits.png"
+
 test-cluster: install  ## one-node SLURM here (root; installs slurm-wlm, munge if missing), a real two-job sweep through hydra/launcher=slurm, then stops its daemons
 	experiments/test_cluster.sh
 

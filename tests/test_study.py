@@ -64,3 +64,33 @@ def test_the_report_keeps_going_names_what_failed_and_says_so(tmp_path):
     assert len(rows) == 1 + 4
     with pytest.raises(SystemExit, match="some jobs failed"):
         report_main(["study", "--runs", str(runs), "--out", str(tmp_path / "again")])
+
+
+def test_gaits_report_draws_the_best_seed_of_every_job_any_number_of_links(tmp_path):
+    from hydra_utils import compose_train
+
+    from snake_dqn.train import train
+
+    runs = tmp_path / "runs"
+    for n_links in (3, 4):
+        cfg = compose_train(
+            [
+                "robot=swimmer",
+                "task=forward",
+                f"robot.params.n_links={n_links}",
+                "seeds=[0,1]",
+                "agent.episodes=1",
+                "agent.iterations_per_episode=60",
+                "eval_every=60",
+                "write_gait_figure=false",
+                "task.eval_duration=40",
+            ]
+        )
+        job = runs / f"n{n_links}"
+        train(cfg, job)
+        (job / ".hydra").mkdir()
+        (job / ".hydra" / "config.yaml").write_text(OmegaConf.to_yaml(cfg))
+    report_main(["gaits", "--runs", str(runs), "--out", str(tmp_path / "out")])
+    text = (tmp_path / "out" / "gaits.md").read_text()
+    assert "| n3 | 3 | forward | 2 |" in text and "| n4 | 4 | forward | 2 |" in text
+    assert (tmp_path / "out" / "gaits.png").stat().st_size > 10_000

@@ -2,7 +2,7 @@
 # More joints (robot.params.n_links 4 or 5: 26 or 80 actions, lattices of 27 or 81 joint states): the
 # reliable config with the changes measured on 4-link swimmer forward, seeds 0-7 (README, "More
 # joints"; median fraction of the optimal policy / seeds >= 0.9):
-#   reliable as it is, 5,000 iterations:                             0.23 / 0 of 10
+#   reliable as it is, 5,000 iterations (seeds 0-9):                  0.23 / 0 of 10
 #   agent.episodes 40 (20,000 iterations), agent.memory_size 20000,
 #     agent.epsilon_decay 0.99988 (epsilon reaches 0.1 near 19,000):  0.68 / 4 of 8
 #   + agent.mask_null_actions (the failures sat on an action that
