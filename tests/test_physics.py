@@ -140,3 +140,27 @@ def test_bad_backend_settings_name_key_and_value(override, message):
         ConfigError, match=message.replace("[", r"\[").replace("]", r"\]").replace("(", r"\(")
     ):
         validate(compose_train([*overrides, override]))
+
+
+def test_transfer_table_evaluates_kinematic_gaits_in_mujoco(tmp_path):
+    from hydra_utils import compose_train
+    from omegaconf import OmegaConf
+
+    from snake_dqn.physics.transfer import main as transfer_main
+    from snake_dqn.train import train
+
+    for backend in ("kinematic", "mujoco"):
+        cfg = compose_train([o for o in _short_mujoco(["seeds=[0,1]"]) if "backend" not in o])
+        cfg.robot.backend = backend
+        job = tmp_path / backend / "swimmer-forward"
+        train(cfg, job)
+        (job / ".hydra").mkdir()
+        (job / ".hydra" / "config.yaml").write_text(OmegaConf.to_yaml(cfg))
+    transfer_main([f"kinematic={tmp_path / 'kinematic'}", f"mujoco={tmp_path / 'mujoco'}", f"out={tmp_path}"])
+    row = next(
+        line for line in (tmp_path / "transfer.md").read_text().splitlines() if line.startswith("| forward")
+    )
+    assert row.count("/") == 3 and "| 2 |" in row  # three cells of two seeds each
+    assert (
+        tmp_path / "kinematic" / "swimmer-forward" / "seed_0" / "eval_40s_mujoco" / "metrics.json"
+    ).is_file()

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..envs import TASKS
 from ..report.statistics import bootstrap_iqm, iqm
 from ..report.tables import fmt_fixed, markdown_table, write_markdown
 
@@ -62,7 +63,9 @@ def transfer_table(kinematic: Path, mujoco: Path | None) -> list[list]:
     rng = np.random.default_rng(0)
     trained_mujoco = _jobs(mujoco) if mujoco is not None and Path(mujoco).is_dir() else {}
     rows = []
-    for task, job in _jobs(kinematic).items():
+    trained_kinematic = _jobs(kinematic)
+    for task in [t for t in TASKS if t in trained_kinematic]:
+        job = trained_kinematic[task]
         own = _fractions_of(job)
         moved = [r["fraction_of_optimal"] for r in evaluate_run(job, gait_figure=False, backend="mujoco")]
         native = _fractions_of(trained_mujoco[task]) if task in trained_mujoco else []
