@@ -31,7 +31,16 @@ CHECKPOINT = "checkpoint.pt"
 
 
 def peak_memory_mb() -> float:
-    """This process's peak resident memory so far, in MB (shared by every seed it trains)."""
+    """This process's peak resident memory so far, in MB (shared by every seed it trains). On Linux
+    the high-water mark of its own address space (VmHWM): getrusage's ru_maxrss survives execve, so a
+    run started from a large process (a bench, a notebook) would report its parent's peak."""
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("VmHWM:"):
+                    return float(line.split()[1]) / 1024  # kB
+    except OSError:
+        pass
     import resource
 
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss

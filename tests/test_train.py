@@ -354,3 +354,21 @@ def test_help_documents_every_key_of_the_schema():
     for key in ("agent.double", "agent.symmetry", "robot.t_interval", "n_seeds"):
         assert f"  {key} " in shown.stdout and docs[key] in shown.stdout
     assert "agent.episodes x agent.iterations_per_episode" in shown.stdout
+
+
+def test_peak_memory_is_the_process_own_not_a_large_parents():
+    """getrusage's ru_maxrss survives fork and execve: a run started from a large process (the bench)
+    read its parent's peak. The harness reads the process's own high-water mark."""
+    import subprocess
+    import sys
+
+    from snake_dqn.harness import peak_memory_mb
+
+    ballast = np.ones(400 * 2**20 // 8)  # this process: 400 MB more than the child will ever use
+    ballast[::4096] = 2.0  # touch every page
+    code = "from snake_dqn.harness import peak_memory_mb; print(peak_memory_mb())"
+    child = float(
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    )
+    assert child < peak_memory_mb() - 300
+    del ballast
