@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code test-cluster navigate physics nlink clean
+.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code test-cluster navigate physics nlink robustness clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -46,6 +46,11 @@ physics: install  ## MuJoCo as the physical swimmer: validation, the reliable co
 	$(BIN)/python -m snake_dqn.physics.transfer kinematic=results/physics/runs/kinematic \
 		mujoco=results/physics/runs/mujoco out=results/physics || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/physics/validation.md, transfer.md"
+
+robustness: install  ## robustness curves of the reliable gaits (swimmer forward, rotate_left, wheeled forward; after make reproduce-reliable): results/robustness/
+	@test -d results/reliable/runs/swimmer-forward || { echo "run make reproduce-reliable first"; exit 1; }
+	$(BIN)/python -m snake_dqn.perturb out=results/robustness \
+		run_dirs=[results/reliable/runs/swimmer-forward,results/reliable/runs/swimmer-rotate_left,results/reliable/runs/wheeled-forward]
 
 nlink: install  ## 4- and 5-link swimmers, forward and rotate_left, the nlink variant on 10 held-out seeds: results/nlink/
 	@start=$$(date +%s); rm -rf results/nlink/runs; \

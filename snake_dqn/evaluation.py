@@ -14,16 +14,23 @@ from .io import atomic_write
 
 
 def rollout(
-    policy, n_seeds: int, env_kwargs: dict, duration: float, backend: dict | None = None
+    policy, n_seeds: int, env_kwargs: dict, duration: float, backend: dict | None = None, perturbation=None
 ) -> dict[str, np.ndarray]:
     """Roll `policy(obs, env) -> actions (K,)` out for `duration` seconds in K copies of the env from the
     robot's `start_shape()` (wheeled (-pi/4, pi/4), swimmer all joints 0, as the released code) and
     theta = 0.
 
-    `backend`: make_backend_env's backend and physics (None: the exact kinematic step).
+    `backend`: make_backend_env's backend and physics (None: the exact kinematic step);
+    `perturbation`: a snake_dqn.perturb.Perturbation of the robot the policy runs on (None: exact).
     Returns arrays with a leading seed axis: t (n+1,), x, y, theta (unwrapped), alpha (K, n+1, n_joints),
     action (K, n+1; -1 at t = 0), rejected (K, n+1) and reward (K, n+1; 0 at t = 0)."""
-    env = make_backend_env(n_seeds, **(backend or {}), **env_kwargs)
+    if perturbation is not None and not perturbation.exact:
+        from .perturb import PerturbedVectorEnv, perturbed_kwargs
+
+        base = make_backend_env(n_seeds, **(backend or {}), **perturbed_kwargs(env_kwargs, perturbation))
+        env = PerturbedVectorEnv(base, perturbation, seed=0)
+    else:
+        env = make_backend_env(n_seeds, **(backend or {}), **env_kwargs)
     n_steps = max(1, int(round(duration / env.t_interval)))
     obs, info = env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.0})
     record = {key: [info[key]] for key in ("x", "y", "theta_unwrapped", "rejected")}
@@ -44,7 +51,12 @@ def rollout(
 
 
 def greedy_rollout(
-    network: QNetwork | FastQ, env_kwargs: dict, duration: float, masked: bool = False, backend=None
+    network: QNetwork | FastQ,
+    env_kwargs: dict,
+    duration: float,
+    masked: bool = False,
+    backend=None,
+    perturbation=None,
 ) -> dict[str, np.ndarray]:
     """Every seed's greedy policy (argmax_a Q; with `masked`, over the actions that move the joints,
     as agent.mask_null_actions trains it) rolled out by `rollout`."""
@@ -54,7 +66,7 @@ def greedy_rollout(
     def policy(obs, env):
         return greedy_actions(network, obs, env.action_masks() if masked else None)
 
-    return rollout(policy, k, env_kwargs, duration, backend)
+    return rollout(policy, k, env_kwargs, duration, backend, perturbation)
 
 
 def displacement(rollout: dict, seed_index: int) -> dict[str, float]:

@@ -56,6 +56,9 @@ class SnakeVectorEnv(VectorEnv):
         self._all_envs = np.ones(n, dtype=bool)
         self._all_envs.flags.writeable = False
         self._generators = [seeding.np_random()[0] for _ in range(n)]
+        #: None, or a function from the commanded joint velocities (K, n_joints) to the executed ones:
+        #: the seam a perturbation wrapper (snake_dqn.perturb) uses, on either backend
+        self.velocity_hook = None
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         if seed is None or isinstance(seed, (int, np.integer)):
@@ -85,7 +88,10 @@ class SnakeVectorEnv(VectorEnv):
                 f"actions must be {self.num_envs} integers in [0, {len(self.action_values)}), got {actions!r}"
             )
         resetting = self._autoreset.copy()
-        result = self._advance(self.action_values[actions])
+        alpha_dot = self.action_values[actions]
+        if self.velocity_hook is not None:  # what the joints execute (snake_dqn.perturb)
+            alpha_dot = self.velocity_hook(alpha_dot)
+        result = self._advance(alpha_dot)
         dx = result.pose[:, 0] - self.pose[:, 0]
         rewards = self.reward_fn(dx, result.dtheta, result.pose[:, 2])
         self.pose, self.alpha = result.pose, result.alpha
