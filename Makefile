@@ -47,10 +47,14 @@ physics: install  ## MuJoCo as the physical swimmer: validation, the reliable co
 		mujoco=results/physics/runs/mujoco out=results/physics || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/physics/validation.md, transfer.md"
 
-robustness: install  ## robustness curves of the reliable gaits (swimmer forward, rotate_left, wheeled forward; after make reproduce-reliable): results/robustness/
+robustness: install  ## robustness curves of the reliable gaits (after make reproduce-reliable) beside domain-randomised training (+experiment=randomized): results/robustness/
 	@test -d results/reliable/runs/swimmer-forward || { echo "run make reproduce-reliable first"; exit 1; }
+	@start=$$(date +%s); rm -rf results/robustness/randomized; \
+	$(BIN)/python -m snake_dqn.train +experiment=randomized || echo "!! some randomized jobs failed"; \
 	$(BIN)/python -m snake_dqn.perturb out=results/robustness \
-		run_dirs=[results/reliable/runs/swimmer-forward,results/reliable/runs/swimmer-rotate_left,results/reliable/runs/wheeled-forward]
+		run_dirs=[results/reliable/runs/swimmer-forward,results/reliable/runs/swimmer-rotate_left,results/reliable/runs/wheeled-forward,results/robustness/randomized/swimmer-forward,results/robustness/randomized/swimmer-rotate_left,results/robustness/randomized/wheeled-forward] \
+		|| exit 1; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/robustness/robustness.md, robustness.png"
 
 nlink: install  ## 4- and 5-link swimmers, forward and rotate_left, the nlink variant on 10 held-out seeds: results/nlink/
 	@start=$$(date +%s); rm -rf results/nlink/runs; \

@@ -36,6 +36,13 @@ class RobotConfig:
     #: the MuJoCo model's parameters (snake_dqn.physics.PhysicsParams: link_mass, link_radius,
     #: timestep, servo_kp, servo_kv, torque_limit)
     physics: dict[str, Any] = field(default_factory=dict)
+    #: the robot perturbed during training (snake_dqn.perturb.Perturbation's fields: velocity_scale,
+    #: velocity_noise, latency, angle_quantum, pose_noise, drag_ratio_error, link_length_error);
+    #: evaluations stay on the exact robot
+    perturbation: dict[str, Any] = field(default_factory=dict)
+    #: domain randomisation: {name: [low, high]} drawn per seed at every episode's start, for
+    #: velocity_scale, velocity_noise, angle_quantum, pose_noise
+    randomize: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -339,6 +346,7 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
     except (TypeError, ValueError) as error:
         raise ConfigError(f"robot/task/agent settings rejected by the environment: {error}") from error
     _validate_backend(r)
+    _validate_perturbation(r)
     from .symmetry import check_symmetry
 
     for name in a.symmetry:
@@ -374,6 +382,23 @@ def _validate_backend(r) -> None:
         import mujoco  # noqa: F401
     except ImportError:
         _require(False, "robot.backend", r.backend, "needs MuJoCo: pip install -e '.[physics]'")
+
+
+def _validate_perturbation(r) -> None:
+    from .perturb import check_ranges, make_perturbation, perturbed_kwargs
+
+    try:
+        perturbation = make_perturbation(_plain(r.perturbation))
+        perturbation.check(float(r.t_interval))
+        perturbed_kwargs({"robot": r.name, "robot_kwargs": {}}, perturbation)
+        check_ranges(_plain(r.randomize), float(r.t_interval))
+    except (TypeError, ValueError) as error:
+        raise ConfigError(f"robot.{error}") from None
+
+
+def perturbed(cfg) -> bool:
+    """Whether a run trains on a perturbed or randomised robot."""
+    return bool(_plain(cfg.robot.perturbation)) or bool(_plain(cfg.robot.randomize))
 
 
 def backend_kwargs(cfg) -> dict[str, Any]:

@@ -93,14 +93,49 @@ def perturbed_kwargs(env_kwargs: dict, perturbation: Perturbation) -> dict:
     return {**env_kwargs, "robot_kwargs": robot_kwargs}
 
 
+#: what domain randomisation may draw per copy and episode (the others change the robot or the timing)
+RANDOMIZABLE = ("velocity_scale", "velocity_noise", "angle_quantum", "pose_noise")
+
+
+def check_ranges(randomize: dict, t_interval: float) -> dict[str, tuple[float, float]]:
+    """{name: (low, high)} for domain randomisation; ValueError naming the key and the value."""
+    ranges = {}
+    for name, bounds in dict(randomize or {}).items():
+        if name not in RANDOMIZABLE:
+            raise ValueError(f"randomize.{name}={bounds!r} is invalid: randomisable are {list(RANDOMIZABLE)}")
+        try:
+            low, high = (float(v) for v in bounds)
+        except (TypeError, ValueError):
+            raise ValueError(f"randomize.{name}={bounds!r} is invalid: must be [low, high]") from None
+        if not low <= high:
+            raise ValueError(f"randomize.{name}={bounds!r} is invalid: must be [low, high] with low <= high")
+        for value in (low, high):
+            try:
+                Perturbation(**{name: value}).check(t_interval)
+            except ValueError as error:
+                reason = str(error).split(" is invalid: ", 1)[-1]
+                raise ValueError(f"randomize.{name}={bounds!r} is invalid: {value!r} {reason}") from None
+        ranges[name] = (low, high)
+    return ranges
+
+
 class PerturbedVectorEnv:
     """A vector env whose joints, sensors and timing are perturbed; every other attribute is the
-    wrapped env's (robot, action_values, alpha, pose, get_state, ...)."""
+    wrapped env's (robot, action_values, alpha, pose, get_state, ...). Each copy k draws from its own
+    generator (seeded by seeds[k]), so copy k of K is the one-copy wrapper with that seed. With
+    `randomize` ({name: (low, high)}), every reset draws those parameters anew per copy, uniformly."""
 
-    def __init__(self, env, perturbation: Perturbation, seed: int = 0):
+    def __init__(
+        self, env, perturbation: Perturbation, seed: int | list[int] = 0, randomize: dict | None = None
+    ):
         perturbation.check(env.t_interval)
         self.env, self.perturbation = env, perturbation
-        self.rng = np.random.default_rng([int(seed), 0x9E27])
+        self.ranges = check_ranges(randomize, env.t_interval)
+        n = env.num_envs
+        seeds = [int(seed) + k for k in range(n)] if isinstance(seed, (int, np.integer)) else list(seed)
+        self.rngs = [np.random.default_rng([s, 0x9E27]) for s in seeds]
+        #: the per-copy values of the randomisable parameters (fixed, or drawn at each reset)
+        self.values = {name: np.full(n, float(getattr(perturbation, name))) for name in RANDOMIZABLE}
         self._delay = int(round(perturbation.latency / env.t_interval))
         self._queue: list[np.ndarray] = []
         self._a_max = float(np.abs(env.action_values).max())
@@ -109,38 +144,62 @@ class PerturbedVectorEnv:
     def __getattr__(self, name):
         return getattr(self.env, name)
 
+    def _normal(self, sigma: np.ndarray, size: int) -> np.ndarray:
+        """(K, size) draws, copy k from its own generator, only where its sigma is not 0."""
+        out = np.zeros((len(sigma), size))
+        for k in np.flatnonzero(sigma):
+            out[k] = self.rngs[k].normal(0.0, sigma[k], size)
+        return out
+
     def _executed(self, commanded: np.ndarray) -> np.ndarray:
-        p = self.perturbation
         if self._delay:
             self._queue.append(commanded)
             commanded = self._queue.pop(0) if len(self._queue) > self._delay else np.zeros_like(commanded)
-        executed = commanded * p.velocity_scale
-        if p.velocity_noise:
-            executed = executed + self.rng.normal(0.0, p.velocity_noise * self._a_max, executed.shape)
-        return executed
+        executed = commanded * self.values["velocity_scale"][:, None]
+        return executed + self._normal(self.values["velocity_noise"] * self._a_max, executed.shape[1])
 
     def _observe(self, obs: np.ndarray) -> np.ndarray:
-        p, n = self.perturbation, self.env.robot.n_joints
+        n = self.env.robot.n_joints
         obs = np.array(obs, dtype=np.float32)
-        if p.angle_quantum:
-            obs[:, :n] = np.round(obs[:, :n] / p.angle_quantum) * p.angle_quantum
-        if p.pose_noise and obs.shape[1] > n:
-            obs[:, n] += self.rng.normal(0.0, p.pose_noise, len(obs)).astype(np.float32)
+        quantum = self.values["angle_quantum"]
+        if quantum.any():
+            q = np.where(quantum > 0, quantum, 1.0)[:, None]
+            obs[:, :n] = np.where(quantum[:, None] > 0, np.round(obs[:, :n] / q) * q, obs[:, :n])
+        if obs.shape[1] > n:
+            obs[:, n] += self._normal(self.values["pose_noise"], 1)[:, 0].astype(np.float32)
         return obs
 
     def reset(self, **kwargs):
         self._queue = []
+        for name, (low, high) in self.ranges.items():
+            self.values[name] = np.array([rng.uniform(low, high) for rng in self.rngs])
         obs, info = self.env.reset(**kwargs)
         return self._observe(obs), info
 
     def step(self, actions):
         obs, rewards, terminated, truncated, info = self.env.step(actions)
-        if self.perturbation.pose_noise:  # the reward as the camera measures the motion
-            sigma, k = self.perturbation.pose_noise, len(rewards)
-            dx = info["dx"] + self.rng.normal(0.0, sigma, k)
-            dtheta = info["dtheta"] + self.rng.normal(0.0, sigma, k)
-            rewards = self.env.reward_fn(dx, dtheta, info["theta"] + self.rng.normal(0.0, sigma, k))
+        sigma = self.values["pose_noise"]
+        if sigma.any():  # the reward as the camera measures the motion
+            noise = self._normal(sigma, 3)
+            rewards = self.env.reward_fn(
+                info["dx"] + noise[:, 0], info["dtheta"] + noise[:, 1], info["theta"] + noise[:, 2]
+            )
         return self._observe(obs), rewards, terminated, truncated, info
+
+    def get_state(self) -> dict:
+        return {
+            "env": self.env.get_state(),
+            "rngs": [rng.bit_generator.state for rng in self.rngs],
+            "values": {k: v.copy() for k, v in self.values.items()},
+            "queue": [q.copy() for q in self._queue],
+        }
+
+    def set_state(self, state: dict) -> None:
+        self.env.set_state(state["env"])
+        for rng, s in zip(self.rngs, state["rngs"]):
+            rng.bit_generator.state = s
+        self.values = {k: np.asarray(v).copy() for k, v in state["values"].items()}
+        self._queue = [np.asarray(q).copy() for q in state["queue"]]
 
 
 # ------------------------------------------------------------------------------ robustness curves
@@ -199,6 +258,7 @@ def robustness_rows(run_dir) -> list[dict]:
             own_fractions = [own.fraction(own.progress(rollout, k)) for k in seeds]
             rows.append(
                 {
+                    "config": str(cfg.get("tag") or "default"),
                     "robot": cfg.robot.name,
                     "task": cfg.task.name,
                     "perturbation": name,
@@ -218,6 +278,10 @@ Robustness curves: every seed of each run's greedy policy under each perturbatio
 snake_dqn.perturb.SWEEPS, as fractions of the exact robot's optimal policy: robustness.md, .csv, .png."""
 
 
+def _label(row: dict) -> str:
+    return f"{row['config']}: {row['robot']} {row['task']}"
+
+
 def _plot(rows: list[dict], path_stem) -> list:
     from .report.figures import plt, save
 
@@ -226,9 +290,9 @@ def _plot(rows: list[dict], path_stem) -> list:
         1, len(names), figsize=(2.6 * len(names), 2.8), squeeze=False, constrained_layout=True
     )
     for ax, name in zip(axes[0], names):
-        for label in dict.fromkeys(f"{r['robot']} {r['task']}" for r in rows):
+        for label in dict.fromkeys(_label(r) for r in rows):
             mine = sorted(
-                (r for r in rows if r["perturbation"] == name and f"{r['robot']} {r['task']}" == label),
+                (r for r in rows if r["perturbation"] == name and _label(r) == label),
                 key=lambda r: r["value"],
             )
             if mine:
@@ -260,7 +324,17 @@ def _run(argv: list[str]) -> dict:
     out = Path(args.get("out", "results/robustness"))
     rows = [row for run_dir in run_dirs for row in robustness_rows(run_dir)]
     out.mkdir(parents=True, exist_ok=True)
-    header = ["robot", "task", "perturbation", "value", "seeds", "iqm", "share_0.9", "iqm_of_own_optimum"]
+    header = [
+        "config",
+        "robot",
+        "task",
+        "perturbation",
+        "value",
+        "seeds",
+        "iqm",
+        "share_0.9",
+        "iqm_of_own_optimum",
+    ]
     table = [[r[h] for h in header] for r in rows]
     write_csv(
         out / "robustness.csv",

@@ -35,6 +35,7 @@ from .config import (
     ConfigError,
     backend_kwargs,
     env_kwargs,
+    perturbed,
     register_configs,
     run_seeds,
     validate,
@@ -54,7 +55,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     seeds = run_seeds(cfg)
     torch.set_num_threads(cfg.torch_threads)
     kwargs = env_kwargs(cfg)
-    env = make_backend_env(len(seeds), **backend_kwargs(cfg), **kwargs)
+    env = training_env(cfg, seeds, kwargs)
     M, T = agent_cfg.episodes, agent_cfg.iterations_per_episode
     start_options = {"alpha": env.robot.start_shape(), "theta": 0.0} if agent_cfg.start == "fixed" else None
 
@@ -93,6 +94,18 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
             harness.after_iteration(t + 1, epsilon, obs, episode_return, episode_end=i == T - 1)
         agent.end_episode()
     return harness.finish()
+
+
+def training_env(cfg, seeds: list[int], kwargs: dict):
+    """The K copies the seeds train on: the robot of robot.backend, perturbed or randomised when
+    robot.perturbation or robot.randomize say so (snake_dqn.perturb)."""
+    if not perturbed(cfg):
+        return make_backend_env(len(seeds), **backend_kwargs(cfg), **kwargs)
+    from .perturb import PerturbedVectorEnv, make_perturbation, perturbed_kwargs
+
+    perturbation = make_perturbation(OmegaConf.to_container(cfg.robot.perturbation))
+    base = make_backend_env(len(seeds), **backend_kwargs(cfg), **perturbed_kwargs(kwargs, perturbation))
+    return PerturbedVectorEnv(base, perturbation, seeds, OmegaConf.to_container(cfg.robot.randomize))
 
 
 register_configs()

@@ -107,3 +107,51 @@ def test_the_same_wrapper_perturbs_the_mujoco_swimmer():
     np.testing.assert_allclose(info["dx"], 0.0, atol=1e-9)
     _, _, _, _, info = env.step(np.array([0, 7]))
     assert np.abs(info["dx"]).min() > 0.05  # now the first actions run
+
+
+def _short(extra):
+    return [
+        "robot=swimmer",
+        "task=forward",
+        "agent.episodes=2",
+        "agent.iterations_per_episode=40",
+        "eval_every=40",
+        "write_gait_figure=false",
+        "task.eval_duration=40",
+        *extra,
+    ]
+
+
+def test_training_on_a_randomised_robot_keeps_seed_k_equal_to_the_single_run(tmp_path):
+    from hydra_utils import compose_train
+
+    from snake_dqn.train import train
+
+    options = ["+variant=randomized", "+robot.perturbation.latency=4.0"]
+    batch = train(compose_train(_short(["seeds=[4,5]", *options])), tmp_path / "batch")
+    single = train(compose_train(_short(["seed=5", *options])), tmp_path / "single")
+    exact = train(compose_train(_short(["seed=5", "+variant=reliable"])), tmp_path / "exact")
+    np.testing.assert_allclose(batch[1]["episode_returns"], single[0]["episode_returns"], rtol=1e-9)
+    assert batch[1]["eval"]["dx"] == pytest.approx(single[0]["eval"]["dx"], abs=1e-9)
+    assert not np.allclose(single[0]["episode_returns"], exact[0]["episode_returns"])  # it was perturbed
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("+robot.randomize.latency=[0,4]", "robot.randomize.latency=[0, 4] is invalid: randomisable are"),
+        ("+robot.randomize.velocity_scale=[1.2,0.8]", "is invalid: must be [low, high] with low <= high"),
+        (
+            "+robot.randomize.velocity_noise=[-1,0.2]",
+            "robot.randomize.velocity_noise=[-1, 0.2] is invalid: -1.0 must",
+        ),
+        ("+robot.perturbation.latency=1.0", "robot.perturbation.latency=1.0 is invalid: must be a multiple"),
+    ],
+)
+def test_bad_training_perturbations_name_key_and_value(override, message):
+    from hydra_utils import compose_train
+
+    from snake_dqn.config import ConfigError, validate
+
+    with pytest.raises(ConfigError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        validate(compose_train(_short([override])))
