@@ -1,0 +1,110 @@
+"""The learned swimmer gait on Gymnasium's own Swimmer-v5, an environment this package did not write.
+
+    .venv/bin/python experiments/swimmer_v5.py [--run results/reliable/runs/swimmer-forward]
+                                               [--out results/swimmer_v5]
+
+Swimmer-v5's actions are joint torques (gear 150, control in [-1, 1]); its reward is the torso's
+x velocity minus 1e-4 |u|^2 per 0.04 s step, 1,000 steps. The gait is the loop of joint states the
+run's best seed settles into (by steady_fraction), played as straight strokes between its corners
+and tracked by a PD controller on the joints (kp 300, kd 10, clipped to the torque range). Swimmer-v5
+draws its chain toward -x and rewards +x, and its drag is MuJoCo's fluid model, not RFT, so two
+things are chosen on seeds 0-9: the loop's direction (as learned, or reversed: the backward gait,
+§5.1) and the stroke duration; the return is reported on seeds 10-19, never looked at while choosing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from snake_dqn.report.analysis import learned_cycle
+from snake_dqn.report.jobs import load_job
+
+STROKES = (0.08, 0.12, 0.2, 0.4, 0.8, 1.6, 3.2)  #: seconds per stroke tried on the choosing seeds
+KP, KD = 300.0, 10.0
+
+
+def loop_corners(
+    start: np.ndarray, velocities: np.ndarray, t_interval: float, limits: np.ndarray
+) -> np.ndarray:
+    """The loop's joint states, one per stroke end: (N, n_joints), the last equal to `start`."""
+    corners, alpha = [], np.asarray(start, dtype=float)
+    for v in velocities:
+        alpha = np.clip(alpha + v * t_interval, limits[:, 0], limits[:, 1])
+        corners.append(alpha)
+    return np.array(corners)
+
+
+def play(corners: np.ndarray, stroke: float, seed: int, steps: int = 1000) -> float:
+    """Episodic return of Swimmer-v5 tracking the loop: first a stroke from the reset shape to the
+    loop's last corner (its start), then the loop, round and round."""
+    env = gym.make("Swimmer-v5")
+    env.reset(seed=seed)
+    sim = env.unwrapped
+    q0 = sim.data.qpos[3:5].copy()
+    path = np.vstack([q0, np.tile(np.vstack([corners[-1:], corners]), (steps, 1))])
+    gear = sim.model.actuator_gear[:, 0]
+    total = 0.0
+    for i in range(steps):
+        t = i * sim.dt
+        k, frac = int(t // stroke), (t % stroke) / stroke
+        a, b = path[k], path[k + 1]
+        target, velocity = a + (b - a) * frac, (b - a) / stroke
+        q, qd = sim.data.qpos[3:5], sim.data.qvel[3:5]
+        action = np.clip((KP * (target - q) + KD * (velocity - qd)) / gear, -1.0, 1.0)
+        _, reward, terminated, truncated, _ = env.step(action)
+        total += reward
+        if terminated or truncated:
+            break
+    env.close()
+    return float(total)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--run", type=Path, default=Path("results/reliable/runs/swimmer-forward"))
+    parser.add_argument("--out", type=Path, default=Path("results/swimmer_v5"))
+    args = parser.parse_args()
+    job = load_job(args.run)
+    env = job.env()
+    looped = [s for s in job.seeds if learned_cycle(env, s.rollout) is not None]
+    best = max(looped, key=lambda s: s.metrics["eval"]["steady_fraction"])
+    start, velocities = learned_cycle(env, best.rollout)
+    corners = loop_corners(start, velocities, env.t_interval, env.robot.joint_limits)
+    loops = {
+        "as learned": corners,
+        "reversed": loop_corners(corners[-1], -velocities[::-1], env.t_interval, env.robot.joint_limits),
+    }
+    choosing = {
+        (name, stroke): float(np.mean([play(c, stroke, seed) for seed in range(10)]))
+        for name, c in loops.items()
+        for stroke in STROKES
+    }
+    (name, stroke), _ = max(choosing.items(), key=lambda item: item[1])
+    returns = [play(loops[name], stroke, seed) for seed in range(10, 20)]
+    result = {
+        "run": str(args.run),
+        "seed_of_the_gait": best.seed,
+        "loop_corners": loops[name].tolist(),
+        "direction": name,
+        "stroke_seconds": stroke,
+        "choosing_seeds_0_9": {f"{n}, {s} s": v for (n, s), v in choosing.items()},
+        "returns_seeds_10_19": returns,
+        "mean": float(np.mean(returns)),
+        "std": float(np.std(returns, ddof=1)),
+    }
+    args.out.mkdir(parents=True, exist_ok=True)
+    tmp = args.out / "swimmer_v5.json.tmp"
+    tmp.write_text(json.dumps(result, indent=2))
+    tmp.replace(args.out / "swimmer_v5.json")
+    print(json.dumps({k: v for k, v in result.items() if k != "choosing_seeds_0_9"}, indent=1))
+    for key, value in result["choosing_seeds_0_9"].items():
+        print(f"  choosing: {key:<22} mean return {value:8.1f}")
+
+
+if __name__ == "__main__":
+    main()
