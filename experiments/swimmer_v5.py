@@ -1,4 +1,5 @@
-"""The learned swimmer gait on Gymnasium's own Swimmer-v5, an environment this package did not write.
+"""The learned swimmer gait on Gymnasium's own Swimmer-v5, an environment this package did not write,
+and DQN trained on Swimmer-v5 itself through the same discrete joint-velocity actions.
 
     .venv/bin/python experiments/swimmer_v5.py [--run results/reliable/runs/swimmer-forward]
                                                [--out results/swimmer_v5]
@@ -10,6 +11,12 @@ and tracked by a PD controller on the joints (kp 300, kd 10, clipped to the torq
 draws its chain toward -x and rewards +x, and its drag is MuJoCo's fluid model, not RFT, so two
 things are chosen on seeds 0-9: the loop's direction (as learned, or reversed: the backward gait,
 §5.1) and the stroke duration; the return is reported on seeds 10-19, never looked at while choosing.
+
+DQN on Swimmer-v5 (snake_dqn.physics.gym_swimmer.GymSwimmerVectorEnv): the reliable config, 5,000
+iterations, 10 seeds in lockstep, each action a joint velocity of {-a, 0, a}^2 held for 0.2 s
+(5 Swimmer-v5 steps) with a = 2.5 pi rad/s, so that an action is a quarter-turn stroke in the
+stroke time the gait above was played best at (chosen before training, not tuned); each seed's
+greedy policy is scored by Swimmer-v5's own return from its own resets, seeds 10-19.
 """
 
 from __future__ import annotations
@@ -64,6 +71,52 @@ def play(corners: np.ndarray, stroke: float, seed: int, steps: int = 1000) -> fl
     return float(total)
 
 
+DQN_T_INTERVAL = 0.2
+DQN_A = 2.5 * np.pi
+
+
+def train_dqn(n_seeds: int = 10) -> list[float]:
+    """The reliable config's DQN on Swimmer-v5 (Algorithm 1's loop over the agent's seam); returns
+    each seed's mean Swimmer-v5 return over resets 10-19."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from snake_dqn.config import CONFIG_DIR
+    from snake_dqn.dqn import DQNAgent, epsilon_at
+    from snake_dqn.evaluate import Policy
+    from snake_dqn.physics.gym_swimmer import GymSwimmerVectorEnv, swimmer_v5_return
+
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
+        cfg = compose("train", overrides=["+variant=reliable", "robot=swimmer", "task=forward"])
+    a = OmegaConf.to_object(cfg.agent)
+    a.a_max = a.a_interval = DQN_A
+    kwargs = {"task": "forward", "t_interval": DQN_T_INTERVAL, "a_max": DQN_A, "a_interval": DQN_A}
+    kwargs.update(c1=cfg.task.c1, c2=cfg.task.c2, c3=cfg.task.c3)
+    env = GymSwimmerVectorEnv(n_seeds, max_episode_steps=None, **kwargs)
+    seeds = list(range(n_seeds))
+    agent = DQNAgent(a, env, seeds)
+    for episode in range(a.episodes):
+        obs, _ = env.reset(seed=seeds if episode == 0 else None)
+        for i in range(a.iterations_per_episode):
+            t = episode * a.iterations_per_episode + i
+            epsilon = epsilon_at(t, a.epsilon_start, a.epsilon_decay, a.epsilon_min)
+            actions = agent.act(obs, epsilon)
+            next_obs, rewards, _, _, info = env.step(actions)
+            agent.observe(obs, actions, rewards, next_obs, info)
+            obs = next_obs
+            if agent.ready():
+                agent.update()
+            if (t + 1) % a.target_update == 0:
+                agent.update_target()
+        agent.end_episode()
+    returns = []
+    for k, seed in enumerate(seeds):
+        policy = Policy(agent.q, {}, k, seed)
+        runs = [swimmer_v5_return(policy, env.action_values, DQN_T_INTERVAL, s) for s in range(10, 20)]
+        returns.append(float(np.mean(runs)))
+    return returns
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--run", type=Path, default=Path("results/reliable/runs/swimmer-forward"))
@@ -97,6 +150,9 @@ def main() -> None:
         "mean": float(np.mean(returns)),
         "std": float(np.std(returns, ddof=1)),
     }
+    dqn = train_dqn()
+    result["dqn_returns_per_seed"] = dqn
+    result["dqn_mean"], result["dqn_std"] = float(np.mean(dqn)), float(np.std(dqn, ddof=1))
     args.out.mkdir(parents=True, exist_ok=True)
     tmp = args.out / "swimmer_v5.json.tmp"
     tmp.write_text(json.dumps(result, indent=2))

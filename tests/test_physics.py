@@ -164,3 +164,26 @@ def test_transfer_table_evaluates_kinematic_gaits_in_mujoco(tmp_path):
     assert (
         tmp_path / "kinematic" / "swimmer-forward" / "seed_0" / "eval_40s_mujoco" / "metrics.json"
     ).is_file()
+
+
+def test_gymnasium_swimmer_v5_as_a_backend_and_its_own_return():
+    pytest.importorskip("imageio")  # gymnasium[mujoco]
+    from snake_dqn.physics.gym_swimmer import GymSwimmerVectorEnv, swimmer_v5_return
+
+    kwargs = {"task": "forward", "t_interval": 0.2, "a_max": 2.5 * np.pi, "a_interval": 2.5 * np.pi}
+    many = GymSwimmerVectorEnv(2, max_episode_steps=None, **kwargs)
+    one = GymSwimmerVectorEnv(1, max_episode_steps=None, **kwargs)
+    obs_many, _ = many.reset(seed=[3, 4])
+    obs_one, _ = one.reset(seed=[4])
+    np.testing.assert_array_equal(obs_many[1], obs_one[0])
+    for actions in ([0, 5], [7, 2], [3, 3]):
+        obs_many, r_many, _, _, info = many.step(np.array(actions))
+        obs_one, r_one, _, _, _ = one.step(np.array(actions[1:]))
+        np.testing.assert_allclose(obs_many[1], obs_one[0], atol=1e-12)
+        assert r_many[1] == pytest.approx(r_one[0], abs=1e-12)
+        assert many.observation_space.contains(obs_many)
+    # the reward is Eq. 8 of the motion Swimmer-v5 simulated
+    np.testing.assert_allclose(r_many, many.reward_fn(info["dx"], info["dtheta"], info["theta"]), atol=1e-12)
+    assert np.abs(info["dx"]).max() > 1e-3
+    still = swimmer_v5_return(lambda obs: 0, many.action_values, 0.2, seed=0, steps=100)
+    assert np.isfinite(still) and abs(still) < 50  # one stroke held against the limit barely moves it
