@@ -113,10 +113,12 @@ def load_policy(run_dir: str | Path, seed: int | None = None) -> Policy:
     if seed is not None and seed not in seeds:
         raise EvaluationError(f"seed={seed!r} is not one of this run's seeds {seeds}")
     index = 0 if seed is None else seeds.index(seed)
-    return Policy(network, kwargs, index, seeds[index], _masked(OmegaConf.create(checkpoint["config"])))
+    return Policy(
+        network, kwargs, index, seeds[index], trained_with_mask(OmegaConf.create(checkpoint["config"]))
+    )
 
 
-def _masked(cfg) -> bool:
+def trained_with_mask(cfg) -> bool:
     """Whether the run chose among the actions that move the joints (a run from before the option: no)."""
     return bool(OmegaConf.select(cfg, "agent.mask_null_actions", default=False))
 
@@ -159,7 +161,7 @@ def evaluate_run(
     duration = float(cfg.task.eval_duration if duration is None else duration)
     backend_args, suffix = _backend(cfg, backend)
     network, kwargs = load_network(checkpoint)
-    rollout = greedy_rollout(network, kwargs, duration, _masked(cfg), backend_args)
+    rollout = greedy_rollout(network, kwargs, duration, trained_with_mask(cfg), backend_args)
     stick = Yardstick(kwargs, float(cfg.agent.gamma), duration)
     seeds = checkpoint["seeds"]
     results = []

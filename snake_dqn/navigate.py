@@ -123,16 +123,6 @@ def _step_all(primitives: Primitives, memo: StepMemo, pose, alpha, actions):
     return memo.step(pose, alpha, primitives.env.action_values[actions], primitives.env.t_interval)
 
 
-def _moving_actions(primitives: Primitives, memo: StepMemo, alpha: np.ndarray) -> np.ndarray:
-    """(C, A): True where action a moves the joints from alpha (not pinned at a limit, not rejected
-    by the singularity guard)."""
-    values = primitives.env.action_values
-    c, a = len(alpha), len(values)
-    starts = np.repeat(alpha, a, axis=0)
-    ends = memo.step(np.zeros((c * a, 3)), starts, np.tile(values, (c, 1)), primitives.env.t_interval).alpha
-    return np.any(ends != starts, axis=1).reshape(c, a)
-
-
 def _best_moving(policy: Policy, obs: np.ndarray, moves: np.ndarray) -> np.ndarray:
     """The policy's greedy action among those that move the joints: a deterministic policy whose
     argmax is an action that changes nothing would repeat it forever."""
@@ -247,7 +237,8 @@ def navigate(
             if close or turned[i] * turn_rate > 2 * np.pi + 1.0:  # or after a full turn, anyway
                 turning[i] = False
                 frame[i] = close[0] if close else phi[i]
-        moves = _moving_actions(primitives, memo, alpha)
+        env = primitives.env
+        moves = env.robot.moving_actions(alpha, env.action_values, env.t_interval)  # not pinned, not rejected
         forward_obs = _observations(primitives.forward, alpha, wrap_angle(pose[:, 2] - frame))
         forward = _best_moving(primitives.forward, forward_obs, moves)
         obs = pose[:, 2]

@@ -227,7 +227,7 @@ def robustness_rows(run_dir) -> list[dict]:
     from omegaconf import OmegaConf
 
     from .config import backend_kwargs
-    from .evaluate import _masked, load_checkpoint, load_network
+    from .evaluate import load_checkpoint, load_network, trained_with_mask
     from .evaluation import greedy_rollout
     from .oracle import Yardstick
     from .report.statistics import iqm
@@ -245,7 +245,7 @@ def robustness_rows(run_dir) -> list[dict]:
         for value in values:
             setting = value * float(cfg.robot.t_interval) if name == "latency" else value
             perturbation = Perturbation(**{name: setting})
-            rollout = greedy_rollout(network, kwargs, duration, _masked(cfg), backend, perturbation)
+            rollout = greedy_rollout(network, kwargs, duration, trained_with_mask(cfg), backend, perturbation)
             seeds = range(len(checkpoint["seeds"]))
             fractions = [stick.fraction(stick.progress(rollout, k)) for k in seeds]
             # a changed robot has its own optimum: the gait measured against that one as well

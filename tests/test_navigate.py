@@ -13,7 +13,6 @@ from hydra_utils import QUICK, compose_train
 from snake_dqn.navigate import (
     NavigationError,
     _best_moving,
-    _moving_actions,
     load_primitives,
     main,
     navigate,
@@ -48,9 +47,9 @@ def test_a_far_waypoint_ahead_is_the_forward_policy_alone(runs):
     memo, robot, policy = StepMemo(primitives.robot), primitives.robot, primitives.forward
     pose, alpha = np.zeros((1, 3)), robot.start_shape()[None]
     for _ in range(40):  # the policy's argmax among moving actions, as the rule takes it
-        action = _best_moving(
-            policy, np.column_stack([alpha, pose[:, 2]]), _moving_actions(primitives, memo, alpha)
-        )
+        env = primitives.env
+        moves = env.robot.moving_actions(alpha, env.action_values, env.t_interval)
+        action = _best_moving(policy, np.column_stack([alpha, pose[:, 2]]), moves)
         step = memo.step(pose, alpha, primitives.env.action_values[action], primitives.env.t_interval)
         pose, alpha = step.pose, step.alpha
     np.testing.assert_allclose(result.trails[0, -1], pose[0, :2])
