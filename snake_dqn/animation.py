@@ -13,9 +13,10 @@ from .io import atomic_write
 
 
 def write_rollout_animation(
-    path: Path, robot, rollout: dict, seed_index: int, title: str, fps: int = 8
+    path: Path, robot, rollout: dict, seed_index: int, title: str, fps: int = 8, marks=None
 ) -> list[Path]:
-    """rollout.gif (and rollout.mp4 with ffmpeg) of one seed of a rollout (evaluation.rollout's arrays)."""
+    """rollout.gif (and rollout.mp4 with ffmpeg) of one seed of a rollout (evaluation.rollout's arrays);
+    `marks` (M, 2): points drawn on the plane (navigation's waypoints), kept in view."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -32,6 +33,9 @@ def write_rollout_animation(
     reach = robot.n_links * robot.link_length / 2.0
     low = np.minimum(starts.min(axis=(0, 1)), ends.min(axis=(0, 1))) - 0.5
     high = np.maximum(starts.max(axis=(0, 1)), ends.max(axis=(0, 1))) + 0.5
+    if marks is not None:
+        marks = np.asarray(marks, dtype=float)
+        low, high = np.minimum(low, marks.min(axis=0) - 1.0), np.maximum(high, marks.max(axis=0) + 1.0)
     fig, ax = plt.subplots(figsize=(5, 5 * max(0.4, (high[1] - low[1]) / max(high[0] - low[0], reach))))
     ax.set_xlim(low[0], high[0])
     ax.set_ylim(low[1], high[1])
@@ -40,6 +44,8 @@ def write_rollout_animation(
     ax.set_xlabel("x (length)")
     ax.set_ylabel("y (length)")
     (trail,) = ax.plot([], [], color="0.6", lw=1)
+    if marks is not None:
+        ax.plot(marks[:, 0], marks[:, 1], "x", color="tab:red", ms=8, mew=2)
     segments = [
         ax.plot([], [], color="tab:blue", lw=5, solid_capstyle="round")[0] for _ in range(robot.n_links)
     ]

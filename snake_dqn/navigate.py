@@ -167,8 +167,14 @@ class NavigationResult:
     path_length: np.ndarray  # (C,) distance travelled by the reference frame
     course_length: np.ndarray  # (C,) the straight-line course: start -> waypoint 1 -> ...
     turning_share: np.ndarray  # (C,) share of actions taken by the rotation primitives
-    trails: np.ndarray  # (C, T + 1, 2) the reference frame's positions
+    poses: np.ndarray  # (C, T + 1, 3) the reference frame's poses, after each action
+    alphas: np.ndarray  # (C, T + 1, n_joints) the joint angles, after each action
     waypoints: np.ndarray  # (C, W, 2)
+
+    @property
+    def trails(self) -> np.ndarray:
+        """(C, T + 1, 2) the reference frame's positions."""
+        return self.poses[..., :2]
 
 
 def navigate(
@@ -215,7 +221,7 @@ def navigate(
     # The evaluation start is the forward gait's own start: go forward in the frame of heading 0.
     turning, turn_right, frame = np.zeros(course, bool), np.zeros(course, bool), np.zeros(course)
     turned = np.zeros(course, int)
-    trail, rows = [pose[:, :2].copy()], np.arange(course)
+    poses, alphas, rows = [pose.copy()], [alpha.copy()], np.arange(course)
     for _ in range(max_steps):
         active = ~done
         if not active.any():
@@ -257,7 +263,8 @@ def navigate(
         reached = active & (np.linalg.norm(goal - pose[:, :2], axis=1) <= reach)
         target += reached
         done |= target >= n_wp
-        trail.append(pose[:, :2].copy())
+        poses.append(pose.copy())
+        alphas.append(alpha.copy())
     return NavigationResult(
         success=done,
         reached=target,
@@ -266,7 +273,8 @@ def navigate(
         path_length=path,
         course_length=course_length,
         turning_share=turns / np.maximum(steps, 1),
-        trails=np.stack(trail, axis=1),
+        poses=np.stack(poses, axis=1),
+        alphas=np.stack(alphas, axis=1),
         waypoints=waypoints,
     )
 
@@ -401,7 +409,27 @@ def navigation_study(
     write_course_figure(
         out / "navigate_courses.png", result, reach, f"{robot}: four of the {courses} courses"
     )
+    write_course_animation(out / "navigate_course.gif", primitives, result, 0, f"{robot}: course 0")
     return stats
+
+
+def write_course_animation(path: Path, primitives: Primitives, result: NavigationResult, k: int, title: str):
+    """An animation of course k like the evaluation's (the links, the trail), its waypoints marked;
+    at most 240 frames (every n-th action for a longer course)."""
+    from .animation import write_rollout_animation
+
+    n = int(result.steps[k]) + 1
+    every = max(1, math.ceil(n / 240))
+    frames = np.arange(0, n, every)
+    poses, alphas = result.poses[k, frames], result.alphas[k, frames]
+    rollout = {
+        "x": poses[None, :, 0],
+        "y": poses[None, :, 1],
+        "theta": poses[None, :, 2],
+        "alpha": alphas[None],
+        "t": frames * primitives.env.t_interval,
+    }
+    return write_rollout_animation(path, primitives.robot, rollout, 0, title, marks=result.waypoints[k])
 
 
 # ------------------------------------------------------------------------------------------ CLI

@@ -82,6 +82,10 @@ def test_the_study_writes_its_table_csv_and_figure(runs, tmp_path):
     assert "| 3 |" in (tmp_path / "nav" / "navigate.md").read_text()
     assert json.loads((tmp_path / "nav" / "navigate.json").read_text())["robot"] == "wheeled"
     assert (tmp_path / "nav" / "navigate_courses.png").stat().st_size > 10_000
+    from PIL import Image
+
+    with Image.open(tmp_path / "nav" / "navigate_course.gif") as gif:  # course 0, one frame per action
+        assert gif.n_frames == 51
     np.testing.assert_array_equal(random_courses(3, 6.0, seed=1), random_courses(3, 6.0, seed=1))
 
 
