@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code test-cluster navigate physics nlink robustness swimmer-v5 clean
+.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code test-cluster navigate physics nlink robustness swimmer-v5 goal-nav clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -55,6 +55,9 @@ robustness: install  ## robustness curves of the reliable gaits (after make repr
 		run_dirs=[results/reliable/runs/swimmer-forward,results/reliable/runs/swimmer-rotate_left,results/reliable/runs/wheeled-forward,results/robustness/randomized/swimmer-forward,results/robustness/randomized/swimmer-rotate_left,results/robustness/randomized/wheeled-forward] \
 		|| exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/robustness/robustness.md, robustness.png"
+
+goal-nav: install  ## the learned alternative to navigation's rule: goal-conditioned DQN (wheeled, seeds 100-107, 40,000 iterations) on the same 50 courses: results/navigate/goal_wheeled/
+	$(BIN)/python -m snake_dqn.goal_nav robot=wheeled out=results/navigate/goal_wheeled
 
 swimmer-v5: install  ## the learned swimmer gait on Gymnasium's own Swimmer-v5 (after make reproduce-reliable): results/swimmer_v5/
 	@test -d results/reliable/runs/swimmer-forward || { echo "run make reproduce-reliable first"; exit 1; }

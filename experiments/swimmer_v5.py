@@ -82,7 +82,8 @@ def train_dqn(n_seeds: int = 10) -> list[float]:
     from omegaconf import OmegaConf
 
     from snake_dqn.config import CONFIG_DIR
-    from snake_dqn.dqn import DQNAgent, epsilon_at
+    from snake_dqn.dqn import DQNAgent
+    from snake_dqn.dqn.loop import plain_training_loop
     from snake_dqn.evaluate import Policy
     from snake_dqn.physics.gym_swimmer import GymSwimmerVectorEnv, swimmer_v5_return
 
@@ -95,20 +96,7 @@ def train_dqn(n_seeds: int = 10) -> list[float]:
     env = GymSwimmerVectorEnv(n_seeds, max_episode_steps=None, **kwargs)
     seeds = list(range(n_seeds))
     agent = DQNAgent(a, env, seeds)
-    for episode in range(a.episodes):
-        obs, _ = env.reset(seed=seeds if episode == 0 else None)
-        for i in range(a.iterations_per_episode):
-            t = episode * a.iterations_per_episode + i
-            epsilon = epsilon_at(t, a.epsilon_start, a.epsilon_decay, a.epsilon_min)
-            actions = agent.act(obs, epsilon)
-            next_obs, rewards, _, _, info = env.step(actions)
-            agent.observe(obs, actions, rewards, next_obs, info)
-            obs = next_obs
-            if agent.ready():
-                agent.update()
-            if (t + 1) % a.target_update == 0:
-                agent.update_target()
-        agent.end_episode()
+    plain_training_loop(agent, env, a, seeds)
     returns = []
     for k, seed in enumerate(seeds):
         policy = Policy(agent.q, {}, k, seed)

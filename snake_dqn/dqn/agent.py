@@ -28,7 +28,10 @@ from .replay import ReplayMemory
 
 def input_scale(env, a_max: float) -> np.ndarray:
     """Factors that bring every input of Q(s, a) to [-1, 1]: joint angles by their largest limit,
-    theta by pi, joint velocities by a_max."""
+    theta by pi, joint velocities by a_max; an env with other observations gives its own factors
+    (`observation_scale`) before the velocities'."""
+    if getattr(env, "observation_scale", None) is not None:
+        return np.concatenate([env.observation_scale, np.full(env.robot.n_joints, 1.0 / a_max)])
     limits = np.abs(env.robot.joint_limits).max(axis=1)
     parts = [1.0 / limits]
     if env.single_observation_space.shape[0] > env.robot.n_joints:

@@ -1,0 +1,247 @@
+"""A learned alternative to navigation's switching rule: DQN on a goal-conditioned task.
+
+The observation is the joint angles and the goal seen from the robot: its distance (in body
+lengths) and its bearing from the reference frame's heading; the reward is c1 times the distance
+gained toward the goal in the step (Eq. 8's weight on progress), minus c2 when the robot did not move
+(Eq. 8's P0). Within one body length of the goal a new one is drawn, a leg of 2-4 body lengths in a
+random direction (the courses' own legs, `navigate.random_courses`), so one episode is a course
+without end. Trained by Algorithm 1's loop (snake_dqn.dqn.loop) with the reliable config; then run on
+navigation's random courses, the goal always the next waypoint.
+
+    python -m snake_dqn.goal_nav robot=wheeled out=results/navigate/goal_wheeled [seeds=8] [iterations=20000]
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import spaces
+
+from .envs.vector_env import SnakeVectorEnv
+from .robots.base import wrap_angle
+
+#: the goal's distance is observed in body lengths, clipped here (legs are at most 4)
+MAX_DISTANCE = 8.0
+
+
+class GoalVectorEnv(SnakeVectorEnv):
+    """SnakeVectorEnv whose task is reaching goals: observation (alpha, distance, bearing)."""
+
+    def __init__(self, num_envs: int, max_episode_steps=None, goal_seed: int | list[int] = 0, **env_kwargs):
+        super().__init__(num_envs, max_episode_steps, **env_kwargs)
+        self.body_length = self.robot.n_links * self.robot.link_length
+        seeds = (
+            [goal_seed + k for k in range(self.num_envs)] if isinstance(goal_seed, int) else list(goal_seed)
+        )
+        self.goal_rngs = [np.random.default_rng([int(s), 0x60A1]) for s in seeds]
+        self.goal = np.zeros((self.num_envs, 2))
+        limits = self.robot.joint_limits
+        low = np.concatenate([limits[:, 0], [0.0, -np.pi]]).astype(np.float32)
+        high = np.concatenate([limits[:, 1], [MAX_DISTANCE, np.pi]]).astype(np.float32)
+        self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
+        #: input scaling of the Q-network (agent.scale_inputs): every observation to [-1, 1]
+        self.observation_scale = np.concatenate(
+            [1.0 / np.abs(limits).max(axis=1), [1.0 / MAX_DISTANCE, 1.0 / np.pi]]
+        )
+        self.fixed_goals = None  # (K, 2) set by the courses: the goal the robot is sent to
+
+    def _new_goals(self, which: np.ndarray) -> None:
+        for k in np.flatnonzero(which):
+            length = self.goal_rngs[k].uniform(2.0, 4.0) * self.body_length
+            angle = self.goal_rngs[k].uniform(-np.pi, np.pi)
+            self.goal[k] = self.pose[k, :2] + length * np.array([np.cos(angle), np.sin(angle)])
+
+    def _distance(self) -> np.ndarray:
+        return np.linalg.norm(self.goal - self.pose[:, :2], axis=1)
+
+    def _goal_observation(self, obs: np.ndarray) -> np.ndarray:
+        delta = self.goal - self.pose[:, :2]
+        distance = np.minimum(np.linalg.norm(delta, axis=1) / self.body_length, MAX_DISTANCE)
+        bearing = wrap_angle(np.arctan2(delta[:, 1], delta[:, 0]) - self.pose[:, 2])
+        return np.concatenate(
+            [obs[:, : self.robot.n_joints], distance[:, None], bearing[:, None]], axis=1
+        ).astype(np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        obs, info = super().reset(seed=seed, options=options)
+        self._new_goals(np.ones(self.num_envs, dtype=bool))
+        return self._goal_observation(obs), info
+
+    def step(self, actions):
+        before = self._distance()
+        obs, _, terminated, truncated, info = super().step(actions)
+        after = self._distance()
+        gained = before - after
+        rewards = self.reward_fn.c1 * gained - self.reward_fn.c2 * (np.abs(gained) < 1e-9)
+        reached = after <= self.body_length
+        info = {**info, "reached": reached}
+        if self.fixed_goals is None:
+            self._new_goals(reached)
+        return self._goal_observation(obs), rewards, terminated, truncated, info
+
+
+def train_goal_policy(robot: str, seeds: list[int], iterations: int):
+    """The reliable config (and the robot's pair settings: t_interval) on GoalVectorEnv."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from .config import CONFIG_DIR, env_kwargs
+    from .dqn import DQNAgent
+    from .dqn.loop import plain_training_loop
+
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
+        cfg = compose("train", overrides=["+variant=reliable", f"robot={robot}", "task=forward"])
+    a = OmegaConf.to_object(cfg.agent)
+    a.episodes = max(1, iterations // a.iterations_per_episode)
+    a.memory_size = max(a.memory_size, iterations)
+    a.epsilon_decay = 0.1 ** (1.0 / (0.95 * iterations))  # epsilon reaches its floor near the end
+    kwargs = env_kwargs(cfg)
+    env = GoalVectorEnv(len(seeds), None, goal_seed=seeds, **kwargs)
+    agent = DQNAgent(a, env, seeds)
+    plain_training_loop(agent, env, a, seeds)
+    return agent, kwargs
+
+
+def run_courses(agent, seed_index: int, kwargs: dict, waypoints: np.ndarray, max_steps: int) -> dict:
+    """One seed's greedy policy on every course at once (C copies), the goal the next waypoint."""
+    courses, n_wp = waypoints.shape[:2]
+    env = GoalVectorEnv(courses, None, **kwargs)
+    env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.0})
+    target = np.zeros(courses, dtype=int)
+    env.fixed_goals = waypoints
+    env.goal = waypoints[:, 0].copy()
+    obs = env._goal_observation(np.concatenate([env.alpha, env.pose[:, 2:]], axis=1))
+    done, steps, path = np.zeros(courses, bool), np.zeros(courses, int), np.zeros(courses)
+    k = agent.online.weights[0].shape[0]
+    for _ in range(max_steps):
+        if done.all():
+            break
+        stacked = np.zeros((k, courses, obs.shape[1]), dtype=np.float32)
+        stacked[seed_index] = obs
+        q = agent.online.all_q_values(stacked)[seed_index]
+        actions = q.argmax(axis=1)
+        before = env.pose[:, :2].copy()
+        obs, _, _, _, info = env.step(actions)
+        moved = np.linalg.norm(env.pose[:, :2] - before, axis=1)
+        active = ~done
+        path += np.where(active, moved, 0.0)
+        steps += active
+        target += active & info["reached"]
+        done |= target >= n_wp
+        env.goal = waypoints[np.arange(courses), np.minimum(target, n_wp - 1)]
+        obs = env._goal_observation(np.concatenate([env.alpha, env.pose[:, 2:]], axis=1))
+    legs = np.diff(np.concatenate([np.zeros((courses, 1, 2)), waypoints], axis=1), axis=1)
+    return {
+        "success": done,
+        "reached": target,
+        "time": steps * env.t_interval,
+        "path_over_course": path / np.linalg.norm(legs, axis=-1).sum(axis=1),
+    }
+
+
+USAGE = """usage: python -m snake_dqn.goal_nav robot=wheeled|swimmer out=DIR [seed=100] [seeds=8]
+                                   [iterations=40000] [courses=50] [max_steps=2000]
+
+  Train DQN on the goal-conditioned task (seeds seed..seed+seeds-1 in lockstep) and run every seed's
+  greedy policy on navigation's random courses (course seed 0, the courses of make navigate), each
+  course within max_steps actions; writes goal_nav.md and goal_nav.json under out."""
+KEYS = {"robot", "out", "seed", "seeds", "iterations", "courses", "max_steps"}
+
+
+def _positive_int(args: dict, key: str, default: int) -> int:
+    from .evaluate import EvaluationError
+
+    value = args.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise EvaluationError(f"{key}={value!r} is invalid: must be a positive integer")
+    return value
+
+
+def _study(argv: list[str]) -> dict:
+    from pathlib import Path
+
+    from .evaluate import EvaluationError, parse_key_values
+    from .io import write_json
+    from .navigate import _wilson, random_courses
+    from .report.tables import markdown_table, write_markdown
+
+    args = parse_key_values(argv, KEYS, USAGE)
+    robot = args.get("robot")
+    if robot not in ("wheeled", "swimmer"):
+        raise EvaluationError(f"robot={robot!r} is invalid: 'wheeled' or 'swimmer'")
+    if "out" not in args:
+        raise EvaluationError("out is required (out=DIR)")
+    seed = args.get("seed", 100)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise EvaluationError(f"seed={seed!r} is invalid: must be a non-negative integer")
+    n, iterations = _positive_int(args, "seeds", 8), _positive_int(args, "iterations", 40000)
+    courses, max_steps = _positive_int(args, "courses", 50), _positive_int(args, "max_steps", 2000)
+    seeds = list(range(seed, seed + n))
+    agent, kwargs = train_goal_policy(robot, seeds, iterations)
+    body = GoalVectorEnv(1, None, **kwargs).body_length
+    waypoints = random_courses(courses, body, seed=0)
+    rows, per_seed = [], []
+    for k, s in enumerate(seeds):
+        r = run_courses(agent, k, kwargs, waypoints, max_steps)
+        ok = r["success"]
+        low, high = _wilson(int(ok.sum()), courses)
+        times = r["time"][ok]
+        ratio = r["path_over_course"][ok]
+        entry = {
+            "seed": s,
+            "success_rate": float(ok.mean()),
+            "success_ci95": [low, high],
+            "waypoints_reached_mean": float(r["reached"].mean()),
+            "time_s_median_of_successes": float(np.median(times)) if ok.any() else None,
+            "path_over_course_median_of_successes": float(np.median(ratio)) if ok.any() else None,
+        }
+        per_seed.append(entry)
+        rows.append(
+            [
+                s,
+                f"{ok.sum()}/{courses}",
+                entry["waypoints_reached_mean"],
+                entry["time_s_median_of_successes"],
+                entry["path_over_course_median_of_successes"],
+            ]
+        )
+    out = Path(args["out"])
+    out.mkdir(parents=True, exist_ok=True)
+    summary = {
+        "robot": robot,
+        "seeds": seeds,
+        "iterations": iterations,
+        "courses": courses,
+        "max_steps": max_steps,
+        "body_length": body,
+        "per_seed": per_seed,
+    }
+    write_json(out / "goal_nav.json", summary)
+    header = [
+        "seed",
+        "courses with all 5 waypoints",
+        "waypoints reached (mean)",
+        "time of a successful course, s (median)",
+        "path / course (median of successes)",
+    ]
+    text = [
+        f"# Goal-conditioned DQN on navigation's courses: {robot}",
+        "",
+        __doc__.split("\n\n")[1].strip(),
+        "",
+        f"Seeds {seeds[0]}-{seeds[-1]}, {iterations} iterations, {courses} courses (course seed 0), "
+        f"{max_steps} actions per course at most.",
+        "",
+        markdown_table(header, rows),
+    ]
+    write_markdown(out / "goal_nav.md", text)
+    return {"out": str(out / "goal_nav.md"), "success_rates": [e["success_rate"] for e in per_seed]}
+
+
+def main(argv: list[str] | None = None) -> None:
+    from .evaluate import run_command
+
+    run_command(argv, USAGE, _study)
+
+
+if __name__ == "__main__":
+    main()

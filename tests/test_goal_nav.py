@@ -1,0 +1,53 @@
+"""The goal-conditioned navigation task: its observation and reward by hand, goals drawn on reaching,
+a short training run and the courses."""
+
+import numpy as np
+import pytest
+
+from snake_dqn.goal_nav import GoalVectorEnv, main, run_courses, train_goal_policy
+from snake_dqn.navigate import random_courses
+
+KWARGS = {"robot": "wheeled", "robot_kwargs": {"link_length": 2.0}, "t_interval": 2.0, "c1": 10.0, "c2": 1.0}
+
+
+def test_observation_and_reward_by_hand():
+    env = GoalVectorEnv(2, None, goal_seed=[0, 1], **KWARGS)
+    obs, _ = env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.0})
+    body = env.body_length
+    assert body == 6.0
+    delta = env.goal - env.pose[:, :2]
+    np.testing.assert_allclose(obs[:, 2], np.linalg.norm(delta, axis=1) / body, rtol=1e-6)
+    np.testing.assert_allclose(obs[:, 3], np.arctan2(delta[:, 1], delta[:, 0]), rtol=1e-6)
+    assert ((np.linalg.norm(delta, axis=1) >= 2 * body) & (np.linalg.norm(delta, axis=1) <= 4 * body)).all()
+    before = np.linalg.norm(env.goal - env.pose[:, :2], axis=1)
+    _, rewards, _, _, info = env.step(np.array([0, 5]))
+    after = np.linalg.norm(env.goal - env.pose[:, :2], axis=1)
+    np.testing.assert_allclose(rewards, 10.0 * (before - after) - 1.0 * (np.abs(before - after) < 1e-9))
+    assert not info["reached"].any()
+
+
+def test_a_goal_reached_is_replaced_by_a_new_leg():
+    env = GoalVectorEnv(1, None, **KWARGS)
+    env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.0})
+    env.goal = env.pose[:, :2] + 0.1  # within a body length: the next step reaches it
+    _, _, _, _, info = env.step(np.array([0]))
+    assert info["reached"][0]
+    distance = np.linalg.norm(env.goal - env.pose[:, :2], axis=1)[0]
+    assert 2 * env.body_length <= distance <= 4 * env.body_length
+
+
+def test_a_short_training_runs_the_courses():
+    agent, kwargs = train_goal_policy("wheeled", [0, 1], 200)
+    waypoints = random_courses(3, 6.0, seed=0)
+    result = run_courses(agent, 1, kwargs, waypoints, max_steps=20)
+    assert result["success"].shape == (3,) and (result["reached"] <= 5).all()
+    assert (result["time"] <= 20 * 2.0).all() and (result["path_over_course"] >= 0).all()
+
+
+def test_bad_input_names_key_and_value(capsys):
+    with pytest.raises(SystemExit):
+        main(["robot=snake", "out=/tmp/x"])
+    assert "robot='snake' is invalid" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["robot=wheeled", "out=/tmp/x", "iterations=0"])
+    assert "iterations=0 is invalid: must be a positive integer" in capsys.readouterr().err
