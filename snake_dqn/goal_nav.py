@@ -111,14 +111,13 @@ def run_courses(agent, seed_index: int, kwargs: dict, waypoints: np.ndarray, max
     env.goal = waypoints[:, 0].copy()
     obs = env._goal_observation(np.concatenate([env.alpha, env.pose[:, 2:]], axis=1))
     done, steps, path = np.zeros(courses, bool), np.zeros(courses, int), np.zeros(courses)
-    k = agent.online.weights[0].shape[0]
+    from .evaluate import Policy
+
+    policy = Policy(agent.q, kwargs, seed_index, agent.seeds[seed_index])  # the seed's greedy policy
     for _ in range(max_steps):
         if done.all():
             break
-        stacked = np.zeros((k, courses, obs.shape[1]), dtype=np.float32)
-        stacked[seed_index] = obs
-        q = agent.online.all_q_values(stacked)[seed_index]
-        actions = q.argmax(axis=1)
+        actions = policy(obs)
         before = env.pose[:, :2].copy()
         obs, _, _, _, info = env.step(actions)
         moved = np.linalg.norm(env.pose[:, :2] - before, axis=1)
