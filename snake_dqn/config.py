@@ -30,11 +30,12 @@ class RobotConfig:
     link_length: float = MISSING  #: the released code's lengths: 2 (wheeled), 4 (swimmer)
     #: extra constructor arguments of the robot (singularity_margin, n_links, drag_ratio, reference_link, ...)
     params: dict[str, Any] = field(default_factory=dict)
-    #: "kinematic": the exact reconstruction of Eqs. 4-5; "mujoco": the swimmer simulated in MuJoCo
+    #: "kinematic": the exact reconstruction of Eqs. 4-5; "mujoco": the robot simulated in MuJoCo
     #: (snake_dqn/physics/, the physics extra), scored against the kinematic optimum
     backend: str = "kinematic"
     #: the MuJoCo model's parameters (snake_dqn.physics.PhysicsParams: link_mass, link_radius,
-    #: timestep, servo_kp, servo_kv, torque_limit)
+    #: timestep, servo_kp, servo_kv, torque_limit; the wheeled snake's WheeledPhysicsParams adds
+    #: wheel_radius, wheel_mass, wheel_track, friction)
     physics: dict[str, Any] = field(default_factory=dict)
     #: the robot perturbed during training (snake_dqn.perturb.Perturbation's fields: velocity_scale,
     #: velocity_noise, latency, angle_quantum, pose_noise, drag_ratio_error, link_length_error);
@@ -365,17 +366,15 @@ def _validate_backend(r) -> None:
     )
     if r.backend == "kinematic":
         return
-    _require(
-        r.name == "swimmer", "robot.backend", r.backend, f"simulates the swimmer only, not robot {r.name}"
-    )
-    from .physics.model import PhysicsParams
+    from .physics.model import physics_params_class
 
+    params = physics_params_class(r.name)
     physics = _plain(r.physics)
-    known = sorted(PhysicsParams.__dataclass_fields__)
+    known = sorted(params.__dataclass_fields__)
     for key, value in physics.items():
         _require(key in known, f"robot.physics.{key}", value, f"not a physics parameter (known: {known})")
     try:
-        PhysicsParams(**physics)
+        params(**physics)
     except (TypeError, ValueError) as error:
         raise ConfigError(f"robot.physics={physics!r} is invalid: {error}") from error
     try:

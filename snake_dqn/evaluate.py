@@ -134,10 +134,6 @@ def _backend(cfg, backend: str | None) -> tuple[dict, str]:
         return own, ""
     if backend not in ("kinematic", "mujoco"):
         raise EvaluationError(f"backend={backend!r} is invalid: one of ['kinematic', 'mujoco']")
-    if backend == "mujoco" and cfg.robot.name != "swimmer":
-        raise EvaluationError(
-            f"backend={backend!r} is invalid: it simulates the swimmer, not {cfg.robot.name}"
-        )
     return {"backend": backend, "physics": {}}, f"_{backend}"
 
 

@@ -1,6 +1,6 @@
-"""MuJoCo as the physical robot: the env passes Gymnasium's checker, the simulated swimmer approaches
-the kinematic one as its links get light and its servos stiff, and K swimmers in one model move as K
-separate ones."""
+"""MuJoCo as the physical robot: the envs pass Gymnasium's checker, the simulated swimmer approaches
+the kinematic one as its links get light and its servos stiff, the wheeled snake as its wheels grip,
+and K robots in one model move as K separate ones."""
 
 import gymnasium as gym
 import numpy as np
@@ -8,23 +8,36 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import snake_dqn  # noqa: F401  (registers the environments)
-from snake_dqn.robots import Swimmer
+from snake_dqn.robots import Swimmer, WheeledSnake
 
 mujoco = pytest.importorskip("mujoco")
 
 from snake_dqn.envs import SnakeVectorEnv  # noqa: E402
-from snake_dqn.physics import PhysicsParams  # noqa: E402
-from snake_dqn.physics.env import MujocoSwimmerVectorEnv  # noqa: E402
-from snake_dqn.physics.sim import MujocoSwimmers  # noqa: E402
-from snake_dqn.physics.validation import SQUARE, departure  # noqa: E402
+from snake_dqn.physics import PhysicsParams, WheeledPhysicsParams  # noqa: E402
+from snake_dqn.physics.env import MujocoSwimmerVectorEnv, MujocoVectorEnv  # noqa: E402
+from snake_dqn.physics.sim import MujocoSwimmers, MujocoWheeledSnakes  # noqa: E402
+from snake_dqn.physics.validation import (  # noqa: E402
+    SQUARE,
+    WHEELED_SQUARE,
+    departure,
+    one_step_departure,
+)
 
 ROBOT = Swimmer(link_length=4.0)
 GAIT = np.array(SQUARE, dtype=float) * (np.pi / 8)
 
 
-@pytest.mark.parametrize("task", ["forward", "rotate_left"])
-def test_gymnasium_env_checker(task):
-    env = gym.make("snake_dqn/MujocoSwimmer-v0", task=task)
+@pytest.mark.parametrize(
+    "env_id, task",
+    [
+        ("snake_dqn/MujocoSwimmer-v0", "forward"),
+        ("snake_dqn/MujocoSwimmer-v0", "rotate_left"),
+        ("snake_dqn/MujocoWheeledSnake-v0", "forward"),
+        ("snake_dqn/MujocoWheeledSnake-v0", "rotate_left"),
+    ],
+)
+def test_gymnasium_env_checker(env_id, task):
+    env = gym.make(env_id, task=task)
     check_env(env.unwrapped)
     assert env.spec.max_episode_steps == 500
 
@@ -40,20 +53,47 @@ def test_light_stiff_swimmer_approaches_the_kinematic_gait_cycle():
     assert np.hypot(*exact[:2]) > 0.5  # the gait moves
 
 
-def test_k_swimmers_in_one_model_move_as_k_separate_ones():
+WHEELED = WheeledSnake()
+
+
+def test_gripping_wheels_approach_the_kinematic_snake_and_slip_when_they_do_not():
+    """Measured (python -m snake_dqn.physics.validation): the square gait's cycle departs by 1.7% at
+    the baseline (friction 5, dt 0.002) and by 77% at friction 0.03; one env step from random
+    states departs by 1.4% far from the singular lines at the env's defaults, 6.9% at friction 1."""
+    gait = np.array(WHEELED_SQUARE, dtype=float) * (np.pi / 8)
+    grip = departure(WHEELED, gait, 2.0, 1, WheeledPhysicsParams(timestep=0.002))
+    ice = departure(WHEELED, gait, 2.0, 1, WheeledPhysicsParams(timestep=0.002, friction=0.03))
+    assert grip["translation_error"] < 0.04 and grip["rotation_error_rad_per_cycle"] < 5e-3
+    assert ice["translation_error"] > 0.3
+    assert np.hypot(*grip["exact_per_cycle"][:2]) > 0.3  # the gait moves
+    default = one_step_departure(WheeledPhysicsParams(), copies=4, actions=15)
+    rubber = one_step_departure(WheeledPhysicsParams(friction=1.0), copies=4, actions=15)
+    assert default["one_step_far"] < 0.03 < rubber["one_step_far"]
+
+
+@pytest.mark.parametrize(
+    "simulator, robot, alpha_range",
+    [(MujocoSwimmers, ROBOT, (-1.5, 1.5)), (MujocoWheeledSnakes, WHEELED, None)],
+)
+def test_k_robots_in_one_model_move_as_k_separate_ones(simulator, robot, alpha_range):
     rng = np.random.default_rng(0)
-    alpha, pose = rng.uniform(-1.5, 1.5, (3, 2)), rng.normal(size=(3, 3))
-    many = MujocoSwimmers(ROBOT, 3)
+    if alpha_range is None:  # the wheeled box: joint 1 negative, joint 2 positive, off the corner
+        alpha = np.stack([rng.uniform(-1.4, -0.6, 3), rng.uniform(0.6, 1.4, 3)], axis=1)
+    else:
+        alpha = rng.uniform(*alpha_range, (3, 2))
+    pose = rng.normal(size=(3, 3))
+    many = simulator(robot, 3)
     many.reset(alpha, pose)
     np.testing.assert_allclose(many.pose(), pose, atol=1e-12)
-    single = [MujocoSwimmers(ROBOT, 1) for _ in range(3)]
+    single = [simulator(robot, 1) for _ in range(3)]
     for k, sim in enumerate(single):
         sim.reset(alpha[k : k + 1], pose[k : k + 1])
     for _ in range(3):
         v = rng.choice([-np.pi / 8, 0.0, np.pi / 8], size=(3, 2))
-        turned = many.act(v, 4.0)
-        alone = [sim.act(v[k : k + 1], 4.0)[0] for k, sim in enumerate(single)]
-        np.testing.assert_allclose(turned, alone, atol=1e-12)
+        turned, refused = many.act(v, 2.0)
+        alone = [sim.act(v[k : k + 1], 2.0) for k, sim in enumerate(single)]
+        np.testing.assert_allclose(turned, [a[0][0] for a in alone], atol=1e-12)
+        np.testing.assert_array_equal(refused, [a[1][0] for a in alone])
     np.testing.assert_allclose(many.pose(), np.concatenate([s.pose() for s in single]), atol=1e-12)
     np.testing.assert_allclose(many.alpha(), np.concatenate([s.alpha() for s in single]), atol=1e-12)
 
@@ -74,6 +114,28 @@ def test_vector_env_measures_what_the_kinematic_env_predicts():
     assert sim.observation_space.contains(obs_sim)
 
 
+def test_the_wheeled_env_refuses_the_steps_the_kinematic_guard_rejects_and_holds_still():
+    kwargs = {"robot": "wheeled", "task": "forward", "t_interval": 2.0}
+    sim = MujocoVectorEnv(8, max_episode_steps=None, **kwargs)
+    exact = SnakeVectorEnv(8, max_episode_steps=None, **kwargs)
+    sim.reset(seed=list(range(8)))
+    exact.reset(seed=list(range(8)))
+    rng, refused = np.random.default_rng(1), 0
+    for _ in range(12):
+        actions = rng.integers(0, 8, 8)
+        exact.pose, exact.alpha = sim.pose.copy(), sim.sim.command.copy()  # the same state
+        before = sim.pose.copy()
+        _, _, _, _, info_sim = sim.step(actions)
+        _, _, _, _, info_exact = exact.step(actions)
+        np.testing.assert_array_equal(info_sim["rejected"], info_exact["rejected"])
+        still = info_sim["rejected"]
+        refused += still.sum()
+        # only what the previous action's servo lag leaves moving (measured up to 0.034; steps 0.36)
+        np.testing.assert_allclose(sim.pose[still, :2], before[still, :2], atol=0.06)
+        assert np.all(info_sim["dtheta"][still] == 0.0)
+    assert refused > 0  # random actions from random starts do reach the guard
+
+
 @pytest.mark.parametrize(
     "physics, match",
     [
@@ -86,14 +148,27 @@ def test_bad_physics_names_the_key(physics, match):
         MujocoSwimmerVectorEnv(1, physics=physics)
 
 
-def test_the_wheeled_robot_is_refused_by_the_swimmer_backend():
-    with pytest.raises(ValueError, match="simulates the swimmer, got robot=WheeledSnake"):
+def test_the_wheeled_robot_is_refused_by_the_swimmer_env():
+    with pytest.raises(ValueError, match="simulates the Swimmer, got robot=WheeledSnake"):
         MujocoSwimmerVectorEnv(1, robot="wheeled", t_interval=2.0)
 
 
-def _short_mujoco(extra):
+@pytest.mark.parametrize(
+    "physics, match",
+    [
+        ({"friction": -1.0}, "physics.friction must be a positive number, got -1.0"),
+        ({"link_radius": 0.2}, "physics.link_radius=0.2 must be below wheel_radius=0.1"),
+        ({"drag": 1.0}, "unknown physics keys \\['drag'\\]"),
+    ],
+)
+def test_bad_wheeled_physics_names_the_key(physics, match):
+    with pytest.raises(ValueError, match=match):
+        MujocoVectorEnv(1, robot="wheeled", t_interval=2.0, physics=physics)
+
+
+def _short_mujoco(extra, robot="swimmer"):
     return [
-        "robot=swimmer",
+        f"robot={robot}",
         "task=forward",
         "robot.backend=mujoco",
         "agent.episodes=1",
@@ -122,12 +197,26 @@ def test_training_in_mujoco_seed_k_equals_the_single_run_and_evaluates_across_ba
     assert on_kinematic["dx"] == pytest.approx(single[0]["eval"]["dx"], abs=0.05 * 40 / 4)
 
 
+def test_the_wheeled_snake_trains_in_mujoco_seed_k_as_the_single_run(tmp_path):
+    from hydra_utils import compose_train
+
+    from snake_dqn.train import train
+
+    short = ["agent.iterations_per_episode=30", "eval_every=30", "task.eval_duration=20"]
+    batch = train(compose_train(_short_mujoco(["seeds=[4,5]", *short], "wheeled")), tmp_path / "b")
+    single = train(compose_train(_short_mujoco(["seed=5", *short], "wheeled")), tmp_path / "s")
+    np.testing.assert_allclose(batch[1]["episode_returns"], single[0]["episode_returns"], rtol=1e-9)
+    assert batch[1]["eval"]["dx"] == pytest.approx(single[0]["eval"]["dx"], abs=1e-9)
+    assert np.isfinite(single[0]["eval"]["fraction_of_optimal"])
+
+
 @pytest.mark.parametrize(
     "override, message",
     [
         ("robot.backend=bullet", "robot.backend='bullet' is invalid: one of ['kinematic', 'mujoco']"),
         ("+robot.physics.mass=2", "robot.physics.mass=2 is invalid: not a physics parameter"),
         ("+robot.physics.timestep=0", "physics.timestep must be a positive number, got 0"),
+        ("+robot.physics.friction=1", "robot.physics.friction=1 is invalid: not a physics parameter"),
     ],
 )
 def test_bad_backend_settings_name_key_and_value(override, message):
@@ -158,7 +247,9 @@ def test_transfer_table_evaluates_kinematic_gaits_in_mujoco(tmp_path):
         (job / ".hydra" / "config.yaml").write_text(OmegaConf.to_yaml(cfg))
     transfer_main([f"kinematic={tmp_path / 'kinematic'}", f"mujoco={tmp_path / 'mujoco'}", f"out={tmp_path}"])
     row = next(
-        line for line in (tmp_path / "transfer.md").read_text().splitlines() if line.startswith("| forward")
+        line
+        for line in (tmp_path / "transfer.md").read_text().splitlines()
+        if line.startswith("| swimmer | forward")
     )
     assert row.count("/") == 3 and "| 2 |" in row  # three cells of two seeds each
     assert (

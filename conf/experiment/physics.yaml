@@ -1,5 +1,5 @@
 # @package _global_
-# MuJoCo as the physical swimmer (`make physics`): the reliable config on the swimmer's four tasks,
+# MuJoCo as the physical robot (`make physics`): the reliable config on both robots' four tasks,
 # 10 held-out seeds (100-109), trained on the kinematic robot and in MuJoCo (robot.backend), then
 #   python -m snake_dqn.physics.transfer kinematic=results/physics/runs/kinematic \
 #       mujoco=results/physics/runs/mujoco out=results/physics
@@ -16,7 +16,7 @@ hydra:
   mode: MULTIRUN
   sweeper:
     params:
-      +pair: swimmer-forward,swimmer-backward,swimmer-rotate_left,swimmer-rotate_right
+      +pair: wheeled-forward,wheeled-backward,wheeled-rotate_left,wheeled-rotate_right,swimmer-forward,swimmer-backward,swimmer-rotate_left,swimmer-rotate_right
       robot.backend: kinematic,mujoco
   sweep:
     dir: results/physics/runs

@@ -30,13 +30,17 @@ for _env_id, _kwargs in REGISTERED.items():
         )
 
 #: MuJoCo as the robot (snake_dqn.physics; needs the `physics` extra): same tasks, simulated motion.
-if "snake_dqn/MujocoSwimmer-v0" not in registry:
-    register(
-        id="snake_dqn/MujocoSwimmer-v0",
-        entry_point="snake_dqn.physics.env:MujocoSwimmerEnv",
-        max_episode_steps=MAX_EPISODE_STEPS,
-        kwargs={**REGISTERED["snake_dqn/Swimmer-v0"], "a_max": np.pi / 8, "a_interval": np.pi / 8},
-    )
+for _env_id, _entry, _kinematic in (
+    ("snake_dqn/MujocoSwimmer-v0", "MujocoSwimmerEnv", "snake_dqn/Swimmer-v0"),
+    ("snake_dqn/MujocoWheeledSnake-v0", "MujocoWheeledSnakeEnv", "snake_dqn/WheeledSnake-v0"),
+):
+    if _env_id not in registry:
+        register(
+            id=_env_id,
+            entry_point=f"snake_dqn.physics.env:{_entry}",
+            max_episode_steps=MAX_EPISODE_STEPS,
+            kwargs={**REGISTERED[_kinematic], "a_max": np.pi / 8, "a_interval": np.pi / 8},
+        )
 
 __all__ = [
     "MAX_EPISODE_STEPS",

@@ -189,13 +189,13 @@ def make_backend_env(
     **env_kwargs,
 ) -> SnakeVectorEnv:
     """K envs of SnakeEnv's settings whose motion is the exact kinematic step ("kinematic") or a
-    MuJoCo simulation ("mujoco", the swimmer; snake_dqn.physics, `physics` its PhysicsParams)."""
+    MuJoCo simulation ("mujoco"; snake_dqn.physics, `physics` the fields of the robot's PhysicsParams)."""
     if backend == "kinematic":
         return SnakeVectorEnv(num_envs, max_episode_steps=max_episode_steps, **env_kwargs)
     if backend == "mujoco":
-        from ..physics.env import MujocoSwimmerVectorEnv
+        from ..physics.env import MujocoVectorEnv
 
-        return MujocoSwimmerVectorEnv(num_envs, max_episode_steps, physics=physics, **env_kwargs)
+        return MujocoVectorEnv(num_envs, max_episode_steps, physics=physics, **env_kwargs)
     raise ValueError(f"backend must be 'kinematic' or 'mujoco', got {backend!r}")
 
 

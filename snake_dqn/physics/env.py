@@ -1,9 +1,11 @@
-"""The swimmer tasks with MuJoCo as the robot: `snake_dqn/MujocoSwimmer-v0` and its vector env.
+"""The paper's tasks with MuJoCo as the robot: `snake_dqn/MujocoSwimmer-v0`,
+`snake_dqn/MujocoWheeledSnake-v0` and their vector envs.
 
 Same observation (joint angles and the reference link's angle, measured from the simulated bodies),
 actions (joint velocities held for t_interval), tasks and rewards (Eqs. 8-10 of the measured motion)
-as the kinematic envs; only the motion comes from the simulation. `physics` holds PhysicsParams'
-fields. The measured joint angles are read within the joint limits, as a joint encoder reads them.
+as the kinematic envs; only the motion comes from the simulation. `physics` holds the fields of
+the robot's parameter set (PhysicsParams; WheeledPhysicsParams for the wheeled snake). The measured
+joint angles are read within the joint limits, as a joint encoder reads them.
 """
 
 from __future__ import annotations
@@ -12,30 +14,34 @@ import numpy as np
 
 from ..envs.snake_env import SnakeEnv
 from ..envs.vector_env import SnakeVectorEnv
-from ..robots import Swimmer
+from ..robots import Swimmer, WheeledSnake
 from ..robots.base import StepResult, wrap_angle
-from .model import PhysicsParams
-from .sim import MujocoSwimmers
+from .model import PhysicsParams, physics_params_class
+from .sim import MujocoSnakes, simulator_for
 
 
-def _params(physics: dict | PhysicsParams | None) -> PhysicsParams:
+def physics_params(robot, physics: dict | PhysicsParams | None) -> PhysicsParams:
+    """The robot's MuJoCo parameters from a dict of overrides (unknown keys named)."""
+    cls = physics_params_class("wheeled" if isinstance(robot, WheeledSnake) else "swimmer")
     if isinstance(physics, PhysicsParams):
+        if type(physics) is not cls:
+            raise ValueError(f"{type(robot).__name__} takes {cls.__name__}, got {type(physics).__name__}")
         return physics
     physics = dict(physics or {})
-    unknown = set(physics) - set(PhysicsParams.__dataclass_fields__)
+    unknown = set(physics) - set(cls.__dataclass_fields__)
     if unknown:
         raise ValueError(
-            f"unknown physics keys {sorted(unknown)} (known: {sorted(PhysicsParams.__dataclass_fields__)})"
+            f"unknown physics keys {sorted(unknown)} (known: {sorted(cls.__dataclass_fields__)})"
         )
-    return PhysicsParams(**physics)
+    return cls(**physics)
 
 
-def _require_swimmer(robot) -> None:
-    if not isinstance(robot, Swimmer):
-        raise ValueError(f"the MuJoCo backend simulates the swimmer, got robot={type(robot).__name__}")
+def _require(robot, kind: type | None) -> None:
+    if kind is not None and not isinstance(robot, kind):
+        raise ValueError(f"this env simulates the {kind.__name__}, got robot={type(robot).__name__}")
 
 
-def _measured(sims: MujocoSwimmers, command_before: np.ndarray, alpha_dot: np.ndarray, dtheta: np.ndarray):
+def _measured(sims: MujocoSnakes, before: np.ndarray, alpha_dot, dtheta, refused) -> StepResult:
     robot = sims.robot
     lower, upper = robot.joint_limits[:, 0], robot.joint_limits[:, 1]
     pose = sims.pose()
@@ -43,21 +49,20 @@ def _measured(sims: MujocoSwimmers, command_before: np.ndarray, alpha_dot: np.nd
     alpha = np.minimum(np.maximum(sims.alpha(), lower), upper)
     # a joint whose command stopped at its limit during the action, as the kinematic step reports it
     at_limit = (
-        (alpha_dot != 0)
-        & ((sims.command <= lower) | (sims.command >= upper))
-        & (sims.command != command_before)
+        (alpha_dot != 0) & ((sims.command <= lower) | (sims.command >= upper)) & (sims.command != before)
     )
-    return StepResult(pose, alpha, dtheta, np.zeros(len(pose), dtype=bool), at_limit)
+    return StepResult(pose, alpha, np.where(refused, 0.0, dtheta), refused, at_limit)
 
 
-class MujocoSwimmerEnv(SnakeEnv):
-    """SnakeEnv for the swimmer, the motion simulated in MuJoCo (snake_dqn.physics.sim)."""
+class MujocoSnakeEnv(SnakeEnv):
+    """SnakeEnv with the motion simulated in MuJoCo (snake_dqn.physics.sim), either robot."""
+
+    robot_kind: type | None = None
 
     def __init__(self, *args, physics: dict | PhysicsParams | None = None, **kwargs):
-        kwargs.setdefault("robot", "swimmer")
         super().__init__(*args, **kwargs)
-        _require_swimmer(self.robot)
-        self.sim = MujocoSwimmers(self.robot, 1, _params(physics))
+        _require(self.robot, self.robot_kind)
+        self.sim = simulator_for(self.robot)(self.robot, 1, physics_params(self.robot, physics))
         self._placed()
 
     def _placed(self) -> None:
@@ -66,19 +71,40 @@ class MujocoSwimmerEnv(SnakeEnv):
 
     def _advance(self, alpha_dot: np.ndarray) -> StepResult:
         before = self.sim.command.copy()
-        dtheta = self.sim.act(alpha_dot[None], self.t_interval)
-        r = _measured(self.sim, before, alpha_dot[None], dtheta)
+        dtheta, refused = self.sim.act(alpha_dot[None], self.t_interval)
+        r = _measured(self.sim, before, alpha_dot[None], dtheta, refused)
         return StepResult(r.pose[0], r.alpha[0], r.dtheta[0], r.rejected[0], r.at_limit[0])
 
 
-class MujocoSwimmerVectorEnv(SnakeVectorEnv):
-    """SnakeVectorEnv for the swimmer with all copies simulated in one MuJoCo model."""
+class MujocoSwimmerEnv(MujocoSnakeEnv):
+    """`snake_dqn/MujocoSwimmer-v0`: the swimmer in a simulated resistive fluid."""
+
+    robot_kind = Swimmer
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("robot", "swimmer")
+        super().__init__(*args, **kwargs)
+
+
+class MujocoWheeledSnakeEnv(MujocoSnakeEnv):
+    """`snake_dqn/MujocoWheeledSnake-v0`: the wheeled snake on simulated passive wheel pairs."""
+
+    robot_kind = WheeledSnake
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("robot", "wheeled")
+        super().__init__(*args, **kwargs)
+
+
+class MujocoVectorEnv(SnakeVectorEnv):
+    """SnakeVectorEnv with all copies simulated in one MuJoCo model, either robot."""
+
+    robot_kind: type | None = None
 
     def __init__(self, num_envs: int, max_episode_steps: int | None = 500, physics=None, **env_kwargs):
-        env_kwargs.setdefault("robot", "swimmer")
         super().__init__(num_envs, max_episode_steps, **env_kwargs)
-        _require_swimmer(self.robot)
-        self.sim = MujocoSwimmers(self.robot, self.num_envs, _params(physics))
+        _require(self.robot, self.robot_kind)
+        self.sim = simulator_for(self.robot)(self.robot, self.num_envs, physics_params(self.robot, physics))
         self.sim.reset(self.alpha, self.pose)
 
     def _placed(self, mask: np.ndarray) -> None:
@@ -87,5 +113,21 @@ class MujocoSwimmerVectorEnv(SnakeVectorEnv):
 
     def _advance(self, alpha_dot: np.ndarray) -> StepResult:
         before = self.sim.command.copy()
-        dtheta = self.sim.act(alpha_dot, self.t_interval)
-        return _measured(self.sim, before, alpha_dot, dtheta)
+        dtheta, refused = self.sim.act(alpha_dot, self.t_interval)
+        return _measured(self.sim, before, alpha_dot, dtheta, refused)
+
+
+class MujocoSwimmerVectorEnv(MujocoVectorEnv):
+    robot_kind = Swimmer
+
+    def __init__(self, num_envs: int, max_episode_steps: int | None = 500, physics=None, **env_kwargs):
+        env_kwargs.setdefault("robot", "swimmer")
+        super().__init__(num_envs, max_episode_steps, physics, **env_kwargs)
+
+
+class MujocoWheeledSnakeVectorEnv(MujocoVectorEnv):
+    robot_kind = WheeledSnake
+
+    def __init__(self, num_envs: int, max_episode_steps: int | None = 500, physics=None, **env_kwargs):
+        env_kwargs.setdefault("robot", "wheeled")
+        super().__init__(num_envs, max_episode_steps, physics, **env_kwargs)

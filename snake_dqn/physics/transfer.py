@@ -1,4 +1,4 @@
-"""Transfer to the physical stand-in: learned gaits on the kinematic swimmer and in MuJoCo.
+"""Transfer to the physical stand-in: learned gaits on the kinematic robots and in MuJoCo.
 
     python -m snake_dqn.physics.transfer kinematic=results/physics/kinematic mujoco=results/physics/mujoco \
         out=results/physics
@@ -21,6 +21,7 @@ from ..report.statistics import bootstrap_iqm, iqm
 from ..report.tables import fmt_fixed, markdown_table, write_markdown
 
 HEADER = [
+    "robot",
     "task",
     "seeds",
     "kinematic-trained, kinematic",
@@ -30,15 +31,16 @@ HEADER = [
 SUCCESS = 0.9
 
 
-def _jobs(runs: Path) -> dict[str, Path]:
-    """Job directories under `runs` (any depth) by task name."""
+def _jobs(runs: Path) -> dict[tuple[str, str], Path]:
+    """Job directories under `runs` (any depth) by (robot, task)."""
     from omegaconf import OmegaConf
 
     jobs = {}
     for config in sorted(Path(runs).glob("**/.hydra/config.yaml")):
         job = config.parent.parent
         if (job / "checkpoint.pt").is_file():
-            jobs[str(OmegaConf.load(config).task.name)] = job
+            cfg = OmegaConf.load(config)
+            jobs[(str(cfg.robot.name), str(cfg.task.name))] = job
     return jobs
 
 
@@ -64,17 +66,18 @@ def transfer_table(kinematic: Path, mujoco: Path | None) -> list[list]:
     trained_mujoco = _jobs(mujoco) if mujoco is not None and Path(mujoco).is_dir() else {}
     rows = []
     trained_kinematic = _jobs(kinematic)
-    for task in [t for t in TASKS if t in trained_kinematic]:
-        job = trained_kinematic[task]
+    pairs = [(robot, task) for robot in ("wheeled", "swimmer") for task in TASKS]
+    for pair in [p for p in pairs if p in trained_kinematic]:
+        job = trained_kinematic[pair]
         own = _fractions_of(job)
         moved = [r["fraction_of_optimal"] for r in evaluate_run(job, gait_figure=False, backend="mujoco")]
-        native = _fractions_of(trained_mujoco[task]) if task in trained_mujoco else []
-        rows.append([task, len(own), _cell(own, rng), _cell(moved, rng), _cell(native, rng)])
+        native = _fractions_of(trained_mujoco[pair]) if pair in trained_mujoco else []
+        rows.append([*pair, len(own), _cell(own, rng), _cell(moved, rng), _cell(native, rng)])
     return rows
 
 
 USAGE = """python -m snake_dqn.physics.transfer kinematic=DIR [mujoco=DIR] [out=results/physics]
-Kinematic-trained swimmer runs (jobs under kinematic=) evaluated unchanged in MuJoCo, beside runs
+Kinematic-trained runs (jobs under kinematic=) evaluated unchanged in MuJoCo, beside runs
 trained in MuJoCo (jobs under mujoco=): writes transfer.md under out."""
 
 
@@ -89,7 +92,7 @@ def _run(argv: list[str]) -> dict:
     rows = transfer_table(Path(str(args["kinematic"])), mujoco)
     out.mkdir(parents=True, exist_ok=True)
     text = [
-        "# Transfer: the kinematic swimmer's gaits in MuJoCo",
+        "# Transfer: the kinematic robots' gaits in MuJoCo",
         "",
         __doc__.split("\n\n", 2)[2].strip(),
         "",
@@ -98,6 +101,9 @@ def _run(argv: list[str]) -> dict:
         "Cells: IQM [95% CI] / share of seeds >= 0.9.",
         "",
         markdown_table(HEADER, rows, 2, cell=fmt_fixed),
+        "",
+        "The wheeled snake's MuJoCo model rolls on passive wheel pairs whose friction holds Eq. 4's",
+        "constraint only approximately (snake_dqn.physics.model); the swimmer's applies Eq. 5's drag.",
     ]
     write_markdown(out / "transfer.md", text)
     return {"out": str(out / "transfer.md"), "tasks": len(rows)}

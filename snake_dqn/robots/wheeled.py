@@ -23,6 +23,7 @@ class WheeledSnake(KinematicRobot):
 
     n_joints = 2
     n_links = 3
+    reference_index = 0  #: the link whose centre is the reference frame
 
     def __init__(
         self,
