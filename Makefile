@@ -39,7 +39,7 @@ navigate: install  ## navigation from learned primitives: reliable forward/rotat
 	done; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/navigate/{wheeled,swimmer}/navigate.md, navigate_courses.png"
 
-physics: install  ## MuJoCo as the physical swimmer: validation, the reliable config (10 held-out seeds) trained kinematic and in MuJoCo, transfer: results/physics/
+physics: install  ## MuJoCo as the physical robot (both robots): validation, the reliable config (10 held-out seeds) trained kinematic and in MuJoCo, transfer: results/physics/
 	@start=$$(date +%s); rm -rf results/physics/runs; \
 	$(BIN)/python -m snake_dqn.physics.validation out=results/physics || exit 1; \
 	$(BIN)/python -m snake_dqn.train +experiment=physics || echo "!! some physics jobs failed"; \
