@@ -1,18 +1,21 @@
 """K MuJoCo robots driven like the kinematic ones: joint velocities held for t_interval seconds.
 
-`MujocoSnakes` holds what both robots share: K robots in one model (no contacts between them, so
-one mj_step serves every seed), servos tracking the commanded joint path, the reference link's pose
-and the joint angles read from the simulated bodies, and the kinematic robot's singularity guard
-applied to the command (a step whose commanded joint path comes within the margin is not executed:
-the servos hold, as the kinematic step rejects it).
+`MujocoSnakes` holds what both robots share: servos tracking the commanded joint path, the
+reference link's pose and the joint angles read from the simulated bodies, and the kinematic
+robot's singularity guard applied to the command (a step whose commanded joint path comes within the
+margin is not executed: the servos hold, as the kinematic step rejects it). K swimmers share one
+model (no contacts between them, so one mj_step serves every seed); K wheeled snakes are K one-snake
+states rolled out together (mujoco.rollout), since one model would join their contacts in one
+constraint solve and seed k would then depend, at the solver's tolerance, on the other seeds.
 
 The swimmer's fluid is resistive-force theory, applied by hand: MuJoCo's own fluid models are not
 (their linear, viscous drag is isotropic). Each link of length L moving at (v_parallel, v_perp) and
 turning at omega in its own frame feels -k (L v_parallel, r L v_perp) at its centre and the moment
 -k r L^3 / 12 omega: the drag wrench of the kinematic swimmer (snake_dqn.robots.Swimmer, Eq. 5),
 here with the links' inertia and the servos' lag on top. Velocities are read after mj_step1, the
-wrench is written to xfrc_applied, and mj_step2 integrates. The wheeled snake needs nothing between
-the two: its wheels' contacts with the floor carry the constraint (snake_dqn.physics.model).
+wrench is written to xfrc_applied, and mj_step2 integrates. The wheeled snake needs no force of
+ours: its wheels' contacts with the floor carry the constraint (snake_dqn.physics.model), so its
+whole action's control sequence is known in advance and runs in MuJoCo's own loop.
 """
 
 from __future__ import annotations
