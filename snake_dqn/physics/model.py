@@ -101,33 +101,49 @@ def _document(name: str, option: str, default: str, worldbody: list[str], actuat
     )
 
 
-def _swimmer_tree(
-    k: int, n_links: int, length: float, limits: np.ndarray, params: PhysicsParams
-) -> list[str]:
+def _chain(
+    name: str,
+    n_links: int,
+    length: float,
+    limits: np.ndarray,
+    params,
+    root: list[str],
+    height=0.0,
+    extra=None,
+):
+    """The nested bodies of one chain of links: `{name}_link0` at the origin (its proximal end at
+    -length/2, at `height`) carrying the `root` joints, `{name}_link{i}` on hinge `{name}_alpha{i}`
+    at the far end of link i-1, each a capsule from its frame along x; `extra(i)` adds lines to link i."""
     lines, close = [], []
     for i in range(n_links):
         indent = "  " * (i + 2)
         if i == 0:
-            lines.append(f'{indent}<body name="s{k}_link0" pos="{-length / 2} 0 0">')
-            for name, kind, axis in (
-                ("x", "slide", "1 0 0"),
-                ("y", "slide", "0 1 0"),
-                ("yaw", "hinge", "0 0 1"),
-            ):
-                lines.append(f'{indent}  <joint name="s{k}_root_{name}" type="{kind}" axis="{axis}"/>')
+            lines.append(f'{indent}<body name="{name}_link0" pos="{-length / 2} 0 {height}">')
+            lines += [f"{indent}  {joint}" for joint in root]
         else:
             lo, hi = limits[i - 1]
-            lines.append(f'{indent}<body name="s{k}_link{i}" pos="{length} 0 0">')
+            lines.append(f'{indent}<body name="{name}_link{i}" pos="{length} 0 0">')
             lines.append(
-                f'{indent}  <joint name="s{k}_alpha{i}" type="hinge" axis="0 0 1" limited="true" '
+                f'{indent}  <joint name="{name}_alpha{i}" type="hinge" axis="0 0 1" limited="true" '
                 f'range="{lo} {hi}"/>'
             )
         lines.append(
             f'{indent}  <geom fromto="0 0 0 {length} 0 0" size="{params.link_radius}" '
             f'mass="{params.link_mass}"/>'
         )
+        lines += [f"{indent}  {line}" for line in (extra(i) if extra else [])]
         close.append(f"{indent}</body>")
     return lines + close[::-1]
+
+
+def _swimmer_tree(
+    k: int, n_links: int, length: float, limits: np.ndarray, params: PhysicsParams
+) -> list[str]:
+    root = [
+        f'<joint name="s{k}_root_{name}" type="{kind}" axis="{axis}"/>'
+        for name, kind, axis in (("x", "slide", "1 0 0"), ("y", "slide", "0 1 0"), ("yaw", "hinge", "0 0 1"))
+    ]
+    return _chain(f"s{k}", n_links, length, limits, params, root)
 
 
 def swimmer_xml(
@@ -147,32 +163,18 @@ def swimmer_xml(
 
 
 def _wheeled_tree(k: int, length: float, limits: np.ndarray, params: WheeledPhysicsParams) -> list[str]:
-    lines, close = [], []
     grip = f'friction="{params.friction} 0.005 0.0001"'
-    for i in range(3):
-        indent = "  " * (i + 2)
-        if i == 0:
-            lines.append(f'{indent}<body name="w{k}_link0" pos="{-length / 2} 0 {params.wheel_radius}">')
-            lines.append(f'{indent}  <freejoint name="w{k}_root"/>')
-        else:
-            lo, hi = limits[i - 1]
-            lines.append(f'{indent}<body name="w{k}_link{i}" pos="{length} 0 0">')
-            lines.append(
-                f'{indent}  <joint name="w{k}_alpha{i}" type="hinge" axis="0 0 1" limited="true" '
-                f'range="{lo} {hi}"/>'
-            )
-        lines.append(
-            f'{indent}  <geom type="capsule" fromto="0 0 0 {length} 0 0" size="{params.link_radius}" '
-            f'mass="{params.link_mass}"/>'
-        )
-        for side, y in (("l", params.wheel_track / 2), ("r", -params.wheel_track / 2)):
-            lines.append(
-                f'{indent}  <body name="w{k}_wheel{i}{side}" pos="{length / 2} {y} 0">'
-                f'<joint name="w{k}_spin{i}{side}" type="hinge" axis="0 1 0"/>'
-                f'<geom class="wheel" size="{params.wheel_radius}" mass="{params.wheel_mass}" {grip}/></body>'
-            )
-        close.append(f"{indent}</body>")
-    return lines + close[::-1]
+
+    def wheels(i: int) -> list[str]:
+        return [
+            f'<body name="w{k}_wheel{i}{side}" pos="{length / 2} {y} 0">'
+            f'<joint name="w{k}_spin{i}{side}" type="hinge" axis="0 1 0"/>'
+            f'<geom class="wheel" size="{params.wheel_radius}" mass="{params.wheel_mass}" {grip}/></body>'
+            for side, y in (("l", params.wheel_track / 2), ("r", -params.wheel_track / 2))
+        ]
+
+    root = [f'<freejoint name="w{k}_root"/>']
+    return _chain(f"w{k}", 3, length, limits, params, root, params.wheel_radius, wheels)
 
 
 def wheeled_xml(
