@@ -59,7 +59,7 @@ WHEELED = WheeledSnake()
 def test_gripping_wheels_approach_the_kinematic_snake_and_slip_when_they_do_not():
     """Measured (python -m snake_dqn.physics.validation): the square gait's cycle departs by 1.7% at
     the baseline (friction 5, dt 0.002) and by 77% at friction 0.03; one env step from random
-    states departs by 1.4% far from the singular lines at the env's defaults, 6.9% at friction 1."""
+    states departs by 1.5% far from the singular lines at the env's defaults, 6.8% at friction 1."""
     gait = np.array(WHEELED_SQUARE, dtype=float) * (np.pi / 8)
     grip = departure(WHEELED, gait, 2.0, 1, WheeledPhysicsParams(timestep=0.002))
     ice = departure(WHEELED, gait, 2.0, 1, WheeledPhysicsParams(timestep=0.002, friction=0.03))
