@@ -95,14 +95,18 @@ def test_the_wheeled_robot_has_no_drag_ratio():
         perturbed_kwargs({"robot": "wheeled", "robot_kwargs": {}}, Perturbation(drag_ratio_error=0.5))
 
 
-def test_the_same_wrapper_perturbs_the_mujoco_swimmer():
+@pytest.mark.parametrize("robot", ["swimmer", "wheeled"])
+def test_the_same_wrapper_perturbs_the_mujoco_robots(robot):
     pytest.importorskip("mujoco")
-    from snake_dqn.physics.env import MujocoSwimmerVectorEnv
+    from snake_dqn.physics.env import MujocoVectorEnv
 
+    t_interval = {"swimmer": 4.0, "wheeled": 2.0}[robot]
+    kwargs = {**KWARGS, "robot": robot, "t_interval": t_interval}
     env = PerturbedVectorEnv(
-        MujocoSwimmerVectorEnv(2, max_episode_steps=None, **KWARGS), Perturbation(latency=4.0)
+        MujocoVectorEnv(2, max_episode_steps=None, **kwargs), Perturbation(latency=t_interval)
     )
-    env.reset(seed=0, options=START)
+    start = {"alpha": np.array([-np.pi / 4, np.pi / 4]), "theta": 0.0} if robot == "wheeled" else START
+    env.reset(seed=0, options=start)
     _, _, _, _, info = env.step(np.array([0, 7]))
     np.testing.assert_allclose(info["dx"], 0.0, atol=1e-9)
     _, _, _, _, info = env.step(np.array([0, 7]))
