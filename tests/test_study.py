@@ -94,3 +94,25 @@ def test_gaits_report_draws_the_best_seed_of_every_job_any_number_of_links(tmp_p
     text = (tmp_path / "out" / "gaits.md").read_text()
     assert "| n3 | 3 | forward | 2 |" in text and "| n4 | 4 | forward | 2 |" in text
     assert (tmp_path / "out" / "gaits.png").stat().st_size > 10_000
+
+
+def test_own_task_report_scores_a_changed_task_against_its_own_optimum(tmp_path):
+    from hydra_utils import compose_train
+
+    from snake_dqn.report.own_task import own_task_rows
+
+    runs = tmp_path / "runs"
+    for tag, extra, scores in (
+        ("table1", [], [0.95, 0.85]),
+        ("released_code", ["+variant=released_code"], [0.62, 0.5]),
+    ):
+        cfg = compose_train(["robot=swimmer", "task=forward", *extra])
+        cfg.tag = tag
+        job = make_job(runs, tag, "swimmer", "forward", scores)
+        (job / ".hydra" / "config.yaml").write_text(OmegaConf.to_yaml(cfg))
+    rows = {row[0]: row for row in own_task_rows(runs)}
+    # the paper's own task: its optimum is the yardstick itself
+    assert rows["table1"][5] == pytest.approx(1.0, abs=1e-12) and rows["table1"][6] == "1/2"
+    # t_interval 8 s and weights 50/50/5: measured 0.673 of the paper's optimum (README's table)
+    assert 0.6 < rows["released_code"][5] < 0.75
+    assert rows["released_code"][6] == "1/2" and rows["released_code"][4] == pytest.approx(0.56)

@@ -1,4 +1,4 @@
-"""`python -m snake_dqn.report {table1,tinterval,grid,study,sweep} --runs DIR --out DIR`."""
+"""`python -m snake_dqn.report {table1,tinterval,grid,study,sweep,gaits,own} --runs DIR --out DIR`."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from pathlib import Path
 from .gaits import gaits_report
 from .grid import grid_report
 from .jobs import load_jobs
+from .own_task import own_task_report
 from .study import study_report
 from .table1 import table1_report
 from .tinterval import tinterval_report
@@ -27,9 +28,13 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--runs", type=Path, required=True, help="a sweep directory (jobs at any depth)")
         p.add_argument("--out", type=Path, required=True, help="where to write tables and figures")
         p.add_argument("--title", default=title)
-    gaits = sub.add_parser("gaits", help="every job's best seed drawn: joint angles and the robot's body")
-    gaits.add_argument("--runs", type=Path, required=True, help="a sweep directory (jobs at any depth)")
-    gaits.add_argument("--out", type=Path, required=True, help="where to write the table and the figure")
+    for name, title in (
+        ("gaits", "every job's best seed drawn: joint angles and the robot's body"),
+        ("own", "each config against its own task's optimum (t_interval, weights, gamma as it trained)"),
+    ):
+        p = sub.add_parser(name, help=title)
+        p.add_argument("--runs", type=Path, required=True, help="a sweep directory (jobs at any depth)")
+        p.add_argument("--out", type=Path, required=True, help="where to write the table and the figure")
     for name in ("table1", "tinterval", "grid"):
         p = sub.add_parser(name)
         p.add_argument("--runs", type=Path, required=True, help="the multirun sweep directory")
@@ -55,6 +60,8 @@ def main(argv: list[str] | None = None) -> None:
         path = table1_report(args.runs, args.out, args.tinterval)
     elif args.command == "gaits":
         path = gaits_report(args.runs, args.out)
+    elif args.command == "own":
+        path = own_task_report(args.runs, args.out)
     elif args.command == "tinterval":
         path = tinterval_report(args.runs, args.out)
     else:
