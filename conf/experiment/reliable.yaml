@@ -3,7 +3,8 @@
 # looked at while it was chosen (on seeds 0-31, make ablation). One job per conf/pair/ file: the
 # reliable variant (conf/variant/reliable.yaml), except on the wheeled robot: its two rotation tasks
 # take reliable_gamma_0.99 (Table 1's discount) and its forward task reliable_no_scaling (inputs not
-# scaled); the measured reasons are in those pair files.
+# scaled), and swimmer forward takes reliable_batch64 (minibatches of 64); the measured reasons are in
+# those pair files.
 #   python -m snake_dqn.train +experiment=reliable       (make reproduce-reliable)
 defaults:
   - override /hydra/launcher: local
