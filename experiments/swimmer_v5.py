@@ -13,10 +13,10 @@ things are chosen on seeds 0-9: the loop's direction (as learned, or reversed: t
 §5.1) and the stroke duration; the return is reported on seeds 10-19, never looked at while choosing.
 
 DQN on Swimmer-v5 (snake_dqn.physics.gym_swimmer.GymSwimmerVectorEnv): the reliable config, 5,000
-iterations, 10 seeds in lockstep, each action a joint velocity of {-a, 0, a}^2 held for 0.2 s
-(5 Swimmer-v5 steps) with a = 2.5 pi rad/s, so that an action is a quarter-turn stroke in the
-stroke time the gait above was played best at (chosen before training, not tuned); each seed's
-greedy policy is scored by Swimmer-v5's own return from its own resets, seeds 10-19.
+iterations, 10 seeds in lockstep, each action a joint velocity of {-a, 0, a}^2 held for the stroke
+time the gait above was played best at on seeds 0-9, with a = (pi / 2) / stroke, so that an action
+is a quarter-turn stroke (chosen before training, not tuned); each seed's greedy policy is scored by
+Swimmer-v5's own return from its own resets, seeds 10-19.
 """
 
 from __future__ import annotations
@@ -71,13 +71,10 @@ def play(corners: np.ndarray, stroke: float, seed: int, steps: int = 1000) -> fl
     return float(total)
 
 
-DQN_T_INTERVAL = 0.2
-DQN_A = 2.5 * np.pi
-
-
-def train_dqn(n_seeds: int = 10) -> list[float]:
-    """The reliable config's DQN on Swimmer-v5 (Algorithm 1's loop over the agent's seam); returns
-    each seed's mean Swimmer-v5 return over resets 10-19."""
+def train_dqn(stroke: float, n_seeds: int = 10) -> list[float]:
+    """The reliable config's DQN on Swimmer-v5 (Algorithm 1's loop over the agent's seam), each action
+    a quarter-turn stroke of `stroke` seconds; returns each seed's mean Swimmer-v5 return over resets
+    10-19."""
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
@@ -90,8 +87,8 @@ def train_dqn(n_seeds: int = 10) -> list[float]:
     with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
         cfg = compose("train", overrides=["+variant=reliable", "robot=swimmer", "task=forward"])
     a = OmegaConf.to_object(cfg.agent)
-    a.a_max = a.a_interval = DQN_A
-    kwargs = {"task": "forward", "t_interval": DQN_T_INTERVAL, "a_max": DQN_A, "a_interval": DQN_A}
+    a.a_max = a.a_interval = speed = (np.pi / 2) / stroke
+    kwargs = {"task": "forward", "t_interval": stroke, "a_max": speed, "a_interval": speed}
     kwargs.update(c1=cfg.task.c1, c2=cfg.task.c2, c3=cfg.task.c3)
     env = GymSwimmerVectorEnv(n_seeds, max_episode_steps=None, **kwargs)
     seeds = list(range(n_seeds))
@@ -100,7 +97,7 @@ def train_dqn(n_seeds: int = 10) -> list[float]:
     returns = []
     for k, seed in enumerate(seeds):
         policy = Policy(agent.q, {}, k, seed)
-        runs = [swimmer_v5_return(policy, env.action_values, DQN_T_INTERVAL, s) for s in range(10, 20)]
+        runs = [swimmer_v5_return(policy, env.action_values, stroke, s) for s in range(10, 20)]
         returns.append(float(np.mean(runs)))
     return returns
 
@@ -138,7 +135,8 @@ def main() -> None:
         "mean": float(np.mean(returns)),
         "std": float(np.std(returns, ddof=1)),
     }
-    dqn = train_dqn()
+    dqn = train_dqn(stroke)
+    result["dqn_stroke_seconds"] = stroke
     result["dqn_returns_per_seed"] = dqn
     result["dqn_mean"], result["dqn_std"] = float(np.mean(dqn)), float(np.std(dqn, ddof=1))
     args.out.mkdir(parents=True, exist_ok=True)
