@@ -128,6 +128,10 @@ ablation: install  ## the study of DQN's parts: every conf/variant on all eight 
 	@start=$$(date +%s); rm -rf results/ablation/runs; \
 	$(BIN)/python -m snake_dqn.train +experiment=ablation || echo "!! some ablation jobs failed; the report lists them"; \
 	$(BIN)/python -m snake_dqn.train +experiment=ablation +variant=mirror robot=swimmer || echo "!! some mirror jobs failed"; \
+	n=0; for d in results/released_code/runs/released_code results/released_code/runs/*/released_code; do \
+		if [ -d "$$d" ]; then n=$$((n + 1)); cp -r "$$d" results/ablation/runs/released_code_$$n; fi; \
+	done; [ $$n -gt 0 ] && echo "the released code's row: $$n run folder(s) of make released-code copied in" \
+		|| echo "no released code's row: run make released-code SEEDS=32 first to have it"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/ablation/runs --out results/ablation \
 		--title "Ablation study: DQN's parts, 32 seeds (0-31) per cell, 5,000 iterations"; \
 	echo "ablation done in $$(( $$(date +%s) - start )) s: results/ablation/study.md"
@@ -139,13 +143,14 @@ reproduce-reliable: install  ## the reliable config on held-out seeds 100-131, a
 		--title "The reliable config on held-out seeds 100-131, 5,000 iterations" || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/reliable/study.md"
 
-released-code: install  ## the authors' runner settings (+variant=released_code), SEEDS seeds, all eight tasks: results/released_code/
+released-code: install  ## the authors' runner settings (+variant=released_code), SEEDS seeds (the README's table: SEEDS=32), all eight tasks, and its own-task table: results/released_code/
 	@start=$$(date +%s); rm -rf results/released_code/runs; \
 	$(BIN)/python -m snake_dqn.train +experiment=released_code n_seeds=$(SEEDS) || echo "!! some jobs failed"; \
 	$(BIN)/python -m snake_dqn.train +experiment=released_code_parts n_seeds=$(SEEDS) || echo "!! some jobs failed"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/released_code/runs --out results/released_code \
 		--title "The released code's settings, $(SEEDS) seeds, 5,000 iterations"; \
-	echo "done in $$(( $$(date +%s) - start )) s: results/released_code/study.md"
+	$(BIN)/python -m snake_dqn.report own --runs results/released_code/runs --out results/released_code || exit 1; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/released_code/study.md, own_task.md"
 
 clean:  ## remove the virtual environment and caches
 	rm -rf $(VENV) .pytest_cache .ruff_cache

@@ -4,8 +4,9 @@
 # on), 5,000 iterations each. Scored against the optimal policy (snake_dqn/oracle.py) by
 #   python -m snake_dqn.report study --runs results/ablation/runs --out results/ablation
 # The mirror map holds for the swimmer only, so `make ablation` runs +variant=mirror robot=swimmer
-# as a second sweep into the same folder. The released_code row is not here: its 15,050-unit layer costs about 150 s per seed and task on one
-# core (make released-code runs it on fewer seeds).
+# as a second sweep into the same folder. The released_code row is not here: its 15,050-unit layer
+# costs 25-33 s per seed and task on one core; `make released-code SEEDS=32` runs it, and the study's
+# table reads those runs, copied into results/ablation/runs by make ablation when they exist.
 defaults:
   - override /hydra/launcher: local
 
