@@ -97,7 +97,8 @@ class MujocoWheeledSnakeEnv(MujocoSnakeEnv):
 
 
 class MujocoVectorEnv(SnakeVectorEnv):
-    """SnakeVectorEnv with all copies simulated in one MuJoCo model, either robot."""
+    """SnakeVectorEnv with every copy simulated in MuJoCo, either robot (snake_dqn.physics.sim: the
+    swimmers in one model, the wheeled snakes as one rollout of K one-snake states)."""
 
     robot_kind: type | None = None
 

@@ -74,11 +74,7 @@ class MujocoSnakes:
 
     def guarded(self, alpha_dot: np.ndarray, duration: float) -> np.ndarray:
         """(K,) bool: the commanded joint paths that come within the robot's singularity margin."""
-        margin = getattr(self.robot, "singularity_margin", 0.0)
-        if margin <= 0:
-            return np.zeros(self.n, dtype=bool)
-        path = self.robot.joint_path(self.command, alpha_dot, duration)
-        return np.min(self.robot.path_singularity_distance(path.start, path.end), axis=-1) < margin
+        return self.robot.path_rejected(self.robot.joint_path(self.command, alpha_dot, duration))
 
     def act(self, alpha_dot: np.ndarray, duration: float) -> tuple[np.ndarray, np.ndarray]:
         """Hold joint velocities alpha_dot (K, n_joints) for `duration` seconds. Returns the unwrapped

@@ -325,6 +325,12 @@ class KinematicRobot:
         duration = _broadcast(duration, batch)
         return pose, alpha, alpha_dot, duration
 
+    def path_rejected(self, path: JointPath) -> np.ndarray:
+        """(...,) True where an action's joint path (`joint_path`) comes within `singularity_margin`
+        of a singular configuration: the guard that rejects the whole step."""
+        closest = np.min(self.path_singularity_distance(path.start, path.end), axis=-1)
+        return closest < self.singularity_margin
+
     def relative_step(self, alpha, alpha_dot, duration) -> RelativeStep:
         """The pose-independent part of `step` for prepared (checked, broadcast) arguments: the net
         motion in the frame at the step's start, the joint state at its end, rejection and limits."""
@@ -336,8 +342,7 @@ class KinematicRobot:
             path.duration,
         )
         batch = duration.shape
-        closest = np.min(self.path_singularity_distance(seg_alpha, seg_alpha_end), axis=-1)
-        rejected = closest < self.singularity_margin
+        rejected = self.path_rejected(path)
         # Integrate only the segments that move: the others contribute nothing (and rejected ones
         # may touch a pole).
         active = ~rejected[..., None] & (seg_length > 0)
@@ -389,8 +394,7 @@ class KinematicRobot:
         if self.singularity_margin > 0 and len(self._planes()[1]):
             velocity = np.broadcast_to(values, alpha.shape)
             path = self._joint_path(alpha, velocity, np.broadcast_to(float(duration), alpha.shape[:-1]))
-            closest = np.min(self.path_singularity_distance(path.start, path.end), axis=-1)
-            moves &= closest >= self.singularity_margin
+            moves &= ~self.path_rejected(path)
         return moves
 
     # ------------------------------------------------------------------------------------ checks
