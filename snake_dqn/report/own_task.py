@@ -17,29 +17,17 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from ..config import env_kwargs
-from ..oracle import PAPER_GAMMA, optimal_rollout, reference_kwargs, task_progress
+from ..oracle import Yardstick, optimal_rollout
 from .study import SUCCESS, TASK_ORDER, load_cells
 from .tables import markdown_table, write_markdown
 
 
 def own_optimum(cfg) -> float:
-    """The run's own task's optimal evaluation progress as a fraction of the paper's task's."""
-    kwargs, duration = env_kwargs(cfg), float(cfg.task.eval_duration)
-
-    def progress(settings: dict, gamma: float) -> float:
-        rollout = optimal_rollout(settings, duration, gamma)
-        reward = _reward(settings)
-        dx = rollout["x"][0, -1] - rollout["x"][0, 0]
-        return task_progress(reward, dx, rollout["theta"][0, -1] - rollout["theta"][0, 0])
-
-    paper = progress(reference_kwargs(kwargs), PAPER_GAMMA)
-    return progress(kwargs, float(cfg.agent.gamma)) / paper
-
-
-def _reward(settings: dict):
-    from ..envs import SnakeEnv
-
-    return SnakeEnv(**settings).reward_fn
+    """The run's own task's optimal evaluation progress as a fraction of the paper's task's (the
+    yardstick every run is scored by)."""
+    kwargs, duration, gamma = env_kwargs(cfg), float(cfg.task.eval_duration), float(cfg.agent.gamma)
+    yardstick = Yardstick(kwargs, gamma, duration)
+    return yardstick.fraction(yardstick.progress(optimal_rollout(kwargs, duration, gamma), 0))
 
 
 def _configs(runs: Path) -> dict[tuple, object]:
