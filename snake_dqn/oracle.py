@@ -166,9 +166,17 @@ def optimal_q(env_kwargs: dict, gamma: float = 0.99, n_theta: int = THETA_BINS) 
 def optimal_rollout(env_kwargs: dict, duration: float, gamma: float = 0.99) -> dict[str, np.ndarray]:
     """The optimal policy rolled out exactly as `evaluation.greedy_rollout` rolls out a network: from
     the start shape and theta = 0, for round(duration / t_interval) actions, through the real env.
-    Returns the same arrays with a seed axis of length 1."""
+    Returns the same arrays with a seed axis of length 1 (copies: cached per settings within the
+    process, since every run of a sweep on the same task measures against the same rollout)."""
+    cached = _optimal_rollout(_key(env_kwargs), float(duration), float(gamma))
+    return {name: array.copy() for name, array in cached.items()}
+
+
+@lru_cache(maxsize=64)
+def _optimal_rollout(key: str, duration: float, gamma: float) -> dict[str, np.ndarray]:
     from .evaluation import rollout
 
+    env_kwargs = json.loads(key)
     oracle = optimal_q(env_kwargs, gamma)
 
     def policy(obs: np.ndarray, env: SnakeVectorEnv) -> np.ndarray:

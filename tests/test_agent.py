@@ -52,6 +52,19 @@ def test_double_dqn_target_by_hand(rng):
     assert not np.allclose(value, plain)  # the test would notice a plain max
 
 
+@pytest.mark.parametrize("batch_size", [32, 64])
+def test_double_dqn_target_is_bit_for_bit_the_target_network_over_every_action(rng, batch_size):
+    # The target evaluates Q-hat at the chosen action only; the published studies were computed from
+    # Q-hat of every action, so the two must agree to the last bit at the shapes the configs train with.
+    agent, _ = agent_for(["agent.double=true", "agent.scale_inputs=true"], n_seeds=32)
+    agent.q_target.flat.mul_(-0.5).add_(0.01)
+    batch = random_batch(rng, k=32, b=batch_size)
+    chosen = agent.online.all_q_values(batch.next_observations).argmax(-1)
+    every = agent.target.all_q_values(batch.next_observations)
+    expected = batch.rewards + batch.discounts * np.take_along_axis(every, chosen[..., None], -1)[..., 0]
+    np.testing.assert_array_equal(agent.targets(batch), expected)
+
+
 def test_masked_agent_chooses_and_bootstraps_only_actions_that_move_the_joints(rng):
     agent, env = agent_for(["agent.mask_null_actions=true", "agent.double=true"], n_seeds=2)
     exact = np.array([[np.pi / 2, -np.pi / 2, 0.3], [0.0, np.pi / 2, -1.0]])

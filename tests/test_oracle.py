@@ -118,3 +118,10 @@ def test_the_yardstick_measures_against_the_papers_task():
     assert stick.fraction(optimal / 2) == pytest.approx(0.5)
     # Its steady rate: the gait alone, per 200 s, without the way into it.
     assert 0.8 * optimal < stick.optimal_steady < 1.2 * optimal
+
+
+def test_the_cached_optimal_rollout_hands_out_copies():
+    first = optimal_rollout(kwargs("swimmer", "forward"), 200.0)
+    expected = first["x"].copy()
+    first["x"][:] = 0.0  # a caller writing into its rollout does not change the next caller's
+    np.testing.assert_array_equal(optimal_rollout(kwargs("swimmer", "forward"), 200.0)["x"], expected)

@@ -42,6 +42,20 @@ def test_iqm_is_the_mean_of_the_middle_half_and_its_ci_covers_it():
     assert bootstrap_iqm([np.ones(10)], np.random.default_rng(0), n=50) == (1.0, 1.0)
 
 
+def test_stratified_bootstrap_resamples_each_task_on_its_own_and_matches_one_resample_at_a_time():
+    rng = np.random.default_rng(3)
+    groups = [rng.uniform(0, 1, 32), rng.uniform(0.5, 1.5, 20), rng.uniform(0, 2, 7)]
+    draws = np.random.default_rng(11)
+    reference = []
+    for _ in range(300):  # the definition, written out: each task resampled with its own size
+        pooled = np.concatenate([g[draws.integers(0, len(g), len(g))] for g in groups])
+        middle = np.sort(pooled)[len(pooled) // 4 : len(pooled) - len(pooled) // 4]
+        reference.append(middle.mean())
+    expected = np.percentile(reference, [2.5, 97.5])
+    low, high = bootstrap_iqm(groups, np.random.default_rng(11), n=300)
+    np.testing.assert_allclose([low, high], expected, rtol=1e-12)
+
+
 def test_the_report_keeps_going_names_what_failed_and_says_so(tmp_path):
     runs = tmp_path / "runs"
     make_job(runs, "good", "swimmer", "forward", [1.0, 0.95, 0.92, 0.2])

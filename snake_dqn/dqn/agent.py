@@ -157,16 +157,22 @@ class DQNAgent:
     def targets(self, batch) -> np.ndarray:
         """y_j = r_j + discount_j max_a' Q-hat(s_j+1, a'), or with double: Q-hat at argmax_a' Q(s_j+1, a');
         a' over the allowed actions at s_j+1 when masking."""
-        next_q = self.target.all_q_values(batch.next_observations)
-        if batch.next_masks is not None:
-            next_q = np.where(batch.next_masks, next_q, -np.inf)
         if self.cfg.double:
             online_q = self.online.all_q_values(batch.next_observations)
             if batch.next_masks is not None:
                 online_q = np.where(batch.next_masks, online_q, -np.inf)
             chosen = online_q.argmax(axis=-1)
-            next_value = np.take_along_axis(next_q, chosen[..., None], axis=-1)[..., 0]
+            # Q-hat at the chosen action only: each row of the network is computed on its own, so
+            # these are the numbers Q-hat of every action gives there (tested), at 1/n_actions the cost.
+            next_obs = batch.next_observations
+            next_value, _ = self.target.forward(self.target.state_action(next_obs, chosen), keep=False)
+            if batch.next_masks is not None:
+                allowed = np.take_along_axis(batch.next_masks, chosen[..., None], axis=-1)[..., 0]
+                next_value = np.where(allowed, next_value, -np.inf)
         else:
+            next_q = self.target.all_q_values(batch.next_observations)
+            if batch.next_masks is not None:
+                next_q = np.where(batch.next_masks, next_q, -np.inf)
             next_value = next_q.max(axis=-1)
         return batch.rewards + batch.discounts * next_value
 

@@ -31,9 +31,10 @@ def bootstrap_iqm(groups: list[np.ndarray], rng: np.random.Generator, n: int = B
     groups = [np.asarray(g, dtype=float) for g in groups if len(g)]
     if not groups:
         return math.nan, math.nan
-    draws = np.empty(n)
+    # The resamples drawn in the order of one resample at a time, then all their IQMs in one call.
+    pooled = np.empty((n, sum(len(g) for g in groups)))
     for i in range(n):
-        pooled = np.concatenate([g[rng.integers(0, len(g), len(g))] for g in groups])
-        draws[i] = stats.trim_mean(pooled, 0.25)
+        pooled[i] = np.concatenate([g[rng.integers(0, len(g), len(g))] for g in groups])
+    draws = stats.trim_mean(pooled, 0.25, axis=1)
     low, high = np.percentile(draws, [2.5, 97.5])
     return float(low), float(high)
