@@ -82,21 +82,29 @@ class ReplayMemory:
         if self.size.min() == 0:
             raise ValueError("cannot sample from an empty replay memory")
         if replacement:
-            index = np.stack([g.integers(0, n, size=batch_size) for g, n in zip(self.generators, self.size)])
+            sizes = self.size.tolist()
+            index = np.array([g.integers(0, n, size=batch_size) for g, n in zip(self.generators, sizes)])
         else:
             if batch_size > self.size.min():
                 raise ValueError(f"cannot draw {batch_size} distinct transitions from {self.size.min()}")
-            index = np.stack(
-                [g.choice(n, size=batch_size, replace=False) for g, n in zip(self.generators, self.size)]
-            )
-        rows = self._rows
+            sizes = self.size.tolist()
+            draws = [g.choice(n, size=batch_size, replace=False) for g, n in zip(self.generators, sizes)]
+            index = np.array(draws)
+        # Seed k's row j of every field: one flat index into the (K * capacity) rows, gathered with
+        # np.take (a copy, as advanced indexing makes, at half its cost).
+        flat = (index + self._rows * self.capacity).ravel()
+
+        def gather(array: np.ndarray) -> np.ndarray:
+            rows = array.reshape(-1, *array.shape[2:])
+            return np.take(rows, flat, axis=0).reshape(*index.shape, *array.shape[2:])
+
         return Transitions(
-            self.observations[rows, index],
-            self.actions[rows, index],
-            self.rewards[rows, index],
-            self.next_observations[rows, index],
-            self.discounts[rows, index],
-            self.next_masks[rows, index] if self.next_masks is not None else None,
+            gather(self.observations),
+            gather(self.actions),
+            gather(self.rewards),
+            gather(self.next_observations),
+            gather(self.discounts),
+            gather(self.next_masks) if self.next_masks is not None else None,
         )
 
     def state_dict(self) -> dict:
