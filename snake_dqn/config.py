@@ -244,21 +244,30 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
         _require(
             not OmegaConf.is_missing(cfg, key), key, "???", "must be set (choose robot=... and task=...)"
         )
-    r, t, a = cfg.robot, cfg.task, cfg.agent
+    _validate_robot_task(cfg.robot, cfg.task)
+    _validate_agent(cfg.agent)
+    _validate_run(cfg)
+    _validate_with_env(cfg)
+
+
+def _validate_robot_task(r, t) -> None:
+    """The robot and task names, the physical scales, the reward weights."""
     _require(r.name in ROBOTS, "robot.name", r.name, f"one of {sorted(ROBOTS)}")
     _require(t.name in TASKS, "task.name", t.name, f"one of {list(TASKS)}")
     for key, value in [
         ("robot.t_interval", r.t_interval),
         ("robot.link_length", r.link_length),
         ("task.eval_duration", t.eval_duration),
-        ("agent.lr", a.lr),
-        ("agent.a_max", a.a_max),
-        ("agent.a_interval", a.a_interval),
-        ("agent.rmsprop_eps", a.rmsprop_eps),
     ]:
         _require(math.isfinite(value) and value > 0, key, value, "must be positive")
     for key, value in [("task.c1", t.c1), ("task.c2", t.c2), ("task.c3", t.c3)]:
         _require(math.isfinite(value) and value >= 0, key, value, "must be >= 0")
+
+
+def _validate_agent(a) -> None:
+    """Every AgentConfig field: sizes and counts, rates in their ranges, option values by name."""
+    for key in ("lr", "a_max", "a_interval", "rmsprop_eps"):
+        _require(math.isfinite(a[key]) and a[key] > 0, f"agent.{key}", a[key], "must be positive")
     for key in (
         "memory_size",
         "episodes",
@@ -332,6 +341,10 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
         list(a.hidden),
         "must be one or more positive layer sizes",
     )
+
+
+def _validate_run(cfg) -> None:
+    """The run's own settings: logging and checkpoint periods, threads, seeds."""
     for key in ("eval_every", "checkpoint_every", "n_seeds"):
         _require(cfg[key] >= 0, key, cfg[key], "must be >= 0")
     _require(cfg.log_every >= 1, "log_every", cfg.log_every, "must be >= 1")
@@ -340,6 +353,12 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
     seeds = run_seeds(cfg)
     _require(all(0 <= s < 2**32 for s in seeds), "seeds", seeds, "must lie in [0, 2**32)")
     _require(len(set(seeds)) == len(seeds), "seeds", seeds, "must be distinct")
+
+
+def _validate_with_env(cfg) -> None:
+    """What only the environment can check: its own arguments, the backend, the perturbation, and
+    that each symmetry map holds for the robot."""
+    r, a = cfg.robot, cfg.agent
     try:  # the environment checks its own arguments (action grid, robot parameters, ...)
         from .envs import SnakeEnv
 
