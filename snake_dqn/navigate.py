@@ -177,6 +177,49 @@ class NavigationResult:
         return self.poses[..., :2]
 
 
+def _checked_waypoints(waypoints) -> np.ndarray:
+    """(C, W, 2) finite waypoints (one course (W, 2) becomes C = 1), or a NavigationError."""
+    waypoints = np.asarray(waypoints, dtype=float)
+    if waypoints.ndim == 2:
+        waypoints = waypoints[None]
+    if waypoints.ndim != 3 or waypoints.shape[-1] != 2 or waypoints.shape[1] < 1:
+        raise NavigationError(
+            f"waypoints must be (courses, waypoints, 2) numbers, got shape {waypoints.shape}"
+        )
+    if not np.all(np.isfinite(waypoints)):
+        raise NavigationError("waypoints must be finite numbers")
+    return waypoints
+
+
+def _check_rule(reach: float, tolerance: float, settle: float) -> None:
+    for key, value in (("reach", reach), ("tolerance", tolerance), ("settle", settle)):
+        if not (np.isfinite(value) and value > 0):
+            raise NavigationError(f"{key}={value!r} is invalid: must be positive")
+    if settle >= tolerance:
+        raise NavigationError(f"settle={settle!r} must be below tolerance={tolerance!r}")
+
+
+def _hand_over(headings, theta: float, phi: float, settle: float) -> float | None:
+    """The forward gait's frame to hand over to, or None: at a joint state of the gait's cycle whose
+    heading there, in a frame within `settle` of the waypoint's direction phi, is the current heading
+    theta (the gait then continues as its own)."""
+    frames = [wrap_angle(theta - h) for h in headings]
+    close = [f for f in frames if abs(wrap_angle(f - phi)) <= settle]
+    return close[0] if close else None
+
+
+def _primitive_actions(primitives, alpha, theta, frame, turning, turn_right) -> np.ndarray:
+    """Each course's action: the forward primitive in its frame, or the rotation it is turning with;
+    every primitive chooses among the actions that move the joints (not pinned, not rejected)."""
+    env = primitives.env
+    moves = env.robot.moving_actions(alpha, env.action_values, env.t_interval)
+    forward_obs = _observations(primitives.forward, alpha, wrap_angle(theta - frame))
+    forward = _best_moving(primitives.forward, forward_obs, moves)
+    left = _best_moving(primitives.rotate_left, _observations(primitives.rotate_left, alpha, theta), moves)
+    right = _best_moving(primitives.rotate_right, _observations(primitives.rotate_right, alpha, theta), moves)
+    return np.where(turning, np.where(turn_right, right, left), forward)
+
+
 def navigate(
     primitives: Primitives,
     waypoints,
@@ -187,21 +230,9 @@ def navigate(
 ) -> NavigationResult:
     """Follow C courses of W waypoints (C, W, 2) at once, every course from the evaluation start
     (the robot's start shape at the origin, heading 0), by the module's switching rule."""
-    waypoints = np.asarray(waypoints, dtype=float)
-    if waypoints.ndim == 2:
-        waypoints = waypoints[None]
-    if waypoints.ndim != 3 or waypoints.shape[-1] != 2 or waypoints.shape[1] < 1:
-        raise NavigationError(
-            f"waypoints must be (courses, waypoints, 2) numbers, got shape {waypoints.shape}"
-        )
-    if not np.all(np.isfinite(waypoints)):
-        raise NavigationError("waypoints must be finite numbers")
+    waypoints = _checked_waypoints(waypoints)
     reach = primitives.body_length if reach is None else float(reach)
-    for key, value in (("reach", reach), ("tolerance", tolerance), ("settle", settle)):
-        if not (np.isfinite(value) and value > 0):
-            raise NavigationError(f"{key}={value!r} is invalid: must be positive")
-    if settle >= tolerance:
-        raise NavigationError(f"settle={settle!r} must be below tolerance={tolerance!r}")
+    _check_rule(reach, tolerance, settle)
     rates = primitive_rates(primitives)
     course, n_wp = len(waypoints), waypoints.shape[1]
     legs = np.diff(np.concatenate([np.zeros((course, 1, 2)), waypoints], axis=1), axis=1)
@@ -237,22 +268,11 @@ def navigate(
         # Hand over at a joint state of the forward gait's cycle whose heading there, in a frame
         # pointing at the waypoint, is the current heading: the gait then continues as its own.
         for i in np.flatnonzero(turning & active):
-            headings = cycle.get(alpha[i].tobytes(), ())
-            frames = [wrap_angle(pose[i, 2] - h) for h in headings]
-            close = [f for f in frames if abs(wrap_angle(f - phi[i])) <= settle]
-            if close or turned[i] * turn_rate > 2 * np.pi + 1.0:  # or after a full turn, anyway
+            handed = _hand_over(cycle.get(alpha[i].tobytes(), ()), pose[i, 2], phi[i], settle)
+            if handed is not None or turned[i] * turn_rate > 2 * np.pi + 1.0:  # or after a full turn
                 turning[i] = False
-                frame[i] = close[0] if close else phi[i]
-        env = primitives.env
-        moves = env.robot.moving_actions(alpha, env.action_values, env.t_interval)  # not pinned, not rejected
-        forward_obs = _observations(primitives.forward, alpha, wrap_angle(pose[:, 2] - frame))
-        forward = _best_moving(primitives.forward, forward_obs, moves)
-        obs = pose[:, 2]
-        left = _best_moving(primitives.rotate_left, _observations(primitives.rotate_left, alpha, obs), moves)
-        right = _best_moving(
-            primitives.rotate_right, _observations(primitives.rotate_right, alpha, obs), moves
-        )
-        actions = np.where(turning, np.where(turn_right, right, left), forward)
+                frame[i] = phi[i] if handed is None else handed
+        actions = _primitive_actions(primitives, alpha, pose[:, 2], frame, turning, turn_right)
         result = _step_all(primitives, memo, pose, alpha, actions)
         moved = np.linalg.norm(result.pose[:, :2] - pose[:, :2], axis=1)
         pose = np.where(active[:, None], result.pose, pose)
