@@ -144,24 +144,10 @@ def default_run() -> tuple[float, float]:
     return metrics["peak_memory_mb"], 1.0 / metrics["iterations_per_second"]
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument(
-        "--iterations", type=int, default=5000, help="iterations of the Algorithm 1 comparison"
-    )
-    parser.add_argument("--quick", action="store_true", help="fewer repetitions (a smoke run)")
-    args = parser.parse_args()
-    torch.set_num_threads(1)
-    rng = np.random.default_rng(0)
-    cpu = platform.processor() or platform.machine()
-    print(
-        f"Machine: {cpu}, {torch.get_num_threads()} torch thread, Python {platform.python_version()}, "
-        f"torch {torch.__version__}, numpy {np.__version__}\n"
-    )
-
+def step_section(rng, steps: int) -> list[tuple]:
+    """1. The exact step against odeint and DOP853; returns the table's rows."""
     print("### 1. Environment step\n")
     print(bench_step.HEADER)
-    steps = 5 if args.quick else 20
     step_rows = []
     for name, robot, duration in [("wheeled", WheeledSnake(), 2.0), ("swimmer", Swimmer(), 4.0)]:
         rows = bench_step.bench(name, robot, duration, steps, rng)
@@ -169,10 +155,12 @@ def main() -> None:
         for label, micros, speedup, err, accuracy in rows:
             acc = "" if accuracy is None else f"{accuracy:.3g}x"
             print(f"| {label} | {micros:.1f} | {speedup:.1f}x | {err:.2e} | {acc} |")
+    return step_rows
 
-    iterations = 1000 if args.quick else args.iterations
-    # The fastest of three runs each: timing noise on a shared machine only ever adds time.
-    repeats = 1 if args.quick else 3
+
+def iteration_section(iterations: int, repeats: int) -> tuple[float, float]:
+    """2. One Algorithm 1 iteration against Stable-Baselines3's; returns both, in seconds."""
+    # The fastest of several runs each: timing noise on a shared machine only ever adds time.
     ours = min(snake_dqn_iteration(iterations) for _ in range(repeats))
     sb3 = min(sb3_iteration(iterations) for _ in range(repeats))
     print(
@@ -183,16 +171,23 @@ def main() -> None:
     print("|---|---:|---:|")
     print(f"| snake_dqn | {ours * 1e6:.1f} | {ours / sb3:.3f}x |")
     print(f"| Stable-Baselines3 DQN | {sb3 * 1e6:.1f} | 1.000x |")
+    return ours, sb3
 
+
+def lockstep_section(iterations: int, repeats: int, sb3: float) -> dict[int, float]:
+    """3. Seconds per seed-iteration for K seeds in lockstep."""
     print("\n### 3. Seeds in lockstep (wheeled forward)\n")
     print("| seeds K | time per seed-iteration (us) | ratio to Stable-Baselines3's iteration |")
     print("|---:|---:|---:|")
-    batch_iterations = 500 if args.quick else 1000
     per_seed = {}
     for k in (1, 8, 32, 128, 256):
-        per = per_seed[k] = min(snake_dqn_iteration(batch_iterations, n_seeds=k) for _ in range(repeats))
+        per = per_seed[k] = min(snake_dqn_iteration(iterations, n_seeds=k) for _ in range(repeats))
         print(f"| {k} | {per * 1e6:.1f} | {per / sb3:.4f}x (1/{sb3 / per:.0f}) |")
+    return per_seed
 
+
+def default_run_section(sb3: float) -> tuple[float, float]:
+    """4. A default run's peak memory and its own seconds per iteration."""
     print("\n### 4. A default run\n")
     peak, default_iteration = default_run()
     print(
@@ -201,42 +196,48 @@ def main() -> None:
         f"(evaluations, checkpoints and TensorBoard included), {default_iteration / sb3:.3f}x "
         "Stable-Baselines3's"
     )
+    return peak, default_iteration
 
-    long_iterations = 2000 if args.quick else 20000
+
+def goals(step_rows, sb3, per_seed, default_iteration, peak, long_iterations) -> list[tuple]:
+    """5. Every goal of the performance issue as (label, target, value, met or None, unit); the
+    2M-iteration run estimated from `long_iterations` of its iterations."""
     long_overrides = ("robot=swimmer", "task=forward", "robot.t_interval=1.0")
     long_run = snake_dqn_iteration(long_iterations, overrides=long_overrides) * 2_000_000
     table1 = table1_training_seconds()
-    cold = {row[0].split()[0]: row for row in step_rows if "`step`, single" in row[0]}
-    batched = {row[0].split()[0]: row for row in step_rows if "`step`, batch" in row[0]}
-    memo = {row[0].split()[0]: row for row in step_rows if "StepMemo" in row[0]}
+    kinds = {"cold": "`step`, single", "batched": "`step`, batch", "memo": "StepMemo"}
+    by = {
+        kind: {row[0].split()[0]: row for row in step_rows if text in row[0]} for kind, text in kinds.items()
+    }
     worst_error = max(row[3] for row in step_rows if "`step`" in row[0] or "StepMemo" in row[0])
-    goals = [
-        (
-            "one seed, a default run, per iteration",
-            "<= 0.10x SB3",
-            default_iteration / sb3,
-            default_iteration / sb3 <= 0.10,
-            "x",
-        ),
+    default_ratio, lockstep_ratio = default_iteration / sb3, per_seed[32] / sb3
+    return [
+        ("one seed, a default run, per iteration", "<= 0.10x SB3", default_ratio, default_ratio <= 0.10, "x"),
         (
             "K = 32 in lockstep, per seed-iteration",
             "<= 1/50 of SB3",
-            per_seed[32] / sb3,
-            per_seed[32] / sb3 <= 1 / 50,
+            lockstep_ratio,
+            lockstep_ratio <= 1 / 50,
             "x",
         ),
         ("K = 256 in lockstep, per seed-iteration", "reported", per_seed[256] / sb3, None, "x"),
         *[
-            (f"{name} step, cold, {kind}", ">= 20x odeint-11", rows[name][2], rows[name][2] >= 20, "x")
-            for kind, rows in (("single", cold), ("batch of 64", batched))
+            (
+                f"{name} step, cold, {label}",
+                ">= 20x odeint-11",
+                by[kind][name][2],
+                by[kind][name][2] >= 20,
+                "x",
+            )
+            for kind, label in (("cold", "single"), ("batched", "batch of 64"))
             for name in ("wheeled", "swimmer")
         ],
         *[
             (
                 f"{name} step as training uses it (memo)",
                 ">= 200x odeint-11",
-                memo[name][2],
-                memo[name][2] >= 200,
+                by["memo"][name][2],
+                by["memo"][name][2] >= 200,
                 "x",
             )
             for name in ("wheeled", "swimmer")
@@ -252,15 +253,39 @@ def main() -> None:
         ("Table 1's training, 8 jobs x 5 seeds, summed", "<= 60 s", table1, table1 <= 60, "s"),
         ("peak memory of a default run", "<= 400 MB", peak, peak <= 400, "MB"),
     ]
+
+
+def goals_section(rows: list[tuple]) -> None:
     print("\n### 5. The performance goals, measured in this run\n")
     print("| goal | target | this run | met |")
     print("|---|---|---:|---|")
-    for label, target, value, met, unit in goals:
-        shown = {"x": f"{value:.4g}x", "e": f"{value:.2e}", "s": f"{value:.0f} s", "MB": f"{value:.0f} MB"}[
-            unit
-        ]
-        print(f"| {label} | {target} | {shown} | {'-' if met is None else ('yes' if met else 'no')} |")
-    print("| `make ablation` | <= 30 min | not timed here: the make target prints its own time | - |")
+    for label, target, value, met, unit in rows:
+        shown = {"x": f"{value:.4g}x", "e": f"{value:.2e}", "s": f"{value:.0f} s", "MB": f"{value:.0f} MB"}
+        print(f"| {label} | {target} | {shown[unit]} | {'-' if met is None else ('yes' if met else 'no')} |")
+    print("\n(`make ablation`'s goal, 30 minutes, is timed by the make target itself, not here.)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--iterations", type=int, default=5000, help="iterations of the Algorithm 1 comparison"
+    )
+    parser.add_argument("--quick", action="store_true", help="fewer repetitions (a smoke run)")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    rng = np.random.default_rng(0)
+    cpu = platform.processor() or platform.machine()
+    print(
+        f"Machine: {cpu}, {torch.get_num_threads()} torch thread, Python {platform.python_version()}, "
+        f"torch {torch.__version__}, numpy {np.__version__}\n"
+    )
+    step_rows = step_section(rng, 5 if args.quick else 20)
+    repeats = 1 if args.quick else 3
+    ours, sb3 = iteration_section(1000 if args.quick else args.iterations, repeats)
+    per_seed = lockstep_section(500 if args.quick else 1000, repeats, sb3)
+    peak, default_iteration = default_run_section(sb3)
+    long_iterations = 2000 if args.quick else 20000
+    goals_section(goals(step_rows, sb3, per_seed, default_iteration, peak, long_iterations))
     json.dump({"ours_us": ours * 1e6, "sb3_us": sb3 * 1e6}, sys.stderr)
 
 
