@@ -164,8 +164,8 @@ class DQNAgent:
             chosen = online_q.argmax(axis=-1)
             # Q-hat at the chosen action only: each row of the network is computed on its own, so
             # these are the numbers Q-hat of every action gives there (tested), at 1/n_actions the cost.
-            next_obs = batch.next_observations
-            next_value, _ = self.target.forward(self.target.state_action(next_obs, chosen), keep=False)
+            inputs = self.target.state_action(batch.next_observations, chosen)
+            next_value, _ = self.target.forward(inputs, keep=False)
             if batch.next_masks is not None:
                 allowed = np.take_along_axis(batch.next_masks, chosen[..., None], axis=-1)[..., 0]
                 next_value = np.where(allowed, next_value, -np.inf)

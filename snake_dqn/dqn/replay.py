@@ -81,13 +81,12 @@ class ReplayMemory:
         the released code's random.sample)."""
         if self.size.min() == 0:
             raise ValueError("cannot sample from an empty replay memory")
+        sizes = self.size.tolist()
         if replacement:
-            sizes = self.size.tolist()
             index = np.array([g.integers(0, n, size=batch_size) for g, n in zip(self.generators, sizes)])
         else:
-            if batch_size > self.size.min():
-                raise ValueError(f"cannot draw {batch_size} distinct transitions from {self.size.min()}")
-            sizes = self.size.tolist()
+            if batch_size > min(sizes):
+                raise ValueError(f"cannot draw {batch_size} distinct transitions from {min(sizes)}")
             draws = [g.choice(n, size=batch_size, replace=False) for g, n in zip(self.generators, sizes)]
             index = np.array(draws)
         # Seed k's row j of every field: one flat index into the (K * capacity) rows, gathered with
