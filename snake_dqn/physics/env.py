@@ -16,13 +16,13 @@ from ..envs.snake_env import SnakeEnv
 from ..envs.vector_env import SnakeVectorEnv
 from ..robots import Swimmer, WheeledSnake
 from ..robots.base import StepResult, wrap_angle
-from .model import PhysicsParams, physics_params_class
+from .model import PhysicsParams
 from .sim import MujocoSnakes, simulator_for
 
 
 def physics_params(robot, physics: dict | PhysicsParams | None) -> PhysicsParams:
     """The robot's MuJoCo parameters from a dict of overrides (unknown keys named)."""
-    cls = physics_params_class("wheeled" if isinstance(robot, WheeledSnake) else "swimmer")
+    cls = simulator_for(robot).params_class
     if isinstance(physics, PhysicsParams):
         if type(physics) is not cls:
             raise ValueError(f"{type(robot).__name__} takes {cls.__name__}, got {type(physics).__name__}")

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..envs import TASKS
 from ..report.statistics import bootstrap_iqm, iqm
+from ..report.study import SUCCESS, TASK_ORDER
 from ..report.tables import fmt_fixed, markdown_table, write_markdown
 
 HEADER = [
@@ -28,7 +28,6 @@ HEADER = [
     "kinematic-trained, MuJoCo",
     "MuJoCo-trained, MuJoCo",
 ]
-SUCCESS = 0.9
 
 
 def _jobs(runs: Path) -> dict[tuple[str, str], Path]:
@@ -66,8 +65,7 @@ def transfer_table(kinematic: Path, mujoco: Path | None) -> list[list]:
     trained_mujoco = _jobs(mujoco) if mujoco is not None and Path(mujoco).is_dir() else {}
     rows = []
     trained_kinematic = _jobs(kinematic)
-    pairs = [(robot, task) for robot in ("wheeled", "swimmer") for task in TASKS]
-    for pair in [p for p in pairs if p in trained_kinematic]:
+    for pair in [p for p in TASK_ORDER if p in trained_kinematic]:
         job = trained_kinematic[pair]
         own = _fractions_of(job)
         moved = [r["fraction_of_optimal"] for r in evaluate_run(job, gait_figure=False, backend="mujoco")]

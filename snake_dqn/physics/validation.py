@@ -134,7 +134,7 @@ def one_step_departure(
         a = rng.integers(0, len(exact.action_values), copies)
         exact.pose, exact.alpha = sim.pose.copy(), sim.sim.command.copy()
         path = robot.joint_path(exact.alpha, exact.action_values[a], t_interval)
-        distance = np.min(robot.path_singularity_distance(path.start, path.end), axis=-1)
+        distance = robot.path_clearance(path)
         simulated, kinematic = sim.step(a)[4], exact.step(a)[4]
         moved = ~kinematic["rejected"]
         error = np.abs(simulated["dx"] - kinematic["dx"])

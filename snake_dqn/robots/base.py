@@ -325,11 +325,14 @@ class KinematicRobot:
         duration = _broadcast(duration, batch)
         return pose, alpha, alpha_dot, duration
 
+    def path_clearance(self, path: JointPath) -> np.ndarray:
+        """(...,) how close an action's joint path (`joint_path`) comes to a singular configuration."""
+        return np.min(self.path_singularity_distance(path.start, path.end), axis=-1)
+
     def path_rejected(self, path: JointPath) -> np.ndarray:
-        """(...,) True where an action's joint path (`joint_path`) comes within `singularity_margin`
-        of a singular configuration: the guard that rejects the whole step."""
-        closest = np.min(self.path_singularity_distance(path.start, path.end), axis=-1)
-        return closest < self.singularity_margin
+        """(...,) True where an action's joint path comes within `singularity_margin` of a singular
+        configuration: the guard that rejects the whole step."""
+        return self.path_clearance(path) < self.singularity_margin
 
     def relative_step(self, alpha, alpha_dot, duration) -> RelativeStep:
         """The pose-independent part of `step` for prepared (checked, broadcast) arguments: the net
