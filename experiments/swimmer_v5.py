@@ -79,7 +79,7 @@ def train_dqn(stroke: float, n_seeds: int = 10) -> list[float]:
     from omegaconf import OmegaConf
 
     from snake_dqn.config import CONFIG_DIR
-    from snake_dqn.dqn import DQNAgent
+    from snake_dqn.dqn import make_agent
     from snake_dqn.dqn.loop import plain_training_loop
     from snake_dqn.evaluate import Policy
     from snake_dqn.physics.gym_swimmer import GymSwimmerVectorEnv, swimmer_v5_return
@@ -92,7 +92,7 @@ def train_dqn(stroke: float, n_seeds: int = 10) -> list[float]:
     kwargs.update(c1=cfg.task.c1, c2=cfg.task.c2, c3=cfg.task.c3)
     env = GymSwimmerVectorEnv(n_seeds, max_episode_steps=None, **kwargs)
     seeds = list(range(n_seeds))
-    agent = DQNAgent(a, env, seeds)
+    agent = make_agent(a, env, seeds)
     plain_training_loop(agent, env, a, seeds)
     returns = []
     for k, seed in enumerate(seeds):

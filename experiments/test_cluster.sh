@@ -38,10 +38,8 @@ done
 ids=$(ls "$OUT/runs/.submitit" | grep -E '^[0-9]+_[0-9]+$' || true)
 [ "$(echo "$ids" | wc -w)" = 2 ] || fail "expected 2 SLURM array tasks in $OUT/runs/.submitit, found: $ids"
 for id in $ids; do
-    state=$(scontrol show job "$id" 2>/dev/null | grep -o 'JobState=[A-Z]*' || true)
-    [ "$state" = JobState=COMPLETED ] || fail "SLURM job $id: ${state:-unknown to scontrol}"
-    echo "SLURM job $id: COMPLETED"
+    experiments/slurm_wait_job.sh "$id" || fail "SLURM job $id did not complete"
 done
 "$PY" -m snake_dqn.report sweep --runs "$OUT/runs" --out "$OUT" --title "test-cluster: two jobs through SLURM" \
     || fail "the sweep report found a failed job"
-echo "test-cluster passed in $(( $(date +%s) - start )) s: $OUT/study.md"
+echo "test-cluster passed in $(( $(date +%s) - start )) s: $OUT/sweep.md"

@@ -12,16 +12,13 @@ import numpy as np
 from .io import atomic_write
 
 
-def write_rollout_animation(
-    path: Path, robot, rollout: dict, seed_index: int, title: str, fps: int = 8, marks=None
-) -> list[Path]:
-    """rollout.gif (and rollout.mp4 with ffmpeg) of one seed of a rollout (evaluation.rollout's arrays);
-    `marks` (M, 2): points drawn on the plane (navigation's waypoints), kept in view."""
+def animation_figure(robot, rollout: dict, seed_index: int, title: str, marks=None):
+    """The animation's figure: the plane (axes), the text line under it, and draw(i) for frame i.
+    Returns (fig, ax, label, draw)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib import animation
 
     k = seed_index
     poses = np.stack([rollout["x"][k], rollout["y"][k], rollout["theta"][k]], axis=-1)
@@ -36,21 +33,26 @@ def write_rollout_animation(
     if marks is not None:
         marks = np.asarray(marks, dtype=float)
         low, high = np.minimum(low, marks.min(axis=0) - 1.0), np.maximum(high, marks.max(axis=0) + 1.0)
-    fig, ax = plt.subplots(figsize=(5, 5 * max(0.4, (high[1] - low[1]) / max(high[0] - low[0], reach))))
+    # The text (time and displacement) sits in its own panel under the plane, never over the path.
+    aspect = max(0.4, (high[1] - low[1]) / max(high[0] - low[0], reach))
+    fig, (ax, panel) = plt.subplots(
+        2, 1, figsize=(5, 5 * aspect + 0.7), gridspec_kw={"height_ratios": [5 * aspect, 0.7]}
+    )
     ax.set_xlim(low[0], high[0])
     ax.set_ylim(low[1], high[1])
     ax.set_aspect("equal")
     ax.set_title(title, fontsize=9)
     ax.set_xlabel("x (length)")
     ax.set_ylabel("y (length)")
+    panel.axis("off")
     (trail,) = ax.plot([], [], color="0.6", lw=1)
     if marks is not None:
         ax.plot(marks[:, 0], marks[:, 1], "x", color="tab:red", ms=8, mew=2)
     segments = [
         ax.plot([], [], color="tab:blue", lw=5, solid_capstyle="round")[0] for _ in range(robot.n_links)
     ]
+    label = panel.text(0.0, 0.5, "", transform=panel.transAxes, va="center", fontsize=8, family="monospace")
     fig.tight_layout()
-    label = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=8, family="monospace")
 
     def draw(i):
         trail.set_data(poses[: i + 1, 0], poses[: i + 1, 1])
@@ -58,11 +60,23 @@ def write_rollout_animation(
             segment.set_data([starts[i, j, 0], ends[i, j, 0]], [starts[i, j, 1], ends[i, j, 1]])
         d = poses[i] - poses[0]
         label.set_text(
-            f"t = {rollout['t'][i]:6.1f} s\ndx = {d[0]:7.2f}  dy = {d[1]:7.2f}\ndtheta = {d[2]:6.2f} rad"
+            f"t = {rollout['t'][i]:6.1f} s   dx = {d[0]:7.2f}  dy = {d[1]:7.2f}  dtheta = {d[2]:6.2f} rad"
         )
         return [trail, *segments, label]
 
-    movie = animation.FuncAnimation(fig, draw, frames=len(poses), blit=False)
+    return fig, ax, label, draw
+
+
+def write_rollout_animation(
+    path: Path, robot, rollout: dict, seed_index: int, title: str, fps: int = 8, marks=None
+) -> list[Path]:
+    """rollout.gif (and rollout.mp4 with ffmpeg) of one seed of a rollout (evaluation.rollout's arrays);
+    `marks` (M, 2): points drawn on the plane (navigation's waypoints), kept in view."""
+    from matplotlib import animation
+
+    fig, _, _, draw = animation_figure(robot, rollout, seed_index, title, marks)
+    poses_count = len(rollout["x"][seed_index])
+    movie = animation.FuncAnimation(fig, draw, frames=poses_count, blit=False)
     written = []
     atomic_write(path, lambda tmp: movie.save(str(tmp), writer=animation.PillowWriter(fps=fps)))
     written.append(path)
@@ -70,5 +84,7 @@ def write_rollout_animation(
         mp4 = path.with_suffix(".mp4")
         atomic_write(mp4, lambda tmp: movie.save(str(tmp), writer=animation.FFMpegWriter(fps=fps)))
         written.append(mp4)
+    import matplotlib.pyplot as plt
+
     plt.close(fig)
     return written

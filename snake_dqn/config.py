@@ -105,6 +105,12 @@ class AgentConfig:
     #: choices, the TD target's max, the evaluation): an action pinned at a joint limit or rejected by
     #: the singularity guard leaves the robot where it is (SnakeEnv.action_masks)
     mask_null_actions: bool = False
+    #: "fast": the hand-written numpy passes of snake_dqn/dqn/network.py (the paper's MLP only);
+    #: "torch": autograd and torch.optim (snake_dqn/dqn/torch_engine.py), the reference, any network
+    engine: str = "fast"
+    #: a Hydra `_target_` node of a callable (n_inputs, n_state, n_actions) -> torch.nn.Module for one
+    #: seed (agent.engine=torch; snake_dqn/networks/ has examples); unset: the paper's 50/10 network
+    network: Any = None
 
 
 @dataclass
@@ -289,7 +295,9 @@ def _validate_agent(a) -> None:
         a.replay_start,
         f"must not exceed agent.memory_size={a.memory_size}",
     )
-    _require(0 < a.gamma <= 1, "agent.gamma", a.gamma, "must lie in (0, 1]")
+    _require(
+        0 < a.gamma < 1, "agent.gamma", a.gamma, "must lie in (0, 1): the yardstick solves the discounted MDP"
+    )
     _require(
         0 <= a.epsilon_min <= a.epsilon_start <= 1,
         "agent.epsilon_min",
@@ -305,6 +313,7 @@ def _validate_agent(a) -> None:
         ("epsilon_schedule", ("exponential", "linear")),
         ("start", ("random", "fixed")),
         ("init", ("torch", "glorot")),
+        ("engine", ("fast", "torch")),
     ]:
         _require(a[key] in choices, f"agent.{key}", a[key], f"one of {list(choices)}")
     for key in ("updates_per_iteration", "n_step", "epsilon_linear_iterations"):
@@ -334,6 +343,12 @@ def _validate_agent(a) -> None:
     )
     _require(
         len(set(a.symmetry)) == len(a.symmetry), "agent.symmetry", list(a.symmetry), "must not repeat a map"
+    )
+    _require(
+        not a.network or a.engine == "torch",
+        "agent.network",
+        OmegaConf.to_container(a.network) if OmegaConf.is_config(a.network) else a.network,
+        "a network of your own trains on the torch engine: add agent.engine=torch",
     )
     _require(
         len(a.hidden) >= 1 and all(h >= 1 for h in a.hidden),

@@ -182,6 +182,7 @@ def evaluate_run(
             robot = SnakeEnv(**kwargs).robot
             title = f"{cfg.robot.name} {cfg.task.name}, seed {seed}, greedy rollout"
             write_rollout_animation(out / "rollout.gif", robot, rollout, k, title)
+        result["outputs"] = str(out)  # where it wrote (not a field of its metrics.json)
         results.append(result)
     return results
 
@@ -228,6 +229,11 @@ def _evaluate_command(argv: list[str]):
     results = evaluate_run(
         str(args["run_dir"]), args.get("duration"), flags["gait_figure"], flags["video"], backend
     )
+    for result in results:  # the JSON goes to stdout; where the files went, to the console
+        written = sorted(p.name for p in Path(result["outputs"]).iterdir())
+        print(
+            f"seed {result['seed']}: outputs in {result['outputs']} ({', '.join(written)})", file=sys.stderr
+        )
     return results if len(results) > 1 else results[0]
 
 

@@ -76,6 +76,20 @@ def check_resume(cfg: DictConfig, checkpoint_path: Path, done: int) -> None:
         )
 
 
+def config_to_resume(run_dir: Path, overrides: list[str]) -> tuple[DictConfig, Path, int]:
+    """The configuration a resume in `run_dir` trains: the checkpoint's, with only the command
+    line's own overrides on top (check_resume then refuses any that change what was trained).
+    Returns it with the checkpoint's path and the iterations already done."""
+    path = Path(run_dir) / "checkpoint.pt"
+    if not path.is_file():
+        raise ConfigError(f"resume=true but there is no {path}")
+    saved = load_saved_config(path)
+    cfg = resumed_config(saved, [o for o in overrides if not o.startswith(("resume=", "hydra."))])
+    cfg.resume = True
+    done = torch.load(path, weights_only=False)["progress"]["iteration"]
+    return cfg, path, done
+
+
 def resumed_config(saved: dict, overrides: list[str]) -> DictConfig:
     """The saved run's configuration with the command line's overrides applied on top (Hydra's
     `key=value` strings; `+key=value` and `~key` forms are not allowed on resume)."""

@@ -5,8 +5,9 @@
     python -m snake_dqn.train hydra.run.dir=outputs/my-run resume=true      # continue from checkpoint.pt
 
 `train(cfg, run_dir)` is the whole algorithm, top to bottom, and can be called from Python; the
-learner is `snake_dqn.dqn.DQNAgent` (its options in `AgentConfig`), and the harness beside the loop
-(TensorBoard, evaluations against the optimal policy, checkpoints, outputs) is `snake_dqn.harness`.
+learner is `snake_dqn.dqn.make_agent`'s (the engine of agent.engine; its options in `AgentConfig`),
+and the harness beside the loop (TensorBoard, evaluations against the optimal policy, checkpoints,
+outputs) is `snake_dqn.harness`.
 Seeds train in lockstep: every tensor has a leading seed axis K, and seed k of a K-seed run is the
 one-seed run with that seed (each has its own generators for the environment, exploration,
 replay sampling and initial weights).
@@ -40,7 +41,7 @@ from .config import (
     run_seeds,
     validate,
 )
-from .dqn import DQNAgent, epsilon_at
+from .dqn import make_agent
 from .envs import make_backend_env
 from .harness import CHECKPOINT, Harness, seed_dirs  # noqa: F401  (CHECKPOINT, seed_dirs: public here)
 from .io import atomic_write
@@ -60,7 +61,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     start_options = {"alpha": env.robot.start_shape(), "theta": 0.0} if agent_cfg.start == "fixed" else None
 
     # Initialise replay memory D to capacity N_memory; Q and Q-hat with random weights, theta- = theta.
-    agent = DQNAgent(agent_cfg, env, seeds)
+    agent = make_agent(agent_cfg, env, seeds)  # agent.engine: fast (numpy) or torch (autograd)
     harness = Harness(cfg, Path(run_dir), seeds, agent, env)
     start, obs, episode_return = harness.begin()
     for episode in range(start // T, M):
@@ -70,14 +71,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
         for i in range(max(0, start - episode * T), T):
             t = episode * T + i
             # Select a_t by epsilon-greedy; execute it; observe r_t and s_t+1; store the transition in D.
-            epsilon = epsilon_at(
-                t,
-                agent_cfg.epsilon_start,
-                agent_cfg.epsilon_decay,
-                agent_cfg.epsilon_min,
-                agent_cfg.epsilon_schedule,
-                agent_cfg.epsilon_linear_iterations,
-            )
+            epsilon = agent.epsilon(t)
             actions = agent.act(obs, epsilon)
             next_obs, rewards, _, _, info = env.step(actions)
             agent.observe(obs, actions, rewards, next_obs, info)
@@ -135,14 +129,9 @@ def _resume_config(run_dir: Path, overrides: list[str]) -> DictConfig:
     """On resume the configuration is the checkpoint's, with only the command line's own overrides on
     top (train() then refuses any that change what was trained); Hydra's files in .hydra/ are put
     back to the run's (Hydra rewrote them for this command)."""
-    from .resume import load_saved_config, resumed_config
+    from .resume import config_to_resume
 
-    path = run_dir / CHECKPOINT
-    if not path.is_file():
-        raise ConfigError(f"resume=true but there is no {path}")
-    saved = load_saved_config(path)
-    cfg = resumed_config(saved, [o for o in overrides if not o.startswith(("resume=", "hydra."))])
-    cfg.resume = True
+    cfg, path, _ = config_to_resume(run_dir, overrides)
     hydra_dir = run_dir / ".hydra"
     if hydra_dir.is_dir():
         atomic_write(hydra_dir / "config.yaml", lambda tmp: tmp.write_text(OmegaConf.to_yaml(cfg)))
@@ -156,7 +145,8 @@ def _resume_config(run_dir: Path, overrides: list[str]) -> DictConfig:
 
 
 @hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="train")
-def main(cfg: DictConfig) -> None:
+def hydra_app(cfg: DictConfig) -> None:
+    """One job: a single run, or one job of a sweep (what Hydra's launchers call)."""
     hydra_cfg = HydraConfig.get()
     run_dir = Path(hydra_cfg.runtime.output_dir)
     multirun = hydra_cfg.mode == RunMode.MULTIRUN
@@ -170,8 +160,11 @@ def main(cfg: DictConfig) -> None:
         metrics = train(cfg, run_dir)  # validates before it writes anything
     except ConfigError as error:
         _after_config_error(run_dir, error, multirun, bool(cfg.get("resume")))
-        if multirun or os.environ.get("HYDRA_FULL_ERROR") == "1":
+        if os.environ.get("HYDRA_FULL_ERROR") == "1":
             raise
+        if multirun:  # one line on the console; the sweep goes on, and main() exits non-zero
+            log.error("job failed: %s (%s)", error, run_dir / "error.txt")
+            return
         print(f"error: {error}", file=sys.stderr)
         sys.exit(1)
     summary = [
@@ -186,6 +179,30 @@ def main(cfg: DictConfig) -> None:
     log.info(line)  # in a sweep: the one progress line per finished job on the console
     if not multirun:
         print(json.dumps(summary if len(summary) > 1 else summary[0]))
+
+
+def main() -> None:
+    """`python -m snake_dqn.train ARGS` (and `snake-dqn-train`): the command line is checked first
+    (snake_dqn.preflight: every job composed and validated, its folder its own), so a bad input gets
+    one line and leaves nothing behind; then Hydra runs it."""
+    from .preflight import CommandLineError, check
+
+    try:
+        job_dirs, pins = check(sys.argv[1:])
+    except CommandLineError as error:
+        if os.environ.get("HYDRA_FULL_ERROR") == "1":
+            raise
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(1)
+    sys.argv += pins  # a folder named by the clock is the one the check looked at
+    hydra_app()
+    failed = [d for d in job_dirs if (d / "error.txt").is_file()]
+    if failed:
+        print(
+            f"error: {len(failed)} of {len(job_dirs)} jobs failed, see {failed[0] / 'error.txt'}",
+            file=sys.stderr,
+        )
+        sys.exit(1)
 
 
 if __name__ == "__main__":

@@ -45,5 +45,5 @@ def test_a_two_job_sweep_runs_through_a_real_slurm(tmp_path):
     assert "stopped slurmctld" in done.stdout and "stopped slurmd" in done.stdout
     for name in ("slurmd", "slurmctld"):
         assert not (tmp_path / "slurm" / f"{name}.started").exists()
-    study = (tmp_path / "out" / "study.md").read_text()
+    study = (tmp_path / "out" / "sweep.md").read_text()
     assert "wheeled-forward" in study and "swimmer-forward" in study

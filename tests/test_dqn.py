@@ -168,6 +168,7 @@ def test_defaults_are_table_1():
         ("agent.replay_start=251", "agent.replay_start"),
         ("agent.gamma=0", "agent.gamma"),
         ("agent.gamma=1.5", "agent.gamma"),
+        ("agent.gamma=1", "agent.gamma"),  # the yardstick's discounted MDP needs gamma < 1
         ("robot.name=hexapod", "robot.name"),
         ("task.name=sideways", "task.name"),
         ("robot.t_interval=-2", "robot.t_interval"),

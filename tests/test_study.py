@@ -130,3 +130,18 @@ def test_own_task_report_scores_a_changed_task_against_its_own_optimum(tmp_path)
     # t_interval 8 s and weights 50/50/5: measured 0.673 of the paper's optimum (README's table)
     assert 0.6 < rows["released_code"][5] < 0.75
     assert rows["released_code"][6] == "1/2" and rows["released_code"][4] == pytest.approx(0.56)
+
+
+def test_sweep_legends_show_the_keys_that_vary_whole():
+    """A sweep's jobs are named by all their overrides; the legend shows the varying keys only, not
+    cut off, however late they sort; a named configuration keeps its name."""
+    from snake_dqn.report.figures import varying_labels
+
+    base = "agent.episodes=2,agent.iterations_per_episode=100,robot=wheeled,task.eval_duration=40"
+    tags = [f"{base},zz_late.key=1", f"{base},zz_late.key=2", "reliable"]
+    assert varying_labels(tags) == {
+        tags[0]: "zz_late.key=1",
+        tags[1]: "zz_late.key=2",
+        "reliable": "reliable",
+    }
+    assert varying_labels(["a=1,b=2", "a=1,b=2"]) == {"a=1,b=2": "a=1,b=2"}  # nothing varies: all of it

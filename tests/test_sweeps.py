@@ -84,30 +84,38 @@ def test_table1_sweep_through_joblib_and_its_report(tmp_path):
 
 
 def test_a_failed_job_loses_none_of_the_others(tmp_path):
+    """A job that fails while it trains (values that explode) keeps its folder with error.txt, prints
+    one line on the console and no traceback; the sweep finishes the others and exits non-zero."""
     runs = tmp_path / "runs"
     result = multirun(
         runs,
         "hydra/launcher=local",
         "hydra.launcher.n_jobs=2",
         "robot=wheeled",
-        "agent.lr=0.001,-1",
+        "agent.lr=0.001,1e9",
         expect_ok=False,
     )
     assert result.returncode != 0
+    assert "Traceback" not in result.stderr + result.stdout
+    console = (result.stdout + result.stderr).splitlines()  # Hydra logs to stdout, main() to stderr
+    assert [line for line in console if "job failed: agent.lr=1000000000.0" in line]
+    assert result.stderr.strip().splitlines()[-1].startswith("error: 1 of 2 jobs failed")
     jobs = {p.name: p for p in runs.iterdir() if p.is_dir()}
     good = next(p for name, p in jobs.items() if "agent.lr=0.001" in name)
-    bad = next(p for name, p in jobs.items() if "agent.lr=-1" in name)
+    bad = next(p for name, p in jobs.items() if "agent.lr=1000000000.0" in name)
     assert json.loads((good / "metrics.json").read_text())["iterations"] == 200
-    assert "agent.lr=-1" in (bad / "error.txt").read_text() and not (bad / "metrics.json").exists()
+    assert "agent.lr=1000000000.0 is likely too large" in (bad / "error.txt").read_text()
+    assert not (bad / "metrics.json").exists()
     text = grid_report(runs, tmp_path / "grid").read_text()
-    assert text.index("agent.lr=0.001") < text.index("failed: agent.lr=-1")
+    assert text.index("agent.lr=0.001") < text.index("failed: agent.lr=1000000000.0")
     # `report sweep`: any sweep, one row per job (named by its overrides), the failed one listed.
     with pytest.raises(SystemExit, match="failed"):
         report_main(["sweep", "--runs", str(runs), "--out", str(tmp_path / "sweep")])
-    summary = (tmp_path / "sweep" / "study.md").read_text()
+    summary = (tmp_path / "sweep" / "sweep.md").read_text()
+    assert not (tmp_path / "sweep" / "study.md").exists()
     assert (
         "agent.lr=0.001" in summary.split("Failed or skipped")[0]
-        and "agent.lr=-1" in summary.split("Failed or skipped")[1]
+        and "agent.lr=1000000000.0" in summary.split("Failed or skipped")[1]
     )
 
 
@@ -122,6 +130,9 @@ def test_tinterval_sweep_through_submitit_local_and_its_report(tmp_path):
     ]
     text = tinterval_report(runs, tmp_path / "out").read_text()
     assert "| 2 |" in text and "| 4 |" in text
+    # Fig. 5's measure (90% of the best run) beside the package's (0.9 of the optimal policy), named.
+    assert "seeds reaching 90% of the best run" in text
+    assert "final fraction of the optimal policy >= 0.9" in text and "Two measures" in text
     assert (tmp_path / "out" / "tinterval_curves.png").is_file()
 
 

@@ -372,3 +372,25 @@ def test_peak_memory_is_the_process_own_not_a_large_parents():
     )
     assert child < peak_memory_mb() - 300
     del ballast
+
+
+def test_the_animation_text_sits_beside_the_path_not_over_it():
+    from snake_dqn.animation import animation_figure
+    from snake_dqn.envs import SnakeEnv
+
+    env = SnakeEnv(robot="swimmer", task="forward")
+    n = 12
+    t = np.arange(n) * 4.0
+    rollout = {
+        "t": t,
+        "x": np.linspace(0, 5, n)[None],
+        "y": np.zeros((1, n)),
+        "theta": np.zeros((1, n)),
+        "alpha": np.zeros((1, n, 2)),
+    }
+    fig, ax, label, draw = animation_figure(env.robot, rollout, 0, "test")
+    for i in (0, n - 1):
+        draw(i)
+        fig.canvas.draw()
+        box, plane = label.get_window_extent(), ax.get_window_extent()
+        assert box.width > 0 and not box.overlaps(plane)

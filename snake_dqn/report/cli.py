@@ -51,7 +51,7 @@ def main(argv: list[str] | None = None) -> None:
     if not args.runs.is_dir():
         raise SystemExit(f"--runs {args.runs} is not a directory")
     if args.command in ("study", "sweep"):
-        path, failed = study_report(args.runs, args.out, args.title)
+        path, failed = study_report(args.runs, args.out, args.title, name=args.command)
         print(f"wrote {path}")
         if failed:
             raise SystemExit(f"some jobs failed or were skipped: see {path}")

@@ -180,8 +180,22 @@ def learning_curves(
     return save(fig, path_stem)
 
 
-def _short(label: str, width: int = 36) -> str:
-    return label if len(label) <= width else label[: width - 3] + "..."
+def varying_labels(tags: list[str]) -> dict[str, str]:
+    """Legend labels for a sweep's jobs: a tag made of Hydra's `key=value,key=value` overrides is
+    shown by the keys whose values vary across `tags` only (named configurations keep their name)."""
+
+    def items(tag: str) -> dict[str, str] | None:
+        parts = [p.split("=", 1) for p in tag.split(",")]
+        return dict(parts) if all(len(p) == 2 for p in parts) else None
+
+    parsed = {t: items(t) for t in tags}
+    keys = {k for d in parsed.values() if d for k in d}
+    varying = sorted(k for k in keys if len({(d or {}).get(k) for d in parsed.values() if d}) > 1)
+    labels = {}
+    for tag, d in parsed.items():
+        shown = ",".join(f"{k}={d[k]}" for k in varying if k in d) if d else ""
+        labels[tag] = shown or tag
+    return labels
 
 
 def performance_profile(scores: dict[str, list[list[float]]], path_stem: Path, top: int = 10):
@@ -194,9 +208,10 @@ def performance_profile(scores: dict[str, list[list[float]]], path_stem: Path, t
         if len(pooled):
             profiles[tag] = (pooled[None, :] > taus[:, None]).mean(axis=1)
     chosen = sorted(profiles, key=lambda t: -profiles[t].sum())[:top]
+    labels = varying_labels(list(scores))
     fig, ax = plt.subplots(figsize=(6.0, 3.8), constrained_layout=True)
     for tag in chosen:
-        ax.plot(taus, profiles[tag], label=_short(tag))
+        ax.plot(taus, profiles[tag], label=labels[tag])
     ax.axvline(0.9, color="k", ls=":", lw=0.8)
     ax.set_xlabel(r"score $\tau$ (fraction of the optimal policy's displacement)")
     ax.set_ylabel(r"share of runs with score $> \tau$")
@@ -219,9 +234,10 @@ def study_curves(cells_by_tag: dict, path_stem: Path, top: int = 6):
     if not curves:
         return None
     chosen = sorted(curves, key=lambda t: -curves[t][1][-1])[:top]
+    labels = varying_labels(list(cells_by_tag))
     fig, ax = plt.subplots(figsize=(6.0, 3.6), constrained_layout=True)
     for tag in chosen:
-        ax.plot(*curves[tag], label=_short(tag))
+        ax.plot(*curves[tag], label=labels[tag])
     ax.axhline(0.9, color="k", ls=":", lw=0.8)
     ax.set_xlabel("training iterations")
     ax.set_ylabel("IQM fraction of the optimal policy")

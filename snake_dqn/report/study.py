@@ -186,9 +186,11 @@ def _seed_rows(cells: dict) -> list[dict]:
     ]
 
 
-def study_report(runs: Path, out: Path, title: str = "Ablation study") -> tuple[Path, bool]:
-    """Tables (markdown, CSV, JSON) and figures of every configuration under `runs`. Returns the
-    markdown's path and whether anything failed."""
+def study_report(
+    runs: Path, out: Path, title: str = "Ablation study", name: str = "study"
+) -> tuple[Path, bool]:
+    """Tables (markdown, CSV, JSON) and figures of every configuration under `runs`; the markdown is
+    `<name>.md` (`report sweep` writes sweep.md). Returns its path and whether anything failed."""
     from .figures import performance_profile, study_curves
 
     cells, failures = load_cells(runs)
@@ -233,4 +235,4 @@ def study_report(runs: Path, out: Path, title: str = "Ablation study") -> tuple[
         study_curves(by_tag, out / "learning_curves"),
     ]
     text += ["", "Figures: " + ", ".join(f"`{p.name}`" for p in figures if p is not None)]
-    return write_markdown(out / "study.md", text), bool(failures)
+    return write_markdown(out / f"{name}.md", text), bool(failures)

@@ -17,11 +17,12 @@ from .tables import fmt, markdown_table, write_markdown
 
 HEADER = [
     "t_interval (s)",
-    "seeds reaching 90%",
-    "median iterations to 90%",
+    "seeds reaching 90% of the best run",
+    "median iterations to it",
     "per seed",
     "final dx mean",
     "95% CI ±",
+    "final fraction of the optimal policy >= 0.9",
     "job wall time (s)",
 ]
 
@@ -40,6 +41,7 @@ def _row(job, reward, target: float) -> list:
         ", ".join(fmt(r) for r in reached),
         mean,
         half,
+        f"{sum(s.metrics['eval']['fraction_of_optimal'] >= 0.9 for s in job.seeds)}/{len(job.seeds)}",
         job.seeds[0].metrics["wall_seconds"],
     ]
 
@@ -72,6 +74,13 @@ def tinterval_report(runs: Path, out: Path) -> Path:
         "",
         f"Runs: `{runs}`. Best evaluation displacement any run reached: {best_any:.4g}; target 90% of it = "
         f"{target:.4g}. Iterations: the first periodic evaluation at or above the target.",
+        "",
+        'Two measures stand side by side here. "Seeds reaching 90% of the best run" is the paper\'s '
+        "Fig. 5 measure: relative to the best displacement any run of this study reached, at any "
+        'evaluation. "Final fraction of the optimal policy >= 0.9" is the success measure of the '
+        "rest of the package (train.log, metrics.json's eval.fraction_of_optimal, the study tables): "
+        "the final evaluation against the optimal policy of the task. The first is looser, so it "
+        "counts more seeds.",
         "",
         markdown_table(HEADER, rows),
         "",

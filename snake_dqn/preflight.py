@@ -1,0 +1,248 @@
+"""The training command line, checked before Hydra creates anything.
+
+`python -m snake_dqn.train ARGS` runs `check(ARGS)` first. It composes every job the command would
+run (each value of a `-m` sweep, the experiment's own sweep included) through Hydra's compose API
+and validates each one, so that a bad key, group choice or value is refused with one line naming
+the key and the value, and no folder is made. It also refuses a command whose jobs would write into
+one folder, or into a folder that already holds a run, unless the run is resumed there.
+
+Only what Hydra's own command line would run is checked: with flags other than -m (--help, --cfg,
+--config-name, ...) the command goes to Hydra unchecked.
+"""
+
+from __future__ import annotations
+
+import difflib
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf, open_dict
+
+from .config import CONFIG_DIR, ConfigError, field_docs, register_configs, validate
+
+#: Schema keys whose values are free-form dictionaries (any sub-key may be added with +).
+FREE_FORM = ("robot.params", "robot.physics", "robot.perturbation", "robot.randomize", "agent.network")
+#: What a run directory of another run holds: a folder with any of these is never written into.
+RUN_FILES = ("checkpoint.pt", "metrics.json", "error.txt", "train.log", ".hydra")
+
+
+class CommandLineError(ConfigError):
+    """A command line that cannot run; the message is the one line shown."""
+
+
+def check(argv: list[str]) -> tuple[list[Path], list[str]]:
+    """Raise CommandLineError (one line) if the training command `argv` cannot run as asked.
+
+    Returns the folders of a sweep's jobs (empty for a single run) and the overrides that pin a
+    folder named by the clock (`${now:...}`) to the one checked here."""
+    if any(a.startswith("-") and a not in ("-m", "--multirun") for a in argv):
+        return [], []  # --help, --cfg, --config-name, ...: Hydra's own business
+    from hydra import initialize_config_dir
+
+    overrides = [a for a in argv if not a.startswith("-")]
+    parsed = _parse(overrides)
+    for override in parsed:
+        _check_key(override)
+    register_configs()
+    with initialize_config_dir(config_dir=CONFIG_DIR, version_base="1.3"):
+        fixed = [o.input_line for o in parsed if not o.is_sweep_override()]
+        base = _compose(fixed, "")
+        multirun = "-m" in argv or "--multirun" in argv or str(base.hydra.mode) == "RunMode.MULTIRUN"
+        sweeps = [o for o in parsed if o.is_sweep_override()]
+        if sweeps and not multirun:
+            raise CommandLineError(
+                f"{sweeps[0].input_line} is a sweep: add -m to run one job per value (or give one value)"
+            )
+        jobs = _jobs(base, parsed) if multirun else [overrides]
+        where = [
+            f" (sweep job {n + 1} of {len(jobs)}: {' '.join(job)})" if len(jobs) > 1 else ""
+            for n, job in enumerate(jobs)
+        ]
+        configs = [_compose(job, w) for job, w in zip(jobs, where)]
+        folders: dict[Path, list[int]] = {}
+        for number, cfg in enumerate(configs):
+            folders.setdefault(_run_dir(cfg, number, multirun), []).append(number)
+        for run_dir, numbers in folders.items():
+            if len(numbers) > 1:
+                raise CommandLineError(_collision(run_dir, [jobs[n] for n in numbers], base, overrides))
+        dirs = _dirs(folders)
+        for number, (cfg, run_dir) in enumerate(zip(configs, dirs)):
+            _check_job(cfg, jobs[number], run_dir, where[number])
+    key = "hydra.sweep.dir" if multirun else "hydra.run.dir"
+    raw = OmegaConf.to_container(base.hydra, resolve=False)["sweep" if multirun else "run"]["dir"]
+    pinned = str(dirs[0].parent if multirun else dirs[0]) if "now:" in str(raw) else None
+    pins = [f"{key}='{pinned}'"] if pinned and "'" not in pinned else []
+    return (dirs if multirun else []), pins
+
+
+def _dirs(folders: dict[Path, list[int]]) -> list[Path]:
+    return [run_dir for run_dir, _ in sorted(((d, n[0]) for d, n in folders.items()), key=lambda x: x[1])]
+
+
+def _parse(overrides: list[str]):
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import OverrideParseException
+
+    parsed = []
+    for override in overrides:
+        try:
+            parsed += OverridesParser.create().parse_overrides([override])
+        except OverrideParseException as error:
+            first = str(error).strip().splitlines()[0]
+            raise CommandLineError(f"{override!r} is not a Hydra override ({first})") from error
+    return parsed
+
+
+def groups() -> dict[str, list[str]]:
+    """Each config group of conf/ and its choices (the file names without .yaml)."""
+    root = Path(CONFIG_DIR)
+    return {
+        str(folder.relative_to(root)): sorted(p.stem for p in folder.glob("*.yaml"))
+        for folder in sorted(root.rglob("*"))
+        if folder.is_dir() and any(folder.glob("*.yaml"))
+    }
+
+
+def _check_key(override) -> None:
+    """A group choice must be a file of its group; a key must be the schema's (free-form dicts aside)."""
+    key = override.key_or_group
+    if override.is_delete() or override.package is not None or key.startswith("hydra.") or key == "hydra":
+        return
+    values = (
+        list(override.sweep_string_iterator())
+        if override.is_sweep_override()
+        else [override.get_value_element_as_str()]
+    )
+    known_groups = groups()
+    if key in known_groups or "/" in key:
+        if key.startswith("hydra/"):
+            return  # launchers and sweepers of installed plugins: Hydra knows them
+        if key not in known_groups:
+            raise CommandLineError(f"{key}={values[0]} names no config group (groups: {_group_list()})")
+        choices = known_groups[key]
+        for value in values:
+            if value not in choices:
+                raise CommandLineError(
+                    f"{key}={value} is invalid: one of {choices} (conf/{key}/){_close(value, choices)}"
+                )
+        return
+    keys = sorted(field_docs())
+    if key in keys or any(key.startswith(prefix + ".") for prefix in FREE_FORM):
+        return
+    # the only groups the schema nests: robot, task, agent (a missing group is a dict)
+    raise CommandLineError(
+        f"{key}={values[0]} is not a setting of this package{_close(key, keys)} "
+        "(`python -m snake_dqn.train --help` lists every key)"
+    )
+
+
+def _close(word: str, choices) -> str:
+    match = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f"; did you mean {match[0]}?" if match else ""
+
+
+def _group_list() -> str:
+    return ", ".join(g for g in groups() if not g.startswith("hydra"))
+
+
+def _compose(overrides: list[str], where: str) -> DictConfig:
+    from hydra import compose
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    try:
+        return compose(config_name="train", overrides=list(overrides), return_hydra_config=True)
+    except (HydraException, OmegaConfBaseException) as error:
+        raise CommandLineError(_one_line(error) + where) from error
+
+
+def _one_line(error: Exception) -> str:
+    """Hydra's and OmegaConf's several-line messages as one line naming the key and the value."""
+    text = "\n".join(str(e) for e in (error, error.__cause__) if e is not None)
+    lines = [line.strip() for line in text.strip().splitlines() if line.strip()]
+    lines = [line for line in lines if not line.startswith(("reference_type", "object_type"))]
+    full_key = next((line.split(":", 1)[1].strip() for line in lines if line.startswith("full_key:")), None)
+    lines = [line for line in lines if not line.startswith("full_key:")] or [type(error).__name__]
+    if lines[0].startswith("Error merging override") and len(lines) > 1:
+        return f"{lines[0].removeprefix('Error merging override').strip()} is invalid: {lines[1]}"
+    if lines[0].startswith("Could not override") and len(lines) > 1 and lines[1].startswith("To append"):
+        return f"{lines[0].rstrip('.')}: it is not in the config ({lines[1][0].lower()}{lines[1][1:]})"
+    return f"{full_key}: {lines[0]}" if full_key and full_key not in lines[0] else lines[0]
+
+
+def _jobs(base: DictConfig, parsed) -> list[list[str]]:
+    """Every job of the sweep, as Hydra's basic sweeper makes them: the experiment's
+    hydra.sweeper.params first, then the command line's overrides (a later key replaces an earlier)."""
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    target = str(OmegaConf.select(base, "hydra.sweeper._target_", default=""))
+    if not target.endswith("BasicSweeper"):
+        return [[o.input_line for o in parsed]]  # another sweeper: its jobs are its own to make
+    params = OmegaConf.select(base, "hydra.sweeper.params", default=None) or {}
+    from_config = OverridesParser.create().parse_overrides([f"{k}={v}" for k, v in params.items()])
+    return BasicSweeper.split_arguments(from_config + list(parsed), None)[0]
+
+
+def _run_dir(cfg: DictConfig, number: int, multirun: bool) -> Path:
+    with open_dict(cfg):
+        cfg.hydra.job.num = number
+    if multirun:
+        return Path(str(cfg.hydra.sweep.dir)) / str(cfg.hydra.sweep.subdir)
+    return Path(str(cfg.hydra.run.dir))
+
+
+def _collision(run_dir: Path, jobs: list[list[str]], base: DictConfig, overrides: list[str]) -> str:
+    """One line for a sweep whose jobs share a folder: which jobs, why, and the one to run instead."""
+    shared = set.intersection(*(set(job) for job in jobs))
+    differ = [" ".join(o for o in job if o not in shared) for job in jobs]
+    named = [d for d in differ if d.split("=")[-1] in run_dir.name] or differ
+    fixed = [o for o in overrides if o in shared and not o.lstrip("+").startswith("experiment=")]
+    experiment = [o for o in overrides if o.lstrip("+").startswith("experiment=")]
+    subdir = OmegaConf.to_container(base.hydra.sweep, resolve=False)["subdir"]
+    return (
+        f"{len(jobs)} jobs of this sweep ({', '.join(differ[:2])}{', ...' if len(jobs) > 2 else ''}) would "
+        f"all write into {run_dir}: hydra.sweep.subdir={subdir} does not tell them apart"
+        + (f" once the command line fixes {' '.join(fixed)}" if fixed else "")
+        + f"; run one of them ({' '.join(experiment + [named[0]] + fixed)}) or set hydra.sweep.subdir"
+    )
+
+
+def _check_pair(cfg: DictConfig, job: list[str]) -> None:
+    """A conf/pair/ file fixes its robot and task: an override that changes either contradicts it."""
+    pair = OmegaConf.select(cfg, "hydra.runtime.choices.pair", default=None)
+    if not pair:
+        return
+    robot, task = str(pair).split("-", 1)
+    if (cfg.robot.name, cfg.task.name) != (robot, task):
+        wrong = [o for o in job if o.split("=")[0] in ("robot", "task", "robot.name", "task.name")]
+        raise CommandLineError(
+            f"{' '.join(wrong) or 'robot/task'} contradicts +pair={pair} (the {robot} robot's {task} "
+            f"task): for {cfg.robot.name} {cfg.task.name} choose +pair={cfg.robot.name}-{cfg.task.name}"
+        )
+
+
+def _check_job(cfg: DictConfig, job: list[str], run_dir: Path, where: str) -> None:
+    """The job's configuration validates (on resume: the checkpoint's, with the job's overrides),
+    and its folder is its own."""
+    _check_pair(cfg, job)
+    with open_dict(cfg):
+        del cfg["hydra"]
+    try:
+        if cfg.resume:
+            from .resume import check_resume, config_to_resume
+
+            resumed, path, done = config_to_resume(run_dir, job)
+            validate(resumed)
+            check_resume(resumed, path, done)
+            return
+        validate(cfg)
+    except ConfigError as error:
+        raise CommandLineError(f"{error}{where}") from error
+    taken = [name for name in RUN_FILES if (run_dir / name).exists()] + [
+        str(p.relative_to(run_dir)) for p in sorted(run_dir.glob("seed_*/metrics.json"))[:1]
+    ]
+    if taken:
+        raise CommandLineError(
+            f"{run_dir} already holds a run ({taken[0]}): continue it with resume=true, write elsewhere "
+            f"(hydra.run.dir=... or hydra.sweep.dir=...), or remove it first{where}"
+        )

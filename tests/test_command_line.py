@@ -1,0 +1,158 @@
+"""What a new user types: the real `python -m snake_dqn.train` in a subprocess. A bad input is one
+line naming the key and the value, exit status 1, and no folder left behind; a sweep never writes
+two jobs into one folder; a run never writes into another run's folder."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def train_cli(cwd: Path, *args: str, timeout: int = 300) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k != "HYDRA_FULL_ERROR"}
+    return subprocess.run(
+        [sys.executable, "-m", "snake_dqn.train", *args],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def tree(root: Path) -> list[str]:
+    return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
+
+
+@pytest.mark.parametrize(
+    "args,expected",
+    [
+        (["agent.gamma=1"], "agent.gamma=1.0 is invalid: must lie in (0, 1)"),
+        (["agent.lrr=0.1"], "agent.lrr=0.1 is not a setting of this package; did you mean agent.lr?"),
+        (["+agent.lrr=0.1"], "did you mean agent.lr?"),
+        (["robot=snek"], "robot=snek is invalid: one of ['swimmer', 'wheeled']"),
+        (["task=sideways"], "task=sideways is invalid: one of ['backward', 'forward', 'rotate_left'"),
+        (["+experiment=relible"], "did you mean reliable?"),
+        (["agent.lr=abc"], "agent.lr=abc is invalid: Value 'abc'"),
+        (["agent.lr=1e-4,1e-3"], "is a sweep: add -m"),
+        (["-m", "agent.lr=0.1,-1"], "agent.lr=-1.0 is invalid: must be positive (sweep job 2 of 2"),
+        (["-m", "agent.gamma=0.9,1"], "agent.gamma=1.0 is invalid"),
+        (["resume=true", "hydra.run.dir=new-run"], "resume=true but there is no new-run/checkpoint.pt"),
+        (
+            ["+experiment=reliable", "robot=wheeled", "task=forward"],
+            "8 jobs of this sweep (+pair=wheeled-forward, +pair=wheeled-backward, ...) would all write "
+            "into results/reliable/runs/wheeled-forward",
+        ),
+        (
+            ["+experiment=reliable", "+pair=wheeled-forward", "robot=swimmer"],
+            "robot=swimmer contradicts +pair=wheeled-forward",
+        ),
+    ],
+)
+def test_a_bad_input_is_one_line_exit_1_and_leaves_nothing(tmp_path, args, expected):
+    result = train_cli(tmp_path, *args, "agent.episodes=1")
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 1
+    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
+    assert expected in lines[0]
+    assert result.stdout == ""
+    assert tree(tmp_path) == []  # not even .hydra/ or an empty train.log
+
+
+def test_the_one_line_for_overwriting_sweeps_names_the_one_job_to_run(tmp_path):
+    line = train_cli(tmp_path, "+experiment=reliable", "robot=wheeled", "task=forward").stderr
+    assert "run one of them (+experiment=reliable +pair=wheeled-forward robot=wheeled task=forward)" in line
+
+
+def test_a_run_never_writes_into_another_runs_folder(tmp_path):
+    quick = [
+        "hydra.run.dir=run",
+        "agent.episodes=1",
+        "agent.iterations_per_episode=60",
+        "eval_every=0",
+        "task.eval_duration=8",
+        "write_gait_figure=false",
+    ]
+    first = train_cli(tmp_path, *quick)
+    assert first.returncode == 0, first.stderr
+    before = {p: p.read_bytes() for p in (tmp_path / "run").rglob("*") if p.is_file()}
+    again = train_cli(tmp_path, *quick, "seed=1")
+    lines = again.stderr.strip().splitlines()
+    assert again.returncode == 1 and len(lines) == 1
+    assert "run already holds a run (checkpoint.pt): continue it with resume=true" in lines[0]
+    after = {p: p.read_bytes() for p in (tmp_path / "run").rglob("*") if p.is_file()}
+    assert after == before  # not a byte of the first run changed, .hydra/ included
+
+
+def test_one_job_of_the_reliable_experiment_runs_in_its_own_folder(tmp_path):
+    """The recommended form for one task: +experiment=reliable +pair=<robot>-<task>."""
+    result = train_cli(
+        tmp_path,
+        "+experiment=reliable",
+        "+pair=wheeled-forward",
+        "n_seeds=2",
+        "agent.episodes=1",
+        "agent.iterations_per_episode=100",
+        "eval_every=0",
+        "task.eval_duration=8",
+    )
+    assert result.returncode == 0, result.stderr[-2000:]
+    runs = tmp_path / "results" / "reliable" / "runs"
+    assert sorted(p.name for p in runs.iterdir() if p.is_dir()) == ["wheeled-forward"]
+    assert "+pair=wheeled-forward" in (runs / "wheeled-forward" / ".hydra" / "overrides.yaml").read_text()
+    assert (runs / "wheeled-forward" / "seed_101" / "metrics.json").is_file()
+
+
+@pytest.fixture
+def scontrol(tmp_path):
+    """A stand-in for SLURM's scontrol that answers each call with the next state of a list: the
+    wait logic of experiments/slurm_wait_job.sh, without a cluster (tests/test_cluster.py runs the
+    real one)."""
+
+    def make(*states: str) -> dict:
+        bin_dir = tmp_path / "bin"
+        bin_dir.mkdir(exist_ok=True)
+        (tmp_path / "states").write_text("\n".join(states) + "\n")
+        script = bin_dir / "scontrol"
+        script.write_text(
+            "#!/usr/bin/env bash\n"
+            f"f={tmp_path / 'states'}\n"
+            'state=$(head -1 "$f"); [ "$(wc -l < "$f")" -gt 1 ] && sed -i 1d "$f"\n'
+            'echo "JobId=1 JobName=x"; echo "   JobState=$state Reason=None"\n'
+        )
+        script.chmod(0o755)
+        return {**os.environ, "PATH": f"{bin_dir}:{os.environ['PATH']}"}
+
+    return make
+
+
+def wait_job(env, timeout="5"):
+    return subprocess.run(
+        [str(REPO / "experiments" / "slurm_wait_job.sh"), "1_0", timeout],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+
+
+def test_the_cluster_check_waits_while_a_job_is_completing(scontrol):
+    done = wait_job(scontrol("COMPLETING", "COMPLETING", "COMPLETED"))
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "SLURM job 1_0: COMPLETED (after 2 s in a non-terminal state)"
+
+
+def test_the_cluster_check_fails_on_a_terminal_state_other_than_completed(scontrol):
+    done = wait_job(scontrol("RUNNING", "FAILED"))
+    assert done.returncode == 1 and "SLURM job 1_0: FAILED" in done.stderr
+
+
+def test_the_cluster_check_gives_up_after_its_timeout(scontrol):
+    done = wait_job(scontrol("COMPLETING"), timeout="2")
+    assert done.returncode == 1 and "still COMPLETING after 2 s" in done.stderr
