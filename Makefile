@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code test-cluster navigate physics nlink robustness swimmer-v5 goal-nav clean
+.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines test-cluster navigate physics nlink robustness swimmer-v5 goal-nav clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -142,6 +142,15 @@ reproduce-reliable: install  ## the reliable config on held-out seeds 100-131, a
 	$(BIN)/python -m snake_dqn.report study --runs results/reliable/runs --out results/reliable \
 		--title "The reliable config on held-out seeds 100-131, 5,000 iterations" || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/reliable/study.md"
+
+engines: install  ## the reliable config on the fast and the torch engine, and two networks of your own (LayerNorm; per-action head), all eight tasks, seeds 0-31: results/engines/
+	@start=$$(date +%s); rm -rf results/engines/runs; \
+	$(BIN)/python -m snake_dqn.train +experiment=engines || echo "!! some engines jobs failed; the report lists them"; \
+	$(BIN)/python -m snake_dqn.report study --runs results/engines/runs --out results/engines \
+		--title "The engines study: the reliable config's learner and networks, seeds 0-31, 5,000 iterations"; \
+	$(BIN)/python -m snake_dqn.report compare --runs results/engines/runs --out results/engines \
+		--a reliable --b reliable_torch || exit 1; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/engines/study.md, compare.md"
 
 released-code: install  ## the authors' runner settings (+variant=released_code), SEEDS seeds (the README's table: SEEDS=32), all eight tasks, and its own-task table: results/released_code/
 	@start=$$(date +%s); rm -rf results/released_code/runs; \

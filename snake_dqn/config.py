@@ -382,6 +382,7 @@ def _validate_with_env(cfg) -> None:
         raise ConfigError(f"robot/task/agent settings rejected by the environment: {error}") from error
     _validate_backend(r)
     _validate_perturbation(r)
+    _validate_network(a, env)
     from .symmetry import check_symmetry
 
     for name in a.symmetry:
@@ -392,6 +393,18 @@ def _validate_with_env(cfg) -> None:
             list(a.symmetry),
             f"{name!r} does not hold for robot {r.name}: {why}",
         )
+
+
+def _validate_network(a, env) -> None:
+    """A network of your own is built once for one seed and run on a probe batch."""
+    if a.engine != "torch" or not a.network:
+        return
+    from .dqn.torch_engine import NetworkError, build_q
+
+    try:  # the input scale does not change a shape: the probe runs unscaled
+        build_q(a, env.observation_space.shape[0], env.action_values, [0], None)
+    except NetworkError as error:
+        raise ConfigError(str(error)) from None
 
 
 def _validate_backend(r) -> None:

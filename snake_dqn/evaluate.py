@@ -61,10 +61,22 @@ def load_checkpoint(run_dir: str | Path) -> dict:
     return checkpoint
 
 
-def load_network(checkpoint: dict) -> tuple[QNetwork, dict]:
+def load_network(checkpoint: dict):
+    """The trained Q of a checkpoint: the paper's seed-stacked QNetwork, or (agent.network, torch
+    engine) the torch engine's Q of that network. Returns it with the env's arguments."""
     cfg = OmegaConf.create(checkpoint["config"])
     kwargs = env_kwargs(cfg)
     env = SnakeEnv(**kwargs)
+    if OmegaConf.select(cfg, "agent.network"):
+        from .dqn.agent import input_scale
+        from .dqn.torch_engine import build_q
+        from .envs import make_backend_env
+
+        a = cfg.agent
+        scale = input_scale(make_backend_env(1, **kwargs), a.a_max) if a.scale_inputs else None
+        q = build_q(a, env.observation_space.shape[0], env.action_values, list(checkpoint["seeds"]), scale)
+        q.module.load_state_dict(checkpoint["agent"]["q"])
+        return q, kwargs
     network = QNetwork(
         env.observation_space.shape[0],
         torch.as_tensor(env.action_values),
@@ -81,7 +93,8 @@ class Policy:
     returns B actions. `env_kwargs` are the settings it was trained with (SnakeEnv's arguments)."""
 
     def __init__(self, network: QNetwork, env_kwargs: dict, seed_index: int, seed: int, masked: bool = False):
-        self.q, self.env_kwargs, self.seed = FastQ(network), env_kwargs, seed
+        self.q = FastQ(network) if isinstance(network, QNetwork) else network  # or the torch engine's Q
+        self.env_kwargs, self.seed = env_kwargs, seed
         self._k = seed_index
         #: trained with agent.mask_null_actions: the argmax runs over the actions that move the joints
         self.masked = bool(masked)
@@ -100,7 +113,7 @@ class Policy:
 
     def q_values(self, obs: np.ndarray) -> np.ndarray:
         """Q(s, a) of every action for a batch of observations (B, n_obs) -> (B, n_actions)."""
-        stacked = np.zeros((self.q.weights[0].shape[0], *np.shape(obs)), dtype=np.float32)
+        stacked = np.zeros((self.q.n_seeds, *np.shape(obs)), dtype=np.float32)
         stacked[self._k] = obs
         return self.q.all_q_values(stacked)[self._k]
 

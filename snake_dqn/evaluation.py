@@ -60,8 +60,8 @@ def greedy_rollout(
 ) -> dict[str, np.ndarray]:
     """Every seed's greedy policy (argmax_a Q; with `masked`, over the actions that move the joints,
     as agent.mask_null_actions trains it) rolled out by `rollout`."""
-    network = network if isinstance(network, FastQ) else FastQ(network)
-    k = network.weights[0].shape[0]
+    network = FastQ(network) if isinstance(network, QNetwork) else network  # or the torch engine's Q
+    k = network.n_seeds
 
     def policy(obs, env):
         return greedy_actions(network, obs, env.action_masks() if masked else None)

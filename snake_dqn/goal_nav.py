@@ -85,7 +85,7 @@ def train_goal_policy(robot: str, seeds: list[int], iterations: int):
     from omegaconf import OmegaConf
 
     from .config import CONFIG_DIR, env_kwargs
-    from .dqn import DQNAgent
+    from .dqn import make_agent
     from .dqn.loop import plain_training_loop
 
     with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
@@ -96,7 +96,7 @@ def train_goal_policy(robot: str, seeds: list[int], iterations: int):
     a.epsilon_decay = 0.1 ** (1.0 / (0.95 * iterations))  # epsilon reaches its floor near the end
     kwargs = env_kwargs(cfg)
     env = GoalVectorEnv(len(seeds), None, goal_seed=seeds, **kwargs)
-    agent = DQNAgent(a, env, seeds)
+    agent = make_agent(a, env, seeds)
     plain_training_loop(agent, env, a, seeds)
     return agent, kwargs
 

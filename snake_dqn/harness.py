@@ -16,7 +16,6 @@ from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
 from .config import ConfigError, backend_kwargs, env_kwargs
-from .dqn import epsilon_at
 from .evaluation import (
     displacement,
     greedy_rollout,
@@ -241,15 +240,7 @@ class Harness:
                 self.agent.online, self.kwargs, self.yardstick.long_duration, self.masked, self.backend
             )
         )
-        a = cfg.agent
-        final_epsilon = epsilon_at(
-            total - 1,
-            a.epsilon_start,
-            a.epsilon_decay,
-            a.epsilon_min,
-            a.epsilon_schedule,
-            a.epsilon_linear_iterations,
-        )
+        final_epsilon = self.agent.epsilon(total - 1)
         optimal = {
             "progress": self.yardstick.optimal_progress,
             "steady_rate": float(self.yardstick.optimal_steady),
@@ -297,7 +288,7 @@ class Harness:
         hparams = {
             f"agent/{key}": value
             for key, value in dataclasses.asdict(agent).items()
-            if not isinstance(value, list)
+            if isinstance(value, (bool, int, float, str))
         }
         hparams.update(
             {
@@ -307,6 +298,7 @@ class Harness:
                 "seed": seed,
                 "agent/hidden": str(list(agent.hidden)),
                 "agent/symmetry": str(list(agent.symmetry)),
+                "agent/network": str(agent.network.get("_target_")) if agent.network else "paper",
             }
         )
         metrics = {f"hparam/eval_{key}": result[key] for key in ("dx", "dy", "dtheta", "fraction_of_optimal")}

@@ -259,14 +259,14 @@ class Yardstick:
         """Per seed: mean |Q - Q*| over the lattice states, n_theta headings and every action, with Q*
         of the run's own MDP (times reward_scale, as the stored rewards are)."""
         own = self._own
-        if max(w.shape[2] for w in network.weights) > 1024:  # a wide layer: fewer headings, same states
+        if network.wide:  # a wide layer: fewer headings, same states
             n_theta = min(n_theta, 8)
         step = max(1, len(own.thetas) // n_theta)
         thetas = own.thetas[::step]
         states = np.repeat(own.states, len(thetas), axis=0)
         obs = np.concatenate([states, np.tile(thetas, len(own.states))[:, None]], axis=1)
-        n_seeds, n_inputs = network.weights[0].shape[:2]
-        if n_inputs == 2 * own.states.shape[1]:
+        n_seeds = network.n_seeds
+        if network.n_state == own.states.shape[1]:
             obs = states  # a network that does not observe theta
         q = network.all_q_values(np.broadcast_to(obs.astype(np.float32), (n_seeds, *obs.shape)))
         target = own.q[:, ::step, :].reshape(-1, own.q.shape[-1]) * self.reward_scale

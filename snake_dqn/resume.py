@@ -38,6 +38,15 @@ def _flat(node, prefix=""):
     return out
 
 
+def _with_defaults(saved: dict) -> dict:
+    """A saved configuration with the schema's defaults for keys added since it was saved (a run from
+    before agent.engine trained on the fast engine, its default)."""
+    from .config import TrainConfig
+
+    merged = OmegaConf.merge(OmegaConf.structured(TrainConfig), saved)
+    return OmegaConf.to_container(merged, resolve=True)
+
+
 def load_saved_config(checkpoint_path: Path) -> dict:
     try:
         return torch.load(checkpoint_path, weights_only=False)["config"]
@@ -48,7 +57,7 @@ def load_saved_config(checkpoint_path: Path) -> dict:
 def conflicts(cfg: DictConfig, saved: dict) -> list[str]:
     """Keys where `cfg` would train something other than the saved run did."""
     now = _flat(OmegaConf.to_container(cfg, resolve=True))
-    before = _flat(saved)
+    before = _flat(_with_defaults(saved))
     keys = sorted((set(now) | set(before)) - FREE_KEYS - {"seed", "seeds", "n_seeds"})
     changed = [k for k in keys if now.get(k) != before.get(k)]
     if run_seeds(cfg) != run_seeds(OmegaConf.create(saved)):
@@ -61,7 +70,7 @@ def check_resume(cfg: DictConfig, checkpoint_path: Path, done: int) -> None:
     saved = load_saved_config(checkpoint_path)
     changed = conflicts(cfg, saved)
     if changed:
-        before, now = _flat(saved), _flat(OmegaConf.to_container(cfg, resolve=True))
+        before, now = _flat(_with_defaults(saved)), _flat(OmegaConf.to_container(cfg, resolve=True))
         first = changed[0]
         raise ConfigError(
             f"{first}={now.get(first)!r} is invalid on resume: the run in {checkpoint_path.parent} was "

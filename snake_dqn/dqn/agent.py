@@ -24,6 +24,7 @@ import torch
 from ..symmetry import Augmenter
 from .network import Adam, FastQ, QNetwork, RMSprop, greedy_actions
 from .replay import ReplayMemory
+from .schedule import epsilon_at
 
 
 def input_scale(env, a_max: float) -> np.ndarray:
@@ -67,13 +68,44 @@ class NStepBuffer:
         return chain[0][0], chain[0][1], ret, chain[-1][3], self.gamma ** len(chain)
 
 
+def make_agent(agent, env, seeds: list[int]) -> DQNAgent:
+    """The learner of agent.engine: the fast engine (DQNAgent) or the torch engine (TorchDQNAgent)."""
+    if getattr(agent, "engine", "fast") == "torch":
+        from .torch_engine_agent import TorchDQNAgent
+
+        return TorchDQNAgent(agent, env, seeds)
+    return DQNAgent(agent, env, seeds)
+
+
 class DQNAgent:
+    """The fast engine: Q and Q-hat as numpy views (FastQ) with hand-written gradients and
+    optimizers. TorchDQNAgent (agent.engine=torch) is the same learner on autograd and torch.optim."""
+
+    engine = "fast"
+
     def __init__(self, agent, env, seeds: list[int]):
         self.cfg = agent
         self.seeds = list(seeds)
         obs_dim = env.single_observation_space.shape[0]
         scale = input_scale(env, agent.a_max) if agent.scale_inputs else None
-        args = (obs_dim, torch.as_tensor(env.action_values), tuple(agent.hidden), self.seeds, scale)
+        self.updates = 0  # gradient steps taken (per seed)
+        iterations = agent.episodes * agent.iterations_per_episode
+        self._total_updates = max(1, (iterations - agent.replay_start + 1) * agent.updates_per_iteration)
+        self._build(agent, obs_dim, env.action_values, scale)
+        n_actions = len(env.action_values)
+        self._robot, self._t_interval = env.robot, env.t_interval
+        self.memory = ReplayMemory(
+            agent.memory_size, obs_dim, self.seeds, n_actions if agent.mask_null_actions else None
+        )
+        self.explore_rngs = [np.random.default_rng([s, 0xE95]) for s in self.seeds]
+        self.n_step = NStepBuffer(agent.n_step, agent.gamma) if agent.n_step > 1 else None
+        self.augmenter = (
+            Augmenter(agent.symmetry, env, env.reward_fn, agent.reward_scale) if agent.symmetry else None
+        )
+
+    def _build(self, agent, obs_dim: int, action_values, scale) -> None:
+        """Q, Q-hat (= Q) and the optimizer."""
+        args = (obs_dim, torch.as_tensor(action_values), tuple(agent.hidden), self.seeds, scale)
         self.q = QNetwork(*args, init=agent.init)
         self.q_target = QNetwork(*args, init=agent.init)
         self.q_target.load_state_dict(self.q.state_dict())
@@ -85,21 +117,14 @@ class DQNAgent:
             self.optimizer = RMSprop(
                 self.online.flat, lr=agent.lr, alpha=agent.rmsprop_alpha, eps=agent.rmsprop_eps
             )
-        n_actions = len(env.action_values)
-        self._robot, self._t_interval = env.robot, env.t_interval
-        self.memory = ReplayMemory(
-            agent.memory_size, obs_dim, self.seeds, n_actions if agent.mask_null_actions else None
-        )
-        self.explore_rngs = [np.random.default_rng([s, 0xE95]) for s in self.seeds]
-        self.n_step = NStepBuffer(agent.n_step, agent.gamma) if agent.n_step > 1 else None
-        self.augmenter = (
-            Augmenter(agent.symmetry, env, env.reward_fn, agent.reward_scale) if agent.symmetry else None
-        )
-        self.updates = 0  # gradient steps taken (per seed)
-        iterations = agent.episodes * agent.iterations_per_episode
-        self._total_updates = max(1, (iterations - agent.replay_start + 1) * agent.updates_per_iteration)
 
     # ------------------------------------------------------------------------------ acting
+
+    def epsilon(self, t: int) -> float:
+        """Epsilon of iteration t under the configured schedule (the one place it is computed)."""
+        a = self.cfg
+        schedule, length = a.epsilon_schedule, a.epsilon_linear_iterations
+        return epsilon_at(t, a.epsilon_start, a.epsilon_decay, a.epsilon_min, schedule, length)
 
     def allowed(self, obs: np.ndarray) -> np.ndarray | None:
         """(..., n_actions) the actions that move the joints from obs's joint angles, or None when
@@ -225,6 +250,7 @@ class DQNAgent:
 
     def state_dict(self) -> dict:
         return {
+            "engine": self.engine,
             "q": self.q.state_dict(),
             "q_target": self.q_target.state_dict(),
             "optimizer": self.optimizer.state_dict(),
@@ -235,6 +261,11 @@ class DQNAgent:
         }
 
     def load_state_dict(self, state: dict) -> None:
+        saved = state.get("engine", "fast")  # checkpoints from before the torch engine: the fast one
+        if saved != self.engine:
+            raise ValueError(
+                f"agent.engine={self.engine!r} cannot load a checkpoint of agent.engine={saved!r}"
+            )
         self.q.load_state_dict(state["q"])
         self.q_target.load_state_dict(state["q_target"])
         self.optimizer.load_state_dict(state["optimizer"])

@@ -4,8 +4,6 @@ task has no yardstick of its own (goal-conditioned navigation, Gymnasium's Swimm
 
 from __future__ import annotations
 
-from . import epsilon_at
-
 
 def plain_training_loop(agent, env, a, seeds: list[int], options: dict | None = None) -> None:
     """`a.episodes` x `a.iterations_per_episode` iterations of epsilon-greedy acting, storing in D,
@@ -14,14 +12,7 @@ def plain_training_loop(agent, env, a, seeds: list[int], options: dict | None = 
         obs, _ = env.reset(seed=seeds if episode == 0 else None, options=options)
         for i in range(a.iterations_per_episode):
             t = episode * a.iterations_per_episode + i
-            epsilon = epsilon_at(
-                t,
-                a.epsilon_start,
-                a.epsilon_decay,
-                a.epsilon_min,
-                a.epsilon_schedule,
-                a.epsilon_linear_iterations,
-            )
+            epsilon = agent.epsilon(t)
             actions = agent.act(obs, epsilon)
             next_obs, rewards, _, _, info = env.step(actions)
             agent.observe(obs, actions, rewards, next_obs, info)

@@ -130,6 +130,24 @@ class FastQ:
             self._grad_weights_t = [torch.from_numpy(g) for g in self._grad_weights]
             self._grad_biases_t = [torch.from_numpy(g) for g in self._grad_biases]
 
+    @property
+    def n_seeds(self) -> int:
+        return self.weights[0].shape[0]
+
+    @property
+    def n_inputs(self) -> int:
+        """State plus action inputs."""
+        return self.weights[0].shape[1]
+
+    @property
+    def n_state(self) -> int:
+        return self.n_inputs - self.action_values.shape[1]
+
+    @property
+    def wide(self) -> bool:
+        """A layer wider than 1,024 units (the released code's network)."""
+        return max(w.shape[2] for w in self.weights) > 1024
+
     def split(self, flat: np.ndarray) -> list[np.ndarray]:
         """Views of a flat array (laid out like `flat`) shaped as weight 0, bias 0, weight 1, ..."""
         views, offset = [], 0
@@ -263,7 +281,7 @@ def greedy_actions(
     """argmax_a Q(s, a) per seed for obs (K, obs_dim), one batched network evaluation: the one
     greedy-action function of training (epsilon-greedy) and evaluation. With `allowed` (K, n_actions)
     the argmax runs over the allowed actions only."""
-    fast = network if isinstance(network, FastQ) else FastQ(network)
+    fast = FastQ(network) if isinstance(network, QNetwork) else network  # FastQ, or the torch engine's
     q = fast.all_q_values(np.asarray(obs, dtype=np.float32)[:, None, :])[:, 0]
     return (q if allowed is None else np.where(allowed, q, -np.inf)).argmax(axis=-1)
 

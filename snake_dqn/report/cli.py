@@ -1,10 +1,11 @@
-"""`python -m snake_dqn.report {table1,tinterval,grid,study,sweep,gaits,own} --runs DIR --out DIR`."""
+"""`python -m snake_dqn.report {table1,tinterval,grid,study,sweep,gaits,own,compare} --runs DIR --out DIR`."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
+from .engines import compare_report
 from .gaits import gaits_report
 from .grid import grid_report
 from .jobs import load_jobs
@@ -35,6 +36,11 @@ def _parser() -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=title)
         p.add_argument("--runs", type=Path, required=True, help="a sweep directory (jobs at any depth)")
         p.add_argument("--out", type=Path, required=True, help="where to write the table and the figure")
+    p = sub.add_parser("compare", help="two configs cell by cell: shares, IQMs, Fisher's exact test")
+    p.add_argument("--runs", type=Path, required=True, help="a sweep directory (jobs at any depth)")
+    p.add_argument("--out", type=Path, required=True, help="where to write compare.md")
+    p.add_argument("--a", required=True, help="the first config's tag")
+    p.add_argument("--b", required=True, help="the second config's tag")
     for name in ("table1", "tinterval", "grid"):
         p = sub.add_parser(name)
         p.add_argument("--runs", type=Path, required=True, help="the multirun sweep directory")
@@ -60,6 +66,8 @@ def main(argv: list[str] | None = None) -> None:
         path = table1_report(args.runs, args.out, args.tinterval)
     elif args.command == "gaits":
         path = gaits_report(args.runs, args.out)
+    elif args.command == "compare":
+        path = compare_report(args.runs, args.out, args.a, args.b)
     elif args.command == "own":
         path = own_task_report(args.runs, args.out)
     elif args.command == "tinterval":

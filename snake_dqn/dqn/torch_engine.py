@@ -1,0 +1,171 @@
+"""The torch engine (agent.engine=torch): Algorithm 1's learner with autograd and torch.optim, the
+reference the fast engine (snake_dqn/dqn/network.py's hand-written numpy passes) is checked against.
+
+Its update reads as CleanRL's does (`TorchDQNAgent._update`): the TD target under torch.no_grad()
+(max, Double DQN, n-step discounts), the loss as a function (`td_loss`: MSE, or Huber from
+torch.nn.functional), then `optimizer.zero_grad(); loss.backward(); optimizer.step()`. RMSprop is
+torch.optim.RMSprop with Keras' rho 0.9 and eps 1e-7 (AgentConfig's rmsprop_alpha, rmsprop_eps), Adam
+is torch.optim.Adam, the linear learning-rate decay a torch.optim.lr_scheduler.LambdaLR.
+
+Any network: `agent.network` is a Hydra `_target_` node naming a callable, called with keyword
+arguments n_inputs (state plus action inputs), n_state and n_actions, that returns a torch.nn.Module
+for one seed. By default that module maps (N, n_inputs) state-action rows to (N,) or (N, 1); with the
+attribute `per_action = True` it maps (N, n_state) states to (N, n_actions). The engine builds one
+module per seed (each under torch's generator seeded with that seed) and trains the K copies as one
+with torch.func: stack_module_state, functional_call and vmap. Without agent.network, the paper's
+50/10 ReLU state-action network is the seed-stacked QNetwork (batched matmuls), initialised exactly
+as the fast engine's, so both engines start from the same weights.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from .network import QNetwork
+
+
+class NetworkError(ValueError):
+    """agent.network cannot be used; the message names the key and the value."""
+
+
+def td_loss(q: torch.Tensor, target: torch.Tensor, kind: str) -> torch.Tensor:
+    """Each seed's minibatch mean of (y - Q)^2 (mse) or Huber(y - Q) with delta 1, summed over the
+    seeds: seeds share no parameter, so the gradient of seed k is that of its own mean loss."""
+    if kind == "huber":
+        per_sample = F.huber_loss(q, target, reduction="none", delta=1.0)
+    else:
+        per_sample = F.mse_loss(q, target, reduction="none")
+    return per_sample.mean(dim=1).sum()
+
+
+class SeedStack(nn.Module):
+    """K copies of a one-seed module as one: parameters stacked on a leading seed axis
+    (torch.func.stack_module_state), the forward pass vmapped over it (functional_call)."""
+
+    def __init__(self, modules: list[nn.Module]):
+        super().__init__()
+        params, buffers = torch.func.stack_module_state(modules)
+        self.names = list(params)
+        self.stacked = nn.ParameterList([nn.Parameter(params[n]) for n in self.names])
+        self.buffer_names = list(buffers)
+        for i, name in enumerate(self.buffer_names):
+            self.register_buffer(f"buffer_{i}", buffers[name])
+        base = copy.deepcopy(modules[0]).to("meta")
+        object.__setattr__(self, "_base", base)  # a template only: not a submodule, no state of its own
+        self.per_action = bool(getattr(modules[0], "per_action", False))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        params = dict(zip(self.names, self.stacked))
+        buffers = {n: getattr(self, f"buffer_{i}") for i, n in enumerate(self.buffer_names)}
+
+        def one(p, b, xi):
+            return torch.func.functional_call(self._base, (p, b), (xi,))
+
+        return torch.vmap(one)(params, buffers, x)
+
+
+def _instantiate(node, seed: int, n_inputs: int, n_state: int, n_actions: int) -> nn.Module:
+    from hydra.utils import instantiate
+
+    target = node.get("_target_") if hasattr(node, "get") else None
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(int(seed))
+        try:
+            module = instantiate(node, n_inputs=n_inputs, n_state=n_state, n_actions=n_actions)
+        except Exception as error:  # an import that fails, a bad argument: Hydra wraps them all
+            first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+            raise NetworkError(f"agent.network._target_={target!r} cannot be built: {first}") from None
+    if not isinstance(module, nn.Module):
+        raise NetworkError(
+            f"agent.network._target_={target!r} returned {type(module).__name__}, not a torch.nn.Module"
+        )
+    return module
+
+
+def _check_shape(module: nn.Module, target, n_inputs: int, n_state: int, n_actions: int) -> None:
+    per_action = bool(getattr(module, "per_action", False))
+    width = n_state if per_action else n_inputs
+    with torch.no_grad():
+        try:
+            out = module(torch.zeros(3, width))
+        except Exception as error:
+            raise NetworkError(
+                f"agent.network._target_={target!r} fails on a (3, {width}) input: {error}"
+            ) from None
+    expected = [(3, n_actions)] if per_action else [(3,), (3, 1)]
+    if tuple(out.shape) not in expected:
+        kind = "per-action (per_action = True)" if per_action else "state-action"
+        raise NetworkError(
+            f"agent.network._target_={target!r} maps (3, {width}) to {tuple(out.shape)}; a {kind} "
+            f"network must give {' or '.join(map(str, expected))}"
+        )
+
+
+class TorchQ:
+    """Q of K seeds on the torch engine, for the loop, the harness and the yardstick: Q(s_j, a_j)
+    with autograd, every action's Q, and `all_q_values` on numpy arrays as FastQ has it."""
+
+    def __init__(self, module: nn.Module, action_values, n_state: int, input_scale=None, per_action=False):
+        self.module = module
+        self.action_values = np.asarray(action_values, dtype=np.float32)
+        self._actions = torch.as_tensor(self.action_values)
+        self.n_state, self.per_action = int(n_state), bool(per_action)
+        self.n_inputs = self.n_state + self.action_values.shape[1]
+        # A QNetwork scales its own inputs; any other module gets them scaled here.
+        self._scale = None if input_scale is None else torch.as_tensor(input_scale, dtype=torch.float32)
+        self.n_seeds = next(iter(module.parameters())).shape[0]
+        self.wide = False
+
+    def _run(self, x: torch.Tensor) -> torch.Tensor:
+        if self._scale is not None:
+            x = x * (self._scale[: self.n_state] if self.per_action else self._scale)
+        out = self.module(x)
+        return out if self.per_action else out.reshape(x.shape[0], x.shape[1])
+
+    def q_taken(self, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        """Q(s_j, a_j): obs (K, B, n_state), action indices (K, B) -> (K, B)."""
+        if self.per_action:
+            return self._run(obs).gather(-1, actions[..., None])[..., 0]
+        return self._run(torch.cat([obs, self._actions[actions]], dim=-1))
+
+    def all_q(self, obs: torch.Tensor) -> torch.Tensor:
+        """Q(s, a) of every action: obs (K, B, n_state) -> (K, B, n_actions)."""
+        if self.per_action:
+            return self._run(obs)
+        k, b, d = obs.shape
+        n = len(self.action_values)
+        pairs = torch.cat([obs[:, :, None, :].expand(k, b, n, d), self._actions.expand(k, b, n, -1)], dim=-1)
+        return self._run(pairs.reshape(k, b * n, -1)).reshape(k, b, n)
+
+    def all_q_values(self, obs: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            return self.all_q(torch.tensor(np.asarray(obs), dtype=torch.float32)).numpy()
+
+
+def build_q(agent, obs_dim: int, action_values, seeds: list[int], scale) -> TorchQ:
+    """The torch engine's Q for `seeds`: agent.network's module (one per seed, stacked), or the
+    paper's seed-stacked state-action network (agent.hidden, agent.init) when it is not set."""
+    n_actions, n_joints = np.shape(action_values)
+    n_inputs = obs_dim + n_joints
+    node = getattr(agent, "network", None)
+    if not node:
+        values = torch.as_tensor(action_values)
+        network = QNetwork(obs_dim, values, tuple(agent.hidden), seeds, scale, agent.init)
+        # its own parameters, not views of one flat buffer (that layout is the fast engine's)
+        network.weights = nn.ParameterList([nn.Parameter(w.detach().clone()) for w in network.weights])
+        network.biases = nn.ParameterList([nn.Parameter(b.detach().clone()) for b in network.biases])
+        return TorchQ(network, action_values, obs_dim)
+    from omegaconf import OmegaConf
+
+    node = OmegaConf.create(OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else node)
+    if "_target_" not in node:
+        raise NetworkError(f"agent.network={OmegaConf.to_container(node)!r} has no _target_")
+    modules = [_instantiate(node, s, n_inputs, obs_dim, n_actions) for s in seeds]
+    _check_shape(modules[0], node._target_, n_inputs, obs_dim, n_actions)
+    stack = SeedStack(modules)
+    return TorchQ(stack, action_values, obs_dim, scale, stack.per_action)
