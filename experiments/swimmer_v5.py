@@ -80,7 +80,7 @@ def train_dqn(stroke: float, n_seeds: int = 10) -> list[float]:
 
     from snake_dqn.config import CONFIG_DIR
     from snake_dqn.dqn import make_agent
-    from snake_dqn.dqn.loop import plain_training_loop
+    from snake_dqn.dqn.loop import algorithm1
     from snake_dqn.evaluate import Policy
     from snake_dqn.physics.gym_swimmer import GymSwimmerVectorEnv, swimmer_v5_return
 
@@ -93,7 +93,7 @@ def train_dqn(stroke: float, n_seeds: int = 10) -> list[float]:
     env = GymSwimmerVectorEnv(n_seeds, max_episode_steps=None, **kwargs)
     seeds = list(range(n_seeds))
     agent = make_agent(a, env, seeds)
-    plain_training_loop(agent, env, a, seeds)
+    algorithm1(agent, env, seeds)
     returns = []
     for k, seed in enumerate(seeds):
         policy = Policy(agent.q, {}, k, seed)

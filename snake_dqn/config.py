@@ -111,6 +111,9 @@ class AgentConfig:
     #: a Hydra `_target_` node of a callable (n_inputs, n_state, n_actions) -> torch.nn.Module for one
     #: seed (agent.engine=torch; snake_dqn/networks/ has examples); unset: the paper's 50/10 network
     network: Any = None
+    #: where the torch engine keeps the networks, the optimizer state and the replay memory: "cpu",
+    #: or "cuda" ("cuda:N") where torch sees a GPU (the fast engine runs on the CPU)
+    device: str = "cpu"
 
 
 @dataclass
@@ -350,11 +353,35 @@ def _validate_agent(a) -> None:
         OmegaConf.to_container(a.network) if OmegaConf.is_config(a.network) else a.network,
         "a network of your own trains on the torch engine: add agent.engine=torch",
     )
+    _validate_device(a)
     _require(
         len(a.hidden) >= 1 and all(h >= 1 for h in a.hidden),
         "agent.hidden",
         list(a.hidden),
         "must be one or more positive layer sizes",
+    )
+
+
+def _validate_device(a) -> None:
+    device = str(a.device)
+    _require(
+        device == "cpu" or device == "cuda" or device.startswith("cuda:"),
+        "agent.device",
+        device,
+        "one of ['cpu', 'cuda', 'cuda:N']",
+    )
+    if device == "cpu":
+        return
+    _require(
+        a.engine == "torch", "agent.device", device, "the fast engine runs on the CPU: add agent.engine=torch"
+    )
+    import torch
+
+    _require(
+        torch.cuda.is_available(),
+        "agent.device",
+        device,
+        "torch sees no GPU here (torch.cuda.is_available() is False)",
     )
 
 

@@ -86,7 +86,7 @@ def train_goal_policy(robot: str, seeds: list[int], iterations: int):
 
     from .config import CONFIG_DIR, env_kwargs
     from .dqn import make_agent
-    from .dqn.loop import plain_training_loop
+    from .dqn.loop import algorithm1
 
     with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
         cfg = compose("train", overrides=["+variant=reliable", f"robot={robot}", "task=forward"])
@@ -97,7 +97,7 @@ def train_goal_policy(robot: str, seeds: list[int], iterations: int):
     kwargs = env_kwargs(cfg)
     env = GoalVectorEnv(len(seeds), None, goal_seed=seeds, **kwargs)
     agent = make_agent(a, env, seeds)
-    plain_training_loop(agent, env, a, seeds)
+    algorithm1(agent, env, seeds)
     return agent, kwargs
 
 

@@ -42,6 +42,7 @@ from .config import (
     validate,
 )
 from .dqn import make_agent
+from .dqn.loop import algorithm1
 from .envs import make_backend_env
 from .harness import CHECKPOINT, Harness, seed_dirs  # noqa: F401  (CHECKPOINT, seed_dirs: public here)
 from .io import atomic_write
@@ -57,37 +58,13 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     torch.set_num_threads(cfg.torch_threads)
     kwargs = env_kwargs(cfg)
     env = training_env(cfg, seeds, kwargs)
-    M, T = agent_cfg.episodes, agent_cfg.iterations_per_episode
     start_options = {"alpha": env.robot.start_shape(), "theta": 0.0} if agent_cfg.start == "fixed" else None
 
     # Initialise replay memory D to capacity N_memory; Q and Q-hat with random weights, theta- = theta.
     agent = make_agent(agent_cfg, env, seeds)  # agent.engine: fast (numpy) or torch (autograd)
     harness = Harness(cfg, Path(run_dir), seeds, agent, env)
-    start, obs, episode_return = harness.begin()
-    for episode in range(start // T, M):
-        if episode * T >= start:  # a new episode: initialise s_1 (randomly, unless agent.start=fixed)
-            obs, _ = env.reset(seed=seeds if episode == 0 else None, options=start_options)
-            episode_return = np.zeros(len(seeds))
-        for i in range(max(0, start - episode * T), T):
-            t = episode * T + i
-            # Select a_t by epsilon-greedy; execute it; observe r_t and s_t+1; store the transition in D.
-            epsilon = agent.epsilon(t)
-            actions = agent.act(obs, epsilon)
-            next_obs, rewards, _, _, info = env.step(actions)
-            agent.observe(obs, actions, rewards, next_obs, info)
-            episode_return = episode_return + rewards
-            obs = next_obs
-            # Sample a minibatch from D; gradient step on (y_j - Q(s_j, a_j))^2 with
-            # y_j = r_j + gamma max_a' Q-hat(s_j+1, a'). No state is terminal: truncation at T bootstraps.
-            if agent.ready():
-                td_error, q_values = agent.update()
-                harness.log_losses(t + 1, td_error, q_values)
-            # Every C_update steps reset Q-hat = Q.
-            if (t + 1) % agent_cfg.target_update == 0:
-                agent.update_target()
-            harness.after_iteration(t + 1, epsilon, obs, episode_return, episode_end=i == T - 1)
-        agent.end_episode()
-    return harness.finish()
+    # M episodes of T iterations (snake_dqn/dqn/loop.py): act, store, learn, copy the target.
+    return algorithm1(agent, env, seeds, start_options, harness)
 
 
 def training_env(cfg, seeds: list[int], kwargs: dict):

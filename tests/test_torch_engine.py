@@ -156,3 +156,52 @@ def test_a_network_needs_the_torch_engine_and_a_resume_keeps_the_engine(tmp_path
     other = compose_train([*QUICK, "agent.engine=torch"])
     with pytest.raises(ConfigError, match="agent.engine='torch' is invalid on resume"):
         check_resume(other, tmp_path / "fast" / "checkpoint.pt", 200)
+
+
+@pytest.mark.parametrize(
+    "overrides,message",
+    [
+        (["agent.device=tpu"], "agent.device='tpu' is invalid: one of ['cpu', 'cuda', 'cuda:N']"),
+        (["agent.device=cuda"], "the fast engine runs on the CPU: add agent.engine=torch"),
+    ],
+)
+def test_a_bad_device_is_one_line(overrides, message):
+    with pytest.raises(ConfigError) as error:
+        validate(compose_train(overrides))
+    assert message in str(error.value)
+
+
+@pytest.mark.skipif(torch.cuda.is_available(), reason="this machine has a GPU: the refusal does not apply")
+def test_cuda_without_a_gpu_is_refused_by_name():
+    with pytest.raises(ConfigError, match="agent.device='cuda' is invalid: torch sees no GPU here"):
+        validate(compose_train(["agent.engine=torch", "agent.device=cuda"]))
+
+
+def test_the_device_memory_draws_and_gathers_what_the_host_memory_does(monkeypatch):
+    """DeviceReplayMemory (the torch engine's memory on agent.device) exercised on the CPU device:
+    the same minibatches as the host memory, and so the same updates."""
+    from snake_dqn.dqn.replay import DeviceReplayMemory
+    from snake_dqn.dqn.torch_engine_agent import TorchDQNAgent
+
+    _, plain = agents_on_the_same_data(["agent.mask_null_actions=true", "+variant=reliable"])
+    monkeypatch.setattr(
+        TorchDQNAgent,
+        "_memory",
+        lambda self, a, obs_dim, n: DeviceReplayMemory(a.memory_size, obs_dim, self.seeds, n, "cpu"),
+    )
+    _, mirrored = agents_on_the_same_data(["agent.mask_null_actions=true", "+variant=reliable"])
+    assert isinstance(mirrored.memory, DeviceReplayMemory)
+    for name, tensor in mirrored.memory.tensors.items():
+        assert torch.equal(mirrored.memory.mirror[name], tensor), name
+    for _ in range(3):
+        np.testing.assert_array_equal(plain.update()[1], mirrored.update()[1])
+    for got, want in zip(parameters(mirrored), parameters(plain)):
+        np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.skipif(
+    not torch.cuda.is_available(), reason="no GPU on this machine (torch.cuda.is_available())"
+)
+def test_the_torch_engine_trains_on_a_gpu(tmp_path):
+    metrics = train(compose_train([*QUICK, "agent.engine=torch", "agent.device=cuda", "n_seeds=4"]), tmp_path)
+    assert len(metrics) == 4 and all(np.isfinite(m["eval"]["q_error"]) for m in metrics)

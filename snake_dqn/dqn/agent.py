@@ -94,14 +94,15 @@ class DQNAgent:
         self._build(agent, obs_dim, env.action_values, scale)
         n_actions = len(env.action_values)
         self._robot, self._t_interval = env.robot, env.t_interval
-        self.memory = ReplayMemory(
-            agent.memory_size, obs_dim, self.seeds, n_actions if agent.mask_null_actions else None
-        )
+        self.memory = self._memory(agent, obs_dim, n_actions if agent.mask_null_actions else None)
         self.explore_rngs = [np.random.default_rng([s, 0xE95]) for s in self.seeds]
         self.n_step = NStepBuffer(agent.n_step, agent.gamma) if agent.n_step > 1 else None
         self.augmenter = (
             Augmenter(agent.symmetry, env, env.reward_fn, agent.reward_scale) if agent.symmetry else None
         )
+
+    def _memory(self, agent, obs_dim: int, n_actions: int | None) -> ReplayMemory:
+        return ReplayMemory(agent.memory_size, obs_dim, self.seeds, n_actions)
 
     def _build(self, agent, obs_dim: int, action_values, scale) -> None:
         """Q, Q-hat (= Q) and the optimizer."""

@@ -282,6 +282,8 @@ def greedy_actions(
     greedy-action function of training (epsilon-greedy) and evaluation. With `allowed` (K, n_actions)
     the argmax runs over the allowed actions only."""
     fast = FastQ(network) if isinstance(network, QNetwork) else network  # FastQ, or the torch engine's
+    if hasattr(fast, "greedy"):  # the torch engine: the argmax on its device, only actions come back
+        return fast.greedy(obs, allowed)
     q = fast.all_q_values(np.asarray(obs, dtype=np.float32)[:, None, :])[:, 0]
     return (q if allowed is None else np.where(allowed, q, -np.inf)).argmax(axis=-1)
 

@@ -79,16 +79,7 @@ class ReplayMemory:
     def sample(self, batch_size: int, replacement: bool = True) -> Transitions:
         """A uniform minibatch per seed from its stored transitions, with replacement (or without, as
         the released code's random.sample)."""
-        if self.size.min() == 0:
-            raise ValueError("cannot sample from an empty replay memory")
-        sizes = self.size.tolist()
-        if replacement:
-            index = np.array([g.integers(0, n, size=batch_size) for g, n in zip(self.generators, sizes)])
-        else:
-            if batch_size > min(sizes):
-                raise ValueError(f"cannot draw {batch_size} distinct transitions from {min(sizes)}")
-            draws = [g.choice(n, size=batch_size, replace=False) for g, n in zip(self.generators, sizes)]
-            index = np.array(draws)
+        index = self.indices(batch_size, replacement)
         # Seed k's row j of every field: one flat index into the (K * capacity) rows, gathered with
         # np.take (a copy, as advanced indexing makes, at half its cost).
         flat = (index + self._rows * self.capacity).ravel()
@@ -105,6 +96,20 @@ class ReplayMemory:
             gather(self.discounts),
             gather(self.next_masks) if self.next_masks is not None else None,
         )
+
+    def indices(self, batch_size: int, replacement: bool = True) -> np.ndarray:
+        """(K, batch_size) positions of each seed's minibatch, drawn with its own generator."""
+        if self.size.min() == 0:
+            raise ValueError("cannot sample from an empty replay memory")
+        sizes = self.size.tolist()
+        if replacement:
+            index = np.array([g.integers(0, n, size=batch_size) for g, n in zip(self.generators, sizes)])
+        else:
+            if batch_size > min(sizes):
+                raise ValueError(f"cannot draw {batch_size} distinct transitions from {min(sizes)}")
+            draws = [g.choice(n, size=batch_size, replace=False) for g, n in zip(self.generators, sizes)]
+            index = np.array(draws)
+        return index
 
     def state_dict(self) -> dict:
         return {
@@ -126,3 +131,37 @@ class ReplayMemory:
         self.size[:] = state["size"]
         for g, s in zip(self.generators, state["generators"]):
             g.bit_generator.state = s
+
+
+class DeviceReplayMemory(ReplayMemory):
+    """The replay memory of the torch engine on a device (agent.device): every field mirrored in a
+    tensor there, written as transitions arrive (host to device), and minibatches gathered there, so
+    that sampling sends only the indices across. The host arrays stay the memory's own record (its
+    state_dict, the same draws as ReplayMemory's)."""
+
+    def __init__(self, capacity: int, obs_dim: int, seeds: list[int], n_actions=None, device="cpu"):
+        super().__init__(capacity, obs_dim, seeds, n_actions)
+        self.device = torch.device(device)
+        self.mirror = {name: t.to(self.device, copy=True) for name, t in self.tensors.items()}
+        self._rows_t = torch.arange(len(seeds), device=self.device)[:, None]
+
+    def add(self, obs, actions, rewards, next_obs, discounts=0.99, mask=None, next_masks=None) -> None:
+        rows = np.arange(len(self.generators)) if mask is None else np.flatnonzero(mask)
+        positions = self.position[rows].copy()
+        super().add(obs, actions, rewards, next_obs, discounts, mask, next_masks)
+        r, p = torch.as_tensor(rows, device=self.device), torch.as_tensor(positions, device=self.device)
+        for name, tensor in self.tensors.items():
+            self.mirror[name][r, p] = tensor[rows, positions].to(self.device)
+
+    def sample_on_device(self, batch_size: int, replacement: bool = True) -> dict[str, torch.Tensor]:
+        index = torch.as_tensor(self.indices(batch_size, replacement), device=self.device)
+        flat = (index + self._rows_t * self.capacity).reshape(-1)
+        return {
+            name: t.reshape(-1, *t.shape[2:])[flat].reshape(*index.shape, *t.shape[2:])
+            for name, t in self.mirror.items()
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        super().load_state_dict(state)
+        for name, tensor in self.tensors.items():
+            self.mirror[name].copy_(tensor)

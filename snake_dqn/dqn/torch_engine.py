@@ -110,14 +110,19 @@ class TorchQ:
     """Q of K seeds on the torch engine, for the loop, the harness and the yardstick: Q(s_j, a_j)
     with autograd, every action's Q, and `all_q_values` on numpy arrays as FastQ has it."""
 
-    def __init__(self, module: nn.Module, action_values, n_state: int, input_scale=None, per_action=False):
-        self.module = module
+    def __init__(
+        self, module: nn.Module, action_values, n_state: int, input_scale=None, per_action=False, device="cpu"
+    ):
+        self.device = torch.device(device)
+        self.module = module.to(self.device)
         self.action_values = np.asarray(action_values, dtype=np.float32)
-        self._actions = torch.as_tensor(self.action_values)
+        self._actions = torch.as_tensor(self.action_values, device=self.device)
         self.n_state, self.per_action = int(n_state), bool(per_action)
         self.n_inputs = self.n_state + self.action_values.shape[1]
         # A QNetwork scales its own inputs; any other module gets them scaled here.
-        self._scale = None if input_scale is None else torch.as_tensor(input_scale, dtype=torch.float32)
+        self._scale = (
+            None if input_scale is None else torch.as_tensor(input_scale, dtype=torch.float32, device=device)
+        )
         self.n_seeds = next(iter(module.parameters())).shape[0]
         self.wide = False
 
@@ -144,10 +149,21 @@ class TorchQ:
 
     def all_q_values(self, obs: np.ndarray) -> np.ndarray:
         with torch.no_grad():
-            return self.all_q(torch.tensor(np.asarray(obs), dtype=torch.float32)).numpy()
+            return self.all_q(self._tensor(obs)).cpu().numpy()
+
+    def greedy(self, obs: np.ndarray, allowed: np.ndarray | None = None) -> np.ndarray:
+        """argmax_a Q(s, a) per seed for obs (K, n_state), on the device; the actions come back."""
+        with torch.no_grad():
+            q = self.all_q(self._tensor(obs)[:, None, :])[:, 0]
+            if allowed is not None:
+                q = q.masked_fill(~torch.as_tensor(allowed, device=self.device), -torch.inf)
+            return q.argmax(dim=-1).cpu().numpy()
+
+    def _tensor(self, array) -> torch.Tensor:
+        return torch.tensor(np.asarray(array), dtype=torch.float32, device=self.device)
 
 
-def build_q(agent, obs_dim: int, action_values, seeds: list[int], scale) -> TorchQ:
+def build_q(agent, obs_dim: int, action_values, seeds: list[int], scale, device="cpu") -> TorchQ:
     """The torch engine's Q for `seeds`: agent.network's module (one per seed, stacked), or the
     paper's seed-stacked state-action network (agent.hidden, agent.init) when it is not set."""
     n_actions, n_joints = np.shape(action_values)
@@ -159,7 +175,7 @@ def build_q(agent, obs_dim: int, action_values, seeds: list[int], scale) -> Torc
         # its own parameters, not views of one flat buffer (that layout is the fast engine's)
         network.weights = nn.ParameterList([nn.Parameter(w.detach().clone()) for w in network.weights])
         network.biases = nn.ParameterList([nn.Parameter(b.detach().clone()) for b in network.biases])
-        return TorchQ(network, action_values, obs_dim)
+        return TorchQ(network, action_values, obs_dim, device=device)
     from omegaconf import OmegaConf
 
     node = OmegaConf.create(OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else node)
@@ -168,4 +184,4 @@ def build_q(agent, obs_dim: int, action_values, seeds: list[int], scale) -> Torc
     modules = [_instantiate(node, s, n_inputs, obs_dim, n_actions) for s in seeds]
     _check_shape(modules[0], node._target_, n_inputs, obs_dim, n_actions)
     stack = SeedStack(modules)
-    return TorchQ(stack, action_values, obs_dim, scale, stack.per_action)
+    return TorchQ(stack, action_values, obs_dim, scale, stack.per_action, device)

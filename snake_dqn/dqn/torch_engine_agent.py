@@ -9,6 +9,7 @@ import numpy as np
 import torch
 
 from .agent import DQNAgent
+from .replay import DeviceReplayMemory
 from .torch_engine import build_q, td_loss
 
 
@@ -26,9 +27,16 @@ class Batch(NamedTuple):
 class TorchDQNAgent(DQNAgent):
     engine = "torch"
 
+    def _memory(self, agent, obs_dim: int, n_actions: int | None):
+        device = getattr(agent, "device", "cpu")
+        if device == "cpu":  # the minibatches are torch views of the numpy memory's samples
+            return super()._memory(agent, obs_dim, n_actions)
+        return DeviceReplayMemory(agent.memory_size, obs_dim, self.seeds, n_actions, device)
+
     def _build(self, agent, obs_dim: int, action_values, scale) -> None:
-        self.online = build_q(agent, obs_dim, action_values, self.seeds, scale)
-        self.target = build_q(agent, obs_dim, action_values, self.seeds, scale)
+        device = getattr(agent, "device", "cpu")
+        self.online = build_q(agent, obs_dim, action_values, self.seeds, scale, device)
+        self.target = build_q(agent, obs_dim, action_values, self.seeds, scale, device)
         self.q, self.q_target = self.online.module, self.target.module
         self.q_target.load_state_dict(self.q.state_dict())  # theta- = theta
         for p in self.q_target.parameters():
@@ -46,6 +54,10 @@ class TorchDQNAgent(DQNAgent):
         )
 
     def _batch(self) -> Batch:
+        if isinstance(self.memory, DeviceReplayMemory):  # gathered on the device: indices go across
+            m = self.memory.sample_on_device(self.cfg.minibatch_size, self.cfg.replacement)
+            fields = ("observations", "actions", "rewards", "next_observations", "discounts")
+            return Batch(*(m[f] for f in fields), m.get("next_masks"))
         t = self.memory.sample(self.cfg.minibatch_size, self.cfg.replacement)
         masks = torch.from_numpy(t.next_masks) if t.next_masks is not None else None
         return Batch(*(torch.from_numpy(np.ascontiguousarray(x)) for x in t[:5]), masks)
@@ -90,8 +102,9 @@ class TorchDQNAgent(DQNAgent):
                 self._step(td_loss(q_values, target, self.cfg.loss))
             self.scheduler.step()
             self.updates += 1
-        q = q_values.detach().numpy()
-        return target.numpy() - q, q
+        # The one crossing to the CPU besides the actions: the harness's divergence check and logging.
+        q = q_values.detach().cpu().numpy()
+        return target.cpu().numpy() - q, q
 
     def learning_rate(self) -> float:
         return float(self.optimizer.param_groups[0]["lr"])
@@ -108,8 +121,21 @@ class TorchDQNAgent(DQNAgent):
                     p_target.add_(tau * p)
 
     def state_dict(self) -> dict:
-        return {**super().state_dict(), "scheduler": self.scheduler.state_dict()}
+        """The checkpoint's state on the CPU (it loads on a machine without the training's GPU)."""
+        state = {**super().state_dict(), "scheduler": self.scheduler.state_dict()}
+        return _on_cpu(state)
 
     def load_state_dict(self, state: dict) -> None:
         super().load_state_dict(state)
         self.scheduler.load_state_dict(state["scheduler"])
+
+
+def _on_cpu(value):
+    """Every tensor of a nested state (dicts, lists, tuples) copied to the CPU."""
+    if isinstance(value, torch.Tensor):
+        return value.cpu()
+    if isinstance(value, dict):
+        return {k: _on_cpu(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return type(value)(_on_cpu(v) for v in value)
+    return value
