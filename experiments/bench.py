@@ -11,7 +11,10 @@
 3. the seed batch: time per seed-iteration for K = 1, 8, 32, 128, 256 seeds in lockstep;
 4. peak resident memory of a default 5,000-iteration training run (a fresh process), which also
    gives the default run's own iterations_per_second (evaluations, checkpoints, TensorBoard included);
-5. the performance issue's goals, each beside what this run measured: the 2M-iteration t_interval = 1
+5. the engines: the torch engine (agent.engine=torch, autograd and torch.optim) one seed and K = 32,
+   a reliable job (K = 32, 4 updates of 32) on either engine, K = 1024 in lockstep on either, the
+   registered Gymnasium env's step on states seen before, and a default run's memory on either;
+6. the performance issues' goals, each beside what this run measured: the 2M-iteration t_interval = 1
    run estimated from 20,000 of its iterations, Table 1's training time summed over its eight jobs.
 """
 
@@ -120,11 +123,11 @@ def sb3_iteration(iterations: int) -> float:
     return (time.perf_counter() - start) / iterations
 
 
-def default_run() -> tuple[float, float]:
-    """A default training run in a fresh process: its peak resident memory (MB, as the run itself
-    records it in metrics.json: a parent's RUSAGE_CHILDREN can count the forked copy of a large
-    parent) and the seconds per iteration its metrics.json reports (evaluations, checkpoints and
-    TensorBoard included)."""
+def default_run(engine: str = "fast") -> tuple[float, float]:
+    """A default training run (on `engine`) in a fresh process: its peak resident memory (MB, as the
+    run itself records it in metrics.json: a parent's RUSAGE_CHILDREN can count the forked copy of a
+    large parent) and the seconds per iteration its metrics.json reports (evaluations, checkpoints
+    and TensorBoard included)."""
     with tempfile.TemporaryDirectory() as tmp:
         subprocess.run(
             [
@@ -134,6 +137,7 @@ def default_run() -> tuple[float, float]:
                 "robot=wheeled",
                 "task=forward",
                 "progress=false",
+                f"agent.engine={engine}",
                 f"hydra.run.dir={tmp}/run",
             ],
             cwd=REPO,
@@ -199,6 +203,63 @@ def default_run_section(sb3: float) -> tuple[float, float]:
     return peak, default_iteration
 
 
+def gym_env_step(robot: str, steps: int = 2000) -> float:
+    """Seconds per `step` of the registered Gymnasium env (what SB3 and every other client calls) on
+    states seen before: a random walk of `steps` actions after one of the same length."""
+    import gymnasium as gym
+
+    env = gym.make(f"snake_dqn/{'WheeledSnake' if robot == 'wheeled' else 'Swimmer'}-v0", task="forward")
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    actions = [int(a) for a in rng.integers(env.action_space.n, size=steps)]
+    for a in actions:  # the walk visits the lattice once: every later step is a state seen before
+        env.step(a)
+    env.reset(seed=0)
+    start = time.perf_counter()
+    for a in actions:
+        env.step(a)
+    return (time.perf_counter() - start) / steps
+
+
+def engines_section(iterations: int, repeats: int, sb3: float, odeint_us: dict) -> dict:
+    """5. The torch engine beside the fast one, the reliable job, K = 1024, the Gym env's step."""
+    print("\n### 5. The engines\n")
+    print("| what | fast engine (us) | torch engine (us) | fast / SB3 | torch / SB3 |")
+    print("|---|---:|---:|---:|---:|")
+    reliable = ("+variant=reliable", "robot=wheeled", "task=forward")
+    cases = [
+        ("one seed, per iteration", 1, ("robot=wheeled", "task=forward"), iterations),
+        ("K = 32, per seed-iteration", 32, ("robot=wheeled", "task=forward"), 1000),
+        ("a reliable job (K = 32, 4 updates of 32), per seed-iteration", 32, reliable, 1000),
+        ("K = 1024, per seed-iteration", 1024, ("robot=wheeled", "task=forward"), 500),
+    ]
+    out = {}
+    for label, k, overrides, n in cases:
+        times = {}
+        for engine in ("fast", "torch"):
+            runs = 1 if k == 1024 else repeats
+            times[engine] = min(
+                snake_dqn_iteration(n, k, (*overrides, f"agent.engine={engine}")) for _ in range(runs)
+            )
+        out[label] = times
+        print(
+            f"| {label} | {times['fast'] * 1e6:.1f} | {times['torch'] * 1e6:.1f} | "
+            f"{times['fast'] / sb3:.4f}x (1/{sb3 / times['fast']:.0f}) | "
+            f"{times['torch'] / sb3:.4f}x (1/{sb3 / times['torch']:.0f}) |"
+        )
+    print("\n| registered Gymnasium env | `step`, states seen before (us) | speed-up vs odeint-11 |")
+    print("|---|---:|---:|")
+    for robot in ("wheeled", "swimmer"):
+        per = out[f"gym {robot}"] = gym_env_step(robot)
+        print(f"| {robot} | {per * 1e6:.1f} | {odeint_us[robot] / (per * 1e6):.1f}x |")
+    out["memory"] = {engine: default_run(engine)[0] for engine in ("fast", "torch")}
+    print(
+        f"\nPeak resident memory of a default run: fast engine {out['memory']['fast']:.0f} MB, torch engine "
+        f"{out['memory']['torch']:.0f} MB."
+    )
+    return out
+
+
 def goals(step_rows, sb3, per_seed, default_iteration, peak, long_iterations) -> list[tuple]:
     """5. Every goal of the performance issue as (label, target, value, met or None, unit); the
     2M-iteration run estimated from `long_iterations` of its iterations."""
@@ -255,14 +316,61 @@ def goals(step_rows, sb3, per_seed, default_iteration, peak, long_iterations) ->
     ]
 
 
+def engine_goals(engines: dict, sb3: float, odeint_us: dict) -> list[tuple]:
+    """The learner issue's goals (#19) from the engines section."""
+    one, k32 = engines["one seed, per iteration"], engines["K = 32, per seed-iteration"]
+    reliable = engines["a reliable job (K = 32, 4 updates of 32), per seed-iteration"]
+    k1024 = engines["K = 1024, per seed-iteration"]
+    gym = {r: odeint_us[r] / (engines[f"gym {r}"] * 1e6) for r in ("wheeled", "swimmer")}
+    memory = max(engines["memory"].values())
+    return [
+        (
+            "fast engine, a reliable job, per seed-iteration",
+            "<= 1/25 of SB3",
+            reliable["fast"] / sb3,
+            reliable["fast"] / sb3 <= 1 / 25,
+            "x",
+        ),
+        (
+            "torch engine, one seed, per iteration",
+            "<= 0.75x SB3",
+            one["torch"] / sb3,
+            one["torch"] / sb3 <= 0.75,
+            "x",
+        ),
+        (
+            "torch engine, K = 32, per seed-iteration",
+            "<= 1/25 of SB3",
+            k32["torch"] / sb3,
+            k32["torch"] / sb3 <= 1 / 25,
+            "x",
+        ),
+        ("K = 1024 in lockstep, fast engine", "reported", k1024["fast"] / sb3, None, "x"),
+        ("K = 1024 in lockstep, torch engine", "reported", k1024["torch"] / sb3, None, "x"),
+        *[
+            (
+                f"registered Gymnasium env step, {r}, states seen before",
+                ">= 200x odeint-11",
+                gym[r],
+                gym[r] >= 200,
+                "x",
+            )
+            for r in ("wheeled", "swimmer")
+        ],
+        ("peak memory of a default run, either engine", "<= 400 MB", memory, memory <= 400, "MB"),
+    ]
+
+
 def goals_section(rows: list[tuple]) -> None:
-    print("\n### 5. The performance goals, measured in this run\n")
+    print("\n### 6. The performance goals, measured in this run\n")
     print("| goal | target | this run | met |")
     print("|---|---|---:|---|")
     for label, target, value, met, unit in rows:
         shown = {"x": f"{value:.4g}x", "e": f"{value:.2e}", "s": f"{value:.0f} s", "MB": f"{value:.0f} MB"}
         print(f"| {label} | {target} | {shown[unit]} | {'-' if met is None else ('yes' if met else 'no')} |")
-    print("\n(`make ablation`'s goal, 30 minutes, is timed by the make target itself, not here.)")
+    print(
+        "\n(`make ablation`'s goal, 10 minutes on the 2 cores, is timed by the make target itself, not here.)"
+    )
 
 
 def main() -> None:
@@ -284,8 +392,11 @@ def main() -> None:
     ours, sb3 = iteration_section(1000 if args.quick else args.iterations, repeats)
     per_seed = lockstep_section(500 if args.quick else 1000, repeats, sb3)
     peak, default_iteration = default_run_section(sb3)
+    odeint_us = {row[0].split()[0]: row[1] for row in step_rows if "odeint" in row[0]}
+    engines = engines_section(1000 if args.quick else args.iterations, repeats, sb3, odeint_us)
     long_iterations = 2000 if args.quick else 20000
-    goals_section(goals(step_rows, sb3, per_seed, default_iteration, peak, long_iterations))
+    rows = goals(step_rows, sb3, per_seed, default_iteration, peak, long_iterations)
+    goals_section(rows + engine_goals(engines, sb3, odeint_us))
     json.dump({"ours_us": ours * 1e6, "sb3_us": sb3 * 1e6}, sys.stderr)
 
 

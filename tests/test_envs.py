@@ -239,3 +239,19 @@ def test_action_masks_are_the_actions_that_move_the_joints(robot, kwargs, t_inte
         env.reset(options={"alpha": s, "theta": 0.0})
         np.testing.assert_array_equal(single.action_masks(), row)
         np.testing.assert_array_equal(env.action_masks()[0], row)
+
+
+def test_the_gym_env_remembers_steps_and_each_equals_the_computed_step_to_the_bit():
+    """SnakeEnv (the registered env SB3 and other clients step) goes through a StepMemo: a
+    (joint state, action) seen before is one SE(2) composition, with the exact step's own numbers."""
+    for robot in ("wheeled", "swimmer"):
+        env = SnakeEnv(robot=robot, task="forward")
+        env.reset(seed=3)
+        rng = np.random.default_rng(0)
+        for _ in range(200):
+            action = int(rng.integers(env.action_space.n))
+            pose, alpha = env.pose.copy(), env.alpha.copy()
+            computed = env.robot.step(pose, alpha, env.action_values[action], env.t_interval)
+            env.step(action)
+            assert np.array_equal(env.pose, computed.pose) and np.array_equal(env.alpha, computed.alpha)
+        assert env.step_memo.hits > 100 and len(env.step_memo) < 100

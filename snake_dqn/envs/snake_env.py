@@ -10,7 +10,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ..robots import KinematicRobot, Swimmer, WheeledSnake, wrap_angle
+from ..robots import KinematicRobot, StepMemo, Swimmer, WheeledSnake, wrap_angle
+from ..robots.base import StepResult
 
 TASKS = ("forward", "backward", "rotate_left", "rotate_right")
 ROBOTS = {"wheeled": WheeledSnake, "swimmer": Swimmer}
@@ -115,6 +116,8 @@ class SnakeEnv(gym.Env):
         render_mode: str | None = None,
     ):
         self.robot = make_robot(robot, **(robot_kwargs or {}))
+        #: (joint state, action) pairs seen before cost one SE(2) composition (the vector env's memo)
+        self.step_memo = StepMemo(self.robot)
         self.reward_fn = RewardConfig(task, c1, c2, c3)
         if not np.isfinite(t_interval) or t_interval <= 0:
             raise ValueError(f"t_interval must be positive, got {t_interval!r}")
@@ -185,7 +188,10 @@ class SnakeEnv(gym.Env):
     def _advance(self, alpha_dot: np.ndarray):
         """The motion over one action (a StepResult): the exact kinematic step. A backend that
         simulates the robot instead (snake_dqn.physics) overrides this and `_placed`."""
-        return self.robot.step(self.pose, self.alpha, alpha_dot, self.t_interval)
+        r = self.step_memo.step(
+            self.pose[None], self.alpha[None], alpha_dot[None], np.array([self.t_interval])
+        )
+        return StepResult(r.pose[0], r.alpha[0], r.dtheta[0], r.rejected[0], r.at_limit[0])
 
     def _placed(self) -> None:
         """Called when reset has set pose and alpha."""
