@@ -148,12 +148,12 @@ class TorchQ:
         return self._run(pairs.reshape(k, b * n, -1)).reshape(k, b, n)
 
     def all_q_values(self, obs: np.ndarray) -> np.ndarray:
-        with torch.no_grad():
+        with torch.inference_mode():
             return self.all_q(self._tensor(obs)).cpu().numpy()
 
     def greedy(self, obs: np.ndarray, allowed: np.ndarray | None = None) -> np.ndarray:
         """argmax_a Q(s, a) per seed for obs (K, n_state), on the device; the actions come back."""
-        with torch.no_grad():
+        with torch.inference_mode():
             q = self.all_q(self._tensor(obs)[:, None, :])[:, 0]
             if allowed is not None:
                 q = q.masked_fill(~torch.as_tensor(allowed, device=self.device), -torch.inf)

@@ -43,10 +43,10 @@ class TorchDQNAgent(DQNAgent):
             p.requires_grad_(False)
         params = list(self.q.parameters())
         if agent.optimizer == "adam":
-            self.optimizer = torch.optim.Adam(params, lr=agent.lr, eps=agent.adam_eps)
+            self.optimizer = torch.optim.Adam(params, lr=agent.lr, eps=agent.adam_eps, foreach=True)
         else:  # Keras' RMSprop: rho 0.9, eps 1e-7 by default (AgentConfig)
             self.optimizer = torch.optim.RMSprop(
-                params, lr=agent.lr, alpha=agent.rmsprop_alpha, eps=agent.rmsprop_eps
+                params, lr=agent.lr, alpha=agent.rmsprop_alpha, eps=agent.rmsprop_eps, foreach=True
             )
         final, total = agent.lr_final_fraction, self._total_updates
         self.scheduler = torch.optim.lr_scheduler.LambdaLR(
@@ -100,7 +100,8 @@ class TorchDQNAgent(DQNAgent):
             else:
                 q_values = self.online.q_taken(b.obs, b.actions)
                 self._step(td_loss(q_values, target, self.cfg.loss))
-            self.scheduler.step()
+            if self.cfg.lr_final_fraction != 1.0:
+                self.scheduler.step()
             self.updates += 1
         # The one crossing to the CPU besides the actions: the harness's divergence check and logging.
         q = q_values.detach().cpu().numpy()
