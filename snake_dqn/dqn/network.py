@@ -71,7 +71,9 @@ class QNetwork(nn.Module):
         """(K, N, obs_dim + n_joints) -> (K, N); the inputs are scaled by `input_scale` first."""
         x = state_action * self.input_scale
         last = len(self.weights) - 1
-        for i, (w, b) in enumerate(zip(self.weights, self.biases)):
+        # the lists' own dicts: iterating a ParameterList costs more than the tiny layers' matmuls
+        layers = zip(self.weights._parameters.values(), self.biases._parameters.values())
+        for i, (w, b) in enumerate(layers):
             x = torch.baddbmm(b, x, w)
             if i < last:
                 x = torch.relu(x)
