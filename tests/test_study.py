@@ -145,3 +145,26 @@ def test_sweep_legends_show_the_keys_that_vary_whole():
         "reliable": "reliable",
     }
     assert varying_labels(["a=1,b=2", "a=1,b=2"]) == {"a=1,b=2": "a=1,b=2"}  # nothing varies: all of it
+
+
+def test_compare_puts_two_configs_side_by_side_with_fishers_exact_test(tmp_path):
+    from scipy import stats
+
+    runs = tmp_path / "runs"
+    make_job(runs, "fast", "wheeled", "forward", [1.0] * 30 + [0.1] * 2)
+    make_job(runs, "torch", "wheeled", "forward", [1.0] * 29 + [0.1] * 3)
+    make_job(runs, "fast", "swimmer", "forward", [1.0] * 32)
+    make_job(runs, "torch", "swimmer", "forward", [0.1] * 32)  # a real difference
+    make_job(runs, "fast", "swimmer", "backward", [1.0] * 32)  # no counterpart: left out
+    report_main(
+        ["compare", "--runs", str(runs), "--out", str(tmp_path / "out"), "--a", "fast", "--b", "torch"]
+    )
+    saved = json.loads((tmp_path / "out" / "compare.json").read_text())
+    cells = {(c["robot"], c["task"]): c for c in saved["cells"]}
+    assert set(cells) == {("wheeled", "forward"), ("swimmer", "forward")}
+    wheeled = cells[("wheeled", "forward")]
+    assert (wheeled["a_share"], wheeled["b_share"]) == (30 / 32, 29 / 32)
+    assert wheeled["fisher_p"] == pytest.approx(stats.fisher_exact([[30, 2], [29, 3]])[1])
+    assert cells[("swimmer", "forward")]["fisher_p"] < 1e-10
+    text = (tmp_path / "out" / "compare.md").read_text()
+    assert "Cells at p < 0.05: 1 of 2 (swimmer forward)." in text
