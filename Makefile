@@ -150,7 +150,11 @@ engines: install  ## the reliable config on the fast and the torch engine, and t
 		--title "The engines study: the reliable config's learner and networks, seeds 0-31, 5,000 iterations"; \
 	$(BIN)/python -m snake_dqn.report compare --runs results/engines/runs --out results/engines \
 		--a reliable --b reliable_torch || exit 1; \
-	echo "done in $$(( $$(date +%s) - start )) s: results/engines/study.md, compare.md"
+	for net in layernorm per_action; do \
+		$(BIN)/python -m snake_dqn.report compare --runs results/engines/runs --out results/engines \
+			--a reliable_torch --b reliable_$$net --name compare_$$net || exit 1; \
+	done; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/engines/study.md, compare.md, compare_layernorm.md, compare_per_action.md"
 
 released-code: install  ## the authors' runner settings (+variant=released_code), SEEDS seeds (the README's table: SEEDS=32), all eight tasks, and its own-task table: results/released_code/
 	@start=$$(date +%s); rm -rf results/released_code/runs; \

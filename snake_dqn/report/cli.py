@@ -41,6 +41,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, required=True, help="where to write compare.md")
     p.add_argument("--a", required=True, help="the first config's tag")
     p.add_argument("--b", required=True, help="the second config's tag")
+    p.add_argument("--name", default="compare", help="the output files' name (default: compare.md)")
     for name in ("table1", "tinterval", "grid"):
         p = sub.add_parser(name)
         p.add_argument("--runs", type=Path, required=True, help="the multirun sweep directory")
@@ -67,7 +68,7 @@ def main(argv: list[str] | None = None) -> None:
     elif args.command == "gaits":
         path = gaits_report(args.runs, args.out)
     elif args.command == "compare":
-        path = compare_report(args.runs, args.out, args.a, args.b)
+        path = compare_report(args.runs, args.out, args.a, args.b, args.name)
     elif args.command == "own":
         path = own_task_report(args.runs, args.out)
     elif args.command == "tinterval":

@@ -21,8 +21,8 @@ from .tables import markdown_table, write_markdown
 HEADER = ["robot", "task", "seeds", "A share >= 0.9", "B share >= 0.9", "Fisher p", "A IQM", "B IQM"]
 
 
-def compare_report(runs: Path, out: Path, a: str, b: str) -> Path:
-    """compare.md and compare.json: configuration `a` against `b` on every task both ran."""
+def compare_report(runs: Path, out: Path, a: str, b: str, name: str = "compare") -> Path:
+    """<name>.md and <name>.json: configuration `a` against `b` on every task both ran."""
     cells, failures = load_cells(runs)
     rows = []
     for robot, task in TASK_ORDER:
@@ -48,7 +48,7 @@ def compare_report(runs: Path, out: Path, a: str, b: str) -> Path:
         raise SystemExit(f"no task has both {a!r} and {b!r} under {runs}")
     below = [r for r in rows if r["fisher_p"] < 0.05]
     out.mkdir(parents=True, exist_ok=True)
-    write_json(out / "compare.json", {"a": a, "b": b, "cells": rows, "failures": failures})
+    write_json(out / f"{name}.json", {"a": a, "b": b, "cells": rows, "failures": failures})
     text = [
         f"# {a} (A) against {b} (B)",
         "",
@@ -62,4 +62,4 @@ def compare_report(runs: Path, out: Path, a: str, b: str) -> Path:
     ]
     if failures:
         text += ["", "Failed or skipped:", ""] + [f"- {f}" for f in failures]
-    return write_markdown(out / "compare.md", text)
+    return write_markdown(out / f"{name}.md", text)
