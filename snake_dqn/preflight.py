@@ -44,8 +44,7 @@ def check(argv: list[str]) -> tuple[list[Path], list[str]]:
         _check_key(override)
     register_configs()
     with initialize_config_dir(config_dir=CONFIG_DIR, version_base="1.3"):
-        fixed = [o.input_line for o in parsed if not o.is_sweep_override()]
-        base = _compose(fixed, "")
+        base = _compose([o.input_line for o in parsed if not o.is_sweep_override()], "")
         multirun = "-m" in argv or "--multirun" in argv or str(base.hydra.mode) == "RunMode.MULTIRUN"
         sweeps = [o for o in parsed if o.is_sweep_override()]
         if sweeps and not multirun:
@@ -58,24 +57,31 @@ def check(argv: list[str]) -> tuple[list[Path], list[str]]:
             for n, job in enumerate(jobs)
         ]
         configs = [_compose(job, w) for job, w in zip(jobs, where)]
-        folders: dict[Path, list[int]] = {}
-        for number, cfg in enumerate(configs):
-            folders.setdefault(_run_dir(cfg, number, multirun), []).append(number)
-        for run_dir, numbers in folders.items():
-            if len(numbers) > 1:
-                raise CommandLineError(_collision(run_dir, [jobs[n] for n in numbers], base, overrides))
-        dirs = _dirs(folders)
-        for number, (cfg, run_dir) in enumerate(zip(configs, dirs)):
-            _check_job(cfg, jobs[number], run_dir, where[number])
-    key = "hydra.sweep.dir" if multirun else "hydra.run.dir"
-    raw = OmegaConf.to_container(base.hydra, resolve=False)["sweep" if multirun else "run"]["dir"]
-    pinned = str(dirs[0].parent if multirun else dirs[0]) if "now:" in str(raw) else None
-    pins = [f"{key}='{pinned}'"] if pinned and "'" not in pinned else []
-    return (dirs if multirun else []), pins
+        dirs = [_run_dir(cfg, number, multirun) for number, cfg in enumerate(configs)]
+        top = Path(str(configs[0].hydra.sweep.dir if multirun else configs[0].hydra.run.dir))
+        _check_folders(dirs, jobs, base, overrides)
+        for cfg, job, run_dir, w in zip(configs, jobs, dirs, where):
+            _check_job(cfg, job, run_dir, w)
+    return (dirs if multirun else []), _pins(base, multirun, top)
 
 
-def _dirs(folders: dict[Path, list[int]]) -> list[Path]:
-    return [run_dir for run_dir, _ in sorted(((d, n[0]) for d, n in folders.items()), key=lambda x: x[1])]
+def _check_folders(dirs: list[Path], jobs: list[list[str]], base: DictConfig, overrides) -> None:
+    """No two jobs of a sweep share a folder."""
+    folders: dict[Path, list[int]] = {}
+    for number, run_dir in enumerate(dirs):
+        folders.setdefault(run_dir, []).append(number)
+    for run_dir, numbers in folders.items():
+        if len(numbers) > 1:
+            raise CommandLineError(_collision(run_dir, [jobs[n] for n in numbers], base, overrides))
+
+
+def _pins(base: DictConfig, multirun: bool, top: Path) -> list[str]:
+    """`hydra.sweep.dir=...` (or run.dir) as checked, when the configured one reads the clock."""
+    key = "sweep" if multirun else "run"
+    raw = OmegaConf.to_container(base.hydra, resolve=False)[key]["dir"]
+    if "now:" not in str(raw) or "'" in str(top):
+        return []
+    return [f"hydra.{key}.dir='{top}'"]
 
 
 def _parse(overrides: list[str]):

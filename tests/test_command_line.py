@@ -156,3 +156,27 @@ def test_the_cluster_check_fails_on_a_terminal_state_other_than_completed(scontr
 def test_the_cluster_check_gives_up_after_its_timeout(scontrol):
     done = wait_job(scontrol("COMPLETING"), timeout="2")
     assert done.returncode == 1 and "still COMPLETING after 2 s" in done.stderr
+
+
+def test_a_sweep_folder_named_by_the_clock_is_the_one_checked_and_scanned(tmp_path):
+    """With hydra.sweep.dir read off the clock and a two-level subdir, the folder the check looked at
+    is the one Hydra writes (pinned), so a job that fails in training is found there: exit 1."""
+    result = train_cli(
+        tmp_path,
+        "-m",
+        "hydra.sweep.dir=runs/${now:%H-%M-%S}",
+        "hydra.sweep.subdir=${robot.name}/${task.name}",
+        "robot=wheeled",
+        "agent.lr=1e9",
+        "agent.episodes=1",
+        "agent.iterations_per_episode=100",
+        "eval_every=0",
+        "task.eval_duration=8",
+    )
+    assert result.returncode == 1, result.stderr[-2000:]
+    (error,) = (tmp_path / "runs").glob("*/wheeled/forward/error.txt")
+    assert "agent.lr=1000000000.0 is likely too large" in error.read_text()
+    assert (
+        result.stderr.strip().splitlines()[-1]
+        == f"error: 1 of 1 jobs failed, see {error.relative_to(tmp_path)}"
+    )
