@@ -12,6 +12,11 @@ draws its chain toward -x and rewards +x, and its drag is MuJoCo's fluid model, 
 things are chosen on seeds 0-9: the loop's direction (as learned, or reversed: the backward gait,
 §5.1) and the stroke duration; the return is reported on seeds 10-19, never looked at while choosing.
 
+The zero-training reference (Raffin et al., "An Open-Loop Baseline for RL Locomotion Tasks", RLC
+2024): each joint tracks its own sine, q_i(t) = A sin(2 pi t / T + i phi), with the same PD
+controller; amplitude A, period T and phase lag phi chosen on seeds 0-9 from a grid
+(`OPEN_LOOP_GRID`), the return reported on seeds 10-19.
+
 DQN on Swimmer-v5 (snake_dqn.physics.gym_swimmer.GymSwimmerVectorEnv): the reliable config, 5,000
 iterations, 10 seeds in lockstep, each action a joint velocity of {-a, 0, a}^2 held for the stroke
 time the gait above was played best at on seeds 0-9, with a = (pi / 2) / stroke, so that an action
@@ -33,6 +38,13 @@ from snake_dqn.report.jobs import load_job
 
 STROKES = (0.08, 0.12, 0.2, 0.4, 0.8, 1.6, 3.2)  #: seconds per stroke tried on the choosing seeds
 KP, KD = 300.0, 10.0
+#: the open-loop oscillator's grid, searched on the choosing seeds: amplitude (rad), period (s),
+#: phase lag between the joints (rad)
+OPEN_LOOP_GRID = {
+    "amplitude": (0.6, 0.9, 1.2, 1.5),
+    "period": (1.0, 1.3, 1.6, 2.0, 2.5, 3.2, 4.0),
+    "phase": tuple(sign * np.pi / d for sign in (1, -1) for d in (12, 8, 6, 4, 3, 2, 1.5)),
+}
 
 
 def loop_corners(
@@ -69,6 +81,59 @@ def play(corners: np.ndarray, stroke: float, seed: int, steps: int = 1000) -> fl
             break
     env.close()
     return float(total)
+
+
+def track(targets, seed: int, steps: int = 1000) -> float:
+    """Episodic return of Swimmer-v5 whose joints follow `targets(t) -> (q, q_dot)` through the PD
+    controller (torques clipped to the actuators' range)."""
+    env = gym.make("Swimmer-v5")
+    env.reset(seed=seed)
+    sim = env.unwrapped
+    gear = sim.model.actuator_gear[:, 0]
+    total = 0.0
+    for i in range(steps):
+        target, velocity = targets(i * sim.dt)
+        q, qd = sim.data.qpos[3:5], sim.data.qvel[3:5]
+        action = np.clip((KP * (target - q) + KD * (velocity - qd)) / gear, -1.0, 1.0)
+        _, reward, terminated, truncated, _ = env.step(action)
+        total += reward
+        if terminated or truncated:
+            break
+    env.close()
+    return float(total)
+
+
+def oscillator(amplitude: float, period: float, phase: float):
+    """Joint i's target A sin(w t + i phi) and its velocity: the open-loop gait, no learning."""
+    w, lags = 2 * np.pi / period, np.array([0.0, phase])
+
+    def targets(t: float):
+        return amplitude * np.sin(w * t + lags), amplitude * w * np.cos(w * t + lags)
+
+    return targets
+
+
+def open_loop_reference() -> dict:
+    """The oscillator chosen on seeds 0-9 over OPEN_LOOP_GRID, and its returns on seeds 10-19."""
+    grid = OPEN_LOOP_GRID
+    choosing = {
+        (a, t, p): float(np.mean([track(oscillator(a, t, p), seed) for seed in range(10)]))
+        for a in grid["amplitude"]
+        for t in grid["period"]
+        for p in grid["phase"]
+    }
+    (a, t, p), best = max(choosing.items(), key=lambda item: item[1])
+    returns = [track(oscillator(a, t, p), seed) for seed in range(10, 20)]
+    return {
+        "amplitude": a,
+        "period_seconds": t,
+        "phase": p,
+        "choosing_mean_seeds_0_9": best,
+        "grid_size": len(choosing),
+        "returns_seeds_10_19": returns,
+        "mean": float(np.mean(returns)),
+        "std": float(np.std(returns, ddof=1)),
+    }
 
 
 def train_dqn(stroke: float, n_seeds: int = 10) -> list[float]:
@@ -135,6 +200,7 @@ def main() -> None:
         "mean": float(np.mean(returns)),
         "std": float(np.std(returns, ddof=1)),
     }
+    result["open_loop"] = open_loop_reference()
     dqn = train_dqn(stroke)
     result["dqn_stroke_seconds"] = stroke
     result["dqn_returns_per_seed"] = dqn
