@@ -2,6 +2,8 @@
 the kinematic one as its links get light and its servos stiff, the wheeled snake as its wheels grip,
 and K robots in one model move as K separate ones."""
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -278,3 +280,21 @@ def test_gymnasium_swimmer_v5_as_a_backend_and_its_own_return():
     assert np.abs(info["dx"]).max() > 1e-3
     still = swimmer_v5_return(lambda obs: 0, many.action_values, 0.2, seed=0, steps=100)
     assert np.isfinite(still) and abs(still) < 50  # one stroke held against the limit barely moves it
+
+
+def test_the_open_loop_oscillator_tracks_its_sines_and_swims():
+    """Swimmer-v5's zero-training reference: the joints follow A sin(w t + i phi) through the PD
+    controller, and the chosen oscillator moves the swimmer forward where standing still does not."""
+    import sys
+
+    pytest.importorskip("mujoco")
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
+    import swimmer_v5
+
+    targets = swimmer_v5.oscillator(1.2, 1.6, -np.pi / 12)
+    q, q_dot = targets(0.4)  # a quarter period: joint 0 at its crest
+    assert q[0] == pytest.approx(1.2) and q_dot[0] == pytest.approx(0.0, abs=1e-9)
+    assert q[1] == pytest.approx(1.2 * np.sin(np.pi / 2 - np.pi / 12))
+    swims = swimmer_v5.track(targets, seed=10, steps=300)
+    still = swimmer_v5.track(lambda t: (np.zeros(2), np.zeros(2)), seed=10, steps=300)
+    assert swims > 50 and swims > 4 * abs(still)  # holding the joints at 0 only settles the reset shape
