@@ -63,24 +63,16 @@ def play(corners: np.ndarray, stroke: float, seed: int, steps: int = 1000) -> fl
     loop's last corner (its start), then the loop, round and round."""
     env = gym.make("Swimmer-v5")
     env.reset(seed=seed)
-    sim = env.unwrapped
-    q0 = sim.data.qpos[3:5].copy()
+    q0 = env.unwrapped.data.qpos[3:5].copy()  # the reset shape of `track`'s own env (same seed)
+    env.close()
     path = np.vstack([q0, np.tile(np.vstack([corners[-1:], corners]), (steps, 1))])
-    gear = sim.model.actuator_gear[:, 0]
-    total = 0.0
-    for i in range(steps):
-        t = i * sim.dt
+
+    def targets(t: float):
         k, frac = int(t // stroke), (t % stroke) / stroke
         a, b = path[k], path[k + 1]
-        target, velocity = a + (b - a) * frac, (b - a) / stroke
-        q, qd = sim.data.qpos[3:5], sim.data.qvel[3:5]
-        action = np.clip((KP * (target - q) + KD * (velocity - qd)) / gear, -1.0, 1.0)
-        _, reward, terminated, truncated, _ = env.step(action)
-        total += reward
-        if terminated or truncated:
-            break
-    env.close()
-    return float(total)
+        return a + (b - a) * frac, (b - a) / stroke
+
+    return track(targets, seed, steps)
 
 
 def track(targets, seed: int, steps: int = 1000) -> float:
