@@ -102,7 +102,7 @@ class Harness:
             from .resume import check_resume
 
             saved = torch.load(path, weights_only=False)
-            check_resume(self.cfg, path, saved["progress"]["iteration"])
+            check_resume(self.cfg, path, saved["progress"]["iteration"], saved["config"])
             self.overrides = saved.get("overrides")
             self.agent.load_state_dict(saved["agent"])
             self.env.set_state(saved["env"])

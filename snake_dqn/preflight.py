@@ -237,9 +237,9 @@ def _check_job(cfg: DictConfig, job: list[str], run_dir: Path, where: str) -> No
         if cfg.resume:
             from .resume import check_resume, config_to_resume
 
-            resumed, path, done = config_to_resume(run_dir, job)
+            resumed, saved = config_to_resume(run_dir, job)
             validate(resumed)
-            check_resume(resumed, path, done)
+            check_resume(resumed, saved.path, saved.done, saved.config)
             return
         validate(cfg)
     except ConfigError as error:

@@ -7,6 +7,7 @@ and the budget growing (agent.episodes, never below the iterations already done)
 from __future__ import annotations
 
 from pathlib import Path
+from typing import NamedTuple
 
 import torch
 from omegaconf import DictConfig, OmegaConf
@@ -47,11 +48,31 @@ def _with_defaults(saved: dict) -> dict:
     return OmegaConf.to_container(merged, resolve=True)
 
 
-def load_saved_config(checkpoint_path: Path) -> dict:
+class SavedRun(NamedTuple):
+    """What a resume reads of a checkpoint, read once: its path, configuration, the iterations
+    done and the command line that started the run."""
+
+    path: Path
+    config: dict
+    done: int
+    overrides: list[str] | None
+
+
+def read_saved_run(checkpoint_path: Path) -> SavedRun:
     try:
-        return torch.load(checkpoint_path, weights_only=False)["config"]
+        state = torch.load(checkpoint_path, weights_only=False)
+        return SavedRun(
+            Path(checkpoint_path),
+            state["config"],
+            int(state["progress"]["iteration"]),
+            state.get("overrides"),
+        )
     except Exception as error:
         raise ConfigError(f"{checkpoint_path} is not a checkpoint of this package, or is damaged") from error
+
+
+def load_saved_config(checkpoint_path: Path) -> dict:
+    return read_saved_run(checkpoint_path).config
 
 
 def conflicts(cfg: DictConfig, saved: dict) -> list[str]:
@@ -65,9 +86,10 @@ def conflicts(cfg: DictConfig, saved: dict) -> list[str]:
     return changed
 
 
-def check_resume(cfg: DictConfig, checkpoint_path: Path, done: int) -> None:
-    """Refuse (ConfigError) a resume that changes what was trained or shrinks the budget."""
-    saved = load_saved_config(checkpoint_path)
+def check_resume(cfg: DictConfig, checkpoint_path: Path, done: int, saved: dict | None = None) -> None:
+    """Refuse (ConfigError) a resume that changes what was trained or shrinks the budget (`saved`:
+    the checkpoint's configuration, when the caller has read it already)."""
+    saved = load_saved_config(checkpoint_path) if saved is None else saved
     changed = conflicts(cfg, saved)
     if changed:
         before, now = _flat(_with_defaults(saved)), _flat(OmegaConf.to_container(cfg, resolve=True))
@@ -85,18 +107,17 @@ def check_resume(cfg: DictConfig, checkpoint_path: Path, done: int) -> None:
         )
 
 
-def config_to_resume(run_dir: Path, overrides: list[str]) -> tuple[DictConfig, Path, int]:
+def config_to_resume(run_dir: Path, overrides: list[str]) -> tuple[DictConfig, SavedRun]:
     """The configuration a resume in `run_dir` trains: the checkpoint's, with only the command
     line's own overrides on top (check_resume then refuses any that change what was trained).
-    Returns it with the checkpoint's path and the iterations already done."""
+    Returns it with what was read of the checkpoint (one load)."""
     path = Path(run_dir) / "checkpoint.pt"
     if not path.is_file():
         raise ConfigError(f"resume=true but there is no {path}")
-    saved = load_saved_config(path)
-    cfg = resumed_config(saved, [o for o in overrides if not o.startswith(("resume=", "hydra."))])
+    saved = read_saved_run(path)
+    cfg = resumed_config(saved.config, [o for o in overrides if not o.startswith(("resume=", "hydra."))])
     cfg.resume = True
-    done = torch.load(path, weights_only=False)["progress"]["iteration"]
-    return cfg, path, done
+    return cfg, saved
 
 
 def resumed_config(saved: dict, overrides: list[str]) -> DictConfig:

@@ -108,11 +108,11 @@ def _resume_config(run_dir: Path, overrides: list[str]) -> DictConfig:
     back to the run's (Hydra rewrote them for this command)."""
     from .resume import config_to_resume
 
-    cfg, path, _ = config_to_resume(run_dir, overrides)
+    cfg, saved = config_to_resume(run_dir, overrides)
     hydra_dir = run_dir / ".hydra"
     if hydra_dir.is_dir():
         atomic_write(hydra_dir / "config.yaml", lambda tmp: tmp.write_text(OmegaConf.to_yaml(cfg)))
-        saved_overrides = torch.load(path, weights_only=False).get("overrides")
+        saved_overrides = saved.overrides
         if saved_overrides is not None:
             text = OmegaConf.to_yaml(
                 OmegaConf.create(saved_overrides + [o for o in overrides if o not in saved_overrides])
