@@ -21,7 +21,8 @@ import torch
 from omegaconf import OmegaConf
 
 from .config import backend_kwargs, env_kwargs
-from .dqn import FastQ, QNetwork
+from .dqn import QNetwork
+from .dqn.network import q_function
 from .envs import SnakeEnv
 from .evaluation import displacement, greedy_rollout, write_gait_figure, write_rollout_csv
 from .io import write_json
@@ -93,7 +94,7 @@ class Policy:
     returns B actions. `env_kwargs` are the settings it was trained with (SnakeEnv's arguments)."""
 
     def __init__(self, network: QNetwork, env_kwargs: dict, seed_index: int, seed: int, masked: bool = False):
-        self.q = FastQ(network) if isinstance(network, QNetwork) else network  # or the torch engine's Q
+        self.q = q_function(network)  # FastQ, or the torch engine's Q
         self.env_kwargs, self.seed = env_kwargs, seed
         self._k = seed_index
         #: trained with agent.mask_null_actions: the argmax runs over the actions that move the joints

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from .dqn import FastQ, QNetwork
-from .dqn.network import greedy_actions  # noqa: F401  (public here too)
+from .dqn.network import greedy_actions, q_function  # noqa: F401  (greedy_actions: public here too)
 from .envs import make_backend_env
 from .io import atomic_write
 
@@ -60,7 +60,7 @@ def greedy_rollout(
 ) -> dict[str, np.ndarray]:
     """Every seed's greedy policy (argmax_a Q; with `masked`, over the actions that move the joints,
     as agent.mask_null_actions trains it) rolled out by `rollout`."""
-    network = FastQ(network) if isinstance(network, QNetwork) else network  # or the torch engine's Q
+    network = q_function(network)
     k = network.n_seeds
 
     def policy(obs, env):

@@ -122,7 +122,7 @@ def test_a_network_of_your_own_trains_checkpoints_and_evaluates(tmp_path, target
     assert len(metrics) == 2 and metrics[0]["eval"] != metrics[1]["eval"]  # each seed its own weights
     assert all(np.isfinite(m["eval"]["q_error"]) for m in metrics)
     saved = json.loads((tmp_path / "run" / "seed_1" / "metrics.json").read_text())
-    (again, _) = evaluate_run(tmp_path / "run", gait_figure=False)[1], None
+    again = evaluate_run(tmp_path / "run", gait_figure=False)[1]
     assert again["dx"] == pytest.approx(saved["eval"]["dx"])  # the checkpoint rebuilds the network
     from snake_dqn.evaluate import load_policy
 

@@ -268,6 +268,11 @@ class FastQ:
         q, _ = self.forward(pairs.reshape(k, b * n, -1), keep=False)
         return q.reshape(k, b, n)
 
+    def greedy(self, obs: np.ndarray, allowed: np.ndarray | None = None) -> np.ndarray:
+        """argmax_a Q(s, a) per seed for obs (K, obs_dim); with `allowed` over those actions only."""
+        q = self.all_q_values(np.asarray(obs, dtype=np.float32)[:, None, :])[:, 0]
+        return (q if allowed is None else np.where(allowed, q, -np.inf)).argmax(axis=-1)
+
     def copy_from(self, other: FastQ, tau: float = 1.0) -> None:
         """theta- <- theta (tau = 1), or the soft (Polyak) update theta- <- tau theta + (1 - tau) theta-."""
         if tau == 1.0:
@@ -283,11 +288,13 @@ def greedy_actions(
     """argmax_a Q(s, a) per seed for obs (K, obs_dim), one batched network evaluation: the one
     greedy-action function of training (epsilon-greedy) and evaluation. With `allowed` (K, n_actions)
     the argmax runs over the allowed actions only."""
-    fast = FastQ(network) if isinstance(network, QNetwork) else network  # FastQ, or the torch engine's
-    if hasattr(fast, "greedy"):  # the torch engine: the argmax on its device, only actions come back
-        return fast.greedy(obs, allowed)
-    q = fast.all_q_values(np.asarray(obs, dtype=np.float32)[:, None, :])[:, 0]
-    return (q if allowed is None else np.where(allowed, q, -np.inf)).argmax(axis=-1)
+    return q_function(network).greedy(obs, allowed)
+
+
+def q_function(network):
+    """What the loop, the harness and the evaluation call Q through: a QNetwork's FastQ, or a Q
+    function as it is (FastQ, the torch engine's TorchQ: all_q_values, greedy, n_seeds, n_state)."""
+    return FastQ(network) if isinstance(network, QNetwork) else network
 
 
 class RMSprop:
