@@ -53,16 +53,25 @@ def test_double_dqn_target_by_hand(rng):
 
 
 @pytest.mark.parametrize("batch_size", [32, 64])
-def test_double_dqn_target_is_bit_for_bit_the_target_network_over_every_action(rng, batch_size):
-    # The target evaluates Q-hat at the chosen action only; the published studies were computed from
-    # Q-hat of every action, so the two must agree to the last bit at the shapes the configs train with.
-    agent, _ = agent_for(["agent.double=true", "agent.scale_inputs=true"], n_seeds=32)
+def test_the_fused_update_bootstraps_from_q_hat_at_the_online_argmax(rng, batch_size):
+    # The compiled update (kernels.minibatch_update) gathers its minibatch from D itself and evaluates
+    # Q-hat at the chosen action only: its y = td + Q against torch's forward pass of every action.
+    overrides = ["agent.double=true", "agent.scale_inputs=true", f"agent.minibatch_size={batch_size}"]
+    agent, _ = agent_for(overrides, n_seeds=32)
     agent.q_target.flat.mul_(-0.5).add_(0.01)
-    batch = random_batch(rng, k=32, b=batch_size)
-    chosen = agent.online.all_q_values(batch.next_observations).argmax(-1)
-    every = agent.target.all_q_values(batch.next_observations)
-    expected = batch.rewards + batch.discounts * np.take_along_axis(every, chosen[..., None], -1)[..., 0]
-    np.testing.assert_array_equal(agent.targets(batch), expected)
+    batch = random_batch(rng, k=32, b=agent.memory.capacity)
+    for j in range(agent.memory.capacity):
+        agent.memory.add(*[np.asarray(v)[:, j] for v in batch[:4]], 0.99)
+    saved = agent.memory.state_dict()
+    index = agent.memory.indices(batch_size)  # the draws the update makes next
+    agent.memory.load_state_dict(saved)
+    take = lambda v: np.take_along_axis(np.asarray(v), index.reshape(32, batch_size, *[1] * (v.ndim - 2)), 1)
+    s2 = torch.as_tensor(take(batch.next_observations))
+    with torch.no_grad():  # before the update changes Q
+        chosen = agent.q.all_q_values(s2).argmax(-1)
+        value = agent.q_target.all_q_values(s2).gather(-1, chosen[..., None])[..., 0].numpy()
+    td, q = agent.update()
+    np.testing.assert_allclose(td + q, take(batch.rewards) + 0.99 * value, rtol=1e-5, atol=1e-5)
 
 
 def test_masked_agent_chooses_and_bootstraps_only_actions_that_move_the_joints(rng):
@@ -181,10 +190,11 @@ def test_per_sample_update_is_one_torch_step_per_transition(rng):
         agent.memory.add(
             batch.observations[:, j], batch.actions[:, j], batch.rewards[:, j], batch.next_observations[:, j]
         )
+    saved = agent.memory.state_dict()
     drawn = agent.memory.sample(8)
     target = agent.targets(drawn)
     state = {k: v.clone() for k, v in agent.q.state_dict().items()}
-    agent.memory.generators[0] = np.random.default_rng([0, 0x5EED])  # the update draws `drawn` again
+    agent.memory.load_state_dict(saved)  # the update draws `drawn` again
     agent.update()
     reference.load_state_dict(state)
     x = torch.as_tensor(agent.online.state_action(drawn.observations, drawn.actions))

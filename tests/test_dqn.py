@@ -47,6 +47,23 @@ def test_replay_memory_seed_k_of_many_equals_a_single_seed_memory():
     np.testing.assert_array_equal(many.sample(8).observations[1], single.sample(8).observations[0])
 
 
+def test_replay_draws_come_in_blocks_and_cover_the_memory_uniformly():
+    # Each seed draws BLOCK uniforms at a time; index = floor(u * size), never size itself. Across a
+    # block's end the draws go on from the seed's own generator, whatever the other seeds hold.
+    many, single = ReplayMemory(1000, 1, seeds=[1, 2]), ReplayMemory(1000, 1, seeds=[2])
+    for step in range(1000):
+        obs = np.full((2, 1), step)
+        many.add(obs, [0, 0], [0.0, 0.0], obs, mask=[step < 7, True])
+        single.add(obs[1:], [0], [0.0], obs[1:])
+    assert many.size.tolist() == [7, 1000]
+    draws = np.concatenate([many.indices(32) for _ in range(3 * ReplayMemory.BLOCK // 32 + 5)], axis=1)
+    alone = np.concatenate([single.indices(32) for _ in range(3 * ReplayMemory.BLOCK // 32 + 5)], axis=1)
+    np.testing.assert_array_equal(draws[1], alone[0])
+    assert draws[0].min() == 0 and draws[0].max() == 6  # seed 0 has 7 transitions: all of them, no more
+    counts = np.bincount(draws[1], minlength=1000)
+    assert counts.max() < 40 and (counts > 0).mean() > 0.99  # about 12.5 each, over 12,448 draws
+
+
 def test_q_network_shapes_and_all_actions_in_one_evaluation():
     values = torch.as_tensor(action_grid(2, math.pi / 8, math.pi / 8), dtype=torch.float32)
     net = QNetwork(3, values, (50, 10), seeds=[0, 1])

@@ -69,7 +69,13 @@ class NStepBuffer:
 
 
 def make_agent(agent, env, seeds: list[int]) -> DQNAgent:
-    """The learner of agent.engine: the fast engine (DQNAgent) or the torch engine (TorchDQNAgent)."""
+    """The learner of agent.engine: the fast engine (DQNAgent) or the torch engine (TorchDQNAgent).
+
+    Either runs with subnormal floats flushed to zero (torch.set_flush_denormal, the process's
+    floating-point mode): the optimizer's second moments of units that stopped learning decay into
+    the subnormal range (below 1.2e-38), where x86 arithmetic is 10x slower, and a value there
+    cannot change a step (it enters as sqrt(v) beside eps = 1e-8 or 1e-7)."""
+    torch.set_flush_denormal(True)
     if getattr(agent, "engine", "fast") == "torch":
         from .torch_engine_agent import TorchDQNAgent
 
@@ -222,6 +228,8 @@ class DQNAgent:
         return self.cfg.lr * (1.0 - (1.0 - self.cfg.lr_final_fraction) * done)
 
     def _update(self) -> tuple[np.ndarray, np.ndarray]:
+        if self.online.fused and self.cfg.update == "minibatch":
+            return self._fused_update()
         for _ in range(self.cfg.updates_per_iteration):
             if self.cfg.lr_final_fraction != 1.0:
                 self.optimizer.lr = self.learning_rate()
@@ -242,6 +250,32 @@ class DQNAgent:
                 self.optimizer.step(self.online.backward(inputs, self.loss_gradient(td_error)))
             self.updates += 1
         return td_error, q_values
+
+    def _fused_update(self) -> tuple[np.ndarray, np.ndarray]:
+        """The same steps as `_update`'s minibatch branch (targets, Q(s, a), the loss gradient), each
+        one compiled call for all seeds (kernels.minibatch_update) reading the minibatch straight from
+        D, then the optimizer's one compiled pass."""
+        from . import kernels  # numba only where the fast engine runs
+
+        cfg, memory, online, target = self.cfg, self.memory, self.online, self.target
+        k, b = len(self.seeds), cfg.minibatch_size
+        td_error, q_values = np.empty((k, b), np.float32), np.empty((k, b), np.float32)
+        masks = memory.next_masks if memory.next_masks is not None else self._no_masks
+        for _ in range(cfg.updates_per_iteration):
+            if cfg.lr_final_fraction != 1.0:
+                self.optimizer.lr = self.learning_rate()
+            index = memory.indices(b, cfg.replacement)
+            kernels.minibatch_update(
+                *online.kernel_args, *target.kernel_args, *online.grad_args,
+                memory.observations, memory.actions, memory.rewards, memory.next_observations,
+                memory.discounts, masks, memory.next_masks is not None, index, online.state_scale,
+                online.actions_scaled, cfg.double, cfg.loss == "huber", td_error, q_values,
+            )  # fmt: skip
+            self.optimizer.step(online.grad)
+            self.updates += 1
+        return td_error, q_values
+
+    _no_masks = np.ones((1, 1, 1), dtype=bool)
 
     def update_target(self) -> None:
         """Q-hat = Q (target_tau = 1), or the soft update with target_tau."""

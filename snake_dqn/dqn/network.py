@@ -131,6 +131,14 @@ class FastQ:
         if self._wide:
             self._grad_weights_t = [torch.from_numpy(g) for g in self._grad_weights]
             self._grad_biases_t = [torch.from_numpy(g) for g in self._grad_biases]
+        #: the compiled kernels (snake_dqn.dqn.kernels) serve every network but the wide one
+        self.fused = not self._wide
+        d = self.n_state
+        self.kernel_args = (tuple(self.weights), tuple(self.biases))
+        self.grad_args = (tuple(self._grad_weights), tuple(self._grad_biases))
+        self.state_scale = np.ascontiguousarray(self.input_scale[:d], dtype=np.float32)
+        scaled_actions = self.action_values * self.input_scale[d:]
+        self.actions_scaled = np.ascontiguousarray(scaled_actions, dtype=np.float32)
 
     @property
     def n_seeds(self) -> int:
@@ -252,9 +260,17 @@ class FastQ:
         return x * self.input_scale if self._scaled else x
 
     def all_q_values(self, obs: np.ndarray) -> np.ndarray:
-        """Q(s, a) of every action, obs (K, B, n_obs) -> (K, B, n_actions), in one forward pass."""
+        """Q(s, a) of every action, obs (K, B, n_obs) -> (K, B, n_actions), in one forward pass
+        (one kernel call: the first layer's state part once per state, each action's part added)."""
         k, b, d = obs.shape
         n = len(self.action_values)
+        if self.fused:
+            from . import kernels  # numba (and its 110 MB of LLVM) only for the fast engine
+
+            out = np.empty((k, b, n), dtype=np.float32)
+            obs = np.ascontiguousarray(obs, dtype=np.float32)
+            kernels.all_q_values(*self.kernel_args, obs, self.state_scale, self.actions_scaled, out)
+            return out
         key = ("pairs", k, b, d)
         if key not in self._buffers:  # the action columns never change: filled (and scaled) once
             pairs = np.empty((k, b, n, d + self.action_values.shape[1]), dtype=np.float32)
@@ -300,25 +316,17 @@ def q_function(network):
 class RMSprop:
     """RMSprop exactly as torch.optim.RMSprop without momentum or centering, on a flat numpy array of
     parameters: v <- alpha v + (1 - alpha) g^2;  p <- p - lr g / (sqrt(v) + eps). Elementwise, so one
-    optimizer over seed-stacked parameters is K independent optimizers. Every pass writes into one
-    reused temporary, in the order the formula reads (so the result is the same to the bit)."""
+    optimizer over seed-stacked parameters is K independent optimizers; one compiled pass
+    (kernels.rmsprop_step)."""
 
     def __init__(self, parameters: np.ndarray, lr: float, alpha: float, eps: float):
         self.parameters, self.lr, self.alpha, self.eps = parameters, lr, alpha, eps
         self.square_avg = np.zeros_like(parameters)
-        self._work = np.empty_like(parameters)
 
     def step(self, grad: np.ndarray) -> None:
-        v, work = self.square_avg, self._work
-        v *= self.alpha
-        np.multiply(grad, grad, out=work)
-        work *= 1.0 - self.alpha
-        v += work
-        np.sqrt(v, out=work)
-        work += self.eps
-        np.divide(grad, work, out=work)
-        work *= self.lr
-        self.parameters -= work
+        from . import kernels
+
+        kernels.rmsprop_step(self.parameters, grad, self.square_avg, self.lr, self.alpha, self.eps)
 
     def state_dict(self) -> dict:
         return {"square_avg": torch.from_numpy(self.square_avg.copy())}
@@ -330,7 +338,8 @@ class RMSprop:
 class Adam:
     """Adam exactly as torch.optim.Adam (no weight decay, no amsgrad) on a flat numpy array:
     m <- b1 m + (1 - b1) g;  v <- b2 v + (1 - b2) g^2;
-    p <- p - lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps). One reused temporary, as RMSprop."""
+    p <- p - lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps), as torch computes it; one
+    compiled pass (kernels.adam_step)."""
 
     def __init__(self, parameters: np.ndarray, lr: float, betas=(0.9, 0.999), eps: float = 1e-8):
         self.parameters, self.lr, self.eps = parameters, lr, eps
@@ -338,24 +347,17 @@ class Adam:
         self.exp_avg = np.zeros_like(parameters)
         self.exp_avg_sq = np.zeros_like(parameters)
         self.steps = 0
-        self._work = np.empty_like(parameters)
 
     def step(self, grad: np.ndarray) -> None:
         self.steps += 1
-        m, v, work = self.exp_avg, self.exp_avg_sq, self._work
-        m *= self.beta1
-        np.multiply(grad, 1.0 - self.beta1, out=work)
-        m += work
-        v *= self.beta2
-        np.multiply(grad, grad, out=work)
-        work *= 1.0 - self.beta2
-        v += work
-        np.sqrt(v, out=work)
-        work /= math.sqrt(1.0 - self.beta2**self.steps)
-        work += self.eps
-        np.divide(m, work, out=work)
-        work *= self.lr / (1.0 - self.beta1**self.steps)
-        self.parameters -= work
+        step_size = self.lr / (1.0 - self.beta1**self.steps)
+        bias2_sqrt = math.sqrt(1.0 - self.beta2**self.steps)
+        from . import kernels
+
+        kernels.adam_step(
+            self.parameters, grad, self.exp_avg, self.exp_avg_sq, step_size, bias2_sqrt,
+            self.beta1, self.beta2, self.eps,
+        )
 
     def state_dict(self) -> dict:
         return {

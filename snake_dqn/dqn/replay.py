@@ -55,6 +55,12 @@ class ReplayMemory:
         self.position = np.zeros(k, dtype=np.int64)
         self.size = np.zeros(k, dtype=np.int64)
         self.generators = [np.random.default_rng([int(s), 0x5EED]) for s in seeds]
+        # uniforms drawn per seed BLOCK at a time; a minibatch takes the next batch_size of them
+        self._uniforms = np.empty((k, 0))
+        self._cursor = 0
+
+    #: uniforms each seed's generator draws at a time for sampling with replacement
+    BLOCK = 4096
 
     def __len__(self) -> int:
         """Transitions stored by the seed that has stored the fewest."""
@@ -101,15 +107,21 @@ class ReplayMemory:
         """(K, batch_size) positions of each seed's minibatch, drawn with its own generator."""
         if self.size.min() == 0:
             raise ValueError("cannot sample from an empty replay memory")
-        sizes = self.size.tolist()
         if replacement:
-            index = np.array([g.integers(0, n, size=batch_size) for g, n in zip(self.generators, sizes)])
-        else:
-            if batch_size > min(sizes):
-                raise ValueError(f"cannot draw {batch_size} distinct transitions from {min(sizes)}")
-            draws = [g.choice(n, size=batch_size, replace=False) for g, n in zip(self.generators, sizes)]
-            index = np.array(draws)
-        return index
+            # index = floor(u * size) from the seed's next uniforms, drawn in blocks (one generator
+            # call per seed every BLOCK / batch_size minibatches); the same draws whatever K is
+            if self._cursor + batch_size > self._uniforms.shape[1]:
+                width = max(self.BLOCK, batch_size)
+                self._uniforms = np.stack([g.random(width) for g in self.generators])
+                self._cursor = 0
+            u = self._uniforms[:, self._cursor : self._cursor + batch_size]
+            self._cursor += batch_size
+            index = (u * self.size[:, None]).astype(np.int64)
+            return np.minimum(index, self.size[:, None] - 1, out=index)  # u * size may round up to size
+        sizes = self.size.tolist()
+        if batch_size > min(sizes):
+            raise ValueError(f"cannot draw {batch_size} distinct transitions from {min(sizes)}")
+        return np.array([g.choice(n, size=batch_size, replace=False) for g, n in zip(self.generators, sizes)])
 
     def state_dict(self) -> dict:
         return {
@@ -117,6 +129,8 @@ class ReplayMemory:
             "position": self.position.copy(),
             "size": self.size.copy(),
             "generators": [g.bit_generator.state for g in self.generators],
+            "uniforms": self._uniforms.copy(),
+            "cursor": self._cursor,
         }
 
     def load_state_dict(self, state: dict) -> None:
@@ -131,6 +145,9 @@ class ReplayMemory:
         self.size[:] = state["size"]
         for g, s in zip(self.generators, state["generators"]):
             g.bit_generator.state = s
+        # a checkpoint from before block draws: the next minibatch starts a new block
+        self._uniforms = np.array(state.get("uniforms", np.empty((len(self.generators), 0))))
+        self._cursor = int(state.get("cursor", 0))
 
 
 class DeviceReplayMemory(ReplayMemory):
