@@ -65,7 +65,10 @@ def test_the_fused_update_bootstraps_from_q_hat_at_the_online_argmax(rng, batch_
     saved = agent.memory.state_dict()
     index = agent.memory.indices(batch_size)  # the draws the update makes next
     agent.memory.load_state_dict(saved)
-    take = lambda v: np.take_along_axis(np.asarray(v), index.reshape(32, batch_size, *[1] * (v.ndim - 2)), 1)
+
+    def take(v):
+        return np.take_along_axis(np.asarray(v), index.reshape(32, batch_size, *[1] * (v.ndim - 2)), 1)
+
     s2 = torch.as_tensor(take(batch.next_observations))
     with torch.no_grad():  # before the update changes Q
         chosen = agent.q.all_q_values(s2).argmax(-1)

@@ -115,16 +115,28 @@ def all_q_values(weights, biases, obs, scale, actions_scaled, out):
 
 
 @nb.njit(**_JIT)
-def _next_values(online, online_b, target, target_b, k, next_states, masks, use_mask, double, scale,
-                 actions_scaled, pair_states, pair_actions):
+def _next_values(
+    online,
+    online_b,
+    target,
+    target_b,
+    k,
+    next_states,
+    masks,
+    use_mask,
+    double,
+    scale,
+    actions_scaled,
+    pair_states,
+    pair_actions,
+):
     """(B,) max_a' Q-hat(s', a') (a' among the allowed when masking), or with double
     Q-hat(s', argmax_a' Q(s', a')); -inf where no action is allowed."""
     n_state, batch = next_states.shape[1], next_states.shape[0]
     use_online = online if double else target
     use_online_b = online_b if double else target_b
     action_part = _first_layer_actions(use_online[0], k, n_state, actions_scaled)
-    q = _all_actions(use_online, use_online_b, k, next_states, scale, action_part, pair_states,
-                     pair_actions)
+    q = _all_actions(use_online, use_online_b, k, next_states, scale, action_part, pair_states, pair_actions)
     values = np.empty(batch, np.float32)
     chosen = np.zeros(batch, np.int64)
     for j in range(batch):
@@ -139,8 +151,9 @@ def _next_values(online, online_b, target, target_b, k, next_states, masks, use_
         return values
     # Q-hat at the chosen action only (each row of the network is computed on its own)
     target_part = _first_layer_state(target[0], target_b[0], k, next_states, scale)
-    h = _relu_sum(target_part, _first_layer_actions(target[0], k, n_state, actions_scaled),
-                  np.arange(batch), chosen)
+    h = _relu_sum(
+        target_part, _first_layer_actions(target[0], k, n_state, actions_scaled), np.arange(batch), chosen
+    )
     chosen_values = _later_layers(target, target_b, k, h)
     for j in range(batch):
         values[j] = chosen_values[j] if values[j] > -np.inf else -np.inf
@@ -184,9 +197,28 @@ def _backward(weights, k, inputs, d_q, grad_w, grad_b):
 
 
 @nb.njit(**_JIT)
-def minibatch_update(online, online_b, target, target_b, grad_w, grad_b, observations, actions,
-                     rewards, next_observations, discounts, next_masks, use_mask, index, scale,
-                     actions_scaled, double, huber, td_out, q_out):
+def minibatch_update(
+    online,
+    online_b,
+    target,
+    target_b,
+    grad_w,
+    grad_b,
+    observations,
+    actions,
+    rewards,
+    next_observations,
+    discounts,
+    next_masks,
+    use_mask,
+    index,
+    scale,
+    actions_scaled,
+    double,
+    huber,
+    td_out,
+    q_out,
+):
     """One minibatch step's gradient for every seed, the minibatch gathered from D by `index` (K, B):
     y = r + discount * next value (Q-hat's max, or Double DQN's), Q(s, a), and the gradient of the
     minibatch mean of (y - Q)^2 (or of Huber(y - Q), delta 1) written into grad_w / grad_b.
@@ -210,8 +242,21 @@ def minibatch_update(online, online_b, target, target_b, grad_w, grad_b, observa
             if use_mask:
                 for a in range(n_actions):
                     masks[j, a] = next_masks[k, row, a]
-        values = _next_values(online, online_b, target, target_b, k, next_states, masks, use_mask,
-                              double, scale, actions_scaled, pair_states, pair_actions)
+        values = _next_values(
+            online,
+            online_b,
+            target,
+            target_b,
+            k,
+            next_states,
+            masks,
+            use_mask,
+            double,
+            scale,
+            actions_scaled,
+            pair_states,
+            pair_actions,
+        )
         q, inputs = _forward_keep(online, online_b, k, x)
         d_q = np.empty(batch, np.float32)
         for j in range(batch):

@@ -355,8 +355,15 @@ class Adam:
         from . import kernels
 
         kernels.adam_step(
-            self.parameters, grad, self.exp_avg, self.exp_avg_sq, step_size, bias2_sqrt,
-            self.beta1, self.beta2, self.eps,
+            self.parameters,
+            grad,
+            self.exp_avg,
+            self.exp_avg_sq,
+            step_size,
+            bias2_sqrt,
+            self.beta1,
+            self.beta2,
+            self.eps,
         )
 
     def state_dict(self) -> dict:
