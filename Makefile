@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines test-cluster navigate physics nlink robustness swimmer-v5 goal-nav clean
+.PHONY: help install test import-graph test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines test-cluster navigate physics nlink robustness swimmer-v5 goal-nav clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -21,8 +21,13 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev,physics]'
 	touch $(STAMP)
 
-test: install  ## run the fast test suite
+test: install  ## the layers (import-linter, no import cycle), then the fast test suite
+	$(BIN)/lint-imports
+	$(BIN)/python experiments/import_graph.py > /dev/null || $(BIN)/python experiments/import_graph.py
 	$(BIN)/python -m pytest
+
+import-graph: install  ## print the package's import graph between its layers, and any cycle
+	$(BIN)/python experiments/import_graph.py
 
 test-slow: install  ## run only the slow tests
 	$(BIN)/python -m pytest -m slow
@@ -33,7 +38,7 @@ navigate: install  ## navigation from learned primitives: reliable forward/rotat
 		+pair=wheeled-forward,wheeled-rotate_left,wheeled-rotate_right,swimmer-forward,swimmer-rotate_left,swimmer-rotate_right \
 		|| echo "!! some primitive trainings failed"; \
 	for robot in wheeled swimmer; do \
-		$(BIN)/python -m snake_dqn.navigate out=results/navigate/$$robot courses=50 \
+		$(BIN)/python -m snake_dqn.apps.navigate out=results/navigate/$$robot courses=50 \
 			run_dirs=[results/navigate/runs/$$robot-forward,results/navigate/runs/$$robot-rotate_left,results/navigate/runs/$$robot-rotate_right] \
 			|| exit 1; \
 	done; \
@@ -41,9 +46,9 @@ navigate: install  ## navigation from learned primitives: reliable forward/rotat
 
 physics: install  ## MuJoCo as the physical robot (both robots): validation, the reliable config (10 held-out seeds) trained kinematic and in MuJoCo, transfer: results/physics/
 	@start=$$(date +%s); rm -rf results/physics/runs; \
-	$(BIN)/python -m snake_dqn.physics.validation out=results/physics || exit 1; \
+	$(BIN)/python -m snake_dqn.apps.physics_validation out=results/physics || exit 1; \
 	$(BIN)/python -m snake_dqn.train +experiment=physics || echo "!! some physics jobs failed"; \
-	$(BIN)/python -m snake_dqn.physics.transfer kinematic=results/physics/runs/kinematic \
+	$(BIN)/python -m snake_dqn.apps.transfer kinematic=results/physics/runs/kinematic \
 		mujoco=results/physics/runs/mujoco out=results/physics || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/physics/validation.md, transfer.md"
 
@@ -51,13 +56,13 @@ robustness: install  ## robustness curves of the reliable gaits (after make repr
 	@test -d results/reliable/runs/swimmer-forward || { echo "run make reproduce-reliable first"; exit 1; }
 	@start=$$(date +%s); rm -rf results/robustness/randomized; \
 	$(BIN)/python -m snake_dqn.train +experiment=randomized || echo "!! some randomized jobs failed"; \
-	$(BIN)/python -m snake_dqn.perturb out=results/robustness \
+	$(BIN)/python -m snake_dqn.apps.robustness out=results/robustness \
 		run_dirs=[results/reliable/runs/swimmer-forward,results/reliable/runs/swimmer-rotate_left,results/reliable/runs/wheeled-forward,results/robustness/randomized/swimmer-forward,results/robustness/randomized/swimmer-rotate_left,results/robustness/randomized/wheeled-forward] \
 		|| exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/robustness/robustness.md, robustness.png"
 
 goal-nav: install  ## the learned alternative to navigation's rule: goal-conditioned DQN (wheeled, seeds 100-107, 40,000 iterations) on the same 50 courses: results/navigate/goal_wheeled/
-	$(BIN)/python -m snake_dqn.goal_nav robot=wheeled out=results/navigate/goal_wheeled
+	$(BIN)/python -m snake_dqn.apps.goal_nav robot=wheeled out=results/navigate/goal_wheeled
 
 swimmer-v5: install  ## the learned swimmer gait on Gymnasium's own Swimmer-v5 (after make reproduce-reliable): results/swimmer_v5/
 	@test -d results/reliable/runs/swimmer-forward || { echo "run make reproduce-reliable first"; exit 1; }

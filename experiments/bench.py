@@ -35,8 +35,8 @@ import torch
 sys.path.insert(0, str(Path(__file__).parent))
 import bench_step  # noqa: E402
 
-from snake_dqn.config import compose_train_config  # noqa: E402
 from snake_dqn.robots import Swimmer, WheeledSnake  # noqa: E402
+from snake_dqn.run.config import compose_train_config  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 ENV_ID = "snake_dqn/WheeledSnake-v0"

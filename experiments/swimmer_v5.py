@@ -135,11 +135,11 @@ def train_dqn(stroke: float, n_seeds: int = 10) -> list[float]:
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
-    from snake_dqn.config import CONFIG_DIR
-    from snake_dqn.dqn import make_agent
     from snake_dqn.dqn.loop import algorithm1
-    from snake_dqn.evaluate import Policy
     from snake_dqn.physics.gym_swimmer import GymSwimmerVectorEnv, swimmer_v5_return
+    from snake_dqn.run.checkpoint import Policy
+    from snake_dqn.run.config import CONFIG_DIR
+    from snake_dqn.run.learner import build_agent
 
     with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
         cfg = compose("train", overrides=["+variant=reliable", "robot=swimmer", "task=forward"])
@@ -149,7 +149,7 @@ def train_dqn(stroke: float, n_seeds: int = 10) -> list[float]:
     kwargs.update(c1=cfg.task.c1, c2=cfg.task.c2, c3=cfg.task.c3)
     env = GymSwimmerVectorEnv(n_seeds, max_episode_steps=None, **kwargs)
     seeds = list(range(n_seeds))
-    agent = make_agent(a, env, seeds)
+    agent = build_agent(a, env, seeds)
     algorithm1(agent, env, seeds)
     returns = []
     for k, seed in enumerate(seeds):

@@ -20,11 +20,11 @@ import argparse
 import numpy as np
 import torch
 
+from snake_dqn.analysis.oracle import Yardstick, optimal_q, optimal_rollout
 from snake_dqn.dqn import Adam, FastQ, QNetwork
 from snake_dqn.dqn.agent import input_scale
 from snake_dqn.envs import SnakeVectorEnv
-from snake_dqn.evaluation import greedy_rollout
-from snake_dqn.oracle import Yardstick, optimal_q, optimal_rollout
+from snake_dqn.run.evaluation import greedy_rollout
 
 TASKS = [
     (r, t) for r in ("wheeled", "swimmer") for t in ("forward", "backward", "rotate_left", "rotate_right")

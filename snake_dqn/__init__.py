@@ -8,8 +8,8 @@ from . import envs  # noqa: F401  (registers the environments)
 
 
 def load_policy(run_dir, seed=None):
-    """The greedy policy of a saved training run: `action = policy(obs)` (snake_dqn.evaluate.Policy)."""
-    from .evaluate import load_policy as _load
+    """The greedy policy of a saved training run: `action = policy(obs)` (snake_dqn.run.checkpoint.Policy)."""
+    from .run.checkpoint import load_policy as _load
 
     return _load(run_dir, seed)
 

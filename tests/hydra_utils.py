@@ -1,6 +1,6 @@
 """Composing the real Hydra configs of conf/ in tests."""
 
-from snake_dqn.config import compose_train_config as compose_train  # noqa: F401
+from snake_dqn.run.config import compose_train_config as compose_train  # noqa: F401
 
 QUICK = [
     "agent.episodes=2",

@@ -8,12 +8,12 @@ import pytest
 import torch
 from hydra_utils import compose_train
 
-from snake_dqn.config import ConfigError, validate
 from snake_dqn.dqn import Adam, DQNAgent, FastQ, QNetwork, RMSprop, epsilon_at
 from snake_dqn.dqn.agent import NStepBuffer, input_scale
 from snake_dqn.dqn.replay import Transitions
 from snake_dqn.envs import SnakeEnv, SnakeVectorEnv, action_grid
-from snake_dqn.symmetry import Augmenter, check_symmetry
+from snake_dqn.envs.symmetry import Augmenter, check_symmetry
+from snake_dqn.run.config import ConfigError, validate
 from snake_dqn.train import train
 
 VALUES = torch.as_tensor(action_grid(2, math.pi / 8, math.pi / 8), dtype=torch.float32)

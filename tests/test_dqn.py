@@ -7,9 +7,9 @@ import pytest
 import torch
 from hydra_utils import compose_train
 
-from snake_dqn.config import ConfigError, validate
 from snake_dqn.dqn import FastQ, QNetwork, ReplayMemory, RMSprop, epsilon_at
 from snake_dqn.envs import action_grid
+from snake_dqn.run.config import ConfigError, validate
 
 
 def test_replay_memory_is_a_ring_and_samples_what_is_stored():

@@ -5,8 +5,15 @@ import itertools
 import numpy as np
 import pytest
 
+from snake_dqn.analysis.gaits import (
+    best_gait,
+    cycle_geometry,
+    find_cycle,
+    mean_step_reward,
+    score_motion,
+    se2_power,
+)
 from snake_dqn.envs import RewardConfig, action_grid
-from snake_dqn.gaits import best_gait, cycle_geometry, find_cycle, mean_step_reward, score_motion, se2_power
 from snake_dqn.robots import Swimmer, WheeledSnake, se2_compose
 
 Q = np.pi / 8

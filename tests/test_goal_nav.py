@@ -4,8 +4,9 @@ a short training run and the courses."""
 import numpy as np
 import pytest
 
-from snake_dqn.goal_nav import GoalVectorEnv, main, run_courses, train_goal_policy
-from snake_dqn.navigate import random_courses
+from snake_dqn.apps.goal_nav import main, run_courses, train_goal_policy
+from snake_dqn.apps.navigate import random_courses
+from snake_dqn.envs.goal import GoalVectorEnv
 
 KWARGS = {"robot": "wheeled", "robot_kwargs": {"link_length": 2.0}, "t_interval": 2.0, "c1": 10.0, "c2": 1.0}
 

@@ -1,4 +1,4 @@
-"""Navigation from learned primitives (snake_dqn/navigate.py): its input checks, the mechanics of the
+"""Navigation from learned primitives (snake_dqn/apps/navigate.py): its input checks, the mechanics of the
 switching loop, the study's files, on small real training runs."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from hydra_utils import QUICK, compose_train
 
-from snake_dqn.navigate import (
+from snake_dqn.apps.navigate import (
     NavigationError,
     _best_moving,
     load_primitives,

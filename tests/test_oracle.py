@@ -3,9 +3,7 @@
 import numpy as np
 import pytest
 
-from snake_dqn.envs import SnakeEnv
-from snake_dqn.evaluation import displacement
-from snake_dqn.oracle import (
+from snake_dqn.analysis.oracle import (
     Yardstick,
     discounted_return,
     optimal_q,
@@ -13,6 +11,8 @@ from snake_dqn.oracle import (
     reference_kwargs,
     step_rewards,
 )
+from snake_dqn.envs import SnakeEnv
+from snake_dqn.run.evaluation import displacement
 
 SWIMMER = {"robot": "swimmer", "t_interval": 4.0, "robot_kwargs": {"link_length": 4.0}}
 WHEELED = {"robot": "wheeled", "t_interval": 2.0, "robot_kwargs": {"link_length": 2.0}}

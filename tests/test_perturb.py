@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from snake_dqn.envs import SnakeVectorEnv
-from snake_dqn.evaluation import rollout
-from snake_dqn.perturb import Perturbation, PerturbedVectorEnv, make_perturbation, perturbed_kwargs
+from snake_dqn.envs.perturb import Perturbation, PerturbedVectorEnv, make_perturbation, perturbed_kwargs
+from snake_dqn.run.evaluation import policy_rollout
 
 KWARGS = {"robot": "swimmer", "robot_kwargs": {"link_length": 4.0}, "task": "forward", "t_interval": 4.0}
 START = {"alpha": np.zeros(2), "theta": 0.0}
@@ -68,8 +68,8 @@ def test_quantised_angles_and_pose_noise_are_what_the_policy_sees():
 
 def test_a_longer_body_goes_further_by_the_same_gait():
     policy = lambda obs, env: np.array([1])  # noqa: E731  (one stroke, the same every time)
-    exact = rollout(policy, 1, KWARGS, 40.0)
-    longer = rollout(policy, 1, KWARGS, 40.0, perturbation=Perturbation(link_length_error=0.25))
+    exact = policy_rollout(policy, 1, KWARGS, 40.0)
+    longer = policy_rollout(policy, 1, KWARGS, 40.0, perturbation=Perturbation(link_length_error=0.25))
     assert longer["x"][0, -1] == pytest.approx(1.25 * exact["x"][0, -1], rel=1e-9)
 
 
@@ -155,7 +155,7 @@ def test_training_on_a_randomised_robot_keeps_seed_k_equal_to_the_single_run(tmp
 def test_bad_training_perturbations_name_key_and_value(override, message):
     from hydra_utils import compose_train
 
-    from snake_dqn.config import ConfigError, validate
+    from snake_dqn.run.config import ConfigError, validate
 
     with pytest.raises(ConfigError, match=message.replace("[", r"\[").replace("]", r"\]")):
         validate(compose_train(_short([override])))

@@ -14,16 +14,16 @@ from snake_dqn.robots import Swimmer, WheeledSnake
 
 mujoco = pytest.importorskip("mujoco")
 
-from snake_dqn.envs import SnakeVectorEnv  # noqa: E402
-from snake_dqn.physics import PhysicsParams, WheeledPhysicsParams  # noqa: E402
-from snake_dqn.physics.env import MujocoSwimmerVectorEnv, MujocoVectorEnv  # noqa: E402
-from snake_dqn.physics.sim import MujocoSwimmers, MujocoWheeledSnakes  # noqa: E402
-from snake_dqn.physics.validation import (  # noqa: E402
+from snake_dqn.apps.physics_validation import (  # noqa: E402
     SQUARE,
     WHEELED_SQUARE,
     departure,
     one_step_departure,
 )
+from snake_dqn.envs import SnakeVectorEnv  # noqa: E402
+from snake_dqn.physics import PhysicsParams, WheeledPhysicsParams  # noqa: E402
+from snake_dqn.physics.env import MujocoSwimmerVectorEnv, MujocoVectorEnv  # noqa: E402
+from snake_dqn.physics.sim import MujocoSwimmers, MujocoWheeledSnakes  # noqa: E402
 
 ROBOT = Swimmer(link_length=4.0)
 GAIT = np.array(SQUARE, dtype=float) * (np.pi / 8)
@@ -45,7 +45,7 @@ def test_gymnasium_env_checker(env_id, task):
 
 
 def test_light_stiff_swimmer_approaches_the_kinematic_gait_cycle():
-    """Measured (python -m snake_dqn.physics.validation): 0.13% of the cycle's displacement at link
+    """Measured (python -m snake_dqn.apps.physics_validation): 0.13% of the cycle's displacement at link
     mass 0.01, 1.0% at mass 1, 10% at mass 10; the bounds leave a factor of about 2."""
     light = departure(ROBOT, GAIT, 4.0, 1, PhysicsParams(link_mass=0.01, timestep=0.001))
     heavy = departure(ROBOT, GAIT, 4.0, 1, PhysicsParams(link_mass=10.0, timestep=0.002))
@@ -59,7 +59,7 @@ WHEELED = WheeledSnake()
 
 
 def test_gripping_wheels_approach_the_kinematic_snake_and_slip_when_they_do_not():
-    """Measured (python -m snake_dqn.physics.validation): the square gait's cycle departs by 1.7% at
+    """Measured (python -m snake_dqn.apps.physics_validation): the square gait's cycle departs by 1.7% at
     the baseline (friction 5, dt 0.002) and by 77% at friction 0.03; one env step from random
     states departs by 1.5% far from the singular lines at the env's defaults, 6.8% at friction 1."""
     gait = np.array(WHEELED_SQUARE, dtype=float) * (np.pi / 8)
@@ -185,7 +185,7 @@ def _short_mujoco(extra, robot="swimmer"):
 def test_training_in_mujoco_seed_k_equals_the_single_run_and_evaluates_across_backends(tmp_path):
     from hydra_utils import compose_train
 
-    from snake_dqn.evaluate import evaluate_run
+    from snake_dqn.run.evaluation import evaluate_run
     from snake_dqn.train import train
 
     batch = train(compose_train(_short_mujoco(["seeds=[4,5]"])), tmp_path / "batch")
@@ -224,7 +224,7 @@ def test_the_wheeled_snake_trains_in_mujoco_seed_k_as_the_single_run(tmp_path):
 def test_bad_backend_settings_name_key_and_value(override, message):
     from hydra_utils import compose_train
 
-    from snake_dqn.config import ConfigError, validate
+    from snake_dqn.run.config import ConfigError, validate
 
     overrides = [o for o in _short_mujoco([]) if not o.startswith("robot.backend")] + ["robot.backend=mujoco"]
     with pytest.raises(
@@ -237,7 +237,7 @@ def test_transfer_table_evaluates_kinematic_gaits_in_mujoco(tmp_path):
     from hydra_utils import compose_train
     from omegaconf import OmegaConf
 
-    from snake_dqn.physics.transfer import main as transfer_main
+    from snake_dqn.apps.transfer import main as transfer_main
     from snake_dqn.train import train
 
     for backend in ("kinematic", "mujoco"):

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from snake_dqn.geometry import area_integral, lie_bracket, loop_integral
 from snake_dqn.robots import Swimmer, WheeledSnake, se2_compose
+from snake_dqn.robots.geometry import area_integral, lie_bracket, loop_integral
 
 WIDE = ((-np.pi / 2, np.pi / 2), (-np.pi / 2, np.pi / 2))
 

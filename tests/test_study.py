@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
+from snake_dqn.common.statistics import bootstrap_iqm, iqm
 from snake_dqn.report import main as report_main
-from snake_dqn.report.study import bootstrap_iqm, iqm, load_cells, study_report
+from snake_dqn.report.study import load_cells, study_report
 
 
 def make_job(root, tag, robot, task, scores, corrupt=None, error=None):

@@ -11,9 +11,9 @@ import torch
 from hydra_utils import QUICK, compose_train
 from omegaconf import OmegaConf
 
-from snake_dqn.config import ConfigError, validate
-from snake_dqn.dqn import make_agent
-from snake_dqn.envs import make_backend_env
+from snake_dqn.run.backends import make_backend_env
+from snake_dqn.run.config import ConfigError, validate
+from snake_dqn.run.learner import build_agent
 from snake_dqn.train import train
 
 OPTIONS = {
@@ -41,12 +41,12 @@ def agents_on_the_same_data(overrides, robot="wheeled", seeds=(3, 4)):
     cfg = compose_train([f"robot={robot}", "task=forward", *overrides])
     validate(cfg)
     a = OmegaConf.to_object(cfg.agent)
-    from snake_dqn.config import env_kwargs
+    from snake_dqn.run.config import env_kwargs
 
     env = make_backend_env(len(seeds), **env_kwargs(cfg))
-    fast = make_agent(a, env, list(seeds))
+    fast = build_agent(a, env, list(seeds))
     a.engine = "torch"
-    slow = make_agent(a, env, list(seeds))
+    slow = build_agent(a, env, list(seeds))
     obs, _ = env.reset(seed=list(seeds))
     rng = np.random.default_rng(0)
     for _ in range(a.replay_start + 5):
@@ -114,7 +114,7 @@ def test_seed_k_of_a_k_seed_torch_run_equals_its_one_seed_run(tmp_path):
     [("snake_dqn.networks.layernorm_mlp", False), ("snake_dqn.networks.per_action_mlp", True)],
 )
 def test_a_network_of_your_own_trains_checkpoints_and_evaluates(tmp_path, target, per_action):
-    from snake_dqn.evaluate import evaluate_run
+    from snake_dqn.run.evaluation import evaluate_run
 
     cfg = compose_train([*QUICK, "agent.engine=torch", "n_seeds=2", f"+agent.network={{_target_: {target}}}"])
     validate(cfg)
@@ -124,7 +124,7 @@ def test_a_network_of_your_own_trains_checkpoints_and_evaluates(tmp_path, target
     saved = json.loads((tmp_path / "run" / "seed_1" / "metrics.json").read_text())
     again = evaluate_run(tmp_path / "run", gait_figure=False)[1]
     assert again["dx"] == pytest.approx(saved["eval"]["dx"])  # the checkpoint rebuilds the network
-    from snake_dqn.evaluate import load_policy
+    from snake_dqn.run.checkpoint import load_policy
 
     policy = load_policy(tmp_path / "run", seed=1)
     assert policy.q.per_action is per_action and policy(np.zeros(3, dtype=np.float32)) in range(8)
@@ -150,7 +150,7 @@ def test_a_network_needs_the_torch_engine_and_a_resume_keeps_the_engine(tmp_path
     cfg = compose_train(["+agent.network={_target_: snake_dqn.networks.layernorm_mlp}"])
     with pytest.raises(ConfigError, match="agent.engine=torch"):
         validate(cfg)
-    from snake_dqn.resume import check_resume
+    from snake_dqn.run.resume import check_resume
 
     train(compose_train(QUICK), tmp_path / "fast")
     other = compose_train([*QUICK, "agent.engine=torch"])

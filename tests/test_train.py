@@ -15,7 +15,7 @@ import torch
 from hydra_utils import QUICK, compose_train
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from snake_dqn.evaluate import evaluate_run
+from snake_dqn.run.evaluation import evaluate_run
 from snake_dqn.train import train
 
 REPO = Path(__file__).resolve().parents[1]
@@ -230,7 +230,7 @@ def test_console_scripts_work_from_any_directory(tmp_path):
 
 
 def test_exploding_values_stop_the_run_naming_lr_and_keep_the_last_good_checkpoint(tmp_path):
-    from snake_dqn.harness import TrainingDiverged
+    from snake_dqn.run.harness import TrainingDiverged
 
     cfg = compose_train(
         [
@@ -335,7 +335,7 @@ def test_resume_without_a_checkpoint_deletes_nothing(tmp_path):
 def test_help_documents_every_key_of_the_schema():
     import dataclasses
 
-    from snake_dqn.config import AgentConfig, RobotConfig, TaskConfig, TrainConfig, field_docs
+    from snake_dqn.run.config import AgentConfig, RobotConfig, TaskConfig, TrainConfig, field_docs
 
     docs = field_docs()
     expected = {
@@ -362,11 +362,11 @@ def test_peak_memory_is_the_process_own_not_a_large_parents():
     import subprocess
     import sys
 
-    from snake_dqn.harness import peak_memory_mb
+    from snake_dqn.run.harness import peak_memory_mb
 
     ballast = np.ones(400 * 2**20 // 8)  # this process: 400 MB more than the child will ever use
     ballast[::4096] = 2.0  # touch every page
-    code = "from snake_dqn.harness import peak_memory_mb; print(peak_memory_mb())"
+    code = "from snake_dqn.run.harness import peak_memory_mb; print(peak_memory_mb())"
     child = float(
         subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     )
@@ -375,7 +375,7 @@ def test_peak_memory_is_the_process_own_not_a_large_parents():
 
 
 def test_the_animation_text_sits_beside_the_path_not_over_it():
-    from snake_dqn.animation import animation_figure
+    from snake_dqn.analysis.animation import animation_figure
     from snake_dqn.envs import SnakeEnv
 
     env = SnakeEnv(robot="swimmer", task="forward")

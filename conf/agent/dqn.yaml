@@ -1,4 +1,4 @@
-# DQN of Algorithm 1 with Table 1's hyperparameters (fields documented in snake_dqn/config.py).
+# DQN of Algorithm 1 with Table 1's hyperparameters (fields documented in snake_dqn/run/config.py).
 memory_size: 250          # N_memory
 episodes: 10              # M
 iterations_per_episode: 500  # T

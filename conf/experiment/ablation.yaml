@@ -1,7 +1,7 @@
 # @package _global_
 # The study of DQN's parts (`make ablation`): every configuration of conf/variant/ on all eight
 # robot x task pairs, 32 seeds per cell in lockstep (seeds 0-31: the seeds configurations are chosen
-# on), 5,000 iterations each. Scored against the optimal policy (snake_dqn/oracle.py) by
+# on), 5,000 iterations each. Scored against the optimal policy (snake_dqn/analysis/oracle.py) by
 #   python -m snake_dqn.report study --runs results/ablation/runs --out results/ablation
 # The mirror map holds for the swimmer only, so `make ablation` runs +variant=mirror robot=swimmer
 # as a second sweep into the same folder. The released_code row is not here: its 15,050-unit layer

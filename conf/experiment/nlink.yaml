@@ -1,7 +1,7 @@
 # @package _global_
 # More joints (`make nlink`): the nlink variant on 4- and 5-link swimmers, forward and rotate_left,
 # 10 held-out seeds (100-109; the variant was chosen on seeds 0-7), scored against the optimal policy
-# of each lattice MDP (snake_dqn.oracle handles any number of joints). Reports:
+# of each lattice MDP (snake_dqn.analysis.oracle handles any number of joints). Reports:
 #   python -m snake_dqn.report study --runs results/nlink/runs --out results/nlink
 #   python -m snake_dqn.report gaits --runs results/nlink/runs --out results/nlink
 defaults:

@@ -1,7 +1,7 @@
 # @package _global_
 # MuJoCo as the physical robot (`make physics`): the reliable config on both robots' four tasks,
 # 10 held-out seeds (100-109), trained on the kinematic robot and in MuJoCo (robot.backend), then
-#   python -m snake_dqn.physics.transfer kinematic=results/physics/runs/kinematic \
+#   python -m snake_dqn.apps.transfer kinematic=results/physics/runs/kinematic \
 #       mujoco=results/physics/runs/mujoco out=results/physics
 defaults:
   - override /hydra/launcher: local

@@ -3,7 +3,7 @@
 # iterations. Each change with its measured reason (README, "What learns"; the study in
 # docs/results/ablation/ takes each one out again):
 #   agent.gamma 0.99 -> 0.9, task.c2 10 -> 1, task.c3 1 -> 0: the optimal policy of that discounted
-#     task reaches 1.00-1.04 of the paper's optimum on all eight tasks (snake_dqn.oracle), while its
+#     task reaches 1.00-1.04 of the paper's optimum on all eight tasks (snake_dqn.analysis.oracle), while its
 #     values need ~10x fewer backups to converge. c2 = 10 with gamma 0.9 costs wheeled rotate_right 40%
 #     (its best gait has a zero-rotation step that P0 charges); c3 = 0 drops Eq. 9's kinked heading
 #     band, which the swimmer's optimal forward gait crosses every cycle (theta swings +-1.2 rad).

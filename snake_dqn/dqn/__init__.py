@@ -1,7 +1,8 @@
 """DQN as Algorithm 1 of the paper: replay memory, Q-network, epsilon schedule, and the learner on
 either engine (fast: hand-written numpy passes; torch: autograd and torch.optim)."""
 
-from .agent import DQNAgent, make_agent
+from .agent import DQNAgent
+from .engines import make_agent
 from .network import Adam, FastQ, QNetwork, RMSprop
 from .replay import ReplayMemory, Transitions
 from .schedule import epsilon_at

@@ -9,7 +9,7 @@ and nowhere else; with the defaults this is Algorithm 1 with Table 1's settings:
 - updates_per_iteration (replay ratio); optimizer rmsprop | adam; loss mse | huber;
 - double: the Double DQN target r + gamma Q-hat(s', argmax_a Q(s', a));
 - n_step returns; input scaling; replay size, start and sampling; target period and soft updates;
-- reward_scale; symmetry augmentation of stored transitions (snake_dqn/symmetry.py);
+- reward_scale; symmetry augmentation of stored transitions (an `augmenter`: snake_dqn.envs.symmetry);
 - mask_null_actions: choices and the target's max only among actions that move the joints.
 
 Seed k of a K-seed agent is the one-seed agent with seeds[k]: each seed draws from its own generators
@@ -21,7 +21,6 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from ..symmetry import Augmenter
 from .network import Adam, FastQ, QNetwork, RMSprop, greedy_actions
 from .replay import ReplayMemory
 from .schedule import epsilon_at
@@ -68,28 +67,13 @@ class NStepBuffer:
         return chain[0][0], chain[0][1], ret, chain[-1][3], self.gamma ** len(chain)
 
 
-def make_agent(agent, env, seeds: list[int]) -> DQNAgent:
-    """The learner of agent.engine: the fast engine (DQNAgent) or the torch engine (TorchDQNAgent).
-
-    Either runs with subnormal floats flushed to zero (torch.set_flush_denormal, the process's
-    floating-point mode): the optimizer's second moments of units that stopped learning decay into
-    the subnormal range (below 1.2e-38), where x86 arithmetic is 10x slower, and a value there
-    cannot change a step (it enters as sqrt(v) beside eps = 1e-8 or 1e-7)."""
-    torch.set_flush_denormal(True)
-    if getattr(agent, "engine", "fast") == "torch":
-        from .torch_engine_agent import TorchDQNAgent
-
-        return TorchDQNAgent(agent, env, seeds)
-    return DQNAgent(agent, env, seeds)
-
-
 class DQNAgent:
     """The fast engine: Q and Q-hat as numpy views (FastQ) with hand-written gradients and
     optimizers. TorchDQNAgent (agent.engine=torch) is the same learner on autograd and torch.optim."""
 
     engine = "fast"
 
-    def __init__(self, agent, env, seeds: list[int]):
+    def __init__(self, agent, env, seeds: list[int], augmenter=None):
         self.cfg = agent
         self.seeds = list(seeds)
         obs_dim = env.single_observation_space.shape[0]
@@ -103,9 +87,11 @@ class DQNAgent:
         self.memory = self._memory(agent, obs_dim, n_actions if agent.mask_null_actions else None)
         self.explore_rngs = [np.random.default_rng([s, 0xE95]) for s in self.seeds]
         self.n_step = NStepBuffer(agent.n_step, agent.gamma) if agent.n_step > 1 else None
-        self.augmenter = (
-            Augmenter(agent.symmetry, env, env.reward_fn, agent.reward_scale) if agent.symmetry else None
-        )
+        #: the maps of agent.symmetry (snake_dqn.envs.symmetry.Augmenter, made by the run layer's
+        #: build_agent): each stored transition's images are stored too
+        self.augmenter = augmenter
+        if agent.symmetry and augmenter is None:
+            raise ValueError(f"agent.symmetry={list(agent.symmetry)} needs an augmenter (run.learner)")
 
     def _memory(self, agent, obs_dim: int, n_actions: int | None) -> ReplayMemory:
         return ReplayMemory(agent.memory_size, obs_dim, self.seeds, n_actions)

@@ -4,7 +4,7 @@ import numpy as np
 from gymnasium.envs.registration import register, registry
 
 from .snake_env import TASKS, RewardConfig, SnakeEnv, action_grid, make_robot, sample_alpha
-from .vector_env import SnakeVectorEnv, make_backend_env, make_vector_env
+from .vector_env import SnakeVectorEnv, make_vector_env
 
 #: Table 1's episode length T, and §5.1's seconds per action for each robot.
 MAX_EPISODE_STEPS = 500
@@ -49,7 +49,6 @@ __all__ = [
     "SnakeEnv",
     "SnakeVectorEnv",
     "action_grid",
-    "make_backend_env",
     "make_robot",
     "make_vector_env",
     "sample_alpha",

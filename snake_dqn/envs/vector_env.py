@@ -57,7 +57,7 @@ class SnakeVectorEnv(VectorEnv):
         self._all_envs.flags.writeable = False
         self._generators = [seeding.np_random()[0] for _ in range(n)]
         #: None, or a function from the commanded joint velocities (K, n_joints) to the executed ones:
-        #: the seam a perturbation wrapper (snake_dqn.perturb) uses, on either backend
+        #: the seam a perturbation wrapper (snake_dqn.envs.perturb) uses, on either backend
         self.velocity_hook = None
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
@@ -89,7 +89,7 @@ class SnakeVectorEnv(VectorEnv):
             )
         resetting = self._autoreset.copy()
         alpha_dot = self.action_values[actions]
-        if self.velocity_hook is not None:  # what the joints execute (snake_dqn.perturb)
+        if self.velocity_hook is not None:  # what the joints execute (snake_dqn.envs.perturb)
             alpha_dot = self.velocity_hook(alpha_dot)
         result = self._advance(alpha_dot)
         dx = result.pose[:, 0] - self.pose[:, 0]
@@ -181,28 +181,10 @@ class SnakeVectorEnv(VectorEnv):
         return info
 
 
-def make_backend_env(
-    num_envs: int,
-    backend: str = "kinematic",
-    physics: dict | None = None,
-    max_episode_steps=None,
-    **env_kwargs,
-) -> SnakeVectorEnv:
-    """K envs of SnakeEnv's settings whose motion is the exact kinematic step ("kinematic") or a
-    MuJoCo simulation ("mujoco"; snake_dqn.physics, `physics` the fields of the robot's PhysicsParams)."""
-    if backend == "kinematic":
-        return SnakeVectorEnv(num_envs, max_episode_steps=max_episode_steps, **env_kwargs)
-    if backend == "mujoco":
-        from ..physics.env import MujocoVectorEnv
-
-        return MujocoVectorEnv(num_envs, max_episode_steps, physics=physics, **env_kwargs)
-    raise ValueError(f"backend must be 'kinematic' or 'mujoco', got {backend!r}")
-
-
 def make_vector_env(num_envs: int, env_id: str = "snake_dqn/Swimmer-v0", **kwargs) -> SnakeVectorEnv:
     """A SnakeVectorEnv with a registered env's settings (and its TimeLimit), overridden by kwargs."""
     spec = gym.spec(env_id)
     return SnakeVectorEnv(num_envs, max_episode_steps=spec.max_episode_steps, **{**spec.kwargs, **kwargs})
 
 
-__all__ = ["SnakeVectorEnv", "make_backend_env", "make_vector_env", "sample_alpha"]
+__all__ = ["SnakeVectorEnv", "make_vector_env", "sample_alpha"]

@@ -22,7 +22,7 @@ import numpy as np
 @dataclass(frozen=True)
 class PhysicsParams:
     """What the kinematic model leaves out. Defaults: light links (the Stokes limit is massless),
-    stiff servos; `snake_dqn.physics.validation` measures how the motion departs as these grow."""
+    stiff servos; `snake_dqn.apps.physics_validation` measures how the motion departs as these grow."""
 
     link_mass: float = 0.1  #: kg per link (uniform capsule)
     link_radius: float = 0.1  #: capsule radius (length units); drawn, and in the inertia
@@ -46,7 +46,7 @@ class WheeledPhysicsParams(PhysicsParams):
     between actions the body must change speed within the servos' lag, and at friction 1 those
     forces leave the friction cone (random actions from random starts, dt 0.01: 7.7% of a step's
     displacement lost to skidding far from the singular lines, 30-40% within 0.5 rad of them; at 5,
-    1.7% and 6%). `snake_dqn.physics.validation` measures the departure as friction, mass and
+    1.7% and 6%). `snake_dqn.apps.physics_validation` measures the departure as friction, mass and
     servos vary."""
 
     link_mass: float = 1.0

@@ -1,6 +1,6 @@
 """What the Table 1 reports read from a job: each seed's evaluation progress, the loop its rollout
 settles into with that loop's geometry (§3.3), and the yardsticks (the optimal policy of the lattice
-MDP, snake_dqn.oracle; the best simple cycle, snake_dqn.gaits)."""
+MDP, snake_dqn.analysis.oracle; the best simple cycle, snake_dqn.analysis.gaits)."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import env_kwargs
+from ..analysis.gaits import best_gait, cycle_geometry, find_cycle, joint_loop, mean_step_reward, score_motion
 from ..envs import RewardConfig, SnakeEnv
-from ..gaits import best_gait, cycle_geometry, find_cycle, joint_loop, mean_step_reward, score_motion
+from ..run.config import env_kwargs
 from .jobs import Job, load_jobs
 
 ROBOT_ORDER = ("wheeled", "swimmer")
@@ -130,11 +130,11 @@ def analyse_job(job: Job) -> dict:
 
 def optimal_of(job: Job, duration: float) -> dict:
     """The optimal policy's evaluation progress for a job: from its metrics.json (written by runs of
-    this version), else computed (snake_dqn.oracle) for runs written before the yardstick existed."""
+    this version), else computed (snake_dqn.analysis.oracle) for runs written before the yardstick existed."""
     saved = job.seeds[0].metrics.get("optimal") if job.seeds else None
     if saved is not None:
         return saved
-    from ..oracle import Yardstick
+    from ..analysis.oracle import Yardstick
 
     stick = Yardstick(env_kwargs(job.cfg), float(job.cfg.agent.gamma), duration)
     return {"progress": stick.optimal_progress, "steady_rate": stick.optimal_steady}
@@ -146,7 +146,7 @@ def best_seed(analysis: dict) -> dict | None:
 
 def reference_loops(analysis: dict) -> list:
     """The best simple cycle and the loop the optimal policy settles into, as figure overlays."""
-    from ..oracle import optimal_rollout
+    from ..analysis.oracle import optimal_rollout
 
     env, best = analysis["env"], analysis["best"]
     loops = [("best gait", joint_loop(env.robot, best.start, best.velocities, env.t_interval), "tab:green")]

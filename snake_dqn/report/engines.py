@@ -13,10 +13,10 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from ..io import write_json
-from .statistics import iqm
-from .study import SUCCESS, TASK_ORDER, load_cells
-from .tables import markdown_table, write_markdown
+from ..common.files import write_json
+from ..common.statistics import SUCCESS, TASK_ORDER, iqm
+from ..common.tables import markdown_table, write_markdown
+from .study import load_cells
 
 HEADER = ["robot", "task", "seeds", "A share >= 0.9", "B share >= 0.9", "Fisher p", "A IQM", "B IQM"]
 

@@ -6,28 +6,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ..io import atomic_write  # noqa: E402
-
-plt.rcParams.update({"font.size": 9, "axes.titlesize": 9, "axes.labelsize": 9, "legend.fontsize": 8})
+from ..common.plotting import plt, save  # noqa: F401  (plt: the figures' pyplot)
 
 COMPONENTS = ("x", "y", r"\theta")
-
-
-def save(fig, path_stem: Path) -> list[Path]:
-    """Save as PNG and PDF beside each other; returns both paths."""
-    paths = []
-    for suffix in (".png", ".pdf"):
-        path = Path(path_stem).with_suffix(suffix)
-        atomic_write(path, lambda tmp, s=suffix: fig.savefig(tmp, format=s[1:], dpi=200, bbox_inches="tight"))
-        paths.append(path)
-    plt.close(fig)
-    return paths
 
 
 def _closed(loop: np.ndarray) -> np.ndarray:

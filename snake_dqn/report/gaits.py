@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..common.tables import markdown_table, write_markdown
 from .jobs import load_job
-from .tables import markdown_table, write_markdown
 
 HEADER = ["job", "links", "task", "seeds", "best seed", "its fraction of the optimal policy"]
 

@@ -8,11 +8,11 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ..io import write_csv, write_json
+from ..common.files import write_csv, write_json
+from ..common.statistics import mean_ci
+from ..common.tables import fmt, markdown_table, write_markdown
 from .analysis import progress_of
 from .jobs import load_jobs
-from .statistics import mean_ci
-from .tables import fmt, markdown_table, write_markdown
 
 HEADER = ["rank", "overrides", "mean progress", "95% CI ±", "per seed"]
 

@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 from omegaconf import OmegaConf
 
-from ..config import env_kwargs
 from ..envs import SnakeEnv
+from ..run.config import env_kwargs
 
 
 @dataclass

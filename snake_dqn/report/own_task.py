@@ -16,10 +16,11 @@ from pathlib import Path
 import numpy as np
 from omegaconf import OmegaConf
 
-from ..config import env_kwargs
-from ..oracle import Yardstick, optimal_rollout
-from .study import SUCCESS, TASK_ORDER, load_cells
-from .tables import markdown_table, write_markdown
+from ..analysis.oracle import Yardstick, optimal_rollout
+from ..common.statistics import SUCCESS, TASK_ORDER
+from ..common.tables import markdown_table, write_markdown
+from ..run.config import env_kwargs
+from .study import load_cells
 
 
 def own_optimum(cfg) -> float:

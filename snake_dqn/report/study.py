@@ -4,7 +4,7 @@ bootstrap 95% CI, the median and the share of seeds that succeed; over the eight
 stratified bootstrap (seeds resampled within each task), a performance profile and learning curves.
 
 The score of a seed is its evaluation displacement as a fraction of the optimal policy's
-(`metrics.json`'s eval.fraction_of_optimal, snake_dqn/oracle.py); a seed succeeds at >= 0.9.
+(`metrics.json`'s eval.fraction_of_optimal, snake_dqn/analysis/oracle.py); a seed succeeds at >= 0.9.
 
     python -m snake_dqn.report study --runs results/ablation/runs --out results/ablation
 
@@ -22,16 +22,10 @@ from pathlib import Path
 import numpy as np
 from omegaconf import OmegaConf
 
-from ..io import write_json
-from .statistics import bootstrap_iqm, iqm
-from .tables import fmt_fixed, markdown_table, write_dict_csv, write_markdown
+from ..common.files import write_json
+from ..common.statistics import SUCCESS, TASK_ORDER, bootstrap_iqm, iqm
+from ..common.tables import fmt_fixed, markdown_table, write_dict_csv, write_markdown
 
-TASK_ORDER = [
-    (robot, task)
-    for robot in ("wheeled", "swimmer")
-    for task in ("forward", "backward", "rotate_left", "rotate_right")
-]
-SUCCESS = 0.9  #: a seed succeeds when it reaches this fraction of the optimal policy's displacement
 #: The reliable config's goal (issue "Learning that works"): on every task >= 90% of seeds succeed
 #: and the median is >= 0.95.
 GOAL_SHARE, GOAL_MEDIAN = 0.9, 0.95

@@ -14,10 +14,12 @@ from pathlib import Path
 import numpy as np
 from omegaconf import OmegaConf
 
-from ..config import AgentConfig
+from ..analysis.gaits import joint_loop
+from ..common.files import write_csv
+from ..common.statistics import mean_ci
+from ..common.tables import fmt, markdown_table, write_markdown
 from ..envs import TASKS
-from ..gaits import joint_loop
-from ..io import write_csv
+from ..run.config import AgentConfig
 from .analysis import (
     ROBOT_ORDER,
     SUCCESS_FRACTION,
@@ -27,8 +29,6 @@ from .analysis import (
     reference_loops,
 )
 from .jobs import load_jobs
-from .statistics import mean_ci
-from .tables import fmt, markdown_table, write_markdown
 
 #: Table 1 of the paper, keyed by this package's config names.
 TABLE1 = {
@@ -401,7 +401,7 @@ EVALUATION_TEXT = (
     "dx over 200 s for translation, dtheta over 400 s for rotation, signed so that the task's direction "
     "is positive. Mean and 95% CI (Student t) over seeds. A seed *succeeds* when its evaluation "
     f"displacement reaches {SUCCESS_FRACTION:.0%} of the optimal policy's in the same rollout "
-    "(snake_dqn.oracle: Q* of the lattice MDP). Iterations to 90%: "
+    "(snake_dqn.analysis.oracle: Q* of the lattice MDP). Iterations to 90%: "
     "median over succeeding seeds of the first periodic evaluation reaching 90% of that seed's final "
     "value. "
     "Wall time: the whole job, its seeds trained in lockstep in one process."
@@ -413,10 +413,10 @@ GEOMETRY_TEXT = (
     "for the best available gait."
 )
 QUALITY_TEXT = (
-    "Optimal policy: the greedy policy of Q* of the task's lattice MDP (`snake_dqn.oracle`), rolled "
+    "Optimal policy: the greedy policy of Q* of the task's lattice MDP (`snake_dqn.analysis.oracle`), rolled "
     "out exactly as the evaluation rolls out a learned policy; fractions are of its displacement. "
     "Best gait: the geometric view, the best simple cycle of the discrete actions on the joint "
-    "lattice (`snake_dqn.gaits.best_gait`), scored at its best start heading within |theta| <= pi/4; "
+    "lattice (`snake_dqn.analysis.gaits.best_gait`), scored at its best start heading within |theta| <= pi/4; "
     "it is not an upper bound on the evaluation (a rollout can end further by its last strokes, and "
     "mixing turning cycles can beat the best simple one). Best loop's fraction: the learned loop "
     "alone, scored like the best gait, of the best gait's score. Mean per-step reward "

@@ -9,11 +9,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import write_csv
+from ..common.files import write_csv
+from ..common.statistics import mean_ci
+from ..common.tables import fmt, markdown_table, write_markdown
 from .analysis import progress_of
 from .jobs import load_jobs
-from .statistics import mean_ci
-from .tables import fmt, markdown_table, write_markdown
 
 HEADER = [
     "t_interval (s)",

@@ -8,86 +8,32 @@ random direction (the courses' own legs, `navigate.random_courses`), so one epis
 without end. Trained by Algorithm 1's loop (snake_dqn.dqn.loop) with the reliable config; then run on
 navigation's random courses, the goal always the next waypoint.
 
-    python -m snake_dqn.goal_nav robot=wheeled out=results/navigate/goal_wheeled [seeds=8] [iterations=20000]
+    python -m snake_dqn.apps.goal_nav robot=wheeled out=results/navigate/goal_wheeled [seeds=8]
 """
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
-from gymnasium import spaces
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
 
-from .envs.vector_env import SnakeVectorEnv
-from .robots.base import wrap_angle
-
-#: the goal's distance is observed in body lengths, clipped here (legs are at most 4)
-MAX_DISTANCE = 8.0
-
-
-class GoalVectorEnv(SnakeVectorEnv):
-    """SnakeVectorEnv whose task is reaching goals: observation (alpha, distance, bearing)."""
-
-    def __init__(self, num_envs: int, max_episode_steps=None, goal_seed: int | list[int] = 0, **env_kwargs):
-        super().__init__(num_envs, max_episode_steps, **env_kwargs)
-        self.body_length = self.robot.n_links * self.robot.link_length
-        seeds = (
-            [goal_seed + k for k in range(self.num_envs)] if isinstance(goal_seed, int) else list(goal_seed)
-        )
-        self.goal_rngs = [np.random.default_rng([int(s), 0x60A1]) for s in seeds]
-        self.goal = np.zeros((self.num_envs, 2))
-        limits = self.robot.joint_limits
-        low = np.concatenate([limits[:, 0], [0.0, -np.pi]]).astype(np.float32)
-        high = np.concatenate([limits[:, 1], [MAX_DISTANCE, np.pi]]).astype(np.float32)
-        self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
-        #: input scaling of the Q-network (agent.scale_inputs): every observation to [-1, 1]
-        self.observation_scale = np.concatenate(
-            [1.0 / np.abs(limits).max(axis=1), [1.0 / MAX_DISTANCE, 1.0 / np.pi]]
-        )
-        self.fixed_goals = None  # (K, 2) set by the courses: the goal the robot is sent to
-
-    def _new_goals(self, which: np.ndarray) -> None:
-        for k in np.flatnonzero(which):
-            length = self.goal_rngs[k].uniform(2.0, 4.0) * self.body_length
-            angle = self.goal_rngs[k].uniform(-np.pi, np.pi)
-            self.goal[k] = self.pose[k, :2] + length * np.array([np.cos(angle), np.sin(angle)])
-
-    def _distance(self) -> np.ndarray:
-        return np.linalg.norm(self.goal - self.pose[:, :2], axis=1)
-
-    def _goal_observation(self, obs: np.ndarray) -> np.ndarray:
-        delta = self.goal - self.pose[:, :2]
-        distance = np.minimum(np.linalg.norm(delta, axis=1) / self.body_length, MAX_DISTANCE)
-        bearing = wrap_angle(np.arctan2(delta[:, 1], delta[:, 0]) - self.pose[:, 2])
-        return np.concatenate(
-            [obs[:, : self.robot.n_joints], distance[:, None], bearing[:, None]], axis=1
-        ).astype(np.float32)
-
-    def reset(self, *, seed=None, options=None):
-        obs, info = super().reset(seed=seed, options=options)
-        self._new_goals(np.ones(self.num_envs, dtype=bool))
-        return self._goal_observation(obs), info
-
-    def step(self, actions):
-        before = self._distance()
-        obs, _, terminated, truncated, info = super().step(actions)
-        after = self._distance()
-        gained = before - after
-        rewards = self.reward_fn.c1 * gained - self.reward_fn.c2 * (np.abs(gained) < 1e-9)
-        reached = after <= self.body_length
-        info = {**info, "reached": reached}
-        if self.fixed_goals is None:
-            self._new_goals(reached)
-        return self._goal_observation(obs), rewards, terminated, truncated, info
+from ..common.errors import UsageError
+from ..common.files import write_json
+from ..common.statistics import wilson_interval
+from ..common.tables import markdown_table, write_markdown
+from ..dqn.loop import algorithm1
+from ..envs.goal import GoalVectorEnv
+from ..run.checkpoint import Policy
+from ..run.config import CONFIG_DIR, env_kwargs
+from ..run.learner import build_agent
+from .cli import parse_key_values, run_command
+from .navigate import random_courses
 
 
 def train_goal_policy(robot: str, seeds: list[int], iterations: int):
     """The reliable config (and the robot's pair settings: t_interval) on GoalVectorEnv."""
-    from hydra import compose, initialize_config_dir
-    from omegaconf import OmegaConf
-
-    from .config import CONFIG_DIR, env_kwargs
-    from .dqn import make_agent
-    from .dqn.loop import algorithm1
-
     with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
         cfg = compose("train", overrides=["+variant=reliable", f"robot={robot}", "task=forward"])
     a = OmegaConf.to_object(cfg.agent)
@@ -96,7 +42,7 @@ def train_goal_policy(robot: str, seeds: list[int], iterations: int):
     a.epsilon_decay = 0.1 ** (1.0 / (0.95 * iterations))  # epsilon reaches its floor near the end
     kwargs = env_kwargs(cfg)
     env = GoalVectorEnv(len(seeds), None, goal_seed=seeds, **kwargs)
-    agent = make_agent(a, env, seeds)
+    agent = build_agent(a, env, seeds)
     algorithm1(agent, env, seeds)
     return agent, kwargs
 
@@ -111,8 +57,6 @@ def run_courses(agent, seed_index: int, kwargs: dict, waypoints: np.ndarray, max
     env.goal = waypoints[:, 0].copy()
     obs = env._goal_observation(np.concatenate([env.alpha, env.pose[:, 2:]], axis=1))
     done, steps, path = np.zeros(courses, bool), np.zeros(courses, int), np.zeros(courses)
-    from .evaluate import Policy
-
     policy = Policy(agent.q, kwargs, seed_index, agent.seeds[seed_index])  # the seed's greedy policy
     for _ in range(max_steps):
         if done.all():
@@ -137,7 +81,7 @@ def run_courses(agent, seed_index: int, kwargs: dict, waypoints: np.ndarray, max
     }
 
 
-USAGE = """usage: python -m snake_dqn.goal_nav robot=wheeled|swimmer out=DIR [seed=100] [seeds=8]
+USAGE = """usage: python -m snake_dqn.apps.goal_nav robot=wheeled|swimmer out=DIR [seed=100] [seeds=8]
                                    [iterations=40000] [courses=50] [max_steps=2000]
 
   Train DQN on the goal-conditioned task (seeds seed..seed+seeds-1 in lockstep) and run every seed's
@@ -147,31 +91,22 @@ KEYS = {"robot", "out", "seed", "seeds", "iterations", "courses", "max_steps"}
 
 
 def _positive_int(args: dict, key: str, default: int) -> int:
-    from .evaluate import EvaluationError
-
     value = args.get(key, default)
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise EvaluationError(f"{key}={value!r} is invalid: must be a positive integer")
+        raise UsageError(f"{key}={value!r} is invalid: must be a positive integer")
     return value
 
 
 def _study(argv: list[str]) -> dict:
-    from pathlib import Path
-
-    from .evaluate import EvaluationError, parse_key_values
-    from .io import write_json
-    from .navigate import _wilson, random_courses
-    from .report.tables import markdown_table, write_markdown
-
     args = parse_key_values(argv, KEYS, USAGE)
     robot = args.get("robot")
     if robot not in ("wheeled", "swimmer"):
-        raise EvaluationError(f"robot={robot!r} is invalid: 'wheeled' or 'swimmer'")
+        raise UsageError(f"robot={robot!r} is invalid: 'wheeled' or 'swimmer'")
     if "out" not in args:
-        raise EvaluationError("out is required (out=DIR)")
+        raise UsageError("out is required (out=DIR)")
     seed = args.get("seed", 100)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise EvaluationError(f"seed={seed!r} is invalid: must be a non-negative integer")
+        raise UsageError(f"seed={seed!r} is invalid: must be a non-negative integer")
     n, iterations = _positive_int(args, "seeds", 8), _positive_int(args, "iterations", 40000)
     courses, max_steps = _positive_int(args, "courses", 50), _positive_int(args, "max_steps", 2000)
     seeds = list(range(seed, seed + n))
@@ -182,7 +117,7 @@ def _study(argv: list[str]) -> dict:
     for k, s in enumerate(seeds):
         r = run_courses(agent, k, kwargs, waypoints, max_steps)
         ok = r["success"]
-        low, high = _wilson(int(ok.sum()), courses)
+        low, high = wilson_interval(int(ok.sum()), courses)
         times = r["time"][ok]
         ratio = r["path_over_course"][ok]
         entry = {
@@ -237,8 +172,6 @@ def _study(argv: list[str]) -> dict:
 
 
 def main(argv: list[str] | None = None) -> None:
-    from .evaluate import run_command
-
     run_command(argv, USAGE, _study)
 
 

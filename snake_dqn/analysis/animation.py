@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .io import atomic_write
+from ..common.files import atomic_write
 
 
 def animation_figure(robot, rollout: dict, seed_index: int, title: str, marks=None):

@@ -11,9 +11,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .envs import RewardConfig, action_grid
-from .geometry import loop_integral, signed_area
-from .robots import KinematicRobot, se2_compose
+from ..envs import RewardConfig, action_grid
+from ..robots import KinematicRobot, se2_compose
+from ..robots.geometry import loop_integral, signed_area
 
 #: Joint angles closer than this (rad) are the same lattice point / the same state of a rollout.
 SAME_SHAPE = 1e-7

@@ -2,8 +2,8 @@
 corresponding neural networks"): follow a course of waypoints by switching between the greedy
 policies of a forward, a rotate_left and a rotate_right run.
 
-    python -m snake_dqn.navigate run_dirs=[FORWARD,ROTATE_LEFT,ROTATE_RIGHT] waypoints=[[30,0],[30,30]]
-    python -m snake_dqn.navigate run_dirs=[FORWARD,ROTATE_LEFT,ROTATE_RIGHT] out=DIR [courses=50] [seed=0]
+    python -m snake_dqn.apps.navigate run_dirs=[FORWARD,ROTATE_LEFT,ROTATE_RIGHT] waypoints=[[30,0],[30,30]]
+    python -m snake_dqn.apps.navigate run_dirs=[FORWARD,ROTATE_LEFT,ROTATE_RIGHT] out=DIR [courses=50] [seed=0]
 
 The first form follows the given course and prints the result as JSON; the second measures `courses`
 random courses of 5 waypoints and writes DIR/navigate.md, courses.csv and navigate_courses.png.
@@ -41,10 +41,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .envs import SnakeEnv
-from .evaluate import EvaluationError, Policy, load_policy, parse_key_values, run_command
-from .io import atomic_write, write_csv, write_json
-from .robots import StepMemo, wrap_angle
+from ..common.errors import UsageError
+from ..common.files import atomic_write, write_csv, write_json
+from ..common.statistics import wilson_interval
+from ..envs import SnakeEnv
+from ..robots import StepMemo, wrap_angle
+from ..run.checkpoint import Policy, load_policy
+from .cli import parse_key_values, run_command
 
 PRIMITIVES = ("forward", "rotate_left", "rotate_right")
 #: the evaluation durations of §5.1 (conf/task/): 200 s translation, 400 s rotation
@@ -55,7 +58,7 @@ MAX_BUDGET = 20_000
 SHARED_KEYS = ("robot", "robot_kwargs", "t_interval", "a_max", "a_interval")
 
 
-class NavigationError(EvaluationError):
+class NavigationError(UsageError):
     """Bad navigation input: one line naming the key and the value."""
 
 
@@ -311,20 +314,10 @@ def random_courses(n_courses: int, body_length: float, seed: int = 0, n_waypoint
 # ------------------------------------------------------------------------------------- the study
 
 
-def _wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """95% Wilson score interval of a success rate."""
-    if n == 0:
-        return math.nan, math.nan
-    p = successes / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return centre - half, centre + half
-
-
 def summary(result: NavigationResult) -> dict:
     ok = result.success
     n, wins = len(ok), int(ok.sum())
-    low, high = _wilson(wins, n)
+    low, high = wilson_interval(wins, n)
     ratio = result.path_length[ok] / result.course_length[ok]
 
     def quartiles(values):
@@ -409,7 +402,7 @@ def navigation_study(
             "",
             f"{courses} random courses of 5 waypoints (legs of 2-4 body lengths, body length "
             f"{primitives.body_length:g}; course seed {seed}), every course from the evaluation start; "
-            f"primitive seeds {seeds}. Rule: snake_dqn/navigate.py.",
+            f"primitive seeds {seeds}. Rule: snake_dqn/apps/navigate.py.",
             "",
             "| courses | success rate [95% CI] | waypoints reached (mean) "
             "| time of a successful course, s (median [IQR]) "
@@ -436,7 +429,7 @@ def navigation_study(
 def write_course_animation(path: Path, primitives: Primitives, result: NavigationResult, k: int, title: str):
     """An animation of course k like the evaluation's (the links, the trail), its waypoints marked;
     at most 240 frames (every n-th action for a longer course)."""
-    from .animation import write_rollout_animation
+    from ..analysis.animation import write_rollout_animation
 
     n = int(result.steps[k]) + 1
     every = max(1, math.ceil(n / 240))
@@ -454,7 +447,7 @@ def write_course_animation(path: Path, primitives: Primitives, result: Navigatio
 
 # ------------------------------------------------------------------------------------------ CLI
 
-USAGE = """usage: python -m snake_dqn.navigate run_dirs=[FORWARD,ROTATE_LEFT,ROTATE_RIGHT]
+USAGE = """usage: python -m snake_dqn.apps.navigate run_dirs=[FORWARD,ROTATE_LEFT,ROTATE_RIGHT]
                                    [waypoints=[[x,y],...]] [out=DIR] [courses=50] [seed=0]
 
   run_dirs   three training runs: a forward, a rotate_left and a rotate_right one (same robot)

@@ -1,6 +1,6 @@
 """How far the MuJoCo robots depart from the kinematic ones, per gait cycle.
 
-    python -m snake_dqn.physics.validation [out=results/physics]
+    python -m snake_dqn.apps.physics_validation [out=results/physics]
 
 The gait: a square loop of the four single-joint actions from the start shape, run for `cycles`
 cycles in both models from the same pose. Swimmer: each joint swings through its whole range in one
@@ -20,10 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..physics.model import PhysicsParams, WheeledPhysicsParams
+from ..physics.sim import simulator_for
 from ..robots import Swimmer, WheeledSnake
 from ..robots.base import KinematicRobot
-from .model import PhysicsParams, WheeledPhysicsParams
-from .sim import simulator_for
 
 #: the square loop of single-joint actions (joint velocities in units of a_max)
 SQUARE = ((-1, 0), (0, -1), (1, 0), (0, 1))
@@ -121,7 +121,7 @@ def one_step_departure(
     commanded joint state. Mean |dx error| / mean |dx| of the accepted steps whose commanded joint
     path stays `near` radians or more from the singular lines, and of those that come closer."""
     from ..envs import SnakeVectorEnv
-    from .env import MujocoVectorEnv
+    from ..physics.env import MujocoVectorEnv
 
     kwargs = {"robot": "wheeled", "task": "forward", "t_interval": t_interval}
     sim = MujocoVectorEnv(copies, max_episode_steps=None, physics=params, **kwargs)
@@ -161,7 +161,7 @@ def wheeled_validation_table(
     return rows
 
 
-USAGE = """python -m snake_dqn.physics.validation [out=results/physics] [cycles=2]
+USAGE = """python -m snake_dqn.apps.physics_validation [out=results/physics] [cycles=2]
 The MuJoCo robots' departure from the kinematic ones per gait cycle, one physical parameter at a
 time: writes validation.md, .csv and .json under out."""
 
@@ -177,14 +177,15 @@ HEADER = [
 
 
 def _run(argv: list[str]) -> dict:
-    from ..evaluate import EvaluationError, parse_key_values
-    from ..io import write_csv, write_json
-    from ..report.tables import markdown_table, write_markdown
+    from ..common.errors import UsageError
+    from ..common.files import write_csv, write_json
+    from ..common.tables import markdown_table, write_markdown
+    from .cli import parse_key_values
 
     args = parse_key_values(argv, {"out", "cycles"}, USAGE)
     cycles = args.get("cycles", 2)
     if isinstance(cycles, bool) or not isinstance(cycles, int) or cycles < 1:
-        raise EvaluationError(f"cycles={cycles!r} is invalid: must be a positive integer")
+        raise UsageError(f"cycles={cycles!r} is invalid: must be a positive integer")
     out = Path(args.get("out", "results/physics"))
     rows = [{"robot": "swimmer", **r} for r in validation_table(cycles)]
     rows += [{"robot": "wheeled", **r} for r in wheeled_validation_table(cycles)]
@@ -197,13 +198,13 @@ def _run(argv: list[str]) -> dict:
     write_csv(out / "validation.csv", HEADER, table)
     write_json(out / "validation.json", rows)
     text = ["# The MuJoCo robots against the kinematic models", "", __doc__.split("\n\n", 2)[2].strip(), ""]
-    text += [f"`python -m snake_dqn.physics.validation cycles={cycles}`", "", markdown_table(HEADER, table)]
+    text += [f"`python -m snake_dqn.apps.physics_validation cycles={cycles}`", "", markdown_table(HEADER, table)]
     write_markdown(out / "validation.md", text)
     return {"out": str(out), "rows": len(rows)}
 
 
 def main(argv: list[str] | None = None) -> None:
-    from ..evaluate import run_command
+    from .cli import run_command
 
     run_command(argv, USAGE, _run)
 

@@ -1,5 +1,5 @@
 """The reports' shared output helpers: markdown tables and files, CSV of dict rows. Every file is
-written to a temporary name and renamed (snake_dqn.io), so no report is left half-written."""
+written to a temporary name and renamed (snake_dqn.common.files), so no report is left half-written."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import io
 import math
 from pathlib import Path
 
-from ..io import atomic_write
+from .files import atomic_write
 
 
 def fmt(value, digits: int = 3) -> str:

@@ -1,6 +1,6 @@
 """Transfer to the physical stand-in: learned gaits on the kinematic robots and in MuJoCo.
 
-    python -m snake_dqn.physics.transfer kinematic=results/physics/kinematic mujoco=results/physics/mujoco \
+    python -m snake_dqn.apps.transfer kinematic=results/physics/kinematic mujoco=results/physics/mujoco \
         out=results/physics
 
 Per task, as fractions of the kinematic optimum (the optimal policy of the paper's task, same
@@ -16,9 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..report.statistics import bootstrap_iqm, iqm
-from ..report.study import SUCCESS, TASK_ORDER
-from ..report.tables import fmt_fixed, markdown_table, write_markdown
+from ..common.statistics import SUCCESS, TASK_ORDER, bootstrap_iqm, iqm
+from ..common.tables import fmt_fixed, markdown_table, write_markdown
 
 HEADER = [
     "robot",
@@ -59,7 +58,7 @@ def _cell(values: list[float], rng) -> str:
 
 
 def transfer_table(kinematic: Path, mujoco: Path | None) -> list[list]:
-    from ..evaluate import evaluate_run
+    from ..run.evaluation import evaluate_run
 
     rng = np.random.default_rng(0)
     trained_mujoco = _jobs(mujoco) if mujoco is not None and Path(mujoco).is_dir() else {}
@@ -74,17 +73,18 @@ def transfer_table(kinematic: Path, mujoco: Path | None) -> list[list]:
     return rows
 
 
-USAGE = """python -m snake_dqn.physics.transfer kinematic=DIR [mujoco=DIR] [out=results/physics]
+USAGE = """python -m snake_dqn.apps.transfer kinematic=DIR [mujoco=DIR] [out=results/physics]
 Kinematic-trained runs (jobs under kinematic=) evaluated unchanged in MuJoCo, beside runs
 trained in MuJoCo (jobs under mujoco=): writes transfer.md under out."""
 
 
 def _run(argv: list[str]) -> dict:
-    from ..evaluate import EvaluationError, parse_key_values
+    from ..common.errors import UsageError
+    from .cli import parse_key_values
 
     args = parse_key_values(argv, {"kinematic", "mujoco", "out"}, USAGE)
     if "kinematic" not in args or not Path(str(args["kinematic"])).is_dir():
-        raise EvaluationError(f"kinematic={args.get('kinematic')!r} is not a directory of runs")
+        raise UsageError(f"kinematic={args.get('kinematic')!r} is not a directory of runs")
     out = Path(args.get("out", "results/physics"))
     mujoco = Path(str(args["mujoco"])) if "mujoco" in args else None
     rows = transfer_table(Path(str(args["kinematic"])), mujoco)
@@ -108,7 +108,7 @@ def _run(argv: list[str]) -> dict:
 
 
 def main(argv: list[str] | None = None) -> None:
-    from ..evaluate import run_command
+    from .cli import run_command
 
     run_command(argv, USAGE, _run)
 

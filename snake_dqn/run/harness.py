@@ -15,6 +15,9 @@ from omegaconf import OmegaConf
 from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
+from ..analysis.oracle import Yardstick
+from ..common.files import atomic_write, write_json
+from .checkpoint import CHECKPOINT, seed_dirs
 from .config import ConfigError, backend_kwargs, env_kwargs
 from .evaluation import (
     displacement,
@@ -23,10 +26,7 @@ from .evaluation import (
     write_learning_curve,
     write_rollout_csv,
 )
-from .io import atomic_write, write_json
-from .oracle import Yardstick
-
-CHECKPOINT = "checkpoint.pt"
+from .resume import check_resume
 
 
 def peak_memory_mb() -> float:
@@ -53,11 +53,6 @@ log = logging.getLogger(
 
 class TrainingDiverged(ConfigError):
     """The values exploded: a setting (most often agent.lr) cannot train."""
-
-
-def seed_dirs(run_dir: Path, seeds: list[int]) -> list[Path]:
-    """Each seed's output folder: the run directory itself for one seed, else run_dir/seed_<s>."""
-    return [run_dir] if len(seeds) == 1 else [run_dir / f"seed_{s}" for s in seeds]
 
 
 def _hydra_overrides() -> list[str] | None:
@@ -99,8 +94,6 @@ class Harness:
         if self.cfg.resume:
             if not path.exists():
                 raise ConfigError(f"resume=true but there is no {path}")
-            from .resume import check_resume
-
             saved = torch.load(path, weights_only=False)
             check_resume(self.cfg, path, saved["progress"]["iteration"], saved["config"])
             self.overrides = saved.get("overrides")

@@ -15,8 +15,8 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
-from .envs import TASKS
-from .envs.snake_env import ROBOTS
+from ..envs import TASKS
+from ..envs.snake_env import ROBOTS
 
 
 class ConfigError(ValueError):
@@ -37,7 +37,7 @@ class RobotConfig:
     #: timestep, servo_kp, servo_kv, torque_limit; the wheeled snake's WheeledPhysicsParams adds
     #: wheel_radius, wheel_mass, wheel_track, friction)
     physics: dict[str, Any] = field(default_factory=dict)
-    #: the robot perturbed during training (snake_dqn.perturb.Perturbation's fields: velocity_scale,
+    #: the robot perturbed during training (snake_dqn.envs.perturb.Perturbation's fields: velocity_scale,
     #: velocity_noise, latency, angle_quantum, pose_noise, drag_ratio_error, link_length_error);
     #: evaluations stay on the exact robot
     perturbation: dict[str, Any] = field(default_factory=dict)
@@ -95,7 +95,7 @@ class AgentConfig:
     epsilon_schedule: str = "exponential"
     epsilon_linear_iterations: int = 2500  #: length of the linear schedule
     reward_scale: float = 1.0  #: stored rewards are multiplied by this (the env's rewards are not)
-    #: augment each stored transition by these maps of snake_dqn/symmetry.py: time_reversal, mirror
+    #: augment each stored transition by these maps of snake_dqn/envs/symmetry.py: time_reversal, mirror
     symmetry: list[str] = field(default_factory=list)
     #: "random": each episode from joint angles uniform over the box (Algorithm 1's random s_1);
     #: "fixed": from the start shape and theta 0, as the released code
@@ -135,7 +135,7 @@ class TrainConfig:
 
 
 #: conf/ at the top of the repository, as an absolute path (Hydra apps and scripts find it anywhere).
-CONFIG_DIR = str(Path(__file__).resolve().parents[1] / "conf")
+CONFIG_DIR = str(Path(__file__).resolve().parents[2] / "conf")
 
 
 def field_docs() -> dict[str, str]:
@@ -246,7 +246,7 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
         first = unknown[0]
         raise ConfigError(
             f"{first}={OmegaConf.select(cfg, first)!r} is not a setting of this package (unknown keys: "
-            f"{unknown}); see `python -m snake_dqn.train --help` or snake_dqn/config.py. The training "
+            f"{unknown}); see `python -m snake_dqn.train --help` or snake_dqn/run/config.py. The training "
             "budget is agent.episodes x agent.iterations_per_episode."
         )
     for key in ("robot.name", "robot.t_interval", "robot.link_length", "task.name", "task.eval_duration"):
@@ -402,7 +402,7 @@ def _validate_with_env(cfg) -> None:
     that each symmetry map holds for the robot."""
     r, a = cfg.robot, cfg.agent
     try:  # the environment checks its own arguments (action grid, robot parameters, ...)
-        from .envs import SnakeEnv
+        from ..envs import SnakeEnv
 
         env = SnakeEnv(**env_kwargs(cfg))
     except (TypeError, ValueError) as error:
@@ -410,7 +410,7 @@ def _validate_with_env(cfg) -> None:
     _validate_backend(r)
     _validate_perturbation(r)
     _validate_network(a, env)
-    from .symmetry import check_symmetry
+    from ..envs.symmetry import check_symmetry
 
     for name in a.symmetry:
         why = check_symmetry(env, name)
@@ -426,7 +426,7 @@ def _validate_network(a, env) -> None:
     """A network of your own is built once for one seed and run on a probe batch."""
     if a.engine != "torch" or not a.network:
         return
-    from .dqn.torch_engine import NetworkError, build_q
+    from ..dqn.torch_engine import NetworkError, build_q
 
     try:  # the input scale does not change a shape: the probe runs unscaled
         build_q(a, env.observation_space.shape[0], env.action_values, [0], None)
@@ -440,7 +440,7 @@ def _validate_backend(r) -> None:
     )
     if r.backend == "kinematic":
         return
-    from .physics.model import physics_params_class
+    from ..physics.model import physics_params_class
 
     params = physics_params_class(r.name)
     physics = _plain(r.physics)
@@ -458,7 +458,7 @@ def _validate_backend(r) -> None:
 
 
 def _validate_perturbation(r) -> None:
-    from .perturb import check_ranges, make_perturbation, perturbed_kwargs
+    from ..envs.perturb import check_ranges, make_perturbation, perturbed_kwargs
 
     try:
         perturbation = make_perturbation(_plain(r.perturbation))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .robots.base import KinematicRobot
+from .base import KinematicRobot
 
 _GAUSS_NODES = 32
 

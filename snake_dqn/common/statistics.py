@@ -10,6 +10,13 @@ import numpy as np
 from scipy import stats
 
 BOOTSTRAP = 2000  #: bootstrap resamples
+#: the eight robot x task cells of the paper, in its order
+TASK_ORDER = [
+    (robot, task)
+    for robot in ("wheeled", "swimmer")
+    for task in ("forward", "backward", "rotate_left", "rotate_right")
+]
+SUCCESS = 0.9  #: a seed succeeds when it reaches this fraction of the optimal policy's displacement
 
 
 def mean_ci(values) -> tuple[float, float]:
@@ -38,3 +45,13 @@ def bootstrap_iqm(groups: list[np.ndarray], rng: np.random.Generator, n: int = B
     draws = stats.trim_mean(pooled, 0.25, axis=1)
     low, high = np.percentile(draws, [2.5, 97.5])
     return float(low), float(high)
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95% Wilson score interval of a success rate."""
+    if n == 0:
+        return math.nan, math.nan
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return centre - half, centre + half

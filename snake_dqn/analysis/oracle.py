@@ -8,7 +8,7 @@ with theta continuous. On a periodic grid of theta values (linear interpolation 
 the discounted problem is a finite MDP, solved here exactly by policy iteration: the best that any
 learner with this reward and gamma can do, up to the grid's interpolation error.
 
-    from snake_dqn.oracle import optimal_q
+    from snake_dqn.analysis.oracle import optimal_q
     oracle = optimal_q(env_kwargs, gamma=0.99)     # env_kwargs as SnakeEnv takes them
     oracle.v_at(oracle.start_index, 0.0)           # V* of the evaluation start
     rollout = optimal_rollout(env_kwargs, 200.0)   # greedy_rollout's semantics, optimal actions
@@ -24,7 +24,8 @@ import numpy as np
 from scipy import sparse
 from scipy.sparse.linalg import spsolve
 
-from .envs import RewardConfig, SnakeEnv, SnakeVectorEnv
+from ..envs import RewardConfig, SnakeEnv, SnakeVectorEnv
+from ..envs.rollout import rollout
 from .gaits import lattice
 
 #: theta grid points of the default solve: the interpolation error of V* is far below 1e-3 of it.
@@ -174,15 +175,13 @@ def optimal_rollout(env_kwargs: dict, duration: float, gamma: float = 0.99) -> d
 
 @lru_cache(maxsize=64)
 def _optimal_rollout(key: str, duration: float, gamma: float) -> dict[str, np.ndarray]:
-    from .evaluation import rollout
-
     env_kwargs = json.loads(key)
     oracle = optimal_q(env_kwargs, gamma)
 
     def policy(obs: np.ndarray, env: SnakeVectorEnv) -> np.ndarray:
         return np.array([oracle.act(env.alpha[k], env.pose[k, 2]) for k in range(env.num_envs)])
 
-    return rollout(policy, 1, env_kwargs, duration)
+    return rollout(policy, SnakeVectorEnv(1, max_episode_steps=None, **env_kwargs), duration)
 
 
 def discounted_return(rewards: np.ndarray, gamma: float) -> float:

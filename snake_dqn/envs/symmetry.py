@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .envs import SnakeEnv, sample_alpha
+from . import SnakeEnv, sample_alpha
 
 SYMMETRIES = ("time_reversal", "mirror")
 

@@ -1,53 +1,41 @@
-"""Greedy rollouts of a trained Q-network from the documented start state, and their outputs."""
+"""Greedy rollouts of a trained Q-network from the documented start state, and their outputs;
+`evaluate_run`, what `python -m snake_dqn.evaluate` does with a saved run."""
 
 from __future__ import annotations
 
 import csv
+import math
 from pathlib import Path
 
 import numpy as np
+from omegaconf import OmegaConf
 
-from .dqn import FastQ, QNetwork
-from .dqn.network import greedy_actions, q_function  # noqa: F401  (greedy_actions: public here too)
-from .envs import make_backend_env
-from .io import atomic_write
+from ..analysis.oracle import Yardstick
+from ..common.errors import UsageError
+from ..common.files import atomic_write, write_json
+from ..dqn import FastQ, QNetwork
+from ..dqn.network import greedy_actions, q_function  # noqa: F401  (greedy_actions: public here too)
+from ..envs import SnakeEnv
+from ..envs.perturb import PerturbedVectorEnv, perturbed_kwargs
+from ..envs.rollout import rollout
+from .backends import make_backend_env
+from .checkpoint import load_checkpoint, load_network, seed_dirs, trained_with_mask
+from .config import backend_kwargs
 
 
-def rollout(
+def policy_rollout(
     policy, n_seeds: int, env_kwargs: dict, duration: float, backend: dict | None = None, perturbation=None
 ) -> dict[str, np.ndarray]:
-    """Roll `policy(obs, env) -> actions (K,)` out for `duration` seconds in K copies of the env from the
-    robot's `start_shape()` (wheeled (-pi/4, pi/4), swimmer all joints 0, as the released code) and
-    theta = 0.
+    """`snake_dqn.envs.rollout.rollout` of `policy` in K copies of the env of `env_kwargs`.
 
     `backend`: make_backend_env's backend and physics (None: the exact kinematic step);
-    `perturbation`: a snake_dqn.perturb.Perturbation of the robot the policy runs on (None: exact).
-    Returns arrays with a leading seed axis: t (n+1,), x, y, theta (unwrapped), alpha (K, n+1, n_joints),
-    action (K, n+1; -1 at t = 0), rejected (K, n+1) and reward (K, n+1; 0 at t = 0)."""
+    `perturbation`: a snake_dqn.envs.perturb.Perturbation of the robot the policy runs on (None: exact)."""
     if perturbation is not None and not perturbation.exact:
-        from .perturb import PerturbedVectorEnv, perturbed_kwargs
-
         base = make_backend_env(n_seeds, **(backend or {}), **perturbed_kwargs(env_kwargs, perturbation))
         env = PerturbedVectorEnv(base, perturbation, seed=0)
     else:
         env = make_backend_env(n_seeds, **(backend or {}), **env_kwargs)
-    n_steps = max(1, int(round(duration / env.t_interval)))
-    obs, info = env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.0})
-    record = {key: [info[key]] for key in ("x", "y", "theta_unwrapped", "rejected")}
-    record["alpha"], record["action"] = [env.alpha.copy()], [np.full(n_seeds, -1)]
-    record["reward"] = [np.zeros(n_seeds)]
-    for _ in range(n_steps):
-        actions = policy(obs, env)
-        obs, reward, _, _, info = env.step(actions)
-        for key in ("x", "y", "theta_unwrapped", "rejected"):
-            record[key].append(info[key])
-        record["alpha"].append(env.alpha.copy())
-        record["action"].append(actions)
-        record["reward"].append(reward)
-    out = {key: np.stack(values, axis=1) for key, values in record.items()}
-    out["theta"] = out.pop("theta_unwrapped")
-    out["t"] = np.arange(n_steps + 1) * env.t_interval
-    return out
+    return rollout(policy, env, duration)
 
 
 def greedy_rollout(
@@ -66,7 +54,7 @@ def greedy_rollout(
     def policy(obs, env):
         return greedy_actions(network, obs, env.action_masks() if masked else None)
 
-    return rollout(policy, k, env_kwargs, duration, backend, perturbation)
+    return policy_rollout(policy, k, env_kwargs, duration, backend, perturbation)
 
 
 def displacement(rollout: dict, seed_index: int) -> dict[str, float]:
@@ -159,3 +147,67 @@ def write_learning_curve(path: Path, history: list[dict], title: str) -> None:
     fig.tight_layout()
     atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=120))
     plt.close(fig)
+
+
+def _backend(cfg, backend: str | None) -> tuple[dict, str]:
+    """The rollout's backend arguments, and the suffix of its output folder ('' for the run's own)."""
+    own = (
+        backend_kwargs(cfg)
+        if OmegaConf.select(cfg, "robot.backend")
+        else {"backend": "kinematic", "physics": {}}
+    )
+    if backend is None or backend == own["backend"]:
+        return own, ""
+    if backend not in ("kinematic", "mujoco"):
+        raise UsageError(f"backend={backend!r} is invalid: one of ['kinematic', 'mujoco']")
+    return {"backend": backend, "physics": {}}, f"_{backend}"
+
+
+def evaluate_run(
+    run_dir: str | Path,
+    duration: float | None = None,
+    gait_figure: bool = True,
+    video: bool = False,
+    backend: str | None = None,
+) -> list[dict]:
+    run_dir = Path(run_dir)
+    if duration is not None:
+        try:
+            duration = float(duration)
+        except (TypeError, ValueError):
+            raise UsageError(f"duration={duration!r} is invalid: must be a positive number") from None
+        if not math.isfinite(duration) or duration <= 0:
+            raise UsageError(f"duration={duration!r} is invalid: must be a positive number")
+    checkpoint = load_checkpoint(run_dir)
+    cfg = OmegaConf.create(checkpoint["config"])
+    duration = float(cfg.task.eval_duration if duration is None else duration)
+    backend_args, suffix = _backend(cfg, backend)
+    network, kwargs = load_network(checkpoint)
+    rollout = greedy_rollout(network, kwargs, duration, trained_with_mask(cfg), backend_args)
+    stick = Yardstick(kwargs, float(cfg.agent.gamma), duration)
+    seeds = checkpoint["seeds"]
+    results = []
+    for k, (seed, directory) in enumerate(zip(seeds, seed_dirs(run_dir, seeds))):
+        out = directory / f"eval_{duration:g}s{suffix}"
+        result = {
+            "robot": cfg.robot.name,
+            "task": cfg.task.name,
+            "seed": seed,
+            "iteration": checkpoint["progress"]["iteration"],
+            "backend": backend_args["backend"],
+            **displacement(rollout, k),
+            "fraction_of_optimal": stick.fraction(stick.progress(rollout, k)),
+        }
+        write_json(out / "metrics.json", result)
+        write_rollout_csv(out / "rollout.csv", rollout, k, SnakeEnv(**kwargs).action_values)
+        if gait_figure:
+            write_gait_figure(out / "gait.png", rollout, k, f"{cfg.robot.name} {cfg.task.name}, seed {seed}")
+        if video:
+            from ..analysis.animation import write_rollout_animation
+
+            robot = SnakeEnv(**kwargs).robot
+            title = f"{cfg.robot.name} {cfg.task.name}, seed {seed}, greedy rollout"
+            write_rollout_animation(out / "rollout.gif", robot, rollout, k, title)
+        result["outputs"] = str(out)  # where it wrote (not a field of its metrics.json)
+        results.append(result)
+    return results

@@ -1,0 +1,42 @@
+"""What every key=value command shares: parsing its arguments and running it, a bad input being one
+line on stderr and exit status 1."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+
+from omegaconf import OmegaConf
+
+from ..common.errors import UsageError
+
+
+def parse_key_values(argv: list[str], keys: set[str], usage: str) -> dict:
+    """Command-line key=value arguments as a plain dict; an UsageError naming the first one that
+    is not key=value or not one of `keys`."""
+    malformed = [a for a in argv if "=" not in a]
+    if malformed:
+        raise UsageError(f"{malformed[0]!r} is not key=value ({usage.splitlines()[0]})")
+    args = OmegaConf.to_container(OmegaConf.from_dotlist(argv))
+    unknown = sorted(set(args) - keys)
+    if unknown:
+        raise UsageError(f"{unknown[0]}={args[unknown[0]]!r} is not a key (keys: {sorted(keys)})")
+    return args
+
+
+def run_command(argv: list[str] | None, usage: str, body) -> None:
+    """A key=value command: --help prints `usage`; `body(argv)`'s result is printed as JSON; an
+    UsageError is one line on stderr and exit status 1 (its traceback with HYDRA_FULL_ERROR=1)."""
+    argv = sys.argv[1:] if argv is None else argv
+    if any(a in ("-h", "--help", "help") for a in argv):
+        print(usage)
+        return
+    try:
+        result = body(argv)
+    except UsageError as error:
+        if os.environ.get("HYDRA_FULL_ERROR") == "1":
+            raise
+        print(f"error: {error}", file=sys.stderr)
+        raise SystemExit(1) from None
+    print(json.dumps(result))

@@ -1,0 +1,133 @@
+"""Deep Q-learning for snake robots: Algorithm 1 of the paper (snake_dqn.run.train) as a Hydra app.
+
+    python -m snake_dqn.train robot=swimmer task=forward seed=0
+    python -m snake_dqn.train robot=wheeled task=rotate_left seeds=[0,1,2]   # three seeds in lockstep
+    python -m snake_dqn.train hydra.run.dir=outputs/my-run resume=true      # continue from checkpoint.pt
+
+The command line is checked before Hydra runs (snake_dqn.run.preflight); a job that fails in
+training keeps its folder with error.txt, and the command exits non-zero.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import hydra
+import numpy as np
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
+from omegaconf import DictConfig, OmegaConf
+
+from ..common.files import atomic_write
+from ..run.config import CONFIG_DIR, ConfigError, register_configs
+from ..run.preflight import CommandLineError, check
+from ..run.resume import config_to_resume
+from ..run.train import train
+
+register_configs()
+
+
+log = logging.getLogger("snake_dqn.train")
+
+#: When this process started using the package: a run directory made after it is this run's own.
+_STARTED = time.time()
+
+
+def _after_config_error(run_dir: Path, error: ConfigError, multirun: bool, resume: bool) -> None:
+    """A job of a sweep keeps its directory with error.txt, so the sweep's report can say which job
+    failed and why. A single run removes the directory Hydra made for it, but only when this run made
+    it (new since the process started, nothing in it but Hydra's own files) and it is not a resume:
+    a directory the run did not create is never deleted."""
+    if multirun:
+        atomic_write(run_dir / "error.txt", lambda tmp: tmp.write_text(f"{error}\n"))
+        return
+    if resume or not run_dir.exists() or run_dir.stat().st_mtime < _STARTED - 1.0:
+        return
+    if all(p.name == ".hydra" or p.suffix == ".log" for p in run_dir.iterdir()):
+        shutil.rmtree(run_dir)
+
+
+def _resume_config(run_dir: Path, overrides: list[str]) -> DictConfig:
+    """On resume the configuration is the checkpoint's, with only the command line's own overrides on
+    top (train() then refuses any that change what was trained); Hydra's files in .hydra/ are put
+    back to the run's (Hydra rewrote them for this command)."""
+    cfg, saved = config_to_resume(run_dir, overrides)
+    hydra_dir = run_dir / ".hydra"
+    if hydra_dir.is_dir():
+        atomic_write(hydra_dir / "config.yaml", lambda tmp: tmp.write_text(OmegaConf.to_yaml(cfg)))
+        saved_overrides = saved.overrides
+        if saved_overrides is not None:
+            text = OmegaConf.to_yaml(
+                OmegaConf.create(saved_overrides + [o for o in overrides if o not in saved_overrides])
+            )
+            atomic_write(hydra_dir / "overrides.yaml", lambda tmp: tmp.write_text(text))
+    return cfg
+
+
+@hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="train")
+def hydra_app(cfg: DictConfig) -> None:
+    """One job: a single run, or one job of a sweep (what Hydra's launchers call)."""
+    hydra_cfg = HydraConfig.get()
+    run_dir = Path(hydra_cfg.runtime.output_dir)
+    multirun = hydra_cfg.mode == RunMode.MULTIRUN
+    if multirun:  # a sweep's console gets one line per finished job; each job's train.log gets it all
+        for handler in logging.getLogger().handlers:
+            if not isinstance(handler, logging.FileHandler):
+                handler.addFilter(lambda record: record.name != "snake_dqn.harness")
+    try:
+        if cfg.resume:
+            cfg = _resume_config(run_dir, list(hydra_cfg.overrides.task))
+        metrics = train(cfg, run_dir)  # validates before it writes anything
+    except ConfigError as error:
+        _after_config_error(run_dir, error, multirun, bool(cfg.get("resume")))
+        if os.environ.get("HYDRA_FULL_ERROR") == "1":
+            raise
+        if multirun:  # one line on the console; the sweep goes on, and main() exits non-zero
+            log.error("job failed: %s (%s)", error, run_dir / "error.txt")
+            return
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(1)
+    summary = [
+        {key: m[key] for key in ("robot", "task", "seed", "wall_seconds")} | m["eval"] for m in metrics
+    ]
+    fractions = np.array([m["eval"]["fraction_of_optimal"] for m in metrics])
+    line = (
+        f"{cfg.robot.name} {cfg.task.name}: {len(metrics)} seed(s), fraction of the optimal policy "
+        f"median {np.median(fractions):.3f}, {int((fractions >= 0.9).sum())}/{len(fractions)} seeds >= 0.9, "
+        f"{metrics[0]['wall_seconds']:.0f} s; outputs in {run_dir}"
+    )
+    log.info(line)  # in a sweep: the one progress line per finished job on the console
+    if not multirun:
+        print(json.dumps(summary if len(summary) > 1 else summary[0]))
+
+
+def main() -> None:
+    """`python -m snake_dqn.train ARGS` (and `snake-dqn-train`): the command line is checked first
+    (snake_dqn.run.preflight: every job composed and validated, its folder its own), so a bad input gets
+    one line and leaves nothing behind; then Hydra runs it."""
+    try:
+        job_dirs, pins = check(sys.argv[1:])
+    except CommandLineError as error:
+        if os.environ.get("HYDRA_FULL_ERROR") == "1":
+            raise
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(1)
+    sys.argv += pins  # a folder named by the clock is the one the check looked at
+    hydra_app()
+    failed = [d for d in job_dirs if (d / "error.txt").is_file()]
+    if failed:
+        print(
+            f"error: {len(failed)} of {len(job_dirs)} jobs failed, see {failed[0] / 'error.txt'}",
+            file=sys.stderr,
+        )
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()

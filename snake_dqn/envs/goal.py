@@ -1,0 +1,76 @@
+"""The goal-conditioned task: reach goals drawn one after another (snake_dqn.apps.goal_nav trains DQN
+on it and runs it on navigation's courses).
+
+The observation is the joint angles and the goal seen from the robot: its distance (in body
+lengths) and its bearing from the reference frame's heading; the reward is c1 times the distance
+gained toward the goal in the step (Eq. 8's weight on progress), minus c2 when the robot did not move
+(Eq. 8's P0). Within one body length of the goal a new one is drawn, a leg of 2-4 body lengths in a
+random direction, so one episode is a course without end.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import spaces
+
+from ..robots.base import wrap_angle
+from .vector_env import SnakeVectorEnv
+
+#: the goal's distance is observed in body lengths, clipped here (legs are at most 4)
+MAX_DISTANCE = 8.0
+
+
+class GoalVectorEnv(SnakeVectorEnv):
+    """SnakeVectorEnv whose task is reaching goals: observation (alpha, distance, bearing)."""
+
+    def __init__(self, num_envs: int, max_episode_steps=None, goal_seed: int | list[int] = 0, **env_kwargs):
+        super().__init__(num_envs, max_episode_steps, **env_kwargs)
+        self.body_length = self.robot.n_links * self.robot.link_length
+        seeds = (
+            [goal_seed + k for k in range(self.num_envs)] if isinstance(goal_seed, int) else list(goal_seed)
+        )
+        self.goal_rngs = [np.random.default_rng([int(s), 0x60A1]) for s in seeds]
+        self.goal = np.zeros((self.num_envs, 2))
+        limits = self.robot.joint_limits
+        low = np.concatenate([limits[:, 0], [0.0, -np.pi]]).astype(np.float32)
+        high = np.concatenate([limits[:, 1], [MAX_DISTANCE, np.pi]]).astype(np.float32)
+        self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
+        #: input scaling of the Q-network (agent.scale_inputs): every observation to [-1, 1]
+        self.observation_scale = np.concatenate(
+            [1.0 / np.abs(limits).max(axis=1), [1.0 / MAX_DISTANCE, 1.0 / np.pi]]
+        )
+        self.fixed_goals = None  # (K, 2) set by the courses: the goal the robot is sent to
+
+    def _new_goals(self, which: np.ndarray) -> None:
+        for k in np.flatnonzero(which):
+            length = self.goal_rngs[k].uniform(2.0, 4.0) * self.body_length
+            angle = self.goal_rngs[k].uniform(-np.pi, np.pi)
+            self.goal[k] = self.pose[k, :2] + length * np.array([np.cos(angle), np.sin(angle)])
+
+    def _distance(self) -> np.ndarray:
+        return np.linalg.norm(self.goal - self.pose[:, :2], axis=1)
+
+    def _goal_observation(self, obs: np.ndarray) -> np.ndarray:
+        delta = self.goal - self.pose[:, :2]
+        distance = np.minimum(np.linalg.norm(delta, axis=1) / self.body_length, MAX_DISTANCE)
+        bearing = wrap_angle(np.arctan2(delta[:, 1], delta[:, 0]) - self.pose[:, 2])
+        return np.concatenate(
+            [obs[:, : self.robot.n_joints], distance[:, None], bearing[:, None]], axis=1
+        ).astype(np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        obs, info = super().reset(seed=seed, options=options)
+        self._new_goals(np.ones(self.num_envs, dtype=bool))
+        return self._goal_observation(obs), info
+
+    def step(self, actions):
+        before = self._distance()
+        obs, _, terminated, truncated, info = super().step(actions)
+        after = self._distance()
+        gained = before - after
+        rewards = self.reward_fn.c1 * gained - self.reward_fn.c2 * (np.abs(gained) < 1e-9)
+        reached = after <= self.body_length
+        info = {**info, "reached": reached}
+        if self.fixed_goals is None:
+            self._new_goals(reached)
+        return self._goal_observation(obs), rewards, terminated, truncated, info

@@ -1,0 +1,116 @@
+"""A saved run read back: its checkpoint, its trained Q-network and the greedy policy of one seed.
+
+From Python, `snake_dqn.load_policy(run_dir)` gives the trained greedy policy as a callable.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import OmegaConf
+
+from ..common.errors import UsageError
+from ..dqn import QNetwork
+from ..dqn.agent import input_scale
+from ..dqn.network import q_function
+from ..dqn.torch_engine import build_q
+from ..envs import SnakeEnv
+from .backends import make_backend_env
+from .config import env_kwargs
+
+CHECKPOINT = "checkpoint.pt"  #: the file a run saves itself in, in its folder
+
+
+def seed_dirs(run_dir: Path, seeds: list[int]) -> list[Path]:
+    """Each seed's output folder: the run directory itself for one seed, else run_dir/seed_<s>."""
+    return [run_dir] if len(seeds) == 1 else [run_dir / f"seed_{s}" for s in seeds]
+
+
+def load_checkpoint(run_dir: str | Path) -> dict:
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise UsageError(f"run_dir={str(run_dir)!r} is not a directory")
+    path = run_dir / CHECKPOINT
+    if not path.is_file():
+        raise UsageError(f"run_dir={str(run_dir)!r} holds no {CHECKPOINT}")
+    try:
+        checkpoint = torch.load(path, weights_only=False)
+        checkpoint["agent"]["q"], checkpoint["config"], checkpoint["seeds"]
+    except Exception as error:  # truncated zip, pickle garbage, another program's file
+        raise UsageError(
+            f"{path} is not a checkpoint of this package, or is damaged ({type(error).__name__})"
+        ) from error
+    return checkpoint
+
+
+def load_network(checkpoint: dict):
+    """The trained Q of a checkpoint: the paper's seed-stacked QNetwork, or (agent.network, torch
+    engine) the torch engine's Q of that network. Returns it with the env's arguments."""
+    cfg = OmegaConf.create(checkpoint["config"])
+    kwargs = env_kwargs(cfg)
+    env = SnakeEnv(**kwargs)
+    if OmegaConf.select(cfg, "agent.network"):
+        a = cfg.agent
+        scale = input_scale(make_backend_env(1, **kwargs), a.a_max) if a.scale_inputs else None
+        q = build_q(a, env.observation_space.shape[0], env.action_values, list(checkpoint["seeds"]), scale)
+        q.module.load_state_dict(checkpoint["agent"]["q"])
+        return q, kwargs
+    network = QNetwork(
+        env.observation_space.shape[0],
+        torch.as_tensor(env.action_values),
+        tuple(cfg.agent.hidden),
+        checkpoint["seeds"],
+    )
+    network.load_state_dict(checkpoint["agent"]["q"])  # includes input_scale
+    return network, kwargs
+
+
+class Policy:
+    """The greedy policy argmax_a Q(s, a) of one seed of a trained run, for any Gymnasium loop:
+    `policy(obs)` takes one observation (n_obs,) and returns an int, or a batch (B, n_obs) and
+    returns B actions. `env_kwargs` are the settings it was trained with (SnakeEnv's arguments)."""
+
+    def __init__(self, network: QNetwork, env_kwargs: dict, seed_index: int, seed: int, masked: bool = False):
+        self.q = q_function(network)  # FastQ, or the torch engine's Q
+        self.env_kwargs, self.seed = env_kwargs, seed
+        self._k = seed_index
+        #: trained with agent.mask_null_actions: the argmax runs over the actions that move the joints
+        self.masked = bool(masked)
+        self._env = SnakeEnv(**env_kwargs) if self.masked else None
+
+    def __call__(self, obs):
+        obs = np.asarray(obs, dtype=np.float32)
+        batch = obs[None] if obs.ndim == 1 else obs
+        q = self.q_values(batch)
+        if self.masked:
+            robot, env = self._env.robot, self._env
+            allowed = robot.moving_actions(batch[:, : robot.n_joints], env.action_values, env.t_interval)
+            q = np.where(allowed, q, -np.inf)
+        actions = q.argmax(axis=-1)
+        return int(actions[0]) if obs.ndim == 1 else actions
+
+    def q_values(self, obs: np.ndarray) -> np.ndarray:
+        """Q(s, a) of every action for a batch of observations (B, n_obs) -> (B, n_actions)."""
+        stacked = np.zeros((self.q.n_seeds, *np.shape(obs)), dtype=np.float32)
+        stacked[self._k] = obs
+        return self.q.all_q_values(stacked)[self._k]
+
+
+def load_policy(run_dir: str | Path, seed: int | None = None) -> Policy:
+    """The greedy policy of a saved run (its first seed, or `seed`)."""
+    checkpoint = load_checkpoint(run_dir)
+    network, kwargs = load_network(checkpoint)
+    seeds = list(checkpoint["seeds"])
+    if seed is not None and seed not in seeds:
+        raise UsageError(f"seed={seed!r} is not one of this run's seeds {seeds}")
+    index = 0 if seed is None else seeds.index(seed)
+    return Policy(
+        network, kwargs, index, seeds[index], trained_with_mask(OmegaConf.create(checkpoint["config"]))
+    )
+
+
+def trained_with_mask(cfg) -> bool:
+    """Whether the run chose among the actions that move the joints (a run from before the option: no)."""
+    return bool(OmegaConf.select(cfg, "agent.mask_null_actions", default=False))

@@ -1,0 +1,62 @@
+"""Deep Q-learning for snake robots: Algorithm 1 of the paper, `train(cfg, run_dir)` (its Hydra app,
+`python -m snake_dqn.train`, is snake_dqn.apps.train).
+
+`train(cfg, run_dir)` is the whole algorithm, top to bottom, and can be called from Python; the
+learner is `snake_dqn.dqn.make_agent`'s (the engine of agent.engine; its options in `AgentConfig`),
+and the harness beside the loop (TensorBoard, evaluations against the optimal policy, checkpoints,
+outputs) is `snake_dqn.run.harness`.
+Seeds train in lockstep: every tensor has a leading seed axis K, and seed k of a K-seed run is the
+one-seed run with that seed (each has its own generators for the environment, exploration,
+replay sampling and initial weights).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from ..dqn.loop import algorithm1
+from ..envs.perturb import PerturbedVectorEnv, make_perturbation, perturbed_kwargs
+from .backends import make_backend_env
+from .checkpoint import CHECKPOINT, seed_dirs  # noqa: F401  (public here)
+from .config import (
+    AgentConfig,
+    backend_kwargs,
+    env_kwargs,
+    perturbed,
+    run_seeds,
+    validate,
+)
+from .harness import Harness
+from .learner import build_agent
+
+
+def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
+    """Train every seed of `cfg` (Algorithm 1) and write the run's outputs to `run_dir`.
+
+    Returns one metrics dict per seed (also written as metrics.json)."""
+    validate(cfg)
+    agent_cfg: AgentConfig = OmegaConf.to_object(cfg.agent)  # plain attributes: no lookups in the loop
+    seeds = run_seeds(cfg)
+    torch.set_num_threads(cfg.torch_threads)
+    kwargs = env_kwargs(cfg)
+    env = training_env(cfg, seeds, kwargs)
+    start_options = {"alpha": env.robot.start_shape(), "theta": 0.0} if agent_cfg.start == "fixed" else None
+
+    # Initialise replay memory D to capacity N_memory; Q and Q-hat with random weights, theta- = theta.
+    agent = build_agent(agent_cfg, env, seeds)  # agent.engine: fast (compiled kernels) or torch (autograd)
+    harness = Harness(cfg, Path(run_dir), seeds, agent, env)
+    # M episodes of T iterations (snake_dqn/dqn/loop.py): act, store, learn, copy the target.
+    return algorithm1(agent, env, seeds, start_options, harness)
+
+
+def training_env(cfg, seeds: list[int], kwargs: dict):
+    """The K copies the seeds train on: the robot of robot.backend, perturbed or randomised when
+    robot.perturbation or robot.randomize say so (snake_dqn.envs.perturb)."""
+    if not perturbed(cfg):
+        return make_backend_env(len(seeds), **backend_kwargs(cfg), **kwargs)
+    perturbation = make_perturbation(OmegaConf.to_container(cfg.robot.perturbation))
+    base = make_backend_env(len(seeds), **backend_kwargs(cfg), **perturbed_kwargs(kwargs, perturbation))
+    return PerturbedVectorEnv(base, perturbation, seeds, OmegaConf.to_container(cfg.robot.randomize))
