@@ -3,7 +3,7 @@ corresponding neural networks"): follow a course of waypoints by switching betwe
 policies of a forward, a rotate_left and a rotate_right run.
 
     python -m snake_dqn.apps.navigate run_dirs=[FORWARD,ROTATE_LEFT,ROTATE_RIGHT] waypoints=[[30,0],[30,30]]
-    python -m snake_dqn.apps.navigate run_dirs=[FORWARD,ROTATE_LEFT,ROTATE_RIGHT] out=DIR [courses=50] [seed=0]
+    python -m snake_dqn.apps.navigate run_dirs=[FORWARD,ROTATE_LEFT,ROTATE_RIGHT] out=DIR [courses=50]
 
 The first form follows the given course and prints the result as JSON; the second measures `courses`
 random courses of 5 waypoints and writes DIR/navigate.md, courses.csv and navigate_courses.png.

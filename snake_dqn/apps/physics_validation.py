@@ -198,7 +198,8 @@ def _run(argv: list[str]) -> dict:
     write_csv(out / "validation.csv", HEADER, table)
     write_json(out / "validation.json", rows)
     text = ["# The MuJoCo robots against the kinematic models", "", __doc__.split("\n\n", 2)[2].strip(), ""]
-    text += [f"`python -m snake_dqn.apps.physics_validation cycles={cycles}`", "", markdown_table(HEADER, table)]
+    command = f"`python -m snake_dqn.apps.physics_validation cycles={cycles}`"
+    text += [command, "", markdown_table(HEADER, table)]
     write_markdown(out / "validation.md", text)
     return {"out": str(out), "rows": len(rows)}
 
