@@ -97,7 +97,8 @@ def _positive_int(args: dict, key: str, default: int) -> int:
     return value
 
 
-def _study(argv: list[str]) -> dict:
+def _arguments(argv: list[str]):
+    """The study's key=value arguments, checked: robot, out, seeds, iterations, courses, max_steps."""
     args = parse_key_values(argv, KEYS, USAGE)
     robot = args.get("robot")
     if robot not in ("wheeled", "swimmer"):
@@ -110,6 +111,32 @@ def _study(argv: list[str]) -> dict:
     n, iterations = _positive_int(args, "seeds", 8), _positive_int(args, "iterations", 40000)
     courses, max_steps = _positive_int(args, "courses", 50), _positive_int(args, "max_steps", 2000)
     seeds = list(range(seed, seed + n))
+    return robot, Path(args["out"]), seeds, iterations, courses, max_steps
+
+
+def _write_markdown(path: Path, robot, seeds, iterations, courses, max_steps, rows) -> None:
+    header = [
+        "seed",
+        "courses with all 5 waypoints",
+        "waypoints reached (mean)",
+        "time of a successful course, s (median)",
+        "path / course (median of successes)",
+    ]
+    text = [
+        f"# Goal-conditioned DQN on navigation's courses: {robot}",
+        "",
+        __doc__.split("\n\n")[1].strip(),
+        "",
+        f"Seeds {seeds[0]}-{seeds[-1]}, {iterations} iterations, {courses} courses (course seed 0), "
+        f"{max_steps} actions per course at most.",
+        "",
+        markdown_table(header, rows),
+    ]
+    write_markdown(path, text)
+
+
+def _study(argv: list[str]) -> dict:
+    robot, out, seeds, iterations, courses, max_steps = _arguments(argv)
     agent, kwargs = train_goal_policy(robot, seeds, iterations)
     body = GoalVectorEnv(1, None, **kwargs).body_length
     waypoints = random_courses(courses, body, seed=0)
@@ -138,7 +165,6 @@ def _study(argv: list[str]) -> dict:
                 entry["path_over_course_median_of_successes"],
             ]
         )
-    out = Path(args["out"])
     out.mkdir(parents=True, exist_ok=True)
     summary = {
         "robot": robot,
@@ -150,24 +176,7 @@ def _study(argv: list[str]) -> dict:
         "per_seed": per_seed,
     }
     write_json(out / "goal_nav.json", summary)
-    header = [
-        "seed",
-        "courses with all 5 waypoints",
-        "waypoints reached (mean)",
-        "time of a successful course, s (median)",
-        "path / course (median of successes)",
-    ]
-    text = [
-        f"# Goal-conditioned DQN on navigation's courses: {robot}",
-        "",
-        __doc__.split("\n\n")[1].strip(),
-        "",
-        f"Seeds {seeds[0]}-{seeds[-1]}, {iterations} iterations, {courses} courses (course seed 0), "
-        f"{max_steps} actions per course at most.",
-        "",
-        markdown_table(header, rows),
-    ]
-    write_markdown(out / "goal_nav.md", text)
+    _write_markdown(out / "goal_nav.md", robot, seeds, iterations, courses, max_steps, rows)
     return {"out": str(out / "goal_nav.md"), "success_rates": [e["success_rate"] for e in per_seed]}
 
 

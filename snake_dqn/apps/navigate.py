@@ -223,6 +223,42 @@ def _primitive_actions(primitives, alpha, theta, frame, turning, turn_right) -> 
     return np.where(turning, np.where(turn_right, right, left), forward)
 
 
+def _course_lengths(waypoints: np.ndarray) -> np.ndarray:
+    """(C,) each course's straight-line length: from the origin through its waypoints."""
+    legs = np.diff(np.concatenate([np.zeros((len(waypoints), 1, 2)), waypoints], axis=1), axis=1)
+    return np.linalg.norm(legs, axis=-1).sum(axis=1)
+
+
+def _step_budget(rates: dict, course_length: np.ndarray, n_wp: int, turn_rate: float) -> int:
+    """Actions allowed per course: four times the longest course at the forward gait's speed plus a
+    half turn per waypoint, at most MAX_BUDGET."""
+    speed = max(rates["forward"]["dx"], 1e-9)
+    budget = 4 * course_length.max() / speed + n_wp * math.pi / turn_rate
+    return int(math.ceil(min(budget, MAX_BUDGET)))
+
+
+def _steer(rule, pose, alpha, phi, active, turning, turn_right, frame, turned):
+    """The switching rule for one step of every course: which turn (if any) each course is in, the
+    frame forward runs in (updated in place) and the actions turned so far.
+
+    Forward runs in a fixed frame; it turns when the waypoint's direction leaves that frame, and hands
+    over at a joint state of the forward gait's cycle whose heading there, in a frame pointing at the
+    waypoint, is the current heading: the gait then continues as its own."""
+    forward, tolerance, settle, turn_rate = rule
+    cycle = forward["cycle"]  # joint state -> headings of the forward gait's own cycle there
+    start = ~turning & (np.abs(wrap_angle(phi - frame)) > tolerance)
+    aim = wrap_angle(phi - (pose[:, 2] - forward["mean_heading"]))  # how far the gait's direction must turn
+    turn_right = np.where(start, aim < 0, turn_right)
+    turned = np.where(start, 0, turned + turning)
+    turning = turning | start
+    for i in np.flatnonzero(turning & active):
+        handed = _hand_over(cycle.get(alpha[i].tobytes(), ()), pose[i, 2], phi[i], settle)
+        if handed is not None or turned[i] * turn_rate > 2 * np.pi + 1.0:  # or after a full turn
+            turning[i] = False
+            frame[i] = phi[i] if handed is None else handed
+    return turning, turn_right, turned
+
+
 def navigate(
     primitives: Primitives,
     waypoints,
@@ -238,23 +274,17 @@ def navigate(
     _check_rule(reach, tolerance, settle)
     rates = primitive_rates(primitives)
     course, n_wp = len(waypoints), waypoints.shape[1]
-    legs = np.diff(np.concatenate([np.zeros((course, 1, 2)), waypoints], axis=1), axis=1)
-    course_length = np.linalg.norm(legs, axis=-1).sum(axis=1)
+    course_length = _course_lengths(waypoints)
     turn_rate = max(min(abs(rates["rotate_left"]["dtheta"]), abs(rates["rotate_right"]["dtheta"])), 1e-9)
-    if max_steps is None:
-        speed = max(rates["forward"]["dx"], 1e-9)
-        budget = 4 * course_length.max() / speed + n_wp * math.pi / turn_rate
-        max_steps = int(math.ceil(min(budget, MAX_BUDGET)))
-    cycle = rates["forward"]["cycle"]  # joint state -> headings of the forward gait's own cycle there
-    mean_heading = rates["forward"]["mean_heading"]
+    max_steps = _step_budget(rates, course_length, n_wp, turn_rate) if max_steps is None else max_steps
+    rule = (rates["forward"], tolerance, settle, turn_rate)
 
-    robot, memo = primitives.robot, StepMemo(primitives.robot)
-    pose, alpha = np.zeros((course, 3)), np.tile(robot.start_shape(), (course, 1))
-    target, steps, turns = np.zeros(course, int), np.zeros(course, int), np.zeros(course, int)
+    memo = StepMemo(primitives.robot)
+    pose, alpha = np.zeros((course, 3)), np.tile(primitives.robot.start_shape(), (course, 1))
+    target, steps, turns, turned = (np.zeros(course, int) for _ in range(4))
     done, path = np.zeros(course, bool), np.zeros(course)
     # The evaluation start is the forward gait's own start: go forward in the frame of heading 0.
     turning, turn_right, frame = np.zeros(course, bool), np.zeros(course, bool), np.zeros(course)
-    turned = np.zeros(course, int)
     poses, alphas, rows = [pose.copy()], [alpha.copy()], np.arange(course)
     for _ in range(max_steps):
         active = ~done
@@ -262,25 +292,14 @@ def navigate(
             break
         goal = waypoints[rows, np.minimum(target, n_wp - 1)]
         phi = np.arctan2(goal[:, 1] - pose[:, 1], goal[:, 0] - pose[:, 0])
-        # Forward runs in a fixed frame; it turns when the waypoint's direction leaves that frame.
-        start = ~turning & (np.abs(wrap_angle(phi - frame)) > tolerance)
-        aim = wrap_angle(phi - (pose[:, 2] - mean_heading))  # how far the gait's direction must turn
-        turn_right = np.where(start, aim < 0, turn_right)
-        turned = np.where(start, 0, turned + turning)
-        turning |= start
-        # Hand over at a joint state of the forward gait's cycle whose heading there, in a frame
-        # pointing at the waypoint, is the current heading: the gait then continues as its own.
-        for i in np.flatnonzero(turning & active):
-            handed = _hand_over(cycle.get(alpha[i].tobytes(), ()), pose[i, 2], phi[i], settle)
-            if handed is not None or turned[i] * turn_rate > 2 * np.pi + 1.0:  # or after a full turn
-                turning[i] = False
-                frame[i] = phi[i] if handed is None else handed
+        turning, turn_right, turned = _steer(
+            rule, pose, alpha, phi, active, turning, turn_right, frame, turned
+        )
         actions = _primitive_actions(primitives, alpha, pose[:, 2], frame, turning, turn_right)
         result = _step_all(primitives, memo, pose, alpha, actions)
-        moved = np.linalg.norm(result.pose[:, :2] - pose[:, :2], axis=1)
+        path += np.where(active, np.linalg.norm(result.pose[:, :2] - pose[:, :2], axis=1), 0.0)
         pose = np.where(active[:, None], result.pose, pose)
         alpha = np.where(active[:, None], result.alpha, alpha)
-        path += np.where(active, moved, 0.0)
         steps += active
         turns += active & turning
         reached = active & (np.linalg.norm(goal - pose[:, :2], axis=1) <= reach)
@@ -361,17 +380,8 @@ def write_course_figure(path: Path, result: NavigationResult, reach: float, titl
     plt.close(fig)
 
 
-def navigation_study(
-    primitives: Primitives, out: Path, courses: int = 50, seed: int = 0, max_steps: int | None = None
-) -> dict:
-    """`courses` random courses of 5 waypoints: navigate.md, courses.csv, navigate_courses.png."""
-    out = Path(out)
-    waypoints = random_courses(courses, primitives.body_length, seed=seed)
-    result = navigate(primitives, waypoints, max_steps=max_steps)
-    stats = summary(result)
-    robot = primitives.forward.env_kwargs["robot"]
-    seeds = {name: getattr(primitives, name).seed for name in PRIMITIVES}
-
+def _write_courses_csv(path: Path, result: NavigationResult) -> None:
+    """One row per course: success, waypoints reached, time, path and course length, turning share."""
     header = [
         "course",
         "success",
@@ -391,24 +401,28 @@ def navigation_study(
             f"{result.course_length[k]:.4f}",
             f"{result.turning_share[k]:.4f}",
         ]
-        for k in range(courses)
+        for k in range(len(result.success))
     ]
-    write_csv(out / "courses.csv", header, rows)
+    write_csv(path, header, rows)
+
+
+def _write_summary(path: Path, stats: dict, robot: str, body_length: float, seed: int, seeds: dict) -> None:
+    """navigate.md: the study's one-row table."""
     q_time, q_ratio = stats["time_s_quartiles"], stats["path_over_course_quartiles"]
     low, high = stats["success_ci95"]
     text = "\n".join(
         [
             f"# Navigation from learned primitives: {robot}",
             "",
-            f"{courses} random courses of 5 waypoints (legs of 2-4 body lengths, body length "
-            f"{primitives.body_length:g}; course seed {seed}), every course from the evaluation start; "
+            f"{stats['courses']} random courses of 5 waypoints (legs of 2-4 body lengths, body length "
+            f"{body_length:g}; course seed {seed}), every course from the evaluation start; "
             f"primitive seeds {seeds}. Rule: snake_dqn/apps/navigate.py.",
             "",
             "| courses | success rate [95% CI] | waypoints reached (mean) "
             "| time of a successful course, s (median [IQR]) "
             "| path / straight-line course (median [IQR]) | share of actions turning |",
             "|---:|---|---:|---|---|---:|",
-            f"| {courses} | {stats['success_rate']:.2f} [{low:.2f}, {high:.2f}] "
+            f"| {stats['courses']} | {stats['success_rate']:.2f} [{low:.2f}, {high:.2f}] "
             f"| {stats['waypoints_reached_mean']:.2f} "
             f"| {q_time[1]:.0f} [{q_time[0]:.0f}, {q_time[2]:.0f}] "
             f"| {q_ratio[1]:.2f} [{q_ratio[0]:.2f}, {q_ratio[2]:.2f}] "
@@ -416,7 +430,22 @@ def navigation_study(
             "",
         ]
     )
-    atomic_write(out / "navigate.md", lambda tmp: tmp.write_text(text))
+    atomic_write(path, lambda tmp: tmp.write_text(text))
+
+
+def navigation_study(
+    primitives: Primitives, out: Path, courses: int = 50, seed: int = 0, max_steps: int | None = None
+) -> dict:
+    """`courses` random courses of 5 waypoints: navigate.md, courses.csv, navigate_courses.png."""
+    out = Path(out)
+    waypoints = random_courses(courses, primitives.body_length, seed=seed)
+    result = navigate(primitives, waypoints, max_steps=max_steps)
+    stats = summary(result)
+    robot = primitives.forward.env_kwargs["robot"]
+    seeds = {name: getattr(primitives, name).seed for name in PRIMITIVES}
+
+    _write_courses_csv(out / "courses.csv", result)
+    _write_summary(out / "navigate.md", stats, robot, primitives.body_length, seed, seeds)
     write_json(out / "navigate.json", {"robot": robot, "seeds": seeds, **stats})
     reach = primitives.body_length
     write_course_figure(

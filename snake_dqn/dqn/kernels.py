@@ -197,28 +197,9 @@ def _backward(weights, k, inputs, d_q, grad_w, grad_b):
 
 
 @nb.njit(**_JIT)
-def minibatch_update(
-    online,
-    online_b,
-    target,
-    target_b,
-    grad_w,
-    grad_b,
-    observations,
-    actions,
-    rewards,
-    next_observations,
-    discounts,
-    next_masks,
-    use_mask,
-    index,
-    scale,
-    actions_scaled,
-    double,
-    huber,
-    td_out,
-    q_out,
-):
+def minibatch_update(online, online_b, target, target_b, grad_w, grad_b, observations, actions,
+                     rewards, next_observations, discounts, next_masks, use_mask, index, scale,
+                     actions_scaled, double, huber, td_out, q_out):  # fmt: skip
     """One minibatch step's gradient for every seed, the minibatch gathered from D by `index` (K, B):
     y = r + discount * next value (Q-hat's max, or Double DQN's), Q(s, a), and the gradient of the
     minibatch mean of (y - Q)^2 (or of Huber(y - Q), delta 1) written into grad_w / grad_b.
@@ -227,48 +208,54 @@ def minibatch_update(
     n_state = observations.shape[2]
     n_actions, n_joint = actions_scaled.shape
     pair_states, pair_actions = _pair_index(batch, n_actions)
-    inv_batch = np.float32(1.0) / np.float32(batch)
     x = np.empty((batch, n_state + n_joint), np.float32)
     next_states = np.empty((batch, n_state), np.float32)
     masks = np.ones((batch, n_actions), np.bool_)
     for k in range(n_seeds):
-        for j in range(batch):
-            row = index[k, j]
-            for i in range(n_state):
-                next_states[j, i] = next_observations[k, row, i]
-                x[j, i] = observations[k, row, i] * scale[i]
-            for i in range(n_joint):
-                x[j, n_state + i] = actions_scaled[actions[k, row], i]
-            if use_mask:
-                for a in range(n_actions):
-                    masks[j, a] = next_masks[k, row, a]
-        values = _next_values(
-            online,
-            online_b,
-            target,
-            target_b,
-            k,
-            next_states,
-            masks,
-            use_mask,
-            double,
-            scale,
-            actions_scaled,
-            pair_states,
-            pair_actions,
-        )
+        _gather(k, index, observations, actions, next_observations, next_masks, use_mask, scale,
+                actions_scaled, x, next_states, masks)  # fmt: skip
+        values = _next_values(online, online_b, target, target_b, k, next_states, masks, use_mask,
+                              double, scale, actions_scaled, pair_states, pair_actions)  # fmt: skip
         q, inputs = _forward_keep(online, online_b, k, x)
-        d_q = np.empty(batch, np.float32)
-        for j in range(batch):
-            row = index[k, j]
-            y = rewards[k, row] + discounts[k, row] * values[j]
-            error = np.float32(y - q[j])
-            td_out[k, j], q_out[k, j] = error, q[j]
-            if huber:
-                d_q[j] = -min(max(error, np.float32(-1.0)), np.float32(1.0)) * inv_batch
-            else:
-                d_q[j] = np.float32(-2.0) * error * inv_batch
+        d_q = _loss_gradient(k, index, rewards, discounts, values, q, huber, td_out, q_out)
         _backward(online, k, inputs, d_q, grad_w, grad_b)
+
+
+@nb.njit(**_JIT)
+def _gather(k, index, observations, actions, next_observations, next_masks, use_mask, scale,
+            actions_scaled, x, next_states, masks):  # fmt: skip
+    """Seed k's minibatch from D: x (B, n_in) the scaled state-action inputs, next_states (B, n_state)
+    and (masking) the allowed actions at each s' into masks (B, n_actions)."""
+    n_state, n_joint = observations.shape[2], actions_scaled.shape[1]
+    for j in range(index.shape[1]):
+        row = index[k, j]
+        for i in range(n_state):
+            next_states[j, i] = next_observations[k, row, i]
+            x[j, i] = observations[k, row, i] * scale[i]
+        for i in range(n_joint):
+            x[j, n_state + i] = actions_scaled[actions[k, row], i]
+        if use_mask:
+            for a in range(masks.shape[1]):
+                masks[j, a] = next_masks[k, row, a]
+
+
+@nb.njit(**_JIT)
+def _loss_gradient(k, index, rewards, discounts, values, q, huber, td_out, q_out):
+    """d loss / d Q (B,) of seed k's minibatch mean of (y - Q)^2, or of Huber(y - Q) with delta 1,
+    where y = r + discount * next value; td_out[k], q_out[k] get y - Q and Q."""
+    batch = index.shape[1]
+    inv_batch = np.float32(1.0) / np.float32(batch)
+    d_q = np.empty(batch, np.float32)
+    for j in range(batch):
+        row = index[k, j]
+        y = rewards[k, row] + discounts[k, row] * values[j]
+        error = np.float32(y - q[j])
+        td_out[k, j], q_out[k, j] = error, q[j]
+        if huber:
+            d_q[j] = -min(max(error, np.float32(-1.0)), np.float32(1.0)) * inv_batch
+        else:
+            d_q[j] = np.float32(-2.0) * error * inv_batch
+    return d_q
 
 
 @nb.njit(**_JIT)

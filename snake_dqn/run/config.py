@@ -274,7 +274,15 @@ def _validate_robot_task(r, t) -> None:
 
 
 def _validate_agent(a) -> None:
-    """Every AgentConfig field: sizes and counts, rates in their ranges, option values by name."""
+    """Every AgentConfig field: sizes and counts, rates in their ranges, option values by name, and
+    the combinations that cannot work together."""
+    _validate_sizes(a)
+    _validate_rates(a)
+    _validate_options(a)
+    _validate_combinations(a)
+
+
+def _validate_sizes(a) -> None:
     for key in ("lr", "a_max", "a_interval", "rmsprop_eps"):
         _require(math.isfinite(a[key]) and a[key] > 0, f"agent.{key}", a[key], "must be positive")
     for key in (
@@ -298,6 +306,17 @@ def _validate_agent(a) -> None:
         a.replay_start,
         f"must not exceed agent.memory_size={a.memory_size}",
     )
+    for key in ("updates_per_iteration", "n_step", "epsilon_linear_iterations"):
+        _require(a[key] >= 1, f"agent.{key}", a[key], "must be a positive integer")
+    _require(
+        len(a.hidden) >= 1 and all(h >= 1 for h in a.hidden),
+        "agent.hidden",
+        list(a.hidden),
+        "must be one or more positive layer sizes",
+    )
+
+
+def _validate_rates(a) -> None:
     _require(
         0 < a.gamma < 1, "agent.gamma", a.gamma, "must lie in (0, 1): the yardstick solves the discounted MDP"
     )
@@ -309,18 +328,6 @@ def _validate_agent(a) -> None:
     )
     _require(0 < a.epsilon_decay <= 1, "agent.epsilon_decay", a.epsilon_decay, "must lie in (0, 1]")
     _require(0 < a.rmsprop_alpha < 1, "agent.rmsprop_alpha", a.rmsprop_alpha, "must lie in (0, 1)")
-    for key, choices in [
-        ("update", ("minibatch", "per_sample")),
-        ("optimizer", ("rmsprop", "adam")),
-        ("loss", ("mse", "huber")),
-        ("epsilon_schedule", ("exponential", "linear")),
-        ("start", ("random", "fixed")),
-        ("init", ("torch", "glorot")),
-        ("engine", ("fast", "torch")),
-    ]:
-        _require(a[key] in choices, f"agent.{key}", a[key], f"one of {list(choices)}")
-    for key in ("updates_per_iteration", "n_step", "epsilon_linear_iterations"):
-        _require(a[key] >= 1, f"agent.{key}", a[key], "must be a positive integer")
     _require(0 < a.target_tau <= 1, "agent.target_tau", a.target_tau, "must lie in (0, 1]")
     _require(
         math.isfinite(a.reward_scale) and a.reward_scale > 0,
@@ -332,6 +339,22 @@ def _validate_agent(a) -> None:
     _require(
         0 <= a.lr_final_fraction <= 1, "agent.lr_final_fraction", a.lr_final_fraction, "must lie in [0, 1]"
     )
+
+
+def _validate_options(a) -> None:
+    for key, choices in [
+        ("update", ("minibatch", "per_sample")),
+        ("optimizer", ("rmsprop", "adam")),
+        ("loss", ("mse", "huber")),
+        ("epsilon_schedule", ("exponential", "linear")),
+        ("start", ("random", "fixed")),
+        ("init", ("torch", "glorot")),
+        ("engine", ("fast", "torch")),
+    ]:
+        _require(a[key] in choices, f"agent.{key}", a[key], f"one of {list(choices)}")
+
+
+def _validate_combinations(a) -> None:
     _require(
         a.replacement or a.minibatch_size <= a.replay_start,
         "agent.minibatch_size",
@@ -354,12 +377,6 @@ def _validate_agent(a) -> None:
         "a network of your own trains on the torch engine: add agent.engine=torch",
     )
     _validate_device(a)
-    _require(
-        len(a.hidden) >= 1 and all(h >= 1 for h in a.hidden),
-        "agent.hidden",
-        list(a.hidden),
-        "must be one or more positive layer sizes",
-    )
 
 
 def _validate_device(a) -> None:

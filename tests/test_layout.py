@@ -1,0 +1,78 @@
+"""The package's shape: every file of conf/ composes, no import cycle, no function over a screen."""
+
+from __future__ import annotations
+
+import ast
+import sys
+from pathlib import Path
+
+import pytest
+from hydra_utils import compose_train
+
+from snake_dqn.run.config import validate
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "experiments"))
+import import_graph  # noqa: E402
+
+CONF = REPO / "conf"
+#: what each group's files are composed with (a variant or a pair on its own robot and task)
+GROUPS = {
+    "variant": lambda name: [f"+variant={name}"],
+    "pair": lambda name: [f"+pair={name}"],
+    "experiment": lambda name: [f"+experiment={name}"],
+    "robot": lambda name: [f"robot={name}"],
+    "task": lambda name: [f"task={name}"],
+}
+FILES = [
+    (group, path.stem) for group in GROUPS for path in sorted((CONF / group).glob("*.yaml"))
+]
+
+
+@pytest.mark.parametrize(("group", "name"), FILES, ids=[f"{g}/{n}" for g, n in FILES])
+def test_every_conf_file_composes_and_validates(group, name):
+    cfg = compose_train(GROUPS[group](name))
+    validate(cfg)
+    if group == "pair":  # a pair is its robot and task
+        robot, task = name.split("-", 1)
+        assert (cfg.robot.name, cfg.task.name) == (robot, task)
+
+
+def test_every_conf_file_is_in_the_test():
+    groups = {p.parent.name for p in CONF.glob("*/*.yaml")} - {"launcher", "agent"}
+    assert groups == set(GROUPS)
+    assert len(FILES) == sum(1 for g in GROUPS for _ in (CONF / g).glob("*.yaml")) > 60
+
+
+def test_no_function_is_longer_than_a_screen():
+    long = []
+    for path in sorted((REPO / "snake_dqn").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                lines = node.end_lineno - node.lineno + 1
+                if lines > 60:
+                    long.append(f"{path.relative_to(REPO)}:{node.lineno} {node.name} ({lines} lines)")
+    assert long == []
+
+
+def test_the_import_graph_has_no_cycle_and_would_show_one():
+    edges = import_graph.graph()
+    assert len(edges) > 60 and "snake_dqn.run.train" in edges
+    assert "snake_dqn.dqn.agent" in edges["snake_dqn.run.learner"] or edges["snake_dqn.run.learner"]
+    assert import_graph.cycles(edges) == []
+    # the same search on a graph with a deferred-import cycle a -> b -> c -> a, and a tail d -> a
+    toy = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
+    assert import_graph.cycles(toy) == [["a", "b", "c"]]
+
+
+def test_the_graph_reads_imports_inside_functions(tmp_path, monkeypatch):
+    package = tmp_path / "snake_dqn"
+    (package / "low").mkdir(parents=True)
+    (package / "__init__.py").write_text("")
+    (package / "low" / "__init__.py").write_text("")
+    (package / "low" / "a.py").write_text("def f():\n    from ..high import b\n")
+    (package / "high.py").write_text("from .low import a\n")
+    monkeypatch.setattr(import_graph, "PACKAGE", package)
+    edges = import_graph.graph()
+    assert edges["snake_dqn.low.a"] == {"snake_dqn.high"}
+    assert import_graph.cycles(edges) == [["snake_dqn.high", "snake_dqn.low.a"]]
