@@ -111,3 +111,27 @@ def test_best_gait_refuses_a_search_too_large_to_finish():
         best_gait(Swimmer(), "forward", t_interval=1.0)
     small, _ = best_gait(Swimmer(), "forward", t_interval=1.0, max_length=4)
     assert small.score > 0 and len(small.actions) <= 4
+
+
+def test_signed_area_is_the_shoelace_area_positive_counter_clockwise():
+    from snake_dqn.robots.geometry import signed_area
+
+    square = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]])
+    assert signed_area(square) == pytest.approx(2.0)
+    assert signed_area(square[::-1]) == pytest.approx(-2.0)
+    triangle = np.array([[0.0, 0.0], [3.0, 0.0], [0.0, 4.0]])
+    np.testing.assert_allclose(signed_area(np.stack([square, square[::-1]])), [2.0, -2.0])  # batched
+    assert signed_area(triangle) == pytest.approx(6.0)
+    assert signed_area(np.roll(triangle, 1, axis=0)) == pytest.approx(6.0)  # any starting vertex
+
+
+def test_simple_cycles_finds_each_cycle_once_and_stops_a_search_too_large():
+    from snake_dqn.analysis.gaits import simple_cycles
+
+    # 3 states, 2 actions: action 0 goes round 0 -> 1 -> 2 -> 0, action 1 stays
+    next_state = np.array([[1, 0], [2, 1], [0, 2]])
+    found = sorted((start, tuple(actions)) for start, actions in simple_cycles(next_state, max_length=3))
+    assert found == [(0, (0, 0, 0)), (0, (1,)), (1, (1,)), (2, (1,))]
+    assert sorted(simple_cycles(next_state, max_length=2)) == [(0, [1]), (1, [1]), (2, [1])]
+    with pytest.raises(ValueError, match="max_length=3 on a lattice of 3 joint states"):
+        simple_cycles(next_state, max_length=3, max_paths=2)

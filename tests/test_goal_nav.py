@@ -42,7 +42,10 @@ def test_a_short_training_runs_the_courses():
     waypoints = random_courses(3, 6.0, seed=0)
     result = run_courses(agent, 1, kwargs, waypoints, max_steps=20)
     assert result["success"].shape == (3,) and (result["reached"] <= 5).all()
-    assert (result["time"] <= 20 * 2.0).all() and (result["path_over_course"] >= 0).all()
+    np.testing.assert_array_equal(result["success"], result["reached"] == 5)  # a course is its 5 waypoints
+    # a course not finished ran all its 20 actions of 2 s; every course's robot moved
+    np.testing.assert_array_equal(result["time"][~result["success"]], 40.0)
+    assert (result["path_over_course"] > 0).all()
 
 
 def test_bad_input_names_key_and_value(capsys):

@@ -24,9 +24,7 @@ GROUPS = {
     "robot": lambda name: [f"robot={name}"],
     "task": lambda name: [f"task={name}"],
 }
-FILES = [
-    (group, path.stem) for group in GROUPS for path in sorted((CONF / group).glob("*.yaml"))
-]
+FILES = [(group, path.stem) for group in GROUPS for path in sorted((CONF / group).glob("*.yaml"))]
 
 
 @pytest.mark.parametrize(("group", "name"), FILES, ids=[f"{g}/{n}" for g, n in FILES])

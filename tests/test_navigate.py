@@ -76,9 +76,9 @@ def test_the_loop_keeps_its_books(runs):
 def test_the_study_writes_its_table_csv_and_figure(runs, tmp_path):
     primitives = load_primitives(ordered(runs))
     stats = navigation_study(primitives, tmp_path / "nav", courses=3, seed=1, max_steps=50)
-    assert stats["courses"] == 3 and 0 <= stats["success_rate"] <= 1
     rows = list(csv.DictReader((tmp_path / "nav" / "courses.csv").open()))
     assert len(rows) == 3 and {r["success"] for r in rows} <= {"0", "1"}
+    assert stats["courses"] == 3 and stats["success_rate"] == np.mean([int(r["success"]) for r in rows])
     assert "| 3 |" in (tmp_path / "nav" / "navigate.md").read_text()
     assert json.loads((tmp_path / "nav" / "navigate.json").read_text())["robot"] == "wheeled"
     assert (tmp_path / "nav" / "navigate_courses.png").stat().st_size > 10_000

@@ -159,3 +159,31 @@ def test_bad_training_perturbations_name_key_and_value(override, message):
 
     with pytest.raises(ConfigError, match=message.replace("[", r"\[").replace("]", r"\]")):
         validate(compose_train(_short([override])))
+
+
+def test_the_robustness_study_measures_every_perturbation_and_writes_its_table(tmp_path):
+    import csv
+
+    from hydra_utils import compose_train
+
+    from snake_dqn.apps.robustness import SWEEPS, main
+    from snake_dqn.run.evaluation import evaluate_run
+    from snake_dqn.train import train
+
+    run = tmp_path / "run"
+    train(compose_train(_short(["seeds=[0,1]", "checkpoint_every=100", "task.eval_duration=40"])), run)
+    main([f"run_dirs=[{run}]", f"out={tmp_path / 'out'}"])
+    rows = list(csv.DictReader((tmp_path / "out" / "robustness.csv").open()))
+    # the swimmer: every perturbation of SWEEPS, every value, each row the run's two seeds
+    assert [(r["perturbation"], float(r["value"])) for r in rows] == [
+        (name, float(v)) for name, values in SWEEPS.items() for v in values
+    ]
+    assert {r["seeds"] for r in rows} == {"2"}
+    # the first value of each sweep is the exact robot: the evaluation's own fractions, every time
+    exact = [r["fractions"] for r in rows if float(r["value"]) == float(SWEEPS[r["perturbation"]][0])]
+    own = ";".join(f"{r['fraction_of_optimal']:.4g}" for r in evaluate_run(run, 40.0, gait_figure=False))
+    assert set(exact) == {own}
+    assert len({r["fractions"] for r in rows}) > 5  # the perturbations change what the gait does
+    text = (tmp_path / "out" / "robustness.md").read_text()
+    assert text.startswith("# Robustness of the learned gaits") and "| velocity_scale |" in text
+    assert (tmp_path / "out" / "robustness.png").stat().st_size > 10_000

@@ -169,3 +169,19 @@ def test_compare_puts_two_configs_side_by_side_with_fishers_exact_test(tmp_path)
     assert cells[("swimmer", "forward")]["fisher_p"] < 1e-10
     text = (tmp_path / "out" / "compare.md").read_text()
     assert "Cells at p < 0.05: 1 of 2 (swimmer forward)." in text
+
+
+def test_convergence_iteration_is_the_first_evaluation_at_90_percent_of_the_final():
+    from snake_dqn.envs import RewardConfig
+    from snake_dqn.report.analysis import convergence_iteration
+
+    reward = RewardConfig("forward")  # progress is dx
+    history = [{"iteration": i, "dx": dx, "dtheta": 0.0} for i, dx in ((500, 1.0), (1000, 8.9), (1500, 9.2))]
+    metrics = {"eval": {"dx": 10.0, "dtheta": 0.0}, "eval_history": history, "iterations": 5000}
+    assert convergence_iteration(reward, metrics) == 1500  # 8.9 < 0.9 * 10 <= 9.2
+    metrics["eval"]["dx"] = 9.0
+    assert convergence_iteration(reward, metrics) == 1000
+    metrics["eval"]["dx"] = 20.0  # never within 90% before the end: the run's length
+    assert convergence_iteration(reward, metrics) == 5000
+    metrics["eval"]["dx"] = -1.0  # a run that went the wrong way has no convergence
+    assert convergence_iteration(reward, metrics) is None

@@ -124,11 +124,3 @@ class MujocoSwimmerVectorEnv(MujocoVectorEnv):
     def __init__(self, num_envs: int, max_episode_steps: int | None = 500, physics=None, **env_kwargs):
         env_kwargs.setdefault("robot", "swimmer")
         super().__init__(num_envs, max_episode_steps, physics, **env_kwargs)
-
-
-class MujocoWheeledSnakeVectorEnv(MujocoVectorEnv):
-    robot_kind = WheeledSnake
-
-    def __init__(self, num_envs: int, max_episode_steps: int | None = 500, physics=None, **env_kwargs):
-        env_kwargs.setdefault("robot", "wheeled")
-        super().__init__(num_envs, max_episode_steps, physics, **env_kwargs)
