@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test import-graph test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines test-cluster navigate physics nlink robustness swimmer-v5 goal-nav clean
+.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines test-cluster navigate physics nlink robustness swimmer-v5 goal-nav clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -21,10 +21,17 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev,physics]'
 	touch $(STAMP)
 
-test: install  ## the layers (import-linter, no import cycle), then the fast test suite
+test: install  ## the layers (import-linter, no import cycle), the docs build, then the fast test suite
 	$(BIN)/lint-imports
 	$(BIN)/python experiments/import_graph.py > /dev/null || $(BIN)/python experiments/import_graph.py
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet --site-dir $$(mktemp -d)
 	$(BIN)/python -m pytest
+
+docs: install  ## the docs site (mkdocs) into site/
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
+
+docs-serve: install  ## browse the docs site at http://127.0.0.1:8000
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs serve
 
 import-graph: install  ## print the package's import graph between its layers, and any cycle
 	$(BIN)/python experiments/import_graph.py
@@ -171,4 +178,4 @@ released-code: install  ## the authors' runner settings (+variant=released_code)
 	echo "done in $$(( $$(date +%s) - start )) s: results/released_code/study.md, own_task.md"
 
 clean:  ## remove the virtual environment and caches
-	rm -rf $(VENV) .pytest_cache .ruff_cache
+	rm -rf $(VENV) .pytest_cache .ruff_cache site

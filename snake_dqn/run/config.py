@@ -19,101 +19,148 @@ from ..envs import TASKS
 from ..envs.snake_env import ROBOTS
 
 
+def setting(default=MISSING, help: str = "", *, factory=None):
+    """A schema field with its documentation (what --help and the configuration reference show)."""
+    if factory is not None:
+        return field(default_factory=factory, metadata={"help": help})
+    return field(default=default, metadata={"help": help})
+
+
 class ConfigError(ValueError):
     """A configuration value that cannot be used; the message names the key and the value."""
 
 
 @dataclass
 class RobotConfig:
-    name: str = MISSING  #: "wheeled" or "swimmer"
-    t_interval: float = MISSING  #: seconds per action (§5.1: 2 s wheeled, 4 s swimmer)
-    link_length: float = MISSING  #: the released code's lengths: 2 (wheeled), 4 (swimmer)
-    #: extra constructor arguments of the robot (singularity_margin, n_links, drag_ratio, reference_link, ...)
-    params: dict[str, Any] = field(default_factory=dict)
-    #: "kinematic": the exact reconstruction of Eqs. 4-5; "mujoco": the robot simulated in MuJoCo
-    #: (snake_dqn/physics/, the physics extra), scored against the kinematic optimum
-    backend: str = "kinematic"
-    #: the MuJoCo model's parameters (snake_dqn.physics.PhysicsParams: link_mass, link_radius,
-    #: timestep, servo_kp, servo_kv, torque_limit; the wheeled snake's WheeledPhysicsParams adds
-    #: wheel_radius, wheel_mass, wheel_track, friction)
-    physics: dict[str, Any] = field(default_factory=dict)
-    #: the robot perturbed during training (snake_dqn.envs.perturb.Perturbation's fields: velocity_scale,
-    #: velocity_noise, latency, angle_quantum, pose_noise, drag_ratio_error, link_length_error);
-    #: evaluations stay on the exact robot
-    perturbation: dict[str, Any] = field(default_factory=dict)
-    #: domain randomisation: {name: [low, high]} drawn per seed at every episode's start, for
-    #: velocity_scale, velocity_noise, angle_quantum, pose_noise
-    randomize: dict[str, Any] = field(default_factory=dict)
+    name: str = setting(MISSING, '"wheeled" or "swimmer"')
+    t_interval: float = setting(MISSING, "seconds per action (§5.1: 2 s wheeled, 4 s swimmer)")
+    link_length: float = setting(MISSING, "the released code's lengths: 2 (wheeled), 4 (swimmer)")
+    params: dict[str, Any] = setting(
+        factory=dict,
+        help="extra constructor arguments of the robot (singularity_margin, n_links, drag_ratio, "
+        "reference_link, ...)",
+    )
+    backend: str = setting(
+        "kinematic",
+        '"kinematic": the exact reconstruction of Eqs. 4-5; "mujoco": the robot simulated in MuJoCo '
+        "(snake_dqn/physics/, the physics extra), scored against the kinematic optimum",
+    )
+    physics: dict[str, Any] = setting(
+        factory=dict,
+        help="the MuJoCo model's parameters (snake_dqn.physics.PhysicsParams: link_mass, link_radius, "
+        "timestep, servo_kp, servo_kv, torque_limit; the wheeled snake's WheeledPhysicsParams adds "
+        "wheel_radius, wheel_mass, wheel_track, friction)",
+    )
+    perturbation: dict[str, Any] = setting(
+        factory=dict,
+        help="the robot perturbed during training (snake_dqn.envs.perturb.Perturbation's fields: "
+        "velocity_scale, velocity_noise, latency, angle_quantum, pose_noise, drag_ratio_error, "
+        "link_length_error); evaluations stay on the exact robot",
+    )
+    randomize: dict[str, Any] = setting(
+        factory=dict,
+        help="domain randomisation: {name: [low, high]} drawn per seed at every episode's start, for "
+        "velocity_scale, velocity_noise, angle_quantum, pose_noise",
+    )
 
 
 @dataclass
 class TaskConfig:
-    name: str = MISSING  #: forward, backward, rotate_left or rotate_right
-    c1: float = 10.0  #: weight of delta_x (Eq. 8) or delta_theta (Eq. 10)
-    c2: float = 10.0  #: weight of the zero-displacement penalty P0
-    c3: float = 1.0  #: weight of R_theta (Eq. 9), translation only
-    #: seconds of a greedy evaluation rollout (§5.1: 200 translation, 400 rotation)
-    eval_duration: float = MISSING
+    name: str = setting(MISSING, "forward, backward, rotate_left or rotate_right")
+    c1: float = setting(10.0, "weight of delta_x (Eq. 8) or delta_theta (Eq. 10)")
+    c2: float = setting(10.0, "weight of the zero-displacement penalty P0")
+    c3: float = setting(1.0, "weight of R_theta (Eq. 9), translation only")
+    eval_duration: float = setting(
+        MISSING, "seconds of a greedy evaluation rollout (§5.1: 200 translation, 400 rotation)"
+    )
 
 
 @dataclass
 class AgentConfig:
-    memory_size: int = 250  #: N_memory, replay memory size
-    episodes: int = 10  #: M, total number of episodes
-    iterations_per_episode: int = 500  #: T, iterations per episode
-    epsilon_start: float = 1.0  #: epsilon_0
-    epsilon_decay: float = 0.99954  #: tau_decay, multiplied in once per iteration
-    epsilon_min: float = 0.1  #: floor of epsilon (the released code's; Table 1 is silent)
-    replay_start: int = 50  #: C_memory, transitions stored before learning starts
-    minibatch_size: int = 8  #: N_minibatch
-    gamma: float = 0.99  #: discount factor
-    target_update: int = 20  #: C_update, iterations between copies Q -> Q-hat
-    a_max: float = math.pi / 8  #: maximum joint velocity (rad/s)
-    a_interval: float = math.pi / 8  #: joint velocity discretization
-    lr: float = 0.0002  #: learning rate (of RMSprop, Table 1, or of Adam)
-    #: the learning rate of the last gradient step as a fraction of `lr`, reached linearly over the
-    #: run (1: constant, Table 1)
-    lr_final_fraction: float = 1.0
-    rmsprop_alpha: float = 0.9  #: RMSprop smoothing (Keras' rho, which the authors used)
-    rmsprop_eps: float = 1e-7  #: RMSprop epsilon (Keras' default)
-    hidden: list[int] = field(default_factory=lambda: [50, 10])  #: hidden ReLU layer sizes (§4.3)
-    # ---- DQN's parts as switches (snake_dqn/dqn/agent.py); each default is Algorithm 1 / Table 1.
-    #: "minibatch": one gradient step on the minibatch mean (Algorithm 1); "per_sample": one step per
-    #: transition of the minibatch (the released code)
-    update: str = "minibatch"
-    updates_per_iteration: int = 1  #: gradient steps (each on a fresh minibatch) per iteration
-    optimizer: str = "rmsprop"  #: "rmsprop" (Table 1) or "adam"
-    adam_eps: float = 1e-8  #: Adam's epsilon (torch's default)
-    loss: str = "mse"  #: "mse" (Algorithm 1) or "huber" (delta 1)
-    double: bool = False  #: Double DQN target: Q-hat(s', argmax_a Q(s', a))
-    n_step: int = 1  #: n-step returns (1: Algorithm 1)
-    #: scale every network input to [-1, 1]: joint angles by their limits, theta by pi, velocities by a_max
-    scale_inputs: bool = False
-    replacement: bool = True  #: minibatches drawn with replacement (False: distinct, as random.sample)
-    target_tau: float = 1.0  #: at each target update Q-hat <- tau Q + (1 - tau) Q-hat (1: a copy)
-    #: "exponential": epsilon_0 tau_decay^t (Table 1); "linear": to epsilon_min in epsilon_linear_iterations
-    epsilon_schedule: str = "exponential"
-    epsilon_linear_iterations: int = 2500  #: length of the linear schedule
-    reward_scale: float = 1.0  #: stored rewards are multiplied by this (the env's rewards are not)
-    #: augment each stored transition by these maps of snake_dqn/envs/symmetry.py: time_reversal, mirror
-    symmetry: list[str] = field(default_factory=list)
-    #: "random": each episode from joint angles uniform over the box (Algorithm 1's random s_1);
-    #: "fixed": from the start shape and theta 0, as the released code
-    start: str = "random"
-    init: str = "torch"  #: initial weights: "torch" (torch.nn.Linear) or "glorot" (Keras' Dense)
-    #: choose only among actions that change the joint state (epsilon-greedy's random and greedy
-    #: choices, the TD target's max, the evaluation): an action pinned at a joint limit or rejected by
-    #: the singularity guard leaves the robot where it is (SnakeEnv.action_masks)
-    mask_null_actions: bool = False
-    #: "fast": the hand-written numpy passes of snake_dqn/dqn/network.py (the paper's MLP only);
-    #: "torch": autograd and torch.optim (snake_dqn/dqn/torch_engine.py), the reference, any network
-    engine: str = "fast"
-    #: a Hydra `_target_` node of a callable (n_inputs, n_state, n_actions) -> torch.nn.Module for one
-    #: seed (agent.engine=torch; snake_dqn/networks/ has examples); unset: the paper's 50/10 network
-    network: Any = None
-    #: where the torch engine keeps the networks, the optimizer state and the replay memory: "cpu",
-    #: or "cuda" ("cuda:N") where torch sees a GPU (the fast engine runs on the CPU)
-    device: str = "cpu"
+    memory_size: int = setting(250, "N_memory, replay memory size")
+    episodes: int = setting(10, "M, total number of episodes")
+    iterations_per_episode: int = setting(500, "T, iterations per episode")
+    epsilon_start: float = setting(1.0, "epsilon_0")
+    epsilon_decay: float = setting(0.99954, "tau_decay, multiplied in once per iteration")
+    epsilon_min: float = setting(0.1, "floor of epsilon (the released code's; Table 1 is silent)")
+    replay_start: int = setting(50, "C_memory, transitions stored before learning starts")
+    minibatch_size: int = setting(8, "N_minibatch")
+    gamma: float = setting(0.99, "discount factor")
+    target_update: int = setting(20, "C_update, iterations between copies Q -> Q-hat")
+    a_max: float = setting(math.pi / 8, "maximum joint velocity (rad/s)")
+    a_interval: float = setting(math.pi / 8, "joint velocity discretization")
+    lr: float = setting(0.0002, "learning rate (of RMSprop, Table 1, or of Adam)")
+    lr_final_fraction: float = setting(
+        1.0,
+        "the learning rate of the last gradient step as a fraction of `lr`, reached linearly over the"
+        " run (1: constant, Table 1)",
+    )
+    rmsprop_alpha: float = setting(0.9, "RMSprop smoothing (Keras' rho, which the authors used)")
+    rmsprop_eps: float = setting(1e-7, "RMSprop epsilon (Keras' default)")
+    hidden: list[int] = setting(
+        factory=lambda: [50, 10], help="hidden ReLU layer sizes (§4.3)"
+    )  # ---- DQN's parts as switches (snake_dqn/dqn/agent.py); each default is Algorithm 1 / Table 1.
+    update: str = setting(
+        "minibatch",
+        '"minibatch": one gradient step on the minibatch mean (Algorithm 1); "per_sample": one step '
+        "per transition of the minibatch (the released code)",
+    )
+    updates_per_iteration: int = setting(1, "gradient steps (each on a fresh minibatch) per iteration")
+    optimizer: str = setting("rmsprop", '"rmsprop" (Table 1) or "adam"')
+    adam_eps: float = setting(1e-8, "Adam's epsilon (torch's default)")
+    loss: str = setting("mse", '"mse" (Algorithm 1) or "huber" (delta 1)')
+    double: bool = setting(False, "Double DQN target: Q-hat(s', argmax_a Q(s', a))")
+    n_step: int = setting(1, "n-step returns (1: Algorithm 1)")
+    scale_inputs: bool = setting(
+        False,
+        "scale every network input to [-1, 1]: joint angles by their limits, theta by pi, velocities "
+        "by a_max",
+    )
+    replacement: bool = setting(
+        True, "minibatches drawn with replacement (False: distinct, as random.sample)"
+    )
+    target_tau: float = setting(1.0, "at each target update Q-hat <- tau Q + (1 - tau) Q-hat (1: a copy)")
+    epsilon_schedule: str = setting(
+        "exponential",
+        '"exponential": epsilon_0 tau_decay^t (Table 1); "linear": to epsilon_min in '
+        "epsilon_linear_iterations",
+    )
+    epsilon_linear_iterations: int = setting(2500, "length of the linear schedule")
+    reward_scale: float = setting(1.0, "stored rewards are multiplied by this (the env's rewards are not)")
+    symmetry: list[str] = setting(
+        factory=list,
+        help="augment each stored transition by these maps of snake_dqn/envs/symmetry.py: time_reversal, "
+        "mirror",
+    )
+    start: str = setting(
+        "random",
+        '"random": each episode from joint angles uniform over the box (Algorithm 1\'s random s_1); '
+        '"fixed": from the start shape and theta 0, as the released code',
+    )
+    init: str = setting("torch", 'initial weights: "torch" (torch.nn.Linear) or "glorot" (Keras\' Dense)')
+    mask_null_actions: bool = setting(
+        False,
+        "choose only among actions that change the joint state (epsilon-greedy's random and greedy "
+        "choices, the TD target's max, the evaluation): an action pinned at a joint limit or rejected"
+        " by the singularity guard leaves the robot where it is (SnakeEnv.action_masks)",
+    )
+    engine: str = setting(
+        "fast",
+        '"fast": the hand-written numpy passes of snake_dqn/dqn/network.py (the paper\'s MLP only); '
+        '"torch": autograd and torch.optim (snake_dqn/dqn/torch_engine.py), the reference, any '
+        "network",
+    )
+    network: Any = setting(
+        None,
+        "a Hydra `_target_` node of a callable (n_inputs, n_state, n_actions) -> torch.nn.Module for "
+        "one seed (agent.engine=torch; snake_dqn/networks/ has examples); unset: the paper's 50/10 "
+        "network",
+    )
+    device: str = setting(
+        "cpu",
+        'where the torch engine keeps the networks, the optimizer state and the replay memory: "cpu",'
+        ' or "cuda" ("cuda:N") where torch sees a GPU (the fast engine runs on the CPU)',
+    )
 
 
 @dataclass
@@ -121,17 +168,17 @@ class TrainConfig:
     robot: RobotConfig = field(default_factory=RobotConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
     agent: AgentConfig = field(default_factory=AgentConfig)
-    seed: int = 0  #: the run's seed when `seeds` is empty
-    seeds: list[int] = field(default_factory=list)  #: train these seeds in lockstep in one process
-    n_seeds: int = 0  #: shorthand for seeds = [seed, ..., seed + n_seeds - 1]
-    eval_every: int = 250  #: iterations between greedy evaluations during training (0: none)
-    checkpoint_every: int = 1000  #: iterations between checkpoints (0: only at the end)
-    log_every: int = 50  #: iterations between loss and Q-value scalars in TensorBoard
-    resume: bool = False  #: continue from checkpoint.pt in the run directory
-    progress: bool = True  #: tqdm bar (quiet anyway when stderr is not a terminal)
-    torch_threads: int = 1  #: the network is tiny: more threads only add overhead
-    write_gait_figure: bool = True  #: gait.png at the end of training
-    tag: str = ""  #: a name for this configuration in reports (conf/variant/ files set it)
+    seed: int = setting(0, "the run's seed when `seeds` is empty")
+    seeds: list[int] = setting(factory=list, help="train these seeds in lockstep in one process")
+    n_seeds: int = setting(0, "shorthand for seeds = [seed, ..., seed + n_seeds - 1]")
+    eval_every: int = setting(250, "iterations between greedy evaluations during training (0: none)")
+    checkpoint_every: int = setting(1000, "iterations between checkpoints (0: only at the end)")
+    log_every: int = setting(50, "iterations between loss and Q-value scalars in TensorBoard")
+    resume: bool = setting(False, "continue from checkpoint.pt in the run directory")
+    progress: bool = setting(True, "tqdm bar (quiet anyway when stderr is not a terminal)")
+    torch_threads: int = setting(1, "the network is tiny: more threads only add overhead")
+    write_gait_figure: bool = setting(True, "gait.png at the end of training")
+    tag: str = setting("", "a name for this configuration in reports (conf/variant/ files set it)")
 
 
 #: conf/ at the top of the repository, as an absolute path (Hydra apps and scripts find it anywhere).
@@ -139,11 +186,9 @@ CONFIG_DIR = str(Path(__file__).resolve().parents[2] / "conf")
 
 
 def field_docs() -> dict[str, str]:
-    """Each schema key's documentation: the `#:` comment on its line or on the lines just above it in
-    this file (the single source of the docs shown by --help and listed in the README)."""
+    """Each schema key's documentation, from its field's metadata (`setting`): the single source of
+    --help and of the configuration reference (docs/configuration.md)."""
     import dataclasses
-    import inspect
-    import re
 
     docs = {}
     for prefix, schema in (
@@ -152,21 +197,47 @@ def field_docs() -> dict[str, str]:
         ("agent.", AgentConfig),
         ("", TrainConfig),
     ):
-        lines = inspect.getsource(schema).splitlines()
-        pending: list[str] = []
-        for line in lines[1:]:
-            stripped = line.strip()
-            if stripped.startswith("#:"):
-                pending.append(stripped[2:].strip())
-                continue
-            match = re.match(r"(\w+): [^=]+(=.*?)?(#:(.*))?$", stripped)
-            if match and match.group(1) in {f.name for f in dataclasses.fields(schema)}:
-                text = " ".join(pending + ([match.group(4).strip()] if match.group(4) else []))
-                if dataclasses.is_dataclass(schema.__dataclass_fields__[match.group(1)].default_factory):
-                    text = text or "(a group)"
-                docs[prefix + match.group(1)] = text
-            pending = [] if not stripped.startswith("#") else pending
+        for f in dataclasses.fields(schema):
+            if f.default_factory in (RobotConfig, TaskConfig, AgentConfig):
+                continue  # a group
+            docs[prefix + f.name] = f.metadata.get("help", "")
     return docs
+
+
+def configuration_reference() -> str:
+    """docs/configuration.md: every key of the schema with its type, default and documentation, by
+    group (`python -m snake_dqn.run.config > docs/configuration.md` writes it; a test keeps it current)."""
+    import dataclasses
+
+    out = [
+        "# Configuration reference",
+        "",
+        "Every key `python -m snake_dqn.train` accepts, from the schema's own documentation",
+        "(`snake_dqn/run/config.py`; `python -m snake_dqn.train --help` prints the same). The groups",
+        "robot and task are chosen with `robot=wheeled|swimmer` and `task=forward|backward|rotate_left|",
+        "rotate_right` (conf/robot/, conf/task/); named configurations are `+variant=NAME` (conf/variant/)",
+        "and sweeps `+experiment=NAME` (conf/experiment/).",
+    ]
+    for title, prefix, schema in (
+        ("Run", "", TrainConfig),
+        ("robot", "robot.", RobotConfig),
+        ("task", "task.", TaskConfig),
+        ("agent: DQN and Table 1's hyperparameters", "agent.", AgentConfig),
+    ):
+        out += ["", f"## {title}", "", "| key | type | default | what it is |", "|---|---|---|---|"]
+        for f in dataclasses.fields(schema):
+            if f.default_factory in (RobotConfig, TaskConfig, AgentConfig):
+                continue
+            if f.default is not dataclasses.MISSING:
+                default = "(from the group)" if f.default is MISSING else repr(f.default)
+            elif f.default_factory is not dataclasses.MISSING:
+                default = repr(f.default_factory())
+            else:
+                default = ""
+            kind = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", str(f.type))
+            text = f.metadata.get("help", "").replace("|", "\\|")
+            out.append(f"| `{prefix}{f.name}` | `{kind}` | `{default}` | {text} |")
+    return "\n".join(out) + "\n"
 
 
 def help_text() -> str:
@@ -513,3 +584,7 @@ def env_kwargs(cfg) -> dict[str, Any]:
         "c2": cfg.task.c2,
         "c3": cfg.task.c3,
     }
+
+
+if __name__ == "__main__":
+    print(configuration_reference(), end="")

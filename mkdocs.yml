@@ -1,0 +1,59 @@
+site_name: snake_dqn
+site_description: Deep Q-learning of snake-robot gaits on geometric-mechanics models (Shi, Dear, Kelly, IFAC 2020)
+docs_dir: docs
+site_dir: site
+strict: true
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [.]
+          options:
+            show_source: false
+            show_root_heading: true
+            members_order: source
+            docstring_style: google
+            show_if_no_docstring: false
+markdown_extensions:
+  - tables
+  - admonition
+  - toc:
+      permalink: true
+validation:
+  links:
+    absolute_links: ignore
+    unrecognized_links: warn
+  omitted_files: ignore
+nav:
+  - Home: index.md
+  - The paper:
+      - Reproducing the paper: reproducing.md
+      - The yardstick: yardstick.md
+      - The robot models: robots.md
+  - Learning:
+      - What learns, and how reliably: learning.md
+      - The released code: released_code.md
+      - Two engines and your own networks: engines.md
+  - Past the paper:
+      - Navigation: navigation.md
+      - More joints: nlink.md
+      - Physics and transfer: physics.md
+      - Robustness: robustness.md
+      - Swimmer-v5: swimmer_v5.md
+  - Using it:
+      - Training outputs, resume, determinism: training.md
+      - The environments with Gymnasium: environments.md
+      - Sweeps and clusters: sweeps.md
+      - Extending: extending.md
+      - Choices where the paper is silent: choices.md
+      - Benchmarks: benchmarks.md
+  - Reference:
+      - Configuration: configuration.md
+      - API: api.md
+      - The package's layers: layers.md
