@@ -15,7 +15,8 @@
    a reliable job (K = 32, 4 updates of 32) on either engine, K = 1024 in lockstep on either, the
    registered Gymnasium env's step on states seen before, and a default run's memory on either;
 6. the performance issues' goals, each beside what this run measured: the 2M-iteration t_interval = 1
-   run estimated from 20,000 of its iterations, Table 1's training time summed over its eight jobs.
+   run estimated from 20,000 of its iterations, Table 1's training time summed over its eight jobs;
+7. the fast engine's compiled kernels: their compile time with an empty cache and from the cache.
 """
 
 from __future__ import annotations
@@ -260,6 +261,52 @@ def engines_section(iterations: int, repeats: int, sb3: float, odeint_us: dict) 
     return out
 
 
+COMPILE_PROBE = """
+import time
+start = time.perf_counter()
+from snake_dqn.run.config import compose_train_config
+from snake_dqn.train import train
+import tempfile
+for extra in ([], ["+variant=reliable"]):  # RMSprop and plain max; Adam, Double DQN, minibatch 32
+    cfg = compose_train_config(["robot=wheeled", "task=forward", "agent.episodes=1",
+        "agent.iterations_per_episode=100", "eval_every=0", "checkpoint_every=0", "progress=false",
+        "write_gait_figure=false", "task.eval_duration=2", *extra])
+    with tempfile.TemporaryDirectory() as tmp:
+        train(cfg, tmp)
+print(time.perf_counter() - start)
+"""
+
+
+def compile_section() -> dict[str, float]:
+    """The fast engine's compiled kernels (numba): two short runs in a fresh process, once with an
+    empty cache (every kernel compiled) and once more from the cache it wrote."""
+    import os
+
+    print("\n### 7. The fast engine's kernels: compile time\n")
+    out = {}
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        for label in ("cold: every kernel compiled", "cached: loaded from the cache"):
+            done = subprocess.run(
+                [sys.executable, "-c", COMPILE_PROBE],
+                cwd=REPO,
+                env=env,
+                capture_output=True,
+                text=True,
+                check=True,
+            )
+            out[label] = float(done.stdout.strip().splitlines()[-1])
+    print("| two 100-iteration runs in a fresh process (RMSprop; Adam with Double DQN) | seconds |")
+    print("|---|---:|")
+    for label, seconds in out.items():
+        print(f"| {label} | {seconds:.1f} |")
+    print(
+        "\nThe cache lives beside the package (numba's cache=True, `snake_dqn/dqn/__pycache__/`), so a "
+        "machine compiles once; NUMBA_CACHE_DIR moves it."
+    )
+    return out
+
+
 def goals(step_rows, sb3, per_seed, default_iteration, peak, long_iterations) -> list[tuple]:
     """5. Every goal of the performance issue as (label, target, value, met or None, unit); the
     2M-iteration run estimated from `long_iterations` of its iterations."""
@@ -397,6 +444,7 @@ def main() -> None:
     long_iterations = 2000 if args.quick else 20000
     rows = goals(step_rows, sb3, per_seed, default_iteration, peak, long_iterations)
     goals_section(rows + engine_goals(engines, sb3, odeint_us))
+    compile_section()
     json.dump({"ours_us": ours * 1e6, "sb3_us": sb3 * 1e6}, sys.stderr)
 
 
