@@ -70,3 +70,14 @@ def test_each_extending_example_runs_as_written(index, tmp_path):
     )
     assert done.returncode == 0, done.stderr[-3000:]
     assert done.stdout.strip(), "an example prints what it did"
+
+
+def test_every_page_shows_its_snapshots_tables():
+    # a table under a `<!-- table: results/...md#Heading -->` marker is the snapshot's (sync_docs.py)
+    sys.path.insert(0, str(ROOT / "experiments"))
+    import sync_docs
+
+    marked = [p for p in DOCS.glob("*.md") if "<!-- table: " in p.read_text()]
+    assert len(marked) >= 2
+    for page in marked:
+        assert sync_docs.synced(page) == page.read_text(), f"{page.name}: python experiments/sync_docs.py"
