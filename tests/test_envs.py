@@ -189,11 +189,11 @@ def test_bad_actions_and_reset_options():
         vector.step(np.array([0, 9]))
 
 
-def test_readme_gymnasium_example_runs():
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    example = readme.split("```python\n", 1)[1].split("```", 1)[0]
+def test_the_docs_gymnasium_example_runs():
+    page = (Path(__file__).resolve().parents[1] / "docs" / "environments.md").read_text()
+    example = page.split("```python\n", 1)[1].split("```", 1)[0]
     namespace = {}
-    exec(compile(example, "README.md", "exec"), namespace)
+    exec(compile(example, "docs/environments.md", "exec"), namespace)
     assert namespace["obs"].shape == (3,) and "dx" in namespace["info"]
 
 

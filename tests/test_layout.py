@@ -74,3 +74,25 @@ def test_the_graph_reads_imports_inside_functions(tmp_path, monkeypatch):
     edges = import_graph.graph()
     assert edges["snake_dqn.low.a"] == {"snake_dqn.high"}
     assert import_graph.cycles(edges) == [["snake_dqn.high", "snake_dqn.low.a"]]
+
+
+def test_conf_repeats_the_papers_constants_exactly():
+    import math
+
+    from omegaconf import OmegaConf
+
+    from snake_dqn.common import paper
+
+    agent = OmegaConf.load(CONF / "agent" / "dqn.yaml")
+    for key, value in paper.TABLE1.items():
+        assert math.isclose(agent[key], value, rel_tol=1e-15), key
+    assert list(agent.hidden) == list(paper.HIDDEN)
+    for robot, seconds in paper.T_INTERVAL.items():
+        cfg = OmegaConf.load(CONF / "robot" / f"{robot}.yaml")
+        assert (cfg.t_interval, cfg.link_length) == (seconds, paper.LINK_LENGTH[robot])
+    for task, seconds in paper.EVAL_DURATION.items():
+        cfg = OmegaConf.load(CONF / "task" / f"{task}.yaml")
+        assert cfg.eval_duration == seconds
+        assert {k: cfg[k] for k in paper.REWARD_WEIGHTS} == paper.REWARD_WEIGHTS
+    cfg = compose_train(["robot=wheeled", "task=rotate_left"])  # and the composed defaults are the paper's
+    assert cfg.agent.lr == paper.TABLE1["lr"] and cfg.robot.t_interval == paper.T_INTERVAL["wheeled"]

@@ -1,16 +1,16 @@
 """Gymnasium environments for the paper's learning setup (§4.1)."""
 
-import numpy as np
 from gymnasium.envs.registration import register, registry
 
+from ..common.paper import REWARD_WEIGHTS, T_INTERVAL, TABLE1
 from .snake_env import TASKS, RewardConfig, SnakeEnv, action_grid, make_robot, sample_alpha
 from .vector_env import SnakeVectorEnv, make_vector_env
 
-#: Table 1's episode length T, and §5.1's seconds per action for each robot.
-MAX_EPISODE_STEPS = 500
+#: Table 1's episode length T (snake_dqn.common.paper holds the paper's constants).
+MAX_EPISODE_STEPS = TABLE1["iterations_per_episode"]
 REGISTERED = {
-    "snake_dqn/WheeledSnake-v0": {"robot": "wheeled", "t_interval": 2.0},
-    "snake_dqn/Swimmer-v0": {"robot": "swimmer", "t_interval": 4.0},
+    "snake_dqn/WheeledSnake-v0": {"robot": "wheeled", "t_interval": T_INTERVAL["wheeled"]},
+    "snake_dqn/Swimmer-v0": {"robot": "swimmer", "t_interval": T_INTERVAL["swimmer"]},
 }
 
 for _env_id, _kwargs in REGISTERED.items():
@@ -21,11 +21,9 @@ for _env_id, _kwargs in REGISTERED.items():
             max_episode_steps=MAX_EPISODE_STEPS,
             kwargs={
                 **_kwargs,
-                "a_max": np.pi / 8,
-                "a_interval": np.pi / 8,
-                "c1": 10.0,
-                "c2": 10.0,
-                "c3": 1.0,
+                "a_max": TABLE1["a_max"],
+                "a_interval": TABLE1["a_interval"],
+                **REWARD_WEIGHTS,
             },
         )
 
@@ -39,7 +37,7 @@ for _env_id, _entry, _kinematic in (
             id=_env_id,
             entry_point=f"snake_dqn.physics.env:{_entry}",
             max_episode_steps=MAX_EPISODE_STEPS,
-            kwargs={**REGISTERED[_kinematic], "a_max": np.pi / 8, "a_interval": np.pi / 8},
+            kwargs={**REGISTERED[_kinematic], "a_max": TABLE1["a_max"], "a_interval": TABLE1["a_interval"]},
         )
 
 __all__ = [

@@ -10,6 +10,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..common.paper import REWARD_WEIGHTS
 from ..robots import KinematicRobot, StepMemo, Swimmer, WheeledSnake, wrap_angle
 from ..robots.base import StepResult
 
@@ -56,9 +57,9 @@ class RewardConfig:
     """The task and the weights of Eqs. 8-10 (Table 1: c1 = 10, c2 = 10, c3 = 1)."""
 
     task: str = "forward"
-    c1: float = 10.0
-    c2: float = 10.0
-    c3: float = 1.0
+    c1: float = REWARD_WEIGHTS["c1"]
+    c2: float = REWARD_WEIGHTS["c2"]
+    c3: float = REWARD_WEIGHTS["c3"]
 
     def __post_init__(self):
         if self.task not in TASKS:
@@ -107,9 +108,9 @@ class SnakeEnv(gym.Env):
         t_interval: float = 4.0,
         a_max: float = np.pi / 8,
         a_interval: float = np.pi / 8,
-        c1: float = 10.0,
-        c2: float = 10.0,
-        c3: float = 1.0,
+        c1: float = REWARD_WEIGHTS["c1"],
+        c2: float = REWARD_WEIGHTS["c2"],
+        c3: float = REWARD_WEIGHTS["c3"],
         observe_theta: bool = True,
         randomize_theta: bool = False,
         robot_kwargs: dict | None = None,

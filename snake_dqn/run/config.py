@@ -15,6 +15,7 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
+from ..common.paper import HIDDEN, TABLE1
 from ..envs import TASKS
 from ..envs.snake_env import ROBOTS
 
@@ -77,19 +78,19 @@ class TaskConfig:
 
 @dataclass
 class AgentConfig:
-    memory_size: int = setting(250, "N_memory, replay memory size")
-    episodes: int = setting(10, "M, total number of episodes")
-    iterations_per_episode: int = setting(500, "T, iterations per episode")
-    epsilon_start: float = setting(1.0, "epsilon_0")
-    epsilon_decay: float = setting(0.99954, "tau_decay, multiplied in once per iteration")
+    memory_size: int = setting(TABLE1["memory_size"], "N_memory, replay memory size")
+    episodes: int = setting(TABLE1["episodes"], "M, total number of episodes")
+    iterations_per_episode: int = setting(TABLE1["iterations_per_episode"], "T, iterations per episode")
+    epsilon_start: float = setting(TABLE1["epsilon_start"], "epsilon_0")
+    epsilon_decay: float = setting(TABLE1["epsilon_decay"], "tau_decay, multiplied in once per iteration")
     epsilon_min: float = setting(0.1, "floor of epsilon (the released code's; Table 1 is silent)")
-    replay_start: int = setting(50, "C_memory, transitions stored before learning starts")
-    minibatch_size: int = setting(8, "N_minibatch")
-    gamma: float = setting(0.99, "discount factor")
-    target_update: int = setting(20, "C_update, iterations between copies Q -> Q-hat")
-    a_max: float = setting(math.pi / 8, "maximum joint velocity (rad/s)")
-    a_interval: float = setting(math.pi / 8, "joint velocity discretization")
-    lr: float = setting(0.0002, "learning rate (of RMSprop, Table 1, or of Adam)")
+    replay_start: int = setting(TABLE1["replay_start"], "C_memory, transitions stored before learning starts")
+    minibatch_size: int = setting(TABLE1["minibatch_size"], "N_minibatch")
+    gamma: float = setting(TABLE1["gamma"], "discount factor")
+    target_update: int = setting(TABLE1["target_update"], "C_update, iterations between copies Q -> Q-hat")
+    a_max: float = setting(TABLE1["a_max"], "maximum joint velocity (rad/s)")
+    a_interval: float = setting(TABLE1["a_interval"], "joint velocity discretization")
+    lr: float = setting(TABLE1["lr"], "learning rate (of RMSprop, Table 1, or of Adam)")
     lr_final_fraction: float = setting(
         1.0,
         "the learning rate of the last gradient step as a fraction of `lr`, reached linearly over the"
@@ -98,7 +99,7 @@ class AgentConfig:
     rmsprop_alpha: float = setting(0.9, "RMSprop smoothing (Keras' rho, which the authors used)")
     rmsprop_eps: float = setting(1e-7, "RMSprop epsilon (Keras' default)")
     hidden: list[int] = setting(
-        factory=lambda: [50, 10], help="hidden ReLU layer sizes (§4.3)"
+        factory=lambda: list(HIDDEN), help="hidden ReLU layer sizes (§4.3)"
     )  # ---- DQN's parts as switches (snake_dqn/dqn/agent.py); each default is Algorithm 1 / Table 1.
     update: str = setting(
         "minibatch",
