@@ -298,8 +298,17 @@ def test_mirror_does_not_hold_for_the_wheeled_box_and_time_reversal_does():
     ],
 )
 def test_bad_option_values_name_key_and_value(override, key):
-    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
-        validate(compose_train([override]))
+    from hydra.errors import ConfigCompositionException
+
+    try:
+        cfg = compose_train([override])
+    except ConfigCompositionException as error:  # not a value of the option's Enum: refused as composed
+        message = f"{error} {error.__cause__}"
+    else:
+        with pytest.raises(ConfigError) as refused:
+            validate(cfg)
+        message = str(refused.value)
+    assert key in message and override.split("=")[1].strip("[]") in message
 
 
 def test_a_symmetry_the_robot_does_not_have_is_refused_before_any_work():

@@ -40,6 +40,14 @@ def tree(root: Path) -> list[str]:
         (["task=sideways"], "task=sideways is invalid: one of ['backward', 'forward', 'rotate_left'"),
         (["+experiment=relible"], "did you mean reliable?"),
         (["agent.lr=abc"], "agent.lr=abc is invalid: Value 'abc'"),
+        (
+            ["agent.optimizer=sgd"],
+            "agent.optimizer=sgd is invalid: Invalid value 'sgd', expected one of [rmsprop, adam]",
+        ),
+        (
+            ["robot.backend=bullet"],
+            "robot.backend=bullet is invalid: Invalid value 'bullet', expected one of",
+        ),
         (["agent.lr=1e-4,1e-3"], "is a sweep: add -m"),
         (["-m", "agent.lr=0.1,-1"], "agent.lr=-1.0 is invalid: must be positive (sweep job 2 of 2"),
         (["-m", "agent.gamma=0.9,1"], "agent.gamma=1.0 is invalid"),

@@ -215,7 +215,6 @@ def test_the_wheeled_snake_trains_in_mujoco_seed_k_as_the_single_run(tmp_path):
 @pytest.mark.parametrize(
     "override, message",
     [
-        ("robot.backend=bullet", "robot.backend='bullet' is invalid: one of ['kinematic', 'mujoco']"),
         ("+robot.physics.mass=2", "robot.physics.mass=2 is invalid: not a physics parameter"),
         ("+robot.physics.timestep=0", "physics.timestep must be a positive number, got 0"),
         ("+robot.physics.friction=1", "robot.physics.friction=1 is invalid: not a physics parameter"),

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from enum import Enum
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +19,57 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 from ..common.paper import HIDDEN, TABLE1
 from ..envs import TASKS
 from ..envs.snake_env import ROBOTS
+
+
+class Choice(str, Enum):
+    """A string option of the schema: Hydra and OmegaConf take its values by name and refuse others,
+    and a member compares equal to, and prints as, its value ("adam" == Optimizer.adam)."""
+
+    def __str__(self) -> str:
+        return self.value
+
+    def __format__(self, spec: str) -> str:
+        return format(self.value, spec)
+
+
+class Backend(Choice):
+    kinematic = "kinematic"
+    mujoco = "mujoco"
+
+
+class Update(Choice):
+    minibatch = "minibatch"
+    per_sample = "per_sample"
+
+
+class Optimizer(Choice):
+    rmsprop = "rmsprop"
+    adam = "adam"
+
+
+class Loss(Choice):
+    mse = "mse"
+    huber = "huber"
+
+
+class EpsilonSchedule(Choice):
+    exponential = "exponential"
+    linear = "linear"
+
+
+class Start(Choice):
+    random = "random"
+    fixed = "fixed"
+
+
+class Init(Choice):
+    torch = "torch"
+    glorot = "glorot"
+
+
+class Engine(Choice):
+    fast = "fast"
+    torch = "torch"
 
 
 def setting(default=MISSING, help: str = "", *, factory=None):
@@ -41,8 +93,8 @@ class RobotConfig:
         help="extra constructor arguments of the robot (singularity_margin, n_links, drag_ratio, "
         "reference_link, ...)",
     )
-    backend: str = setting(
-        "kinematic",
+    backend: Backend = setting(
+        Backend.kinematic,
         '"kinematic": the exact reconstruction of Eqs. 4-5; "mujoco": the robot simulated in MuJoCo '
         "(snake_dqn/physics/, the physics extra), scored against the kinematic optimum",
     )
@@ -101,15 +153,15 @@ class AgentConfig:
     hidden: list[int] = setting(
         factory=lambda: list(HIDDEN), help="hidden ReLU layer sizes (§4.3)"
     )  # ---- DQN's parts as switches (snake_dqn/dqn/agent.py); each default is Algorithm 1 / Table 1.
-    update: str = setting(
-        "minibatch",
+    update: Update = setting(
+        Update.minibatch,
         '"minibatch": one gradient step on the minibatch mean (Algorithm 1); "per_sample": one step '
         "per transition of the minibatch (the released code)",
     )
     updates_per_iteration: int = setting(1, "gradient steps (each on a fresh minibatch) per iteration")
-    optimizer: str = setting("rmsprop", '"rmsprop" (Table 1) or "adam"')
+    optimizer: Optimizer = setting(Optimizer.rmsprop, '"rmsprop" (Table 1) or "adam"')
     adam_eps: float = setting(1e-8, "Adam's epsilon (torch's default)")
-    loss: str = setting("mse", '"mse" (Algorithm 1) or "huber" (delta 1)')
+    loss: Loss = setting(Loss.mse, '"mse" (Algorithm 1) or "huber" (delta 1)')
     double: bool = setting(False, "Double DQN target: Q-hat(s', argmax_a Q(s', a))")
     n_step: int = setting(1, "n-step returns (1: Algorithm 1)")
     scale_inputs: bool = setting(
@@ -121,8 +173,8 @@ class AgentConfig:
         True, "minibatches drawn with replacement (False: distinct, as random.sample)"
     )
     target_tau: float = setting(1.0, "at each target update Q-hat <- tau Q + (1 - tau) Q-hat (1: a copy)")
-    epsilon_schedule: str = setting(
-        "exponential",
+    epsilon_schedule: EpsilonSchedule = setting(
+        EpsilonSchedule.exponential,
         '"exponential": epsilon_0 tau_decay^t (Table 1); "linear": to epsilon_min in '
         "epsilon_linear_iterations",
     )
@@ -133,20 +185,20 @@ class AgentConfig:
         help="augment each stored transition by these maps of snake_dqn/envs/symmetry.py: time_reversal, "
         "mirror",
     )
-    start: str = setting(
-        "random",
+    start: Start = setting(
+        Start.random,
         '"random": each episode from joint angles uniform over the box (Algorithm 1\'s random s_1); '
         '"fixed": from the start shape and theta 0, as the released code',
     )
-    init: str = setting("torch", 'initial weights: "torch" (torch.nn.Linear) or "glorot" (Keras\' Dense)')
+    init: Init = setting(Init.torch, 'initial weights: "torch" (torch.nn.Linear) or "glorot" (Keras\' Dense)')
     mask_null_actions: bool = setting(
         False,
         "choose only among actions that change the joint state (epsilon-greedy's random and greedy "
         "choices, the TD target's max, the evaluation): an action pinned at a joint limit or rejected"
         " by the singularity guard leaves the robot where it is (SnakeEnv.action_masks)",
     )
-    engine: str = setting(
-        "fast",
+    engine: Engine = setting(
+        Engine.fast,
         '"fast": the hand-written numpy passes of snake_dqn/dqn/network.py (the paper\'s MLP only); '
         '"torch": autograd and torch.optim (snake_dqn/dqn/torch_engine.py), the reference, any '
         "network",
@@ -236,6 +288,9 @@ def configuration_reference() -> str:
             else:
                 default = ""
             kind = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", str(f.type))
+            choice = globals().get(kind)
+            if isinstance(choice, type) and issubclass(choice, Choice):  # an option: its values
+                kind, default = " \\| ".join(m.value for m in choice), str(f.default)
             text = f.metadata.get("help", "").replace("|", "\\|")
             out.append(f"| `{prefix}{f.name}` | `{kind}` | `{default}` | {text} |")
     return "\n".join(out) + "\n"
@@ -346,11 +401,10 @@ def _validate_robot_task(r, t) -> None:
 
 
 def _validate_agent(a) -> None:
-    """Every AgentConfig field: sizes and counts, rates in their ranges, option values by name, and
-    the combinations that cannot work together."""
+    """Every AgentConfig field: sizes and counts, rates in their ranges, and the combinations that
+    cannot work together (an option's values are its Enum's, refused as Hydra composes)."""
     _validate_sizes(a)
     _validate_rates(a)
-    _validate_options(a)
     _validate_combinations(a)
 
 
@@ -411,19 +465,6 @@ def _validate_rates(a) -> None:
     _require(
         0 <= a.lr_final_fraction <= 1, "agent.lr_final_fraction", a.lr_final_fraction, "must lie in [0, 1]"
     )
-
-
-def _validate_options(a) -> None:
-    for key, choices in [
-        ("update", ("minibatch", "per_sample")),
-        ("optimizer", ("rmsprop", "adam")),
-        ("loss", ("mse", "huber")),
-        ("epsilon_schedule", ("exponential", "linear")),
-        ("start", ("random", "fixed")),
-        ("init", ("torch", "glorot")),
-        ("engine", ("fast", "torch")),
-    ]:
-        _require(a[key] in choices, f"agent.{key}", a[key], f"one of {list(choices)}")
 
 
 def _validate_combinations(a) -> None:

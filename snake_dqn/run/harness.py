@@ -119,7 +119,7 @@ class Harness:
             start,
             self.yardstick.optimal_progress,
         )
-        log.info("config: %s", OmegaConf.to_container(self.cfg, resolve=True))
+        log.info("config: %s", OmegaConf.to_container(self.cfg, resolve=True, enum_to_str=True))
         if start == 0:
             text = "```yaml\n" + OmegaConf.to_yaml(self.cfg) + "```"
             for writer, seed in zip(self.writers, self.seeds):
@@ -214,7 +214,7 @@ class Harness:
             "obs": self.obs,
             "episode_return": self.episode_return,
             "seeds": self.seeds,
-            "config": OmegaConf.to_container(self.cfg, resolve=True),
+            "config": OmegaConf.to_container(self.cfg, resolve=True, enum_to_str=True),
             "overrides": self.overrides,
         }
         atomic_write(self.run_dir / CHECKPOINT, lambda tmp: torch.save(state, tmp))
@@ -279,7 +279,7 @@ class Harness:
         cfg = self.cfg
         agent = OmegaConf.to_object(cfg.agent)
         hparams = {
-            f"agent/{key}": value
+            f"agent/{key}": str(value) if isinstance(value, str) else value  # an option: its plain string
             for key, value in dataclasses.asdict(agent).items()
             if isinstance(value, (bool, int, float, str))
         }

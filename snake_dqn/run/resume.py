@@ -45,7 +45,7 @@ def _with_defaults(saved: dict) -> dict:
     from .config import TrainConfig
 
     merged = OmegaConf.merge(OmegaConf.structured(TrainConfig), saved)
-    return OmegaConf.to_container(merged, resolve=True)
+    return OmegaConf.to_container(merged, resolve=True, enum_to_str=True)
 
 
 class SavedRun(NamedTuple):
@@ -77,7 +77,7 @@ def load_saved_config(checkpoint_path: Path) -> dict:
 
 def conflicts(cfg: DictConfig, saved: dict) -> list[str]:
     """Keys where `cfg` would train something other than the saved run did."""
-    now = _flat(OmegaConf.to_container(cfg, resolve=True))
+    now = _flat(OmegaConf.to_container(cfg, resolve=True, enum_to_str=True))
     before = _flat(_with_defaults(saved))
     keys = sorted((set(now) | set(before)) - FREE_KEYS - {"seed", "seeds", "n_seeds"})
     changed = [k for k in keys if now.get(k) != before.get(k)]
@@ -92,7 +92,8 @@ def check_resume(cfg: DictConfig, checkpoint_path: Path, done: int, saved: dict 
     saved = load_saved_config(checkpoint_path) if saved is None else saved
     changed = conflicts(cfg, saved)
     if changed:
-        before, now = _flat(_with_defaults(saved)), _flat(OmegaConf.to_container(cfg, resolve=True))
+        before = _flat(_with_defaults(saved))
+        now = _flat(OmegaConf.to_container(cfg, resolve=True, enum_to_str=True))
         first = changed[0]
         raise ConfigError(
             f"{first}={now.get(first)!r} is invalid on resume: the run in {checkpoint_path.parent} was "
