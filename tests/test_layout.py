@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import re
 import sys
 from pathlib import Path
 
@@ -96,3 +97,10 @@ def test_conf_repeats_the_papers_constants_exactly():
         assert {k: cfg[k] for k in paper.REWARD_WEIGHTS} == paper.REWARD_WEIGHTS
     cfg = compose_train(["robot=wheeled", "task=rotate_left"])  # and the composed defaults are the paper's
     assert cfg.agent.lr == paper.TABLE1["lr"] and cfg.robot.t_interval == paper.T_INTERVAL["wheeled"]
+
+
+def test_conf_readme_names_every_variant_in_a_family():
+    text = (CONF / "README.md").read_text()
+    named = set(re.findall(r"`([a-z0-9_.]+)`", text))
+    variants = {p.stem for p in (CONF / "variant").glob("*.yaml")}
+    assert variants <= named, f"conf/README.md does not name {sorted(variants - named)}"
