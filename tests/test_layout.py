@@ -101,6 +101,6 @@ def test_conf_repeats_the_papers_constants_exactly():
 
 def test_conf_readme_names_every_variant_in_a_family():
     text = (CONF / "README.md").read_text()
-    named = set(re.findall(r"`([a-z0-9_.]+)`", text))
+    named = set(re.findall(r"`([a-z0-9_.-]+)`", text))
     variants = {p.stem for p in (CONF / "variant").glob("*.yaml")}
     assert variants <= named, f"conf/README.md does not name {sorted(variants - named)}"
