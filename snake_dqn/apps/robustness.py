@@ -20,7 +20,7 @@ from ..common.statistics import iqm
 from ..common.tables import markdown_table, write_markdown
 from ..envs import perturb
 from ..envs.perturb import Perturbation, perturbed_kwargs
-from ..run.checkpoint import load_checkpoint, load_network, trained_with_mask
+from ..run.checkpoint import latency_of, load_checkpoint, load_network, trained_with_mask
 from ..run.config import backend_kwargs
 from ..run.evaluation import greedy_rollout
 from .cli import parse_key_values, run_command
@@ -62,7 +62,10 @@ def robustness_rows(run_dir) -> list[dict]:
         for value in values:
             setting = value * float(cfg.robot.t_interval) if name == "latency" else value
             perturbation = Perturbation(**{name: setting})
-            rollout = greedy_rollout(network, kwargs, duration, trained_with_mask(cfg), backend, perturbation)
+            masked = trained_with_mask(cfg)
+            rollout = greedy_rollout(
+                network, kwargs, duration, masked, backend, perturbation, latency_of(cfg)
+            )
             seeds = range(len(checkpoint["seeds"]))
             fractions = [stick.fraction(stick.progress(rollout, k)) for k in seeds]
             # a changed robot has its own optimum: the gait measured against that one as well

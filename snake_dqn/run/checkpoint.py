@@ -45,6 +45,19 @@ def load_checkpoint(run_dir: str | Path) -> dict:
     return checkpoint
 
 
+def latency_of(cfg) -> tuple[int, bool]:
+    """(task.latency, task.latency_aware) of a run's config (a run from before the option: none)."""
+    latency = int(OmegaConf.select(cfg, "task.latency", default=0) or 0)
+    return latency, bool(OmegaConf.select(cfg, "task.latency_aware", default=True))
+
+
+def observation_size(cfg, env) -> int:
+    """What the network of a run sees: the env's observation, and with an aware latency the
+    pending actions' joint velocities."""
+    latency, aware = latency_of(cfg)
+    return env.observation_space.shape[0] + (latency * env.robot.n_joints if aware else 0)
+
+
 def load_network(checkpoint: dict):
     """The trained Q of a checkpoint: the paper's seed-stacked QNetwork, or (agent.network, torch
     engine) the torch engine's Q of that network. Returns it with the env's arguments."""
@@ -54,11 +67,11 @@ def load_network(checkpoint: dict):
     if OmegaConf.select(cfg, "agent.network"):
         a = cfg.agent
         scale = input_scale(make_backend_env(1, **kwargs), a.a_max) if a.scale_inputs else None
-        q = build_q(a, env.observation_space.shape[0], env.action_values, list(checkpoint["seeds"]), scale)
+        q = build_q(a, observation_size(cfg, env), env.action_values, list(checkpoint["seeds"]), scale)
         q.module.load_state_dict(checkpoint["agent"]["q"])
         return q, kwargs
     network = QNetwork(
-        env.observation_space.shape[0],
+        observation_size(cfg, env),
         torch.as_tensor(env.action_values),
         tuple(cfg.agent.hidden),
         checkpoint["seeds"],

@@ -126,6 +126,14 @@ class TaskConfig:
     eval_duration: float = setting(
         MISSING, "seconds of a greedy evaluation rollout (§5.1: 200 translation, 400 rotation)"
     )
+    latency: int = setting(
+        0,
+        "actions of latency: the action chosen at step t runs at step t + latency, in training and "
+        "evaluation (snake_dqn.envs.delay; the pending actions hold the joints still at an episode's start)",
+    )
+    latency_aware: bool = setting(
+        True, "the observation carries the pending actions (the delay MDP); false: the robot's state alone"
+    )
 
 
 @dataclass
@@ -382,8 +390,28 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
         )
     _validate_robot_task(cfg.robot, cfg.task)
     _validate_agent(cfg.agent)
+    _validate_latency(cfg.task, cfg.agent)
     _validate_run(cfg)
     _validate_with_env(cfg)
+
+
+def _validate_latency(t, a) -> None:
+    """A whole number of actions >= 0, and not with the options that read the robot's state from
+    the observation as if the action ran at once."""
+    _require(t.latency >= 0, "task.latency", t.latency, "a whole number of actions >= 0")
+    if t.latency:
+        _require(
+            not len(a.symmetry),
+            "agent.symmetry",
+            list(a.symmetry),
+            "maps undelayed transitions: not with task.latency",
+        )
+        _require(
+            not a.mask_null_actions,
+            "agent.mask_null_actions",
+            True,
+            "masks the actions that move the joints now; with task.latency they run later",
+        )
 
 
 def _validate_robot_task(r, t) -> None:

@@ -16,25 +16,35 @@ from ..common.files import atomic_write, write_json
 from ..dqn import FastQ, QNetwork
 from ..dqn.network import greedy_actions, q_function  # noqa: F401  (greedy_actions: public here too)
 from ..envs import SnakeEnv
+from ..envs.delay import DelayedVectorEnv
 from ..envs.perturb import PerturbedVectorEnv, perturbed_kwargs
 from ..envs.rollout import rollout
 from .backends import make_backend_env
-from .checkpoint import load_checkpoint, load_network, seed_dirs, trained_with_mask
+from .checkpoint import latency_of, load_checkpoint, load_network, seed_dirs, trained_with_mask
 from .config import backend_kwargs
 
 
 def policy_rollout(
-    policy, n_seeds: int, env_kwargs: dict, duration: float, backend: dict | None = None, perturbation=None
+    policy,
+    n_seeds: int,
+    env_kwargs: dict,
+    duration: float,
+    backend: dict | None = None,
+    perturbation=None,
+    latency: tuple[int, bool] = (0, True),
 ) -> dict[str, np.ndarray]:
     """`snake_dqn.envs.rollout.rollout` of `policy` in K copies of the env of `env_kwargs`.
 
     `backend`: make_backend_env's backend and physics (None: the exact kinematic step);
-    `perturbation`: a snake_dqn.envs.perturb.Perturbation of the robot the policy runs on (None: exact)."""
+    `perturbation`: a snake_dqn.envs.perturb.Perturbation of the robot the policy runs on (None: exact);
+    `latency`: (actions, aware) of task.latency (snake_dqn.envs.delay)."""
     if perturbation is not None and not perturbation.exact:
         base = make_backend_env(n_seeds, **(backend or {}), **perturbed_kwargs(env_kwargs, perturbation))
         env = PerturbedVectorEnv(base, perturbation, seed=0)
     else:
         env = make_backend_env(n_seeds, **(backend or {}), **env_kwargs)
+    if latency[0]:
+        env = DelayedVectorEnv(env, *latency)
     return rollout(policy, env, duration)
 
 
@@ -45,16 +55,17 @@ def greedy_rollout(
     masked: bool = False,
     backend=None,
     perturbation=None,
+    latency: tuple[int, bool] = (0, True),
 ) -> dict[str, np.ndarray]:
     """Every seed's greedy policy (argmax_a Q; with `masked`, over the actions that move the joints,
-    as agent.mask_null_actions trains it) rolled out by `rollout`."""
+    as agent.mask_null_actions trains it) rolled out by `policy_rollout`."""
     network = q_function(network)
     k = network.n_seeds
 
     def policy(obs, env):
         return greedy_actions(network, obs, env.action_masks() if masked else None)
 
-    return policy_rollout(policy, k, env_kwargs, duration, backend, perturbation)
+    return policy_rollout(policy, k, env_kwargs, duration, backend, perturbation, latency)
 
 
 def displacement(rollout: dict, seed_index: int) -> dict[str, float]:
@@ -183,7 +194,9 @@ def evaluate_run(
     duration = float(cfg.task.eval_duration if duration is None else duration)
     backend_args, suffix = _backend(cfg, backend)
     network, kwargs = load_network(checkpoint)
-    rollout = greedy_rollout(network, kwargs, duration, trained_with_mask(cfg), backend_args)
+    rollout = greedy_rollout(
+        network, kwargs, duration, trained_with_mask(cfg), backend_args, None, latency_of(cfg)
+    )
     stick = Yardstick(kwargs, float(cfg.agent.gamma), duration)
     seeds = checkpoint["seeds"]
     results = []

@@ -17,7 +17,7 @@ from tqdm import tqdm
 
 from ..analysis.oracle import Yardstick
 from ..common.files import atomic_write, write_json
-from .checkpoint import CHECKPOINT, seed_dirs
+from .checkpoint import CHECKPOINT, latency_of, seed_dirs
 from .config import ConfigError, backend_kwargs, env_kwargs
 from .evaluation import (
     displacement,
@@ -72,6 +72,7 @@ class Harness:
         self.eval_duration = float(cfg.task.eval_duration)
         self.masked = bool(cfg.agent.mask_null_actions)  # evaluate the policy as it was trained
         self.backend = backend_kwargs(cfg)  # and on the robot it was trained on
+        self.latency = latency_of(cfg)  # and with its latency
         self.yardstick = Yardstick(self.kwargs, cfg.agent.gamma, self.eval_duration, cfg.agent.reward_scale)
         self.dirs = seed_dirs(run_dir, seeds)
         self.progress = {"iteration": 0, "wall_seconds": 0.0, "episode_returns": [], "eval_history": []}
@@ -187,9 +188,14 @@ class Harness:
         """Greedy rollout of every seed; displacement, its fraction of the optimal policy's, and the
         mean |Q - Q*| over the lattice."""
         rollout = greedy_rollout(
-            self.agent.online, self.kwargs, self.eval_duration, self.masked, self.backend
+            self.agent.online, self.kwargs, self.eval_duration, self.masked, self.backend, None, self.latency
         )
-        q_error = self.yardstick.q_error(self.agent.online)
+        # |Q - Q*| over the lattice: Q* is the undelayed task's, so not with a latency
+        q_error = (
+            self.yardstick.q_error(self.agent.online)
+            if not self.latency[0]
+            else np.full(len(self.seeds), np.nan)
+        )
         results = []
         for k in range(len(self.seeds)):
             result = displacement(rollout, k)
@@ -230,7 +236,13 @@ class Harness:
         rollout, results = self.evaluate(total, log=not already_logged)
         steady = self.yardstick.steady_rate(
             greedy_rollout(
-                self.agent.online, self.kwargs, self.yardstick.long_duration, self.masked, self.backend
+                self.agent.online,
+                self.kwargs,
+                self.yardstick.long_duration,
+                self.masked,
+                self.backend,
+                None,
+                self.latency,
             )
         )
         final_epsilon = self.agent.epsilon(total - 1)

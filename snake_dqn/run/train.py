@@ -18,9 +18,10 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from ..dqn.loop import algorithm1
+from ..envs.delay import DelayedVectorEnv
 from ..envs.perturb import PerturbedVectorEnv, make_perturbation, perturbed_kwargs
 from .backends import make_backend_env
-from .checkpoint import CHECKPOINT, seed_dirs  # noqa: F401  (public here)
+from .checkpoint import CHECKPOINT, latency_of, seed_dirs  # noqa: F401  (CHECKPOINT, seed_dirs: public here)
 from .config import (
     AgentConfig,
     backend_kwargs,
@@ -56,7 +57,10 @@ def training_env(cfg, seeds: list[int], kwargs: dict):
     """The K copies the seeds train on: the robot of robot.backend, perturbed or randomised when
     robot.perturbation or robot.randomize say so (snake_dqn.envs.perturb)."""
     if not perturbed(cfg):
-        return make_backend_env(len(seeds), **backend_kwargs(cfg), **kwargs)
-    perturbation = make_perturbation(OmegaConf.to_container(cfg.robot.perturbation))
-    base = make_backend_env(len(seeds), **backend_kwargs(cfg), **perturbed_kwargs(kwargs, perturbation))
-    return PerturbedVectorEnv(base, perturbation, seeds, OmegaConf.to_container(cfg.robot.randomize))
+        env = make_backend_env(len(seeds), **backend_kwargs(cfg), **kwargs)
+    else:
+        perturbation = make_perturbation(OmegaConf.to_container(cfg.robot.perturbation))
+        base = make_backend_env(len(seeds), **backend_kwargs(cfg), **perturbed_kwargs(kwargs, perturbation))
+        env = PerturbedVectorEnv(base, perturbation, seeds, OmegaConf.to_container(cfg.robot.randomize))
+    latency = latency_of(cfg)
+    return DelayedVectorEnv(env, *latency) if latency[0] else env
