@@ -2,6 +2,7 @@
 against the env itself."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -400,3 +401,55 @@ def test_keys_outside_the_schema_are_refused_even_with_plus(override, key):
 def test_a_negative_seed_names_the_key():
     with pytest.raises(ConfigError, match=r"seed=-1 is invalid"):
         validate(compose_train(["seed=-1"]))
+
+
+@pytest.mark.parametrize("robot", ["swimmer", "wheeled"])
+def test_a_heading_relabel_is_the_envs_own_step_from_the_rotated_pose(robot, rng):
+    from snake_dqn.envs.symmetry import Augmenter, heading_shifts
+
+    t_interval = 4.0 if robot == "swimmer" else 2.0
+    kwargs = {"robot": robot, "task": "forward", "t_interval": t_interval}
+    env = SnakeVectorEnv(4, max_episode_steps=None, **kwargs)
+    augmenter = Augmenter([], env, env.reward_fn, reward_scale=0.1, headings=3)
+    np.testing.assert_allclose(heading_shifts(3), [np.pi / 2, np.pi, 3 * np.pi / 2])
+    obs, _ = env.reset(seed=5)
+    for _ in range(6):  # a random walk: each step's relabels against the env stepped from the turned pose
+        start_pose, start_alpha = env.pose.copy(), env.alpha.copy()
+        actions = rng.integers(len(env.action_values), size=4)
+        next_obs, _, _, _, info = env.step(actions)
+        images = augmenter.images(obs, actions, next_obs, info)
+        assert len(images) == 3
+        for phi, (o, a, r, o2, mask) in zip(heading_shifts(3), images):
+            turned = SnakeVectorEnv(4, max_episode_steps=None, **kwargs)
+            turned.reset(seed=0)
+            rotation = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
+            turned.pose = np.column_stack(
+                [start_pose[:, :2] @ rotation.T, np.angle(np.exp(1j * (start_pose[:, 2] + phi)))]
+            )
+            turned.alpha = start_alpha.copy()
+            expected_obs = np.concatenate([turned.alpha, turned.pose[:, 2:]], axis=1).astype(np.float32)
+            expected_next, expected_r, *_ = turned.step(actions)
+            np.testing.assert_allclose(o, expected_obs, atol=1e-6)
+            np.testing.assert_allclose(o2, expected_next, atol=1e-6)
+            np.testing.assert_allclose(r, 0.1 * expected_r, atol=1e-9)
+            assert mask.all() and (a == actions).all()
+        obs = next_obs
+
+
+def test_heading_relabels_fill_the_memory_and_bad_values_are_named():
+    from snake_dqn.run.learner import build_agent
+
+    cfg = compose_train(["robot=swimmer", "task=forward", "agent.heading_relabels=3"])
+    validate(cfg)
+    env = SnakeVectorEnv(2, max_episode_steps=None, robot="swimmer", task="forward", t_interval=4.0)
+    agent = build_agent(__import__("omegaconf").OmegaConf.to_object(cfg.agent), env, [0, 1])
+    obs, _ = env.reset(seed=0)
+    next_obs, rewards, _, _, info = env.step(np.array([0, 5]))
+    agent.observe(obs, np.array([0, 5]), rewards, next_obs, info)
+    assert len(agent.memory) == 4  # the transition and its three relabels
+    for override, message in [
+        ("agent.heading_relabels=-1", "agent.heading_relabels=-1 is invalid: a whole number >= 0"),
+        ("agent.n_step=3", "agent.heading_relabels=2 is invalid: relabels single transitions"),
+    ]:
+        with pytest.raises(ConfigError, match=re.escape(message)):
+            validate(compose_train(["robot=swimmer", "task=forward", "agent.heading_relabels=2", override]))

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..robots.base import wrap_angle
 from . import SnakeEnv, sample_alpha
 
 SYMMETRIES = ("time_reversal", "mirror")
@@ -82,15 +83,28 @@ def check_symmetry(env: SnakeEnv, name: str, n: int = 64, seed: int = 0) -> str 
     return None
 
 
+def heading_shifts(n: int) -> np.ndarray:
+    """The n headings a transition is relabelled at: 2 pi j / (n + 1), j = 1..n (none: n = 0)."""
+    return 2.0 * np.pi * np.arange(1, n + 1) / (n + 1)
+
+
 class Augmenter:
     """Adds the images of each stored transition under the configured maps (time reversal, mirror,
-    and their composition when both are asked for). Works on the seed-batched arrays of the loop."""
+    and their composition when both are asked for) and, with `headings` = n, the transition itself
+    at n other headings. Works on the seed-batched arrays of the loop.
 
-    def __init__(self, names: list[str], env, reward_fn, reward_scale: float = 1.0):
+    Heading relabels: a kinematic snake is SE(2)-invariant, so the body motion of an action from
+    (alpha, theta) is the same from (alpha, theta + phi), the world displacement rotated by phi. The
+    relabelled transition is ((alpha, theta + phi), a, r, (alpha', theta' + phi)) with r the env's own
+    reward of the rotated displacement (dx cos phi - dy sin phi, dtheta, theta' + phi): exactly the
+    step the env takes from the rotated pose (tested), no model learned."""
+
+    def __init__(self, names: list[str], env, reward_fn, reward_scale: float = 1.0, headings: int = 0):
         self.names = list(names)
         self.reward_fn, self.scale = reward_fn, reward_scale
         self.inverse = action_inverse(env.action_values)
         self.n_joints = env.robot.n_joints
+        self.shifts = heading_shifts(int(headings))
 
     def images(self, obs, actions, next_obs, info):
         """[(obs, actions, rewards, next_obs, mask)] for every map; obs are (K, n_joints + 1)."""
@@ -109,6 +123,17 @@ class Augmenter:
             )
         if reverse and mirror:  # mirror of the reversed transition: (Ms', a, r(-dx, dtheta, -theta_s), Ms)
             out.append((-next_obs, actions, self._reward(-dx, dtheta, -obs[:, -1]), -obs, valid))
+        for phi in self.shifts:  # the same motion from another heading
+            rotated_dx = dx * np.cos(phi) - info["dy"] * np.sin(phi)
+            o, o2 = self._turned(obs, phi), self._turned(next_obs, phi)
+            theta_new = wrap_angle(np.asarray(info["theta"], dtype=float) + phi)  # unrounded, as the env's
+            out.append((o, actions, self._reward(rotated_dx, dtheta, theta_new), o2, all_seeds))
+        return out
+
+    def _turned(self, obs: np.ndarray, phi: float) -> np.ndarray:
+        """obs (K, n_joints + 1) at heading theta + phi (wrapped, as the env wraps it)."""
+        out = np.array(obs, dtype=np.float32)
+        out[:, -1] = wrap_angle(np.asarray(obs[:, -1], dtype=float) + phi)
         return out
 
     def _reward(self, dx, dtheta, theta_new):

@@ -92,7 +92,7 @@ class SnakeVectorEnv(VectorEnv):
         if self.velocity_hook is not None:  # what the joints execute (snake_dqn.envs.perturb)
             alpha_dot = self.velocity_hook(alpha_dot)
         result = self._advance(alpha_dot)
-        dx = result.pose[:, 0] - self.pose[:, 0]
+        dx, dy = result.pose[:, 0] - self.pose[:, 0], result.pose[:, 1] - self.pose[:, 1]
         rewards = self.reward_fn(dx, result.dtheta, result.pose[:, 2])
         self.pose, self.alpha = result.pose, result.alpha
         self.theta_unwrapped = self.theta_unwrapped + result.dtheta
@@ -101,6 +101,7 @@ class SnakeVectorEnv(VectorEnv):
             self._reset_envs(resetting, None)
             rewards = np.where(resetting, 0.0, rewards)
             dx, dtheta = np.where(resetting, 0.0, dx), np.where(resetting, 0.0, result.dtheta)
+            dy = np.where(resetting, 0.0, dy)
         else:
             dtheta = result.dtheta
         truncated = np.zeros(self.num_envs, dtype=bool)
@@ -110,6 +111,8 @@ class SnakeVectorEnv(VectorEnv):
         rejected = result.rejected & ~resetting
         at_limit = result.at_limit & ~resetting[:, None]
         info = self._info(dx, dtheta, rejected, at_limit)
+        info["dy"] = np.asarray(dy, dtype=float)  # the world displacement's y (heading relabels use it)
+        info["_dy"] = self._all_envs
         return self._observation(), rewards, np.zeros(self.num_envs, dtype=bool), truncated, info
 
     def action_masks(self) -> np.ndarray:

@@ -193,6 +193,11 @@ class AgentConfig:
         help="augment each stored transition by these maps of snake_dqn/envs/symmetry.py: time_reversal, "
         "mirror",
     )
+    heading_relabels: int = setting(
+        0,
+        "store each transition also at this many other headings, evenly spaced (SE(2) invariance: the same "
+        "body motion, the env's reward of the rotated displacement; snake_dqn.envs.symmetry.Augmenter)",
+    )
     start: Start = setting(
         Start.random,
         '"random": each episode from joint angles uniform over the box (Algorithm 1\'s random s_1); '
@@ -399,7 +404,20 @@ def _validate_latency(t, a) -> None:
     """A whole number of actions >= 0, and not with the options that read the robot's state from
     the observation as if the action ran at once."""
     _require(t.latency >= 0, "task.latency", t.latency, "a whole number of actions >= 0")
+    _require(a.heading_relabels >= 0, "agent.heading_relabels", a.heading_relabels, "a whole number >= 0")
+    _require(
+        not (a.heading_relabels and a.n_step > 1),
+        "agent.heading_relabels",
+        a.heading_relabels,
+        "relabels single transitions: use it with agent.n_step=1",
+    )
     if t.latency:
+        _require(
+            not a.heading_relabels,
+            "agent.heading_relabels",
+            a.heading_relabels,
+            "relabels undelayed transitions: not with task.latency",
+        )
         _require(
             not len(a.symmetry),
             "agent.symmetry",
@@ -578,6 +596,12 @@ def _validate_with_env(cfg) -> None:
             list(a.symmetry),
             f"{name!r} does not hold for robot {r.name}: {why}",
         )
+    _require(
+        not a.heading_relabels or env.observation_space.shape[0] > env.robot.n_joints,
+        "agent.heading_relabels",
+        a.heading_relabels,
+        "the observation has no heading to relabel",
+    )
 
 
 def _validate_network(a, env) -> None:

@@ -7,6 +7,12 @@ from ..envs.symmetry import Augmenter
 
 
 def build_agent(agent, env, seeds: list[int]):
-    """make_agent's learner for `env`, storing each transition's images under agent.symmetry's maps."""
-    augmenter = Augmenter(agent.symmetry, env, env.reward_fn, agent.reward_scale) if agent.symmetry else None
+    """make_agent's learner for `env`, storing each transition's images under agent.symmetry's maps
+    and at agent.heading_relabels other headings."""
+    headings = int(getattr(agent, "heading_relabels", 0))
+    augmenter = (
+        Augmenter(agent.symmetry, env, env.reward_fn, agent.reward_scale, headings)
+        if agent.symmetry or headings
+        else None
+    )
     return make_agent(agent, env, seeds, augmenter)
