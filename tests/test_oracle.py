@@ -125,3 +125,28 @@ def test_the_cached_optimal_rollout_hands_out_copies():
     expected = first["x"].copy()
     first["x"][:] = 0.0  # a caller writing into its rollout does not change the next caller's
     np.testing.assert_array_equal(optimal_rollout(kwargs("swimmer", "forward"), 200.0)["x"], expected)
+
+
+def test_the_every_start_yardstick_scores_each_start_against_its_own_optimum(tmp_path):
+    from hydra_utils import QUICK, compose_train
+
+    from snake_dqn.analysis.oracle import PAPER_GAMMA, Yardstick, optimal_rollout
+    from snake_dqn.train import train
+
+    kwargs = {"robot": "swimmer", "robot_kwargs": {"link_length": 4.0}, "task": "forward", "t_interval": 4.0}
+    stick = Yardstick(kwargs, 0.99, 200.0)  # the evaluation's 200 s: from every start the optimum moves
+    starts = stick.starts()
+    assert len(starts) == 9 and any(np.allclose(s, 0.0) for s in starts)  # the start shape among them
+    # the optimal policy from each start is 1 of its own optimum there
+    best = stick.every_start(lambda s: optimal_rollout(stick.reference, 200.0, PAPER_GAMMA, s))
+    np.testing.assert_allclose(best["fractions"], 1.0)
+    assert (best["optimal_progress"] > 0).all() and len(set(np.round(best["optimal_progress"], 6))) > 1
+    # a training run reports it, and from the start shape it is the evaluation's own fraction
+    overrides = [*QUICK, "robot=swimmer", "task=forward", "seeds=[0,1]", "task.eval_duration=200"]
+    metrics = train(compose_train(overrides), tmp_path)
+    at_start = [i for i, s in enumerate(metrics[0]["optimal"]["starts"]) if np.allclose(s, 0.0)][0]
+    for m in metrics:
+        e = m["eval"]
+        assert e["fraction_by_start"][at_start] == pytest.approx(e["fraction_of_optimal"], abs=1e-12)
+        assert e["fraction_all_starts_min"] == pytest.approx(min(e["fraction_by_start"]))
+        assert e["fraction_all_starts_mean"] == pytest.approx(np.mean(e["fraction_by_start"]))

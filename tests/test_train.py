@@ -66,6 +66,9 @@ def test_outputs_and_tensorboard_tags(tmp_path):
         "q_error",
         "steady_rate",
         "steady_fraction",
+        "fraction_all_starts_min",
+        "fraction_all_starts_mean",
+        "fraction_by_start",
     }
     assert saved["eval"]["duration"] == 40
     assert saved["eval"]["progress"] == pytest.approx(saved["eval"]["dtheta"])

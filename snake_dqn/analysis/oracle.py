@@ -17,6 +17,7 @@ learner with this reward and gamma can do, up to the grid's interpolation error.
 from __future__ import annotations
 
 import json
+import warnings
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 
@@ -164,24 +165,27 @@ def optimal_q(env_kwargs: dict, gamma: float = 0.99, n_theta: int = THETA_BINS) 
     return _optimal_q(_key(env_kwargs), float(gamma), int(n_theta))
 
 
-def optimal_rollout(env_kwargs: dict, duration: float, gamma: float = 0.99) -> dict[str, np.ndarray]:
+def optimal_rollout(
+    env_kwargs: dict, duration: float, gamma: float = 0.99, start=None
+) -> dict[str, np.ndarray]:
     """The optimal policy rolled out exactly as `evaluation.greedy_rollout` rolls out a network: from
     the start shape and theta = 0, for round(duration / t_interval) actions, through the real env.
     Returns the same arrays with a seed axis of length 1 (copies: cached per settings within the
     process, since every run of a sweep on the same task measures against the same rollout)."""
-    cached = _optimal_rollout(_key(env_kwargs), float(duration), float(gamma))
+    start = None if start is None else tuple(float(a) for a in np.asarray(start).ravel())
+    cached = _optimal_rollout(_key(env_kwargs), float(duration), float(gamma), start)
     return {name: array.copy() for name, array in cached.items()}
 
 
-@lru_cache(maxsize=64)
-def _optimal_rollout(key: str, duration: float, gamma: float) -> dict[str, np.ndarray]:
+@lru_cache(maxsize=1024)
+def _optimal_rollout(key: str, duration: float, gamma: float, start) -> dict[str, np.ndarray]:
     env_kwargs = json.loads(key)
     oracle = optimal_q(env_kwargs, gamma)
 
     def policy(obs: np.ndarray, env: SnakeVectorEnv) -> np.ndarray:
         return np.array([oracle.act(env.alpha[k], env.pose[k, 2]) for k in range(env.num_envs)])
 
-    return rollout(policy, SnakeVectorEnv(1, max_episode_steps=None, **env_kwargs), duration)
+    return rollout(policy, SnakeVectorEnv(1, max_episode_steps=None, **env_kwargs), duration, start)
 
 
 def discounted_return(rewards: np.ndarray, gamma: float) -> float:
@@ -253,6 +257,39 @@ class Yardstick:
         spans = (t[-1] - t[first]) / self.duration
         dx, dtheta = x[:, -1] - x[:, first], theta[:, -1] - theta[:, first]
         return np.asarray(self.reward.progress(dx, dtheta)) / spans
+
+    def starts(self) -> np.ndarray:
+        """(S, n_joints) every joint state of the paper's task's lattice: the starts `every_start`
+        scores (the start shape among them)."""
+        return optimal_q(self.reference, PAPER_GAMMA).states
+
+    def every_start(self, rollout_from) -> dict[str, np.ndarray]:
+        """The evaluation from every lattice joint state, theta 0, each scored against the optimal
+        policy of the paper's task from that same start: `rollout_from(start)` rolls every seed out
+        for the evaluation's duration. Returns per seed (K,) the smallest and the mean fraction, and
+        the fractions (K, S) with the starts (S, n_joints) and their optimal progress (S,). A start
+        from which the optimal policy makes no progress in the duration has no fraction (nan) and is
+        left out of the min and the mean."""
+        starts = self.starts()
+        optimal = np.array(
+            [self.progress(optimal_rollout(self.reference, self.duration, PAPER_GAMMA, s), 0) for s in starts]
+        )
+        fractions = []
+        for s, best in zip(starts, optimal):
+            learned = rollout_from(s)
+            seeds = range(learned["x"].shape[0])
+            fractions.append([self.progress(learned, k) / best if best > 0 else np.nan for k in seeds])
+        fractions = np.array(fractions).T
+        with warnings.catch_warnings():  # a start from which the optimum makes no progress: left out
+            warnings.simplefilter("ignore", RuntimeWarning)
+            low, mean = np.nanmin(fractions, axis=1), np.nanmean(fractions, axis=1)
+        return {
+            "min": low,
+            "mean": mean,
+            "fractions": fractions,
+            "starts": starts,
+            "optimal_progress": optimal,
+        }
 
     def q_error(self, network, n_theta: int = 64) -> np.ndarray:
         """Per seed: mean |Q - Q*| over the lattice states, n_theta headings and every action, with Q*

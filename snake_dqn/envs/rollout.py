@@ -5,16 +5,17 @@ from __future__ import annotations
 import numpy as np
 
 
-def rollout(policy, env, duration: float) -> dict[str, np.ndarray]:
+def rollout(policy, env, duration: float, start=None) -> dict[str, np.ndarray]:
     """Roll `policy(obs, env) -> actions (K,)` out for `duration` seconds in the K copies of `env` (a
-    SnakeVectorEnv or a wrapper of one) from the robot's `start_shape()` (wheeled (-pi/4, pi/4),
-    swimmer all joints 0, as the released code) and theta = 0.
+    SnakeVectorEnv or a wrapper of one) from joint angles `start` (default: the robot's
+    `start_shape()`, wheeled (-pi/4, pi/4), swimmer all joints 0, as the released code) and theta = 0.
 
     Returns arrays with a leading seed axis: t (n+1,), x, y, theta (unwrapped), alpha (K, n+1, n_joints),
     action (K, n+1; -1 at t = 0), rejected (K, n+1) and reward (K, n+1; 0 at t = 0)."""
     n_seeds = env.num_envs
     n_steps = max(1, int(round(duration / env.t_interval)))
-    obs, info = env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.0})
+    alpha = env.robot.start_shape() if start is None else np.asarray(start, dtype=float)
+    obs, info = env.reset(seed=0, options={"alpha": alpha, "theta": 0.0})
     record = {key: [info[key]] for key in ("x", "y", "theta_unwrapped", "rejected")}
     record["alpha"], record["action"] = [env.alpha.copy()], [np.full(n_seeds, -1)]
     record["reward"] = [np.zeros(n_seeds)]

@@ -32,8 +32,10 @@ def policy_rollout(
     backend: dict | None = None,
     perturbation=None,
     latency: tuple[int, bool] = (0, True),
+    start=None,
 ) -> dict[str, np.ndarray]:
-    """`snake_dqn.envs.rollout.rollout` of `policy` in K copies of the env of `env_kwargs`.
+    """`snake_dqn.envs.rollout.rollout` of `policy` in K copies of the env of `env_kwargs` (from joint
+    angles `start`, default the robot's start shape).
 
     `backend`: make_backend_env's backend and physics (None: the exact kinematic step);
     `perturbation`: a snake_dqn.envs.perturb.Perturbation of the robot the policy runs on (None: exact);
@@ -45,7 +47,7 @@ def policy_rollout(
         env = make_backend_env(n_seeds, **(backend or {}), **env_kwargs)
     if latency[0]:
         env = DelayedVectorEnv(env, *latency)
-    return rollout(policy, env, duration)
+    return rollout(policy, env, duration, start)
 
 
 def greedy_rollout(
@@ -56,6 +58,7 @@ def greedy_rollout(
     backend=None,
     perturbation=None,
     latency: tuple[int, bool] = (0, True),
+    start=None,
 ) -> dict[str, np.ndarray]:
     """Every seed's greedy policy (argmax_a Q; with `masked`, over the actions that move the joints,
     as agent.mask_null_actions trains it) rolled out by `policy_rollout`."""
@@ -65,7 +68,7 @@ def greedy_rollout(
     def policy(obs, env):
         return greedy_actions(network, obs, env.action_masks() if masked else None)
 
-    return policy_rollout(policy, k, env_kwargs, duration, backend, perturbation, latency)
+    return policy_rollout(policy, k, env_kwargs, duration, backend, perturbation, latency, start)
 
 
 def displacement(rollout: dict, seed_index: int) -> dict[str, float]:

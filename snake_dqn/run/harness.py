@@ -29,6 +29,11 @@ from .evaluation import (
 from .resume import check_resume
 
 
+def _number_or_none(value) -> float | None:
+    """A float for metrics.json, or None (JSON null) for an undefined one (nan)."""
+    return None if np.isnan(value) else float(value)
+
+
 def peak_memory_mb() -> float:
     """This process's peak resident memory so far, in MB (shared by every seed it trains). On Linux
     the high-water mark of its own address space (VmHWM): getrusage's ru_maxrss survives execve, so a
@@ -245,16 +250,29 @@ class Harness:
                 self.latency,
             )
         )
+        every = self.every_start()
         final_epsilon = self.agent.epsilon(total - 1)
         optimal = {
             "progress": self.yardstick.optimal_progress,
             "steady_rate": float(self.yardstick.optimal_steady),
             "t_interval": self.yardstick.reference["t_interval"],
         }
+        if every is not None:
+            optimal["starts"] = every["starts"].tolist()
+            optimal["progress_by_start"] = every["optimal_progress"].tolist()
         all_metrics = []
         for k, (seed, directory, writer) in enumerate(zip(self.seeds, self.dirs, self.writers)):
             results[k]["steady_rate"] = float(steady[k])
             results[k]["steady_fraction"] = float(steady[k] / optimal["steady_rate"])
+            if every is not None:  # from every lattice joint state, each against its own optimum
+                # null where the optimum makes no progress from a start in the duration (no fraction)
+                defined = _number_or_none
+                results[k]["fraction_all_starts_min"] = defined(every["min"][k])
+                results[k]["fraction_all_starts_mean"] = defined(every["mean"][k])
+                results[k]["fraction_by_start"] = [defined(f) for f in every["fractions"][k]]
+                for key in ("fraction_all_starts_min", "fraction_all_starts_mean"):
+                    if results[k][key] is not None:
+                        writer.add_scalar(f"eval/{key}", results[k][key], total)
             metrics = {
                 "robot": cfg.robot.name,
                 "task": cfg.task.name,
@@ -286,6 +304,20 @@ class Harness:
             self._hparams(writer, seed, results[k])
             all_metrics.append(metrics)
         return all_metrics
+
+    def every_start(self) -> dict | None:
+        """The final evaluation from every joint state of the lattice (Yardstick.every_start), on the
+        kinematic robot without latency (None otherwise)."""
+        if self.backend.get("backend", "kinematic") != "kinematic" or self.latency[0]:
+            return None
+
+        def rollout_from(start):
+            agent, kwargs, duration = self.agent.online, self.kwargs, self.eval_duration
+            return greedy_rollout(
+                agent, kwargs, duration, self.masked, self.backend, None, self.latency, start
+            )
+
+        return self.yardstick.every_start(rollout_from)
 
     def _hparams(self, writer, seed: int, result: dict) -> None:
         cfg = self.cfg
