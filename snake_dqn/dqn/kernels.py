@@ -75,14 +75,22 @@ def _later_layers(weights, biases, k, h):
     matrix product each (BLAS), ReLU but on the last."""
     n_layers = len(weights)
     for layer in range(1, n_layers):
-        b = biases[layer]
-        h = np.dot(h, weights[layer][k])
-        rows, width = h.shape
-        for r in range(rows):
-            for j in range(width):
-                v = h[r, j] + b[k, 0, j]
-                h[r, j] = v if (v > 0.0 or layer + 1 == n_layers) else 0.0
+        h = _layer(weights, biases, k, layer, h)
     return h[:, 0].copy()
+
+
+@nb.njit(**_JIT)
+def _layer(weights, biases, k, layer, h):
+    """Layer `layer` of seed k on h (rows, fan_in): h W + b (one BLAS product), ReLU but on the last."""
+    last = layer + 1 == len(weights)
+    out = np.dot(h, weights[layer][k])
+    b = biases[layer]
+    rows, width = out.shape
+    for r in range(rows):
+        for j in range(width):
+            v = out[r, j] + b[k, 0, j]
+            out[r, j] = v if (v > 0.0 or last) else 0.0
+    return out
 
 
 @nb.njit(**_JIT)
@@ -167,13 +175,7 @@ def _forward_keep(weights, biases, k, x):
     inputs = [x]
     h = x
     for layer in range(n_layers):
-        b = biases[layer]
-        h = np.dot(h, weights[layer][k])
-        rows, width = h.shape
-        for r in range(rows):
-            for j in range(width):
-                v = h[r, j] + b[k, 0, j]
-                h[r, j] = v if (v > 0.0 or layer + 1 == n_layers) else 0.0
+        h = _layer(weights, biases, k, layer, h)
         if layer + 1 < n_layers:
             inputs.append(h)
     return h[:, 0].copy(), inputs
