@@ -3,7 +3,8 @@ either engine (fast: hand-written numpy passes; torch: autograd and torch.optim)
 
 from .agent import DQNAgent
 from .engines import make_agent
-from .network import Adam, FastQ, QNetwork, RMSprop
+from .fast_engine import Adam, FastQ, RMSprop
+from .network import QNetwork
 from .replay import ReplayMemory, Transitions
 from .schedule import epsilon_at
 

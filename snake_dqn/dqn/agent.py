@@ -21,7 +21,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from .network import Adam, FastQ, QNetwork, RMSprop, greedy_actions
+from .fast_engine import Adam, FastQ, RMSprop, greedy_actions
+from .network import QNetwork
 from .replay import ReplayMemory
 from .schedule import epsilon_at
 

@@ -1,5 +1,5 @@
 """The torch engine (agent.engine=torch): Algorithm 1's learner with autograd and torch.optim, the
-reference the fast engine (snake_dqn/dqn/network.py's hand-written numpy passes) is checked against.
+reference the fast engine (snake_dqn/dqn/fast_engine.py's compiled kernels) is checked against.
 
 Its update reads as CleanRL's does (`TorchDQNAgent._update`): the TD target under torch.no_grad()
 (max, Double DQN, n-step discounts), the loss as a function (`td_loss`: MSE, or Huber from

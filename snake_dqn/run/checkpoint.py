@@ -14,7 +14,7 @@ from omegaconf import OmegaConf
 from ..common.errors import UsageError
 from ..dqn import QNetwork
 from ..dqn.agent import input_scale
-from ..dqn.network import q_function
+from ..dqn.fast_engine import q_function
 from ..dqn.torch_engine import build_q
 from ..envs import SnakeEnv
 from .backends import make_backend_env

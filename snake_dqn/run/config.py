@@ -212,7 +212,7 @@ class AgentConfig:
     )
     engine: Engine = setting(
         Engine.fast,
-        '"fast": the hand-written numpy passes of snake_dqn/dqn/network.py (the paper\'s MLP only); '
+        '"fast": the compiled kernels of snake_dqn/dqn/fast_engine.py (the paper\'s MLP only); '
         '"torch": autograd and torch.optim (snake_dqn/dqn/torch_engine.py), the reference, any '
         "network",
     )

@@ -14,7 +14,7 @@ from ..analysis.oracle import Yardstick
 from ..common.errors import UsageError
 from ..common.files import atomic_write, write_json
 from ..dqn import FastQ, QNetwork
-from ..dqn.network import greedy_actions, q_function  # noqa: F401  (greedy_actions: public here too)
+from ..dqn.fast_engine import greedy_actions, q_function  # noqa: F401  (greedy_actions: public here too)
 from ..envs import SnakeEnv
 from ..envs.delay import DelayedVectorEnv
 from ..envs.perturb import PerturbedVectorEnv, perturbed_kwargs
