@@ -185,3 +185,20 @@ def test_convergence_iteration_is_the_first_evaluation_at_90_percent_of_the_fina
     assert convergence_iteration(reward, metrics) == 5000
     metrics["eval"]["dx"] = -1.0  # a run that went the wrong way has no convergence
     assert convergence_iteration(reward, metrics) is None
+
+
+def test_the_study_reports_every_start_when_the_runs_measured_it(tmp_path):
+    runs = tmp_path / "runs"
+    job = make_job(runs, "reliable", "swimmer", "forward", [1.0, 0.95, 0.5])
+    for seed, low in enumerate([0.95, 0.3, None]):
+        path = job / f"seed_{seed}" / "metrics.json"
+        metrics = json.loads(path.read_text())
+        metrics["eval"]["fraction_all_starts_min"] = low
+        path.write_text(json.dumps(metrics))
+    out, _ = study_report(runs, tmp_path / "out")
+    text = out.read_text()
+    assert "## From every start" in text
+    assert "| reliable | 0.33 (0.62) |" in text  # 1 of 3 seeds at 0.9 from every start; median of 0.95, 0.3
+    (plain := tmp_path / "plain").mkdir()
+    make_job(plain, "reliable", "swimmer", "forward", [1.0])
+    assert "From every start" not in study_report(plain, tmp_path / "out2")[0].read_text()

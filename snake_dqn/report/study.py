@@ -45,6 +45,8 @@ class Cell:
     iterations: list[int] = field(default_factory=list)
     wall_seconds: float = math.nan
     failures: list[str] = field(default_factory=list)
+    #: per seed, the smallest fraction over every start of the lattice (runs that measured it)
+    all_starts: list[float] = field(default_factory=list)
 
 
 def _read_metrics(path: Path) -> tuple[dict | None, str | None]:
@@ -80,6 +82,9 @@ def load_cells(runs: Path) -> tuple[dict[tuple, Cell], list[str]]:
             cell.seeds.append(int(metrics["seed"]))
             cell.scores.append(float(metrics["eval"]["fraction_of_optimal"]))
             cell.steady.append(float(metrics["eval"].get("steady_fraction", math.nan)))
+            if "fraction_all_starts_min" in metrics["eval"]:
+                low = metrics["eval"]["fraction_all_starts_min"]
+                cell.all_starts.append(math.nan if low is None else float(low))
             history = metrics.get("eval_history", [])
             cell.iterations = [int(e["iteration"]) for e in history]
             cell.curves.append([float(e["fraction_of_optimal"]) for e in history])
@@ -180,6 +185,28 @@ def _seed_rows(cells: dict) -> list[dict]:
     ]
 
 
+def _every_start_section(cells: dict, tags: list[str], present: list[tuple]) -> list[str]:
+    """The share of seeds at >= 0.9 of the optimum from every start of the lattice (each start against
+    its own optimum), per task: only for runs that measured it (eval.fraction_all_starts_min)."""
+    if not any(c.all_starts for c in cells.values()):
+        return []
+
+    def share(key) -> str:
+        cell = cells.get(key)
+        if cell is None or not cell.all_starts:
+            return "-"
+        low = np.asarray(cell.all_starts, dtype=float)
+        return f"{np.mean(low >= SUCCESS):.2f} ({np.nanmedian(low):.2f})"
+
+    rows = [[tag] + [share((tag, robot, task)) for robot, task in present] for tag in tags]
+    return [
+        "",
+        "## From every start: share of seeds >= 0.9 from all lattice starts (median of their worst start)",
+        "",
+        markdown_table(["config"] + [f"{r} {t}" for r, t in present], rows),
+    ]
+
+
 def study_report(
     runs: Path, out: Path, title: str = "Ablation study", name: str = "study"
 ) -> tuple[Path, bool]:
@@ -222,6 +249,7 @@ def study_report(
         "",
         f"Seeds per cell: {', '.join(map(str, sorted({r['n_seeds'] for r in rows})))}.",
     ]
+    text += _every_start_section(cells, [a["tag"] for a in aggregates], present)
     if failures:
         text += ["", "## Failed or skipped", ""] + [f"- {f}" for f in failures]
     figures = [
