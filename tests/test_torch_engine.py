@@ -32,6 +32,8 @@ OPTIONS = {
     "memory_minibatch": ["agent.memory_size=60", "agent.minibatch_size=16", "agent.replacement=false"],
     "adam": ["agent.optimizer=adam", "agent.lr=0.001"],
     "reliable": ["+variant=reliable"],
+    "three_hidden_layers": ["agent.hidden=[32,16,8]", "agent.double=true"],
+    "one_hidden_layer": ["agent.hidden=[20]"],
 }
 
 
