@@ -239,16 +239,10 @@ class Harness:
         elapsed = self.wall_seconds()
         already_logged = bool(cfg.eval_every) and total % cfg.eval_every == 0
         rollout, results = self.evaluate(total, log=not already_logged)
+        long = self.yardstick.long_duration
+        agent, backend = self.agent.online, self.backend
         steady = self.yardstick.steady_rate(
-            greedy_rollout(
-                self.agent.online,
-                self.kwargs,
-                self.yardstick.long_duration,
-                self.masked,
-                self.backend,
-                None,
-                self.latency,
-            )
+            greedy_rollout(agent, self.kwargs, long, self.masked, backend, None, self.latency)
         )
         every = self.every_start()
         final_epsilon = self.agent.epsilon(total - 1)
@@ -265,14 +259,7 @@ class Harness:
             results[k]["steady_rate"] = float(steady[k])
             results[k]["steady_fraction"] = float(steady[k] / optimal["steady_rate"])
             if every is not None:  # from every lattice joint state, each against its own optimum
-                # null where the optimum makes no progress from a start in the duration (no fraction)
-                defined = _number_or_none
-                results[k]["fraction_all_starts_min"] = defined(every["min"][k])
-                results[k]["fraction_all_starts_mean"] = defined(every["mean"][k])
-                results[k]["fraction_by_start"] = [defined(f) for f in every["fractions"][k]]
-                for key in ("fraction_all_starts_min", "fraction_all_starts_mean"):
-                    if results[k][key] is not None:
-                        writer.add_scalar(f"eval/{key}", results[k][key], total)
+                self._every_start_results(results[k], every, k, writer, total)
             metrics = {
                 "robot": cfg.robot.name,
                 "task": cfg.task.name,
@@ -304,6 +291,17 @@ class Harness:
             self._hparams(writer, seed, results[k])
             all_metrics.append(metrics)
         return all_metrics
+
+    @staticmethod
+    def _every_start_results(result: dict, every: dict, k: int, writer, iteration: int) -> None:
+        """Seed k's every-start figures into its results and TensorBoard: null where the optimum
+        makes no progress from a start in the duration (that start has no fraction)."""
+        result["fraction_all_starts_min"] = _number_or_none(every["min"][k])
+        result["fraction_all_starts_mean"] = _number_or_none(every["mean"][k])
+        result["fraction_by_start"] = [_number_or_none(f) for f in every["fractions"][k]]
+        for key in ("fraction_all_starts_min", "fraction_all_starts_mean"):
+            if result[key] is not None:
+                writer.add_scalar(f"eval/{key}", result[key], iteration)
 
     def every_start(self) -> dict | None:
         """The final evaluation from every joint state of the lattice (Yardstick.every_start), on the
