@@ -150,3 +150,29 @@ def test_the_every_start_yardstick_scores_each_start_against_its_own_optimum(tmp
         assert e["fraction_by_start"][at_start] == pytest.approx(e["fraction_of_optimal"], abs=1e-12)
         assert e["fraction_all_starts_min"] == pytest.approx(min(e["fraction_by_start"]))
         assert e["fraction_all_starts_mean"] == pytest.approx(np.mean(e["fraction_by_start"]))
+
+
+def test_off_lattice_starts_are_scored_against_the_lattice_reachable_from_them(tmp_path):
+    from hydra_utils import QUICK, compose_train
+
+    from snake_dqn.analysis.oracle import PAPER_GAMMA, Yardstick, optimal_rollout
+    from snake_dqn.train import train
+
+    kwargs = {"robot": "wheeled", "robot_kwargs": {"link_length": 2.0}, "task": "forward", "t_interval": 2.0}
+    stick = Yardstick(kwargs, 0.99, 200.0)
+    starts = stick.off_lattice_starts(2)
+    assert starts.shape == (2, 2)
+    assert np.abs(stick.starts()[:, None] - starts[None]).max(axis=-1).min() > 1e-3  # off the lattice
+    np.testing.assert_array_equal(starts, stick.off_lattice_starts(2))  # the same for every run
+    best = stick.every_start(lambda s: optimal_rollout(stick.reference, 200.0, PAPER_GAMMA, s), starts)
+    np.testing.assert_allclose(best["fractions"], 1.0)  # the optimum from an off-lattice start is 1 of itself
+    overrides = [
+        *QUICK,
+        "robot=wheeled",
+        "task=forward",
+        "task.eval_duration=200",
+        "eval_off_lattice_starts=2",
+    ]
+    (metrics,) = train(compose_train(overrides), tmp_path)
+    e = metrics["eval"]
+    assert e["fraction_off_lattice_min"] <= e["fraction_off_lattice_mean"]

@@ -25,7 +25,7 @@ import numpy as np
 from scipy import sparse
 from scipy.sparse.linalg import spsolve
 
-from ..envs import RewardConfig, SnakeEnv, SnakeVectorEnv
+from ..envs import RewardConfig, SnakeEnv, SnakeVectorEnv, sample_alpha
 from ..envs.rollout import rollout
 from .gaits import lattice
 
@@ -177,10 +177,24 @@ def optimal_rollout(
     return {name: array.copy() for name, array in cached.items()}
 
 
+@lru_cache(maxsize=256)
+def _optimal_q_from(key: str, gamma: float, n_theta: int, start: tuple) -> OptimalQ:
+    """Q* on the lattice reachable from joint angles `start` (off the start shape's lattice)."""
+    env = SnakeEnv(**json.loads(key))
+    states, next_state, motion = lattice(env.robot, env.action_values, env.t_interval, np.array(start))
+    thetas, q = solve(next_state, motion, env.reward_fn, gamma, n_theta)
+    return OptimalQ(states, next_state, motion, thetas, q, float(gamma), env.reward_fn, 0)
+
+
 @lru_cache(maxsize=1024)
 def _optimal_rollout(key: str, duration: float, gamma: float, start) -> dict[str, np.ndarray]:
     env_kwargs = json.loads(key)
     oracle = optimal_q(env_kwargs, gamma)
+    if start is not None:
+        try:
+            oracle.state_index(np.array(start))
+        except ValueError:  # off the start shape's lattice: the MDP of the lattice reachable from it
+            oracle = _optimal_q_from(key, float(gamma), THETA_BINS, start)
 
     def policy(obs: np.ndarray, env: SnakeVectorEnv) -> np.ndarray:
         return np.array([oracle.act(env.alpha[k], env.pose[k, 2]) for k in range(env.num_envs)])
@@ -263,14 +277,26 @@ class Yardstick:
         scores (the start shape among them)."""
         return optimal_q(self.reference, PAPER_GAMMA).states
 
-    def every_start(self, rollout_from) -> dict[str, np.ndarray]:
+    def off_lattice_starts(self, n: int) -> np.ndarray:
+        """(n, n_joints) random joint states off the lattice (uniform over the joint box, outside the
+        singularity margin), the same for every run of a task (a fixed generator)."""
+        robot = SnakeEnv(**self.reference).robot
+        rng = np.random.default_rng(0x5747)
+        lattice_states, starts = self.starts(), []
+        while len(starts) < n:
+            alpha = sample_alpha(robot, rng)
+            if np.abs(lattice_states - alpha).max(axis=1).min() > 1e-3:
+                starts.append(alpha)
+        return np.array(starts).reshape(n, robot.n_joints)
+
+    def every_start(self, rollout_from, starts=None) -> dict[str, np.ndarray]:
         """The evaluation from every lattice joint state, theta 0, each scored against the optimal
         policy of the paper's task from that same start: `rollout_from(start)` rolls every seed out
         for the evaluation's duration. Returns per seed (K,) the smallest and the mean fraction, and
         the fractions (K, S) with the starts (S, n_joints) and their optimal progress (S,). A start
         from which the optimal policy makes no progress in the duration has no fraction (nan) and is
         left out of the min and the mean."""
-        starts = self.starts()
+        starts = self.starts() if starts is None else np.asarray(starts, dtype=float)
         optimal = np.array(
             [self.progress(optimal_rollout(self.reference, self.duration, PAPER_GAMMA, s), 0) for s in starts]
         )

@@ -238,6 +238,11 @@ class TrainConfig:
     seeds: list[int] = setting(factory=list, help="train these seeds in lockstep in one process")
     n_seeds: int = setting(0, "shorthand for seeds = [seed, ..., seed + n_seeds - 1]")
     eval_every: int = setting(250, "iterations between greedy evaluations during training (0: none)")
+    eval_off_lattice_starts: int = setting(
+        0,
+        "the final evaluation also from this many random joint states off the lattice (the same for every "
+        "run of a task), each against the optimum of the lattice reachable from it (seconds of solve each)",
+    )
     checkpoint_every: int = setting(1000, "iterations between checkpoints (0: only at the end)")
     log_every: int = setting(50, "iterations between loss and Q-value scalars in TensorBoard")
     resume: bool = setting(False, "continue from checkpoint.pt in the run directory")
@@ -563,7 +568,7 @@ def _validate_device(a) -> None:
 
 def _validate_run(cfg) -> None:
     """The run's own settings: logging and checkpoint periods, threads, seeds."""
-    for key in ("eval_every", "checkpoint_every", "n_seeds"):
+    for key in ("eval_every", "checkpoint_every", "n_seeds", "eval_off_lattice_starts"):
         _require(cfg[key] >= 0, key, cfg[key], "must be >= 0")
     _require(cfg.log_every >= 1, "log_every", cfg.log_every, "must be >= 1")
     _require(cfg.torch_threads >= 1, "torch_threads", cfg.torch_threads, "must be >= 1")

@@ -299,8 +299,11 @@ class Harness:
         result["fraction_all_starts_min"] = _number_or_none(every["min"][k])
         result["fraction_all_starts_mean"] = _number_or_none(every["mean"][k])
         result["fraction_by_start"] = [_number_or_none(f) for f in every["fractions"][k]]
-        for key in ("fraction_all_starts_min", "fraction_all_starts_mean"):
-            if result[key] is not None:
+        if "off_lattice_min" in every:
+            result["fraction_off_lattice_min"] = _number_or_none(every["off_lattice_min"][k])
+            result["fraction_off_lattice_mean"] = _number_or_none(every["off_lattice_mean"][k])
+        for key in ("fraction_all_starts_min", "fraction_all_starts_mean", "fraction_off_lattice_min"):
+            if result.get(key) is not None:
                 writer.add_scalar(f"eval/{key}", result[key], iteration)
 
     def every_start(self) -> dict | None:
@@ -315,7 +318,12 @@ class Harness:
                 agent, kwargs, duration, self.masked, self.backend, None, self.latency, start
             )
 
-        return self.yardstick.every_start(rollout_from)
+        every = self.yardstick.every_start(rollout_from)
+        n = int(self.cfg.get("eval_off_lattice_starts", 0) or 0)
+        if n:  # the same measure from random starts off the lattice
+            off = self.yardstick.every_start(rollout_from, self.yardstick.off_lattice_starts(n))
+            every.update({f"off_lattice_{key}": value for key, value in off.items()})
+        return every
 
     def _hparams(self, writer, seed: int, result: dict) -> None:
         cfg = self.cfg
