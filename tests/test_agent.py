@@ -239,6 +239,17 @@ def test_input_scaling_brings_inputs_to_the_unit_box_and_both_passes_agree():
     torch.testing.assert_close(net.all_q_values(obs)[0, 0], plain(x)[0])
 
 
+def test_input_scale_reads_the_envs_own_factors_and_refuses_an_env_without_them():
+    env = SnakeVectorEnv(1, robot="wheeled")  # joint angles by their largest limit, theta by pi
+    joints = 1 / np.abs(env.robot.joint_limits).max(axis=1)
+    np.testing.assert_allclose(env.observation_scale, [*joints, 1 / np.pi])
+    env.observation_scale = np.array([1.0, 2.0])
+    np.testing.assert_allclose(input_scale(env, 0.5), [1.0, 2.0, 2.0, 2.0])
+    bare = type("Bare", (), {"robot": env.robot})()
+    with pytest.raises(ValueError, match="observation_scale"):
+        input_scale(bare, 0.5)
+
+
 def test_glorot_init_like_keras():
     net = QNetwork(3, VALUES, (15050,), [0], init="glorot")
     assert all(float(b.detach().abs().max()) == 0 for b in net.biases)

@@ -28,17 +28,16 @@ from .schedule import epsilon_at
 
 
 def input_scale(env, a_max: float) -> np.ndarray:
-    """Factors that bring every input of Q(s, a) to [-1, 1]: joint angles by their largest limit,
-    theta by pi, joint velocities by a_max; an env with other observations gives its own factors
-    (`observation_scale`) before the velocities'."""
-    if getattr(env, "observation_scale", None) is not None:
-        return np.concatenate([env.observation_scale, np.full(env.robot.n_joints, 1.0 / a_max)])
-    limits = np.abs(env.robot.joint_limits).max(axis=1)
-    parts = [1.0 / limits]
-    if env.single_observation_space.shape[0] > env.robot.n_joints:
-        parts.append([1.0 / np.pi])
-    parts.append(np.full(env.robot.n_joints, 1.0 / a_max))
-    return np.concatenate(parts)
+    """Factors that bring every input of Q(s, a) to [-1, 1]: the env's own factors for its
+    observation (`observation_scale`: joint angles by their largest limit, theta by pi in the
+    package's envs), then the joint velocities by a_max."""
+    scale = getattr(env, "observation_scale", None)
+    if scale is None:
+        raise ValueError(
+            "agent.scale_inputs=true needs an env with an observation_scale attribute "
+            f"(the factors that bring its observation to [-1, 1]); {type(env).__name__} has none"
+        )
+    return np.concatenate([np.asarray(scale, dtype=float), np.full(env.robot.n_joints, 1.0 / a_max)])
 
 
 class NStepBuffer:

@@ -44,7 +44,7 @@ class DelayedVectorEnv:
             np.tile(low, (env.num_envs, 1)), np.tile(high, (env.num_envs, 1)), dtype=np.float32
         )
         #: what input scaling divides the observation by: the robot's, then a_max for the pending ones
-        self.observation_scale = np.concatenate([_base_scale(env), np.full(extra, 1.0 / a_max)])
+        self.observation_scale = np.concatenate([env.observation_scale, np.full(extra, 1.0 / a_max)])
 
     def __getattr__(self, name):
         return getattr(self.env, name)
@@ -87,15 +87,3 @@ class DelayedVectorEnv:
     def set_state(self, state: dict) -> None:
         self.env.set_state(state["env"])
         self.pending = np.asarray(state["pending"]).copy()
-
-
-def _base_scale(env) -> np.ndarray:
-    """The factors input scaling divides the wrapped env's observation by (joint angles by their
-    largest limit, theta by pi), as snake_dqn.dqn.agent.input_scale takes them."""
-    if getattr(env, "observation_scale", None) is not None:
-        return np.asarray(env.observation_scale, dtype=float)
-    limits = np.abs(env.robot.joint_limits).max(axis=1)
-    parts = [1.0 / limits]
-    if env.single_observation_space.shape[0] > env.robot.n_joints:
-        parts.append([1.0 / np.pi])
-    return np.concatenate(parts)

@@ -14,6 +14,15 @@ from ..robots.memo import StepMemo
 from .snake_env import SnakeEnv, sample_alpha
 
 
+def observation_scale(robot, n_observed: int) -> np.ndarray:
+    """The factors that bring a snake observation to [-1, 1]: joint angles by their largest limit,
+    then theta by pi when the observation has it (n_observed > robot.n_joints)."""
+    parts = [1.0 / np.abs(robot.joint_limits).max(axis=1)]
+    if n_observed > robot.n_joints:
+        parts.append([1.0 / np.pi])
+    return np.concatenate(parts)
+
+
 class SnakeVectorEnv(VectorEnv):
     """`num_envs` copies of one SnakeEnv configuration, all stepped by a single `robot.step` call
     (through `StepMemo`: a joint state and action seen before costs one SE(2) composition).
@@ -47,6 +56,9 @@ class SnakeVectorEnv(VectorEnv):
         self.single_action_space = self.template.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
+        #: input scaling of the Q-network (agent.scale_inputs): every observation to [-1, 1],
+        #: joint angles by their largest limit, theta (when observed) by pi
+        self.observation_scale = observation_scale(self.robot, self.single_observation_space.shape[0])
         n = self.num_envs
         self.pose = np.zeros((n, 3))
         self.alpha = np.tile(self.robot.start_shape(), (n, 1))
