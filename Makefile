@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines test-cluster navigate physics nlink robustness swimmer-v5 goal-nav clean
+.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines test-cluster navigate physics nlink robustness swimmer-v5 goal-nav latency clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -67,6 +67,14 @@ robustness: install  ## robustness curves of the reliable gaits (after make repr
 		run_dirs=[results/reliable/runs/swimmer-forward,results/reliable/runs/swimmer-rotate_left,results/reliable/runs/wheeled-forward,results/robustness/randomized/swimmer-forward,results/robustness/randomized/swimmer-rotate_left,results/robustness/randomized/wheeled-forward] \
 		|| exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/robustness/robustness.md, robustness.png"
+
+latency: install  ## latency as a task: reliable's eight jobs at k = 1 and 2 actions, delay-aware and -unaware, held-out seeds 100-131, beside the delay MDP's optimum: results/latency/
+	@start=$$(date +%s); rm -rf results/latency/runs; \
+	$(BIN)/python -m snake_dqn.train +experiment=latency || echo "!! some latency jobs failed; the report lists them"; \
+	$(BIN)/python -m snake_dqn.report study --runs results/latency/runs --out results/latency \
+		--title "Latency of k actions: the reliable config delay-aware and -unaware, held-out seeds 100-131" || exit 1; \
+	$(BIN)/python experiments/latency_oracle.py --out results/latency/oracle.md || exit 1; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/latency/study.md, oracle.md"
 
 goal-nav: install  ## the learned alternative to navigation's rule: goal-conditioned DQN (wheeled, seeds 100-107, 40,000 iterations) on the same 50 courses: results/navigate/goal_wheeled/
 	$(BIN)/python -m snake_dqn.apps.goal_nav robot=wheeled out=results/navigate/goal_wheeled

@@ -24,6 +24,7 @@ GROUPS = {
     "experiment": lambda name: [f"+experiment={name}"],
     "robot": lambda name: [f"robot={name}"],
     "task": lambda name: [f"task={name}"],
+    "latency": lambda name: ["+pair=swimmer-forward", f"+latency={name}"],
 }
 FILES = [(group, path.stem) for group in GROUPS for path in sorted((CONF / group).glob("*.yaml"))]
 
