@@ -176,3 +176,44 @@ def test_off_lattice_starts_are_scored_against_the_lattice_reachable_from_them(t
     (metrics,) = train(compose_train(overrides), tmp_path)
     e = metrics["eval"]
     assert e["fraction_off_lattice_min"] <= e["fraction_off_lattice_mean"]
+
+
+@pytest.mark.parametrize(("robot", "task"), [("swimmer", "forward"), ("wheeled", "rotate_left")])
+@pytest.mark.parametrize("latency", [1, 2])
+def test_the_delay_mdps_optimum_is_the_undelayed_one_run_k_actions_late(robot, task, latency):
+    from snake_dqn.analysis.oracle import delayed_optimal_rollout
+
+    settings, duration = kwargs(robot, task), 200.0
+    late = delayed_optimal_rollout(settings, duration, latency)
+    now = optimal_rollout(settings, duration)
+    n = len(now["t"]) - 1
+    # the first k actions move nothing (the pending slots hold the joints), then the delay-free
+    # optimal sequence runs: pose and joints at step t + k are the undelayed ones at step t
+    assert np.all(late["x"][0, : latency + 1] == 0) and np.all(late["theta"][0, : latency + 1] == 0)
+    for key in ("x", "y", "theta"):
+        np.testing.assert_allclose(late[key][0, latency:], now[key][0, : n + 1 - latency], atol=1e-9)
+    np.testing.assert_allclose(late["alpha"][0, latency:], now["alpha"][0, : n + 1 - latency], atol=1e-9)
+    # the prediction matters: the same oracle acting on the present state (pending ignored) through
+    # the same delayed env runs another sequence
+    from snake_dqn.analysis.oracle import delayed_optimal_action
+    from snake_dqn.envs import SnakeVectorEnv
+    from snake_dqn.envs.delay import DelayedVectorEnv
+    from snake_dqn.envs.rollout import rollout
+
+    oracle = optimal_q(settings)
+    env = DelayedVectorEnv(SnakeVectorEnv(1, max_episode_steps=None, **settings), latency)
+    unaware = rollout(
+        lambda obs, e: np.array([delayed_optimal_action(oracle, e.alpha[0], e.pose[0, 2], [])]), env, duration
+    )
+    assert not np.allclose(unaware["alpha"], late["alpha"])
+
+
+def test_the_latency_ceiling_script_scores_the_undelayed_optimum_at_one():
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
+    import latency_oracle
+
+    fraction, actions = latency_oracle.ceiling("swimmer-forward", 0)
+    assert fraction == pytest.approx(1.0, abs=1e-12) and actions == 50

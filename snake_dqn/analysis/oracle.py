@@ -26,6 +26,7 @@ from scipy import sparse
 from scipy.sparse.linalg import spsolve
 
 from ..envs import RewardConfig, SnakeEnv, SnakeVectorEnv, sample_alpha
+from ..envs.delay import HOLD, DelayedVectorEnv
 from ..envs.rollout import rollout
 from .gaits import lattice
 
@@ -200,6 +201,45 @@ def _optimal_rollout(key: str, duration: float, gamma: float, start) -> dict[str
         return np.array([oracle.act(env.alpha[k], env.pose[k, 2]) for k in range(env.num_envs)])
 
     return rollout(policy, SnakeVectorEnv(1, max_episode_steps=None, **env_kwargs), duration, start)
+
+
+def delayed_optimal_action(oracle: OptimalQ, alpha: np.ndarray, theta: float, pending) -> int:
+    """The optimal action of the delay MDP (Katsikopoulos & Engelbrecht 2003; task.latency = k, the
+    k pending actions observed) at joint state `alpha`, heading theta, with `pending` (oldest first,
+    snake_dqn.envs.delay.HOLD for a slot that holds the joints still). The motion is deterministic,
+    so the state at which the action chosen now will run is known: the pending actions carried
+    through the lattice from (alpha, theta). With their rewards fixed by the pending actions,
+    Q*_k((s, p), a) = sum_i<k gamma^i r_i + gamma^k Q*(s_k, theta_k, a), so the delay MDP's optimum
+    is the undelayed Q*'s at the predicted state, exactly, with no larger solve."""
+    index, theta = int(oracle.state_index(alpha)), float(theta)
+    for action in np.asarray(pending, dtype=np.int64).ravel():
+        if action == HOLD:  # the joints stay still: the body does not move
+            continue
+        theta += float(oracle.motion[index, action, 2])
+        index = int(oracle.next_state[index, action])
+    return int(np.argmax(oracle.q_values(index, theta)))
+
+
+def delayed_optimal_rollout(
+    env_kwargs: dict, duration: float, latency: int, gamma: float = 0.99
+) -> dict[str, np.ndarray]:
+    """The delay MDP's optimal policy (delayed_optimal_action) rolled out as
+    `evaluation.greedy_rollout` rolls out a network trained with task.latency = `latency`: through
+    the delayed env, from the start shape and theta 0, for round(duration / t_interval) actions.
+    Its progress over the delay-free optimum's is the most any policy under that latency can reach in
+    the evaluation (the first `latency` actions of an episode move nothing)."""
+    oracle = optimal_q(env_kwargs, gamma)
+    env = DelayedVectorEnv(SnakeVectorEnv(1, max_episode_steps=None, **env_kwargs), int(latency))
+
+    def policy(obs: np.ndarray, env: DelayedVectorEnv) -> np.ndarray:
+        return np.array(
+            [
+                delayed_optimal_action(oracle, env.alpha[k], env.pose[k, 2], env.pending[k])
+                for k in range(env.num_envs)
+            ]
+        )
+
+    return rollout(policy, env, duration)
 
 
 def discounted_return(rewards: np.ndarray, gamma: float) -> float:
