@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines test-cluster navigate physics nlink robustness swimmer-v5 goal-nav latency clean
+.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines test-cluster navigate physics nlink robustness swimmer-v5 goal-nav latency sample-efficient clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -75,6 +75,14 @@ latency: install  ## latency as a task: reliable's eight jobs at k = 1 and 2 act
 		--title "Latency of k actions: the reliable config delay-aware and -unaware, held-out seeds 100-131" || exit 1; \
 	$(BIN)/python experiments/latency_oracle.py --out results/latency/oracle.md || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/latency/study.md, oracle.md"
+
+sample-efficient: install  ## robot time: iterations to 0.9 per seed, shares at 500-5,000 iterations, the baseline and the chosen change (conf/efficiency/), held-out seeds 100-131: results/sample_efficient/
+	@start=$$(date +%s); rm -rf results/sample_efficient/runs; \
+	$(BIN)/python -m snake_dqn.train +experiment=sample_efficient || echo "!! some jobs failed; the report lists them"; \
+	$(BIN)/python -m snake_dqn.report efficiency --runs results/sample_efficient/runs --out results/sample_efficient || exit 1; \
+	$(BIN)/python -m snake_dqn.report study --runs results/sample_efficient/runs --out results/sample_efficient \
+		--title "Sample efficiency: the reliable config and its chosen change, held-out seeds 100-131" || exit 1; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/sample_efficient/efficiency.md, study.md"
 
 goal-nav: install  ## the learned alternative to navigation's rule: goal-conditioned DQN (wheeled, seeds 100-107, 40,000 iterations) on the same 50 courses: results/navigate/goal_wheeled/
 	$(BIN)/python -m snake_dqn.apps.goal_nav robot=wheeled out=results/navigate/goal_wheeled

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 from hydra_utils import compose_train
+from omegaconf import OmegaConf
 
 from snake_dqn.run.config import validate
 
@@ -25,6 +26,7 @@ GROUPS = {
     "robot": lambda name: [f"robot={name}"],
     "task": lambda name: [f"task={name}"],
     "latency": lambda name: ["+pair=swimmer-forward", f"+latency={name}"],
+    "efficiency": lambda name: ["+pair=wheeled-forward", f"+efficiency={name}"],
 }
 FILES = [(group, path.stem) for group in GROUPS for path in sorted((CONF / group).glob("*.yaml"))]
 
@@ -36,6 +38,8 @@ def test_every_conf_file_composes_and_validates(group, name):
     if group == "pair":  # a pair is its robot and task
         robot, task = name.split("-", 1)
         assert (cfg.robot.name, cfg.task.name) == (robot, task)
+    if group in ("latency", "efficiency"):  # on top of a pair: the file's own tag names the row
+        assert cfg.tag == OmegaConf.load(CONF / group / f"{name}.yaml").tag
 
 
 def test_every_conf_file_is_in_the_test():

@@ -202,3 +202,30 @@ def test_the_study_reports_every_start_when_the_runs_measured_it(tmp_path):
     (plain := tmp_path / "plain").mkdir()
     make_job(plain, "reliable", "swimmer", "forward", [1.0])
     assert "From every start" not in study_report(plain, tmp_path / "out2")[0].read_text()
+
+
+def test_efficiency_reads_iterations_to_0_9_and_the_shares_at_each_budget(tmp_path):
+    from snake_dqn.report.efficiency import efficiency_report, iterations_to
+
+    assert iterations_to([50, 100, 150], [0.5, 0.91, 0.2]) == 100  # the first evaluation at 0.9
+    assert iterations_to([50, 100], [0.5, 0.89]) == float("inf")
+    runs = tmp_path / "runs"
+    job = make_job(runs, "se", "swimmer", "forward", [1.0, 1.0, 1.0, 0.5])
+    curves = [[0.2, 0.95, 1.0, 1.0], [0.1, 0.5, 0.92, 1.0], [0.9, 0.6, 0.95, 1.0], [0.1, 0.1, 0.2, 0.5]]
+    for seed, curve in enumerate(curves):
+        path = job / f"seed_{seed}" / "metrics.json"
+        metrics = json.loads(path.read_text())
+        metrics["eval_history"] = [
+            {"iteration": i, "fraction_of_optimal": f} for i, f in zip((500, 1000, 2000, 5000), curve)
+        ]
+        path.write_text(json.dumps(metrics))
+    out, failed = efficiency_report(runs, tmp_path / "out")
+    assert not failed
+    cell = json.loads((tmp_path / "out" / "efficiency.json").read_text())["cells"][0]
+    assert cell["median_iterations_to_0.9"] == 1500  # seeds reach it at 500, 1000, 2000 and never
+    assert cell["never"] == 1
+    assert [cell[f"share_at_{i}"] for i in (500, 1000, 2000, 5000)] == [0.25, 0.25, 0.75, 0.75]
+    assert cell["goal"] == "not met"
+    text = out.read_text()
+    assert "| se | swimmer | forward | 4 | 1500 | 1 | 0.25 | 0.25 | 0.75 | 0.75 | not met |" in text
+    assert (tmp_path / "out" / "efficiency_curves.png").is_file()

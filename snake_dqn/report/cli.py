@@ -1,10 +1,12 @@
-"""`python -m snake_dqn.report {table1,tinterval,grid,study,sweep,gaits,own,compare} --runs DIR --out DIR`."""
+"""`python -m snake_dqn.report COMMAND --runs DIR --out DIR`, COMMAND one of table1, tinterval, grid, study,
+sweep, efficiency, gaits, own, compare."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
+from .efficiency import efficiency_report
 from .engines import compare_report
 from .gaits import gaits_report
 from .grid import grid_report
@@ -32,6 +34,7 @@ def _parser() -> argparse.ArgumentParser:
     for name, title in (
         ("gaits", "every job's best seed drawn: joint angles and the robot's body"),
         ("own", "each config against its own task's optimum (t_interval, weights, gamma as it trained)"),
+        ("efficiency", "iterations to 0.9 per seed and the share of seeds at 0.9 at 500-5,000 iterations"),
     ):
         p = sub.add_parser(name, help=title)
         p.add_argument("--runs", type=Path, required=True, help="a sweep directory (jobs at any depth)")
@@ -57,8 +60,11 @@ def main(argv: list[str] | None = None) -> None:
     args = _parser().parse_args(argv)
     if not args.runs.is_dir():
         raise SystemExit(f"--runs {args.runs} is not a directory")
-    if args.command in ("study", "sweep"):
-        path, failed = study_report(args.runs, args.out, args.title, name=args.command)
+    if args.command in ("study", "sweep", "efficiency"):
+        if args.command == "efficiency":
+            path, failed = efficiency_report(args.runs, args.out)
+        else:
+            path, failed = study_report(args.runs, args.out, args.title, name=args.command)
         print(f"wrote {path}")
         if failed:
             raise SystemExit(f"some jobs failed or were skipped: see {path}")

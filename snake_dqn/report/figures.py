@@ -228,6 +228,34 @@ def study_curves(cells_by_tag: dict, path_stem: Path, top: int = 6):
     return save(fig, path_stem)[0]
 
 
+def share_curves(cells: list, path_stem: Path):
+    """Per robot x task, the share of seeds at >= 0.9 of the optimum against training iterations,
+    one line per configuration (the sample-efficiency report)."""
+    tasks = list(dict.fromkeys((c.robot, c.task) for c in cells if c.curves))
+    if not tasks:
+        return None
+    columns = min(4, len(tasks))
+    rows = -(-len(tasks) // columns)
+    fig, axes = plt.subplots(
+        rows, columns, figsize=(2.6 * columns, 2.2 * rows), squeeze=False, constrained_layout=True
+    )
+    for ax, (robot, task) in zip(axes.flat, tasks):
+        for cell in (c for c in cells if (c.robot, c.task) == (robot, task) and c.curves):
+            width = min(len(curve) for curve in cell.curves)
+            values = np.asarray([curve[:width] for curve in cell.curves])
+            ax.plot(cell.iterations[:width], np.mean(values >= 0.9, axis=0), label=cell.tag)
+        ax.axhline(0.9, color="k", ls=":", lw=0.8)
+        ax.axvline(1000, color="0.5", ls="--", lw=0.8)
+        ax.set_title(f"{robot} {task}")
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_xlabel("iterations")
+    for ax in axes.flat[len(tasks) :]:
+        ax.set_visible(False)
+    axes[0, 0].set_ylabel("share of seeds >= 0.9")
+    axes[0, 0].legend(fontsize=6)
+    return save(fig, path_stem)[0]
+
+
 def _draw_bodies(ax, robot, rollout: dict, every: int, color) -> None:
     """The robot's links at every `every`-th action of a rollout, later ones darker, and the path
     of its reference frame."""
