@@ -2,9 +2,9 @@
 # Sample efficiency (issue 21, part 4): +experiment=reliable's eight jobs (conf/pair/) with a change of
 # conf/efficiency/ on top, evaluated every 50 iterations so that `report efficiency` reads each seed's
 # iterations to 0.9 of the optimal policy and the share of seeds at 0.9 at 500-5,000 iterations.
-# The candidates are compared on seeds 0-31 (seed=0, 2,000 iterations: agent.episodes=20); the chosen
+# The candidates are compared on seeds 0-31 (seed=0, 2,000 iterations: agent.episodes=4); the chosen
 # one runs on held-out seeds 100-131 beside the baseline (`make sample-efficient`).
-#   python -m snake_dqn.train +experiment=sample_efficient [seed=0 agent.episodes=20] [+efficiency=relabel3]
+#   python -m snake_dqn.train +experiment=sample_efficient [seed=0 agent.episodes=4] [+efficiency=relabel3]
 defaults:
   - override /hydra/launcher: local
 
