@@ -44,6 +44,7 @@ nav:
       - Navigation: navigation.md
       - More joints: nlink.md
       - Physics and transfer: physics.md
+      - Gaits a robot can use: robot_ready.md
       - Robustness: robustness.md
       - Swimmer-v5: swimmer_v5.md
   - Using it:

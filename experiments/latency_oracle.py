@@ -54,6 +54,7 @@ def main() -> None:
     parser.add_argument("--out", help="also write the table to this file")
     args = parser.parse_args()
     text = (
+        "# The delay MDP's optimum\n\n"
         "The delay MDP's optimal policy, as a fraction of the delay-free optimum over the same "
         "evaluation (experiments/latency_oracle.py):\n\n" + table()
     )
