@@ -169,7 +169,8 @@ reproduce-reliable: install  ## the reliable config on held-out seeds 100-131, a
 	$(BIN)/python -m snake_dqn.train +experiment=reliable || echo "!! some reliable jobs failed; the report lists them"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/reliable/runs --out results/reliable \
 		--title "The reliable config on held-out seeds 100-131, 5,000 iterations" || exit 1; \
-	echo "done in $$(( $$(date +%s) - start )) s: results/reliable/study.md"
+	$(BIN)/python experiments/every_start_ceiling.py --out results/reliable/every_start_ceiling.md || exit 1; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/reliable/study.md, every_start_ceiling.md"
 
 engines: install  ## the reliable config on the fast and the torch engine, and two networks of your own (LayerNorm; per-action head), all eight tasks, seeds 0-31: results/engines/
 	@start=$$(date +%s); rm -rf results/engines/runs; \
