@@ -81,3 +81,21 @@ def test_every_page_shows_its_snapshots_tables():
     assert len(marked) >= 2
     for page in marked:
         assert sync_docs.synced(page) == page.read_text(), f"{page.name}: python experiments/sync_docs.py"
+
+
+@pytest.mark.parametrize(
+    ("script", "snapshot", "page"),
+    [("ablation_tables", "ablation", "learning.md"), ("robustness_tables", "robustness", "robustness.md")],
+)
+def test_a_pages_generated_tables_are_its_snapshots(script, snapshot, page):
+    # the tables a script builds from a snapshot's CSVs appear on the page line for line
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "experiments" / f"{script}.py"), str(DOCS / "results" / snapshot)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    lines = [line for line in done.stdout.splitlines() if line.strip()]
+    text = (DOCS / page).read_text()
+    missing = [line for line in lines if line not in text]
+    assert lines and not missing, f"{page} lacks ({script}.py): {missing[:2]}"
