@@ -128,21 +128,19 @@ def open_loop_reference() -> dict:
     }
 
 
-def train_dqn(stroke: float, n_seeds: int = 10) -> list[float]:
+def train_dqn(stroke: float, n_seeds: int = 10, overrides=(), evaluations=range(10, 20)) -> list[float]:
     """The reliable config's DQN on Swimmer-v5 (Algorithm 1's loop over the agent's seam), each action
     a quarter-turn stroke of `stroke` seconds; returns each seed's mean Swimmer-v5 return over resets
-    10-19."""
-    from hydra import compose, initialize_config_dir
+    `evaluations` (10-19). `overrides` go on top of the reliable config (a test's short budget)."""
     from omegaconf import OmegaConf
 
     from snake_dqn.dqn.loop import algorithm1
     from snake_dqn.physics.gym_swimmer import GymSwimmerVectorEnv, swimmer_v5_return
     from snake_dqn.run.checkpoint import Policy
-    from snake_dqn.run.config import CONFIG_DIR
+    from snake_dqn.run.config import compose_train_config
     from snake_dqn.run.learner import build_agent
 
-    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
-        cfg = compose("train", overrides=["+variant=reliable", "robot=swimmer", "task=forward"])
+    cfg = compose_train_config(["+variant=reliable", "robot=swimmer", "task=forward", *overrides])
     a = OmegaConf.to_object(cfg.agent)
     a.a_max = a.a_interval = speed = (np.pi / 2) / stroke
     kwargs = {"task": "forward", "t_interval": stroke, "a_max": speed, "a_interval": speed}
@@ -154,7 +152,7 @@ def train_dqn(stroke: float, n_seeds: int = 10) -> list[float]:
     returns = []
     for k, seed in enumerate(seeds):
         policy = Policy(agent.q, {}, k, seed)
-        runs = [swimmer_v5_return(policy, env.action_values, stroke, s) for s in range(10, 20)]
+        runs = [swimmer_v5_return(policy, env.action_values, stroke, s) for s in evaluations]
         returns.append(float(np.mean(runs)))
     return returns
 

@@ -297,3 +297,18 @@ def test_the_open_loop_oscillator_tracks_its_sines_and_swims():
     swims = swimmer_v5.track(targets, seed=10, steps=300)
     still = swimmer_v5.track(lambda t: (np.zeros(2), np.zeros(2)), seed=10, steps=300)
     assert swims > 50 and swims > 4 * abs(still)  # holding the joints at 0 only settles the reset shape
+
+
+def test_swimmer_v5_experiments_dqn_trains_and_is_scored_by_swimmer_v5_itself():
+    """make swimmer-v5's DQN part on a short budget: the reliable config composes, trains on
+    Swimmer-v5 through the vector env, and each seed gets a finite Swimmer-v5 return."""
+    import sys
+
+    pytest.importorskip("mujoco")
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
+    import swimmer_v5
+
+    returns = swimmer_v5.train_dqn(
+        0.8, n_seeds=2, overrides=["agent.episodes=1", "agent.iterations_per_episode=60"], evaluations=[10]
+    )
+    assert len(returns) == 2 and all(np.isfinite(returns))
