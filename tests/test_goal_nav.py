@@ -55,3 +55,18 @@ def test_bad_input_names_key_and_value(capsys):
     with pytest.raises(SystemExit):
         main(["robot=wheeled", "out=/tmp/x", "iterations=0"])
     assert "iterations=0 is invalid: must be a positive integer" in capsys.readouterr().err
+
+
+def test_the_command_runs_in_a_fresh_process(tmp_path):
+    # make goal-nav's command line end to end on a tiny budget, in its own interpreter (the config
+    # schema must be registered by the command itself, not by an earlier import of a test)
+    import subprocess
+    import sys
+
+    out = tmp_path / "goal"
+    args = ["robot=wheeled", f"out={out}", "seeds=2", "iterations=600", "courses=2", "max_steps=20"]
+    done = subprocess.run(
+        [sys.executable, "-m", "snake_dqn.apps.goal_nav", *args], capture_output=True, text=True, timeout=600
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert (out / "goal_nav.md").is_file() and (out / "goal_nav.json").is_file()

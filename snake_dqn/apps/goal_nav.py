@@ -16,7 +16,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from ..common.errors import UsageError
@@ -26,7 +25,7 @@ from ..common.tables import markdown_table, write_markdown
 from ..dqn.loop import algorithm1
 from ..envs.goal import GoalVectorEnv
 from ..run.checkpoint import Policy
-from ..run.config import CONFIG_DIR, env_kwargs
+from ..run.config import compose_train_config, env_kwargs
 from ..run.learner import build_agent
 from .cli import parse_key_values, run_command
 from .navigate import random_courses
@@ -34,8 +33,7 @@ from .navigate import random_courses
 
 def train_goal_policy(robot: str, seeds: list[int], iterations: int):
     """The reliable config (and the robot's pair settings: t_interval) on GoalVectorEnv."""
-    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
-        cfg = compose("train", overrides=["+variant=reliable", f"robot={robot}", "task=forward"])
+    cfg = compose_train_config(["+variant=reliable", f"robot={robot}", "task=forward"])
     a = OmegaConf.to_object(cfg.agent)
     a.episodes = max(1, iterations // a.iterations_per_episode)
     a.memory_size = max(a.memory_size, iterations)
