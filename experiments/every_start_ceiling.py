@@ -13,12 +13,10 @@ Its smallest fraction is the most any seed of the config can reach from every st
 
 from __future__ import annotations
 
-import argparse
-
 import numpy as np
 
 from snake_dqn.analysis.oracle import Yardstick, optimal_rollout
-from snake_dqn.common.files import atomic_write
+from snake_dqn.common.files import table_command
 from snake_dqn.run.config import compose_train_config, env_kwargs
 
 PAIRS = [
@@ -58,17 +56,15 @@ def table() -> str:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", help="also write the table to this file")
-    args = parser.parse_args()
-    text = (
-        "# The configuration's own optimum from every start\n\n"
-        "Each job's own optimal policy (its gamma, weights, t_interval) from every lattice start, "
-        "against the paper's optimum from the same start (experiments/every_start_ceiling.py):\n\n" + table()
+    table_command(
+        __doc__,
+        lambda: (
+            "# The configuration's own optimum from every start\n\n"
+            "Each job's own optimal policy (its gamma, weights, t_interval) from every lattice start, "
+            "against the paper's optimum from the same start (experiments/every_start_ceiling.py):\n\n"
+            + table()
+        ),
     )
-    print(text, end="")
-    if args.out:
-        atomic_write(args.out, lambda tmp: tmp.write_text(text))
 
 
 if __name__ == "__main__":

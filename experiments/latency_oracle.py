@@ -12,10 +12,8 @@ can reach it, one without them can not in general.
 
 from __future__ import annotations
 
-import argparse
-
 from snake_dqn.analysis.oracle import Yardstick, delayed_optimal_rollout
-from snake_dqn.common.files import atomic_write
+from snake_dqn.common.files import table_command
 from snake_dqn.run.config import compose_train_config, env_kwargs
 
 PAIRS = [
@@ -50,17 +48,14 @@ def table() -> str:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", help="also write the table to this file")
-    args = parser.parse_args()
-    text = (
-        "# The delay MDP's optimum\n\n"
-        "The delay MDP's optimal policy, as a fraction of the delay-free optimum over the same "
-        "evaluation (experiments/latency_oracle.py):\n\n" + table()
+    table_command(
+        __doc__,
+        lambda: (
+            "# The delay MDP's optimum\n\n"
+            "The delay MDP's optimal policy, as a fraction of the delay-free optimum over the same "
+            "evaluation (experiments/latency_oracle.py):\n\n" + table()
+        ),
     )
-    print(text, end="")
-    if args.out:
-        atomic_write(args.out, lambda tmp: tmp.write_text(text))
 
 
 if __name__ == "__main__":

@@ -40,3 +40,18 @@ def write_csv(path: str | Path, header: list[str], rows: list[list]) -> Path:
     writer.writerow(header)
     writer.writerows([["" if c is None else c for c in row] for row in rows])
     return atomic_write(path, lambda tmp: tmp.write_text(buffer.getvalue()))
+
+
+def table_command(doc: str, text: Callable[[], str], argv: list[str] | None = None) -> str:
+    """The main of a script that prints a table: `text()` is printed, and with `--out FILE` also
+    written there atomically. `doc` is the script's docstring (its first line the --help)."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("--out", help="also write the table to this file")
+    args = parser.parse_args(argv)
+    body = text()
+    print(body, end="")
+    if args.out:
+        atomic_write(args.out, lambda tmp: tmp.write_text(body))
+    return body
