@@ -121,7 +121,7 @@ def efficiency_report(runs: Path, out: Path) -> tuple[Path, bool]:
     ]
     if failures:
         text += ["", "## Failed or skipped", ""] + [f"- {f}" for f in failures]
-    figure = share_curves(ordered, out / "efficiency_curves")
+    figure = share_curves(ordered, out / "efficiency_curves", SUCCESS, GOAL_ITERATIONS)
     if figure is not None:
         text += ["", f"Figure: `{figure.name}` (share of seeds at >= 0.9 against iterations, per task)."]
     return write_markdown(out / "efficiency.md", text), bool(failures)

@@ -228,9 +228,9 @@ def study_curves(cells_by_tag: dict, path_stem: Path, top: int = 6):
     return save(fig, path_stem)[0]
 
 
-def share_curves(cells: list, path_stem: Path):
-    """Per robot x task, the share of seeds at >= 0.9 of the optimum against training iterations,
-    one line per configuration (the sample-efficiency report)."""
+def share_curves(cells: list, path_stem: Path, level: float, budget: int):
+    """Per robot x task, the share of seeds at >= `level` of the optimum against training iterations,
+    one line per configuration, the goal's budget of iterations marked (the sample-efficiency report)."""
     tasks = list(dict.fromkeys((c.robot, c.task) for c in cells if c.curves))
     if not tasks:
         return None
@@ -243,15 +243,15 @@ def share_curves(cells: list, path_stem: Path):
         for cell in (c for c in cells if (c.robot, c.task) == (robot, task) and c.curves):
             width = min(len(curve) for curve in cell.curves)
             values = np.asarray([curve[:width] for curve in cell.curves])
-            ax.plot(cell.iterations[:width], np.mean(values >= 0.9, axis=0), label=cell.tag)
-        ax.axhline(0.9, color="k", ls=":", lw=0.8)
-        ax.axvline(1000, color="0.5", ls="--", lw=0.8)
+            ax.plot(cell.iterations[:width], np.mean(values >= level, axis=0), label=cell.tag)
+        ax.axhline(level, color="k", ls=":", lw=0.8)
+        ax.axvline(budget, color="0.5", ls="--", lw=0.8)
         ax.set_title(f"{robot} {task}")
         ax.set_ylim(-0.02, 1.02)
         ax.set_xlabel("iterations")
     for ax in axes.flat[len(tasks) :]:
         ax.set_visible(False)
-    axes[0, 0].set_ylabel("share of seeds >= 0.9")
+    axes[0, 0].set_ylabel(f"share of seeds >= {level}")
     axes[0, 0].legend(fontsize=6)
     return save(fig, path_stem)[0]
 
