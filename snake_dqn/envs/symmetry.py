@@ -97,13 +97,17 @@ class Augmenter:
     (alpha, theta) is the same from (alpha, theta + phi), the world displacement rotated by phi. The
     relabelled transition is ((alpha, theta + phi), a, r, (alpha', theta' + phi)) with r the env's own
     reward of the rotated displacement (dx cos phi - dy sin phi, dtheta, theta' + phi): exactly the
-    step the env takes from the rotated pose (tested), no model learned."""
+    step the env takes from the rotated pose (tested), no model learned. It holds under latency too
+    (snake_dqn.envs.delay): the pending actions are joint velocities, which a heading does not change,
+    and the displacement in `info` is the executed action's; the heading is the observation's entry
+    after the joint angles, wherever the pending actions follow it."""
 
     def __init__(self, names: list[str], env, reward_fn, reward_scale: float = 1.0, headings: int = 0):
         self.names = list(names)
         self.reward_fn, self.scale = reward_fn, reward_scale
         self.inverse = action_inverse(env.action_values)
         self.n_joints = env.robot.n_joints
+        self.theta = self.n_joints  # the heading's column: after the joint angles, before any pending actions
         self.shifts = heading_shifts(int(headings))
 
     def images(self, obs, actions, next_obs, info):
@@ -115,14 +119,14 @@ class Augmenter:
         mirror = "mirror" in self.names
         all_seeds = np.ones(len(actions), dtype=bool)
         if reverse:  # (s', -a, r(-dx, -dtheta, theta_s), s)
-            out.append((next_obs, self.inverse[actions], self._reward(-dx, -dtheta, obs[:, -1]), obs, valid))
+            out.append((next_obs, self.inverse[actions], self._reward(-dx, -dtheta, obs[:, self.theta]), obs, valid))
         if mirror:  # (Ms, -a, r(dx, -dtheta, -theta_s'), Ms')
             m_obs, m_next = -obs, -next_obs
             out.append(
-                (m_obs, self.inverse[actions], self._reward(dx, -dtheta, m_next[:, -1]), m_next, all_seeds)
+                (m_obs, self.inverse[actions], self._reward(dx, -dtheta, m_next[:, self.theta]), m_next, all_seeds)
             )
         if reverse and mirror:  # mirror of the reversed transition: (Ms', a, r(-dx, dtheta, -theta_s), Ms)
-            out.append((-next_obs, actions, self._reward(-dx, dtheta, -obs[:, -1]), -obs, valid))
+            out.append((-next_obs, actions, self._reward(-dx, dtheta, -obs[:, self.theta]), -obs, valid))
         for phi in self.shifts:  # the same motion from another heading
             rotated_dx = dx * np.cos(phi) - info["dy"] * np.sin(phi)
             o, o2 = self._turned(obs, phi), self._turned(next_obs, phi)
@@ -131,9 +135,9 @@ class Augmenter:
         return out
 
     def _turned(self, obs: np.ndarray, phi: float) -> np.ndarray:
-        """obs (K, n_joints + 1) at heading theta + phi (wrapped, as the env wraps it)."""
+        """obs (K, n_joints + 1 [+ pending]) at heading theta + phi (wrapped, as the env wraps it)."""
         out = np.array(obs, dtype=np.float32)
-        out[:, -1] = wrap_angle(np.asarray(obs[:, -1], dtype=float) + phi)
+        out[:, self.theta] = wrap_angle(np.asarray(obs[:, self.theta], dtype=float) + phi)
         return out
 
     def _reward(self, dx, dtheta, theta_new):

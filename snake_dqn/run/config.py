@@ -418,12 +418,6 @@ def _validate_latency(t, a) -> None:
     )
     if t.latency:
         _require(
-            not a.heading_relabels,
-            "agent.heading_relabels",
-            a.heading_relabels,
-            "relabels undelayed transitions: not with task.latency",
-        )
-        _require(
             not len(a.symmetry),
             "agent.symmetry",
             list(a.symmetry),
