@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines test-cluster navigate physics nlink robustness swimmer-v5 goal-nav latency sample-efficient clean
+.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines test-cluster navigate physics nlink robustness swimmer-v5 goal-nav latency sample-efficient robot-ready clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -83,6 +83,14 @@ sample-efficient: install  ## robot time: iterations to 0.9 per seed, shares at 
 	$(BIN)/python -m snake_dqn.report study --runs results/sample_efficient/runs --out results/sample_efficient \
 		--title "Sample efficiency: the reliable config and its chosen change, held-out seeds 100-131" || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/sample_efficient/efficiency.md, study.md"
+
+robot-ready: install  ## issue 21's configuration (conf/ready/: reliable + the sample-efficient change) on held-out seeds 100-131: start shape, every start on and off the lattice, shares within 1,000 iterations: results/robot_ready/
+	@start=$$(date +%s); rm -rf results/robot_ready/runs; \
+	$(BIN)/python -m snake_dqn.train +experiment=robot_ready || echo "!! some robot_ready jobs failed; the report lists them"; \
+	$(BIN)/python -m snake_dqn.report study --runs results/robot_ready/runs --out results/robot_ready \
+		--title "Gaits a robot can use: robot_ready on held-out seeds 100-131, 5,000 iterations" || exit 1; \
+	$(BIN)/python -m snake_dqn.report efficiency --runs results/robot_ready/runs --out results/robot_ready || exit 1; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/robot_ready/study.md, efficiency.md"
 
 goal-nav: install  ## the learned alternative to navigation's rule: goal-conditioned DQN (wheeled, seeds 100-107, 40,000 iterations) on the same 50 courses: results/navigate/goal_wheeled/
 	$(BIN)/python -m snake_dqn.apps.goal_nav robot=wheeled out=results/navigate/goal_wheeled

@@ -199,6 +199,15 @@ def test_the_study_reports_every_start_when_the_runs_measured_it(tmp_path):
     text = out.read_text()
     assert "## From every start" in text
     assert "| reliable | 0.33 (0.62) |" in text  # 1 of 3 seeds at 0.9 from every start; median of 0.95, 0.3
+    assert "off the lattice" not in text  # no run measured random starts
+    for seed, off in enumerate([0.85, 0.99, 0.97]):  # now with starts off the lattice: the worse of the two
+        path = job / f"seed_{seed}" / "metrics.json"
+        metrics = json.loads(path.read_text())
+        metrics["eval"]["fraction_off_lattice_min"] = off
+        path.write_text(json.dumps(metrics))
+    text = study_report(runs, tmp_path / "out3")[0].read_text()
+    off_table = text.split("off the lattice")[1]
+    assert "| reliable | 0.00 (0.57) |" in off_table  # min(0.95, 0.85), min(0.3, 0.99); None stays unknown
     (plain := tmp_path / "plain").mkdir()
     make_job(plain, "reliable", "swimmer", "forward", [1.0])
     assert "From every start" not in study_report(plain, tmp_path / "out2")[0].read_text()

@@ -47,6 +47,9 @@ class Cell:
     failures: list[str] = field(default_factory=list)
     #: per seed, the smallest fraction over every start of the lattice (runs that measured it)
     all_starts: list[float] = field(default_factory=list)
+    #: per seed, the smallest fraction over the lattice's starts and the random ones off it
+    #: (runs with eval_off_lattice_starts)
+    every_start: list[float] = field(default_factory=list)
 
 
 def _read_metrics(path: Path) -> tuple[dict | None, str | None]:
@@ -85,6 +88,9 @@ def load_cells(runs: Path) -> tuple[dict[tuple, Cell], list[str]]:
             if "fraction_all_starts_min" in metrics["eval"]:
                 low = metrics["eval"]["fraction_all_starts_min"]
                 cell.all_starts.append(math.nan if low is None else float(low))
+            if "fraction_off_lattice_min" in metrics["eval"]:
+                lows = [metrics["eval"]["fraction_all_starts_min"], metrics["eval"]["fraction_off_lattice_min"]]
+                cell.every_start.append(math.nan if None in lows else float(min(lows)))
             history = metrics.get("eval_history", [])
             cell.iterations = [int(e["iteration"]) for e in history]
             cell.curves.append([float(e["fraction_of_optimal"]) for e in history])
@@ -191,20 +197,33 @@ def _every_start_section(cells: dict, tags: list[str], present: list[tuple]) -> 
     if not any(c.all_starts for c in cells.values()):
         return []
 
-    def share(key) -> str:
+    def share(key, field_name: str) -> str:
         cell = cells.get(key)
-        if cell is None or not cell.all_starts:
+        if cell is None or not getattr(cell, field_name):
             return "-"
-        low = np.asarray(cell.all_starts, dtype=float)
+        low = np.asarray(getattr(cell, field_name), dtype=float)
         return f"{np.mean(low >= SUCCESS):.2f} ({np.nanmedian(low):.2f})"
 
-    rows = [[tag] + [share((tag, robot, task)) for robot, task in present] for tag in tags]
-    return [
+    header = ["config"] + [f"{r} {t}" for r, t in present]
+    rows = [[tag] + [share((tag, robot, task), "all_starts") for robot, task in present] for tag in tags]
+    text = [
         "",
         "## From every start: share of seeds >= 0.9 from all lattice starts (median of their worst start)",
         "",
-        markdown_table(["config"] + [f"{r} {t}" for r, t in present], rows),
+        markdown_table(header, rows),
     ]
+    if any(c.every_start for c in cells.values()):
+        rows = [[tag] + [share((tag, robot, task), "every_start") for robot, task in present] for tag in tags]
+        text += [
+            "",
+            "## From every start, on and off the lattice: share of seeds >= 0.9 (median of their worst start)",
+            "",
+            "Every start of the lattice and the run's random starts off it (eval_off_lattice_starts),",
+            "each against the optimum of the lattice reachable from it.",
+            "",
+            markdown_table(header, rows),
+        ]
+    return text
 
 
 def study_report(
