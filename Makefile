@@ -59,13 +59,17 @@ physics: install  ## MuJoCo as the physical robot (both robots): validation, the
 		mujoco=results/physics/runs/mujoco out=results/physics || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/physics/validation.md, transfer.md"
 
-robustness: install  ## robustness curves of the reliable gaits (after make reproduce-reliable) beside domain-randomised training (+experiment=randomized): results/robustness/
+robustness: install  ## robustness curves of the reliable gaits (after make reproduce-reliable; robot_ready's too after make robot-ready) beside domain-randomised training (+experiment=randomized, randomized_ready): results/robustness/
 	@test -d results/reliable/runs/swimmer-forward || { echo "run make reproduce-reliable first"; exit 1; }
-	@start=$$(date +%s); rm -rf results/robustness/randomized; \
+	@start=$$(date +%s); rm -rf results/robustness/randomized results/robustness/randomized_ready; \
 	$(BIN)/python -m snake_dqn.train +experiment=randomized || echo "!! some randomized jobs failed"; \
-	$(BIN)/python -m snake_dqn.apps.robustness out=results/robustness \
-		run_dirs=[results/reliable/runs/swimmer-forward,results/reliable/runs/swimmer-rotate_left,results/reliable/runs/wheeled-forward,results/robustness/randomized/swimmer-forward,results/robustness/randomized/swimmer-rotate_left,results/robustness/randomized/wheeled-forward] \
-		|| exit 1; \
+	$(BIN)/python -m snake_dqn.train +experiment=randomized_ready || echo "!! some randomized_ready jobs failed"; \
+	runs=""; for p in swimmer-forward swimmer-rotate_left wheeled-forward; do \
+		for d in results/reliable/runs/$$p results/robot_ready/runs/robot_ready/$$p results/robustness/randomized/$$p results/robustness/randomized_ready/$$p; do \
+			test -d $$d && runs="$$runs,$$d"; \
+		done; \
+	done; \
+	$(BIN)/python -m snake_dqn.apps.robustness out=results/robustness "run_dirs=[$${runs#,}]" || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/robustness/robustness.md, robustness.png"
 
 latency: install  ## latency as a task: reliable's eight jobs at k = 1 and 2 actions, delay-aware and -unaware, held-out seeds 100-131, beside the delay MDP's optimum: results/latency/

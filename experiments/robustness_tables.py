@@ -4,7 +4,8 @@
 
 Prints the reliable gaits' IQM fraction under each perturbation the page names (a model mismatch
 against the changed robot's own optimum), then the randomised training beside reliable on the exact
-robot and under three perturbations, as the page shows them.
+robot and under three perturbations, as the page shows them; then, for each other configuration of
+the snapshot, at how many points of the robustness curves its IQM is at or above reliable's.
 """
 
 from __future__ import annotations
@@ -73,8 +74,48 @@ def randomized_table(rows) -> list[str]:
     return lines
 
 
+#: the configurations compared point by point with reliable, where the snapshot has them
+OTHERS = ("randomized", "robot_ready", "randomized_ready")
+
+
+def curve_points(rows, config, column) -> dict:
+    """{(perturbation, value): IQM} of one configuration on one task (the own-optimum fields where the
+    curve is read against the changed robot's optimum, as on the page)."""
+    points = {}
+    for (cfg, robot, task, perturbation, x), r in rows.items():
+        if cfg == config and (robot, task) == column:
+            field = "iqm_of_own_optimum" if perturbation.endswith("_error") else "iqm"
+            if r[field] not in ("", "nan"):
+                points[(perturbation, x)] = float(r[field])
+    return points
+
+
+def at_or_above_table(rows) -> list[str]:
+    """Per configuration and task: the points of the curves where its IQM >= reliable's - 0.005 (the
+    tables' rounding), of the points both have, with its largest shortfall."""
+    present = [c for c in OTHERS if any(k[0] == c for k in rows)]
+    lines = [
+        "| at or above reliable's curve: points (largest shortfall) | "
+        + " | ".join(f"{r} {t}" for r, t in COLUMNS)
+        + " |",
+        "|---|" + "---:|" * len(COLUMNS),
+    ]
+    for config in present:
+        cells = []
+        for column in COLUMNS:
+            mine, base = curve_points(rows, config, column), curve_points(rows, "reliable", column)
+            shared = sorted(set(mine) & set(base))
+            gaps = [base[p] - mine[p] for p in shared]
+            above = sum(g <= 0.005 for g in gaps)
+            cells.append(f"{above} of {len(shared)} ({max(0.0, max(gaps, default=0.0)):.2f})")
+        lines.append(f"| {config} | " + " | ".join(cells) + " |")
+    return lines
+
+
 if __name__ == "__main__":
     rows = load(Path(sys.argv[1] if len(sys.argv) > 1 else "docs/results/robustness"))
     print("\n".join(reliable_table(rows)))
     print()
     print("\n".join(randomized_table(rows)))
+    print()
+    print("\n".join(at_or_above_table(rows)))

@@ -19,7 +19,7 @@ hydra:
   sweeper:
     params:
       +pair: wheeled-forward,wheeled-backward,wheeled-rotate_left,wheeled-rotate_right,swimmer-forward,swimmer-backward,swimmer-rotate_left,swimmer-rotate_right
-      +latency: aware_k1,aware_k2,unaware_k1,unaware_k2
+      +latency: aware_k1,aware_k2,unaware_k1,unaware_k2,aware_k1_10k,aware_k2_10k
   sweep:
     dir: results/latency/runs
     subdir: ${tag}/${robot.name}-${task.name}
