@@ -72,11 +72,11 @@ robustness: install  ## robustness curves of the reliable gaits (after make repr
 	$(BIN)/python -m snake_dqn.apps.robustness out=results/robustness "run_dirs=[$${runs#,}]" || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/robustness/robustness.md, robustness.png"
 
-latency: install  ## latency as a task: reliable's eight jobs at k = 1 and 2 actions, delay-aware and -unaware, held-out seeds 100-131, beside the delay MDP's optimum: results/latency/
+latency: install  ## latency as a task: reliable's eight jobs at k = 1 and 2 actions, delay-aware and -unaware, aware at 10,000 iterations, held-out seeds 100-131, beside the delay MDP's optimum: results/latency/
 	@start=$$(date +%s); rm -rf results/latency/runs; \
 	$(BIN)/python -m snake_dqn.train +experiment=latency || echo "!! some latency jobs failed; the report lists them"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/latency/runs --out results/latency \
-		--title "Latency of k actions: the reliable config delay-aware and -unaware, held-out seeds 100-131" || exit 1; \
+		--title "Latency of k actions: the reliable config delay-aware and -unaware, and delay-aware trained 10,000 iterations, held-out seeds 100-131" || exit 1; \
 	$(BIN)/python experiments/latency_oracle.py --out results/latency/oracle.md || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/latency/study.md, oracle.md"
 
