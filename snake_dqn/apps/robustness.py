@@ -104,9 +104,13 @@ def _label(row: dict) -> str:
 
 
 def _plot(rows: list[dict], path_stem) -> list:
+    """One panel per perturbation; a colour per robot and task, a marker and line style per config."""
     names = list(dict.fromkeys(r["perturbation"] for r in rows))
+    tasks = list(dict.fromkeys((r["robot"], r["task"]) for r in rows))
+    configs = list(dict.fromkeys(r["config"] for r in rows))
+    styles = [("o", "-"), ("s", "--"), ("^", "-."), ("D", (0, (5, 1, 1, 1, 1, 1)))]
     fig, axes = plt.subplots(
-        1, len(names), figsize=(2.6 * len(names), 2.8), squeeze=False, constrained_layout=True
+        1, len(names), figsize=(2.6 * len(names), 3.0), squeeze=False, constrained_layout=True
     )
     for ax, name in zip(axes[0], names):
         for label in dict.fromkeys(_label(r) for r in rows):
@@ -114,18 +118,20 @@ def _plot(rows: list[dict], path_stem) -> list:
                 (r for r in rows if r["perturbation"] == name and _label(r) == label),
                 key=lambda r: r["value"],
             )
-            if mine:
-                line = ax.plot([r["value"] for r in mine], [r["iqm"] for r in mine], "-o", ms=3, label=label)[
-                    0
-                ]
-                if name in MODEL_MISMATCH:  # dotted: of the changed robot's own optimum
-                    own = [r["iqm_of_own_optimum"] for r in mine]
-                    ax.plot([r["value"] for r in mine], own, ":", color=line.get_color())
+            if not mine:
+                continue
+            color = f"C{tasks.index((mine[0]['robot'], mine[0]['task'])) % 10}"
+            marker, style = styles[configs.index(mine[0]["config"]) % len(styles)]
+            x = [r["value"] for r in mine]
+            ax.plot(x, [r["iqm"] for r in mine], marker=marker, ls=style, ms=3, color=color, label=label)
+            if name in MODEL_MISMATCH:  # dotted: of the changed robot's own optimum
+                ax.plot(x, [r["iqm_of_own_optimum"] for r in mine], ":", color=color, lw=0.8)
         ax.axhline(0.9, color="0.6", lw=0.8, ls="--")
         ax.set_title(name + (" (actions)" if name == "latency" else ""))
         ax.set_ylim(-0.1, max(1.2, ax.get_ylim()[1]))
     axes[0, 0].set_ylabel("IQM fraction of the optimum")
-    axes[0, -1].legend(loc="lower right", fontsize=7)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside right upper", fontsize=7)
     return save(fig, path_stem)
 
 
