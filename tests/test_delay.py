@@ -104,19 +104,28 @@ def test_a_heading_relabel_under_latency_is_the_delayed_envs_own_step_from_the_r
     augmenter = Augmenter([], delayed, delayed.reward_fn, reward_scale=1.0, headings=3)
     obs = delayed._observe(np.concatenate([delayed.alpha, delayed.pose[:, 2:]], axis=1))
     for _ in range(5):  # a random walk: each step's relabels against a delayed env started turned
-        start_pose, start_alpha, start_pending = delayed.pose.copy(), delayed.alpha.copy(), delayed.pending.copy()
+        start_pose, start_alpha, start_pending = (
+            delayed.pose.copy(),
+            delayed.alpha.copy(),
+            delayed.pending.copy(),
+        )
         actions = rng.integers(len(delayed.action_values), size=3)
         next_obs, _, _, _, info = delayed.step(actions)
-        for phi, (o, a, r, o2, mask) in zip(heading_shifts(3), augmenter.images(obs, actions, next_obs, info)):
+        for phi, (o, a, r, o2, mask) in zip(
+            heading_shifts(3), augmenter.images(obs, actions, next_obs, info)
+        ):
             _, turned = pair(k)
             rotation = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
-            turned.env.pose = np.column_stack(  # the robot's state is the inner env's, the queue the wrapper's
+            # the robot's state is the inner env's, the queue of pending actions the wrapper's
+            turned.env.pose = np.column_stack(
                 [start_pose[:, :2] @ rotation.T, np.angle(np.exp(1j * (start_pose[:, 2] + phi)))]
             )
             turned.env.alpha, turned.pending = start_alpha.copy(), start_pending.copy()
             expected_obs = turned._observe(np.concatenate([turned.alpha, turned.pose[:, 2:]], axis=1))
             expected_next, expected_r, *_ = turned.step(actions)
-            np.testing.assert_allclose(o, expected_obs, atol=1e-6)  # pending actions unchanged, heading turned
+            np.testing.assert_allclose(
+                o, expected_obs, atol=1e-6
+            )  # pending actions unchanged, heading turned
             np.testing.assert_allclose(o2, expected_next, atol=1e-6)
             np.testing.assert_allclose(r, expected_r, atol=1e-9)
             assert mask.all() and (a == actions).all()

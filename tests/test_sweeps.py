@@ -182,3 +182,33 @@ def test_the_reliable_experiment_is_one_job_per_pair_with_its_documented_discoun
         for key in ("lr", "optimizer", "double", "updates_per_iteration", "memory_size", "reward_scale"):
             assert cfg.agent[key] == base.agent[key], key
         assert (cfg.task.c2, cfg.task.c3) == (base.task.c2, base.task.c3)
+
+
+def test_robot_ready_is_each_pair_with_its_switches_and_its_sweep_reports_every_start(tmp_path):
+    """+experiment=robot_ready: each conf/ready job is its conf/pair job with the sample-efficient
+    change, the null-action mask and (the swimmer's turns) gamma 0.99; one job through the real sweep,
+    with the report's every-start tables on and off the lattice and the efficiency report."""
+    for pair in ("wheeled-forward", "swimmer-rotate_left"):
+        ready = compose_train(["+experiment=robot_ready", f"+ready={pair}"])
+        base = compose_train([f"+pair={pair}", "+efficiency=relabel7_u16_reversal"])
+        assert (ready.tag, ready.seed, ready.eval_every, ready.eval_off_lattice_starts) == (
+            "robot_ready",
+            100,
+            50,
+            8,
+        )
+        assert ready.agent.mask_null_actions and not base.agent.mask_null_actions
+        assert ready.agent.gamma == (0.99 if pair == "swimmer-rotate_left" else base.agent.gamma)
+        for key in ("heading_relabels", "symmetry", "updates_per_iteration", "memory_size", "scale_inputs"):
+            assert ready.agent[key] == base.agent[key], key
+    runs = tmp_path / "runs"
+    multirun(
+        runs, "+experiment=robot_ready", "+ready=wheeled-forward", "n_seeds=2", "eval_off_lattice_starts=2"
+    )
+    metrics = json.loads((runs / "robot_ready" / "wheeled-forward" / "seed_101" / "metrics.json").read_text())
+    assert {"fraction_all_starts_min", "fraction_off_lattice_min"} <= set(metrics["eval"])
+    report_main(["study", "--runs", str(runs), "--out", str(tmp_path / "out")])
+    text = (tmp_path / "out" / "study.md").read_text()
+    assert "## From every start, on and off the lattice" in text
+    report_main(["efficiency", "--runs", str(runs), "--out", str(tmp_path / "out")])
+    assert "| robot_ready | wheeled | forward | 2 |" in (tmp_path / "out" / "efficiency.md").read_text()

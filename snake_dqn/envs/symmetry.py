@@ -119,11 +119,19 @@ class Augmenter:
         mirror = "mirror" in self.names
         all_seeds = np.ones(len(actions), dtype=bool)
         if reverse:  # (s', -a, r(-dx, -dtheta, theta_s), s)
-            out.append((next_obs, self.inverse[actions], self._reward(-dx, -dtheta, obs[:, self.theta]), obs, valid))
+            out.append(
+                (next_obs, self.inverse[actions], self._reward(-dx, -dtheta, obs[:, self.theta]), obs, valid)
+            )
         if mirror:  # (Ms, -a, r(dx, -dtheta, -theta_s'), Ms')
             m_obs, m_next = -obs, -next_obs
             out.append(
-                (m_obs, self.inverse[actions], self._reward(dx, -dtheta, m_next[:, self.theta]), m_next, all_seeds)
+                (
+                    m_obs,
+                    self.inverse[actions],
+                    self._reward(dx, -dtheta, m_next[:, self.theta]),
+                    m_next,
+                    all_seeds,
+                )
             )
         if reverse and mirror:  # mirror of the reversed transition: (Ms', a, r(-dx, dtheta, -theta_s), Ms)
             out.append((-next_obs, actions, self._reward(-dx, dtheta, -obs[:, self.theta]), -obs, valid))

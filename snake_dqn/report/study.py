@@ -89,7 +89,10 @@ def load_cells(runs: Path) -> tuple[dict[tuple, Cell], list[str]]:
                 low = metrics["eval"]["fraction_all_starts_min"]
                 cell.all_starts.append(math.nan if low is None else float(low))
             if "fraction_off_lattice_min" in metrics["eval"]:
-                lows = [metrics["eval"]["fraction_all_starts_min"], metrics["eval"]["fraction_off_lattice_min"]]
+                lows = [
+                    metrics["eval"]["fraction_all_starts_min"],
+                    metrics["eval"]["fraction_off_lattice_min"],
+                ]
                 cell.every_start.append(math.nan if None in lows else float(min(lows)))
             history = metrics.get("eval_history", [])
             cell.iterations = [int(e["iteration"]) for e in history]
@@ -216,7 +219,8 @@ def _every_start_section(cells: dict, tags: list[str], present: list[tuple]) -> 
         rows = [[tag] + [share((tag, robot, task), "every_start") for robot, task in present] for tag in tags]
         text += [
             "",
-            "## From every start, on and off the lattice: share of seeds >= 0.9 (median of their worst start)",
+            "## From every start, on and off the lattice: "
+            "share of seeds >= 0.9 (median of their worst start)",
             "",
             "Every start of the lattice and the run's random starts off it (eval_off_lattice_starts),",
             "each against the optimum of the lattice reachable from it.",
