@@ -15,6 +15,8 @@ import math
 import sys
 from pathlib import Path
 
+from snake_dqn.apps.robustness import MODEL_MISMATCH
+
 COLUMNS = [("swimmer", "forward"), ("swimmer", "rotate_left"), ("wheeled", "forward")]
 #: (row label, perturbation, value, column of the csv)
 RELIABLE_ROWS = [
@@ -84,7 +86,7 @@ def curve_points(rows, config, column) -> dict:
     points = {}
     for (cfg, robot, task, perturbation, x), r in rows.items():
         if cfg == config and (robot, task) == column:
-            field = "iqm_of_own_optimum" if perturbation.endswith("_error") else "iqm"
+            field = "iqm_of_own_optimum" if perturbation in MODEL_MISMATCH else "iqm"
             if r[field] not in ("", "nan"):
                 points[(perturbation, x)] = float(r[field])
     return points

@@ -106,8 +106,9 @@ class Augmenter:
         self.names = list(names)
         self.reward_fn, self.scale = reward_fn, reward_scale
         self.inverse = action_inverse(env.action_values)
-        self.n_joints = env.robot.n_joints
-        self.theta = self.n_joints  # the heading's column: after the joint angles, before any pending actions
+        self.theta = (
+            env.robot.n_joints
+        )  # the heading's column: after the joint angles, before any pending ones
         self.shifts = heading_shifts(int(headings))
 
     def images(self, obs, actions, next_obs, info):
