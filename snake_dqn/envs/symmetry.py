@@ -106,9 +106,8 @@ class Augmenter:
         self.names = list(names)
         self.reward_fn, self.scale = reward_fn, reward_scale
         self.inverse = action_inverse(env.action_values)
-        self.theta = (
-            env.robot.n_joints
-        )  # the heading's column: after the joint angles, before any pending ones
+        # the heading's column: after the joint angles, before any pending actions
+        self.theta = env.robot.n_joints
         self.shifts = heading_shifts(int(headings))
 
     def images(self, obs, actions, next_obs, info):
