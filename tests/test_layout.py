@@ -23,6 +23,7 @@ GROUPS = {
     "variant": lambda name: [f"+variant={name}"],
     "pair": lambda name: [f"+pair={name}"],
     "ready": lambda name: [f"+ready={name}"],
+    "released": lambda name: [f"+released={name}"],
     "experiment": lambda name: [f"+experiment={name}"],
     "robot": lambda name: [f"robot={name}"],
     "task": lambda name: [f"task={name}"],
@@ -36,7 +37,7 @@ FILES = [(group, path.stem) for group in GROUPS for path in sorted((CONF / group
 def test_every_conf_file_composes_and_validates(group, name):
     cfg = compose_train(GROUPS[group](name))
     validate(cfg)
-    if group in ("pair", "ready"):  # a pair is its robot and task
+    if group in ("pair", "ready", "released"):  # a pair is its robot and task
         robot, task = name.split("-", 1)
         assert (cfg.robot.name, cfg.task.name) == (robot, task)
     if group in ("latency", "efficiency"):  # on top of a pair: the file's own tag names the row

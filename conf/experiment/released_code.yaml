@@ -1,8 +1,9 @@
 # @package _global_
-# The authors' runner's settings (conf/variant/released_code.yaml) on all eight robot x task pairs.
+# The authors' runner's settings on all eight robot x task pairs: one job per conf/released/ file,
+# conf/variant/released_code.yaml with the runner's reward weights for that task and, on the swimmer,
+# the runner's middle-link frame.
 #   python -m snake_dqn.train +experiment=released_code [n_seeds=8]
 defaults:
-  - /variant: released_code
   - override /hydra/launcher: local
 
 n_seeds: 8
@@ -14,8 +15,7 @@ hydra:
   mode: MULTIRUN
   sweeper:
     params:
-      robot: wheeled,swimmer
-      task: forward,backward,rotate_left,rotate_right
+      +released: wheeled-forward,wheeled-backward,wheeled-rotate_left,wheeled-rotate_right,swimmer-forward,swimmer-backward,swimmer-rotate_left,swimmer-rotate_right
   sweep:
     dir: results/released_code/runs
     subdir: ${tag}/${robot.name}-${task.name}

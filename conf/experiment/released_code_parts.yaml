@@ -11,6 +11,9 @@ n_seeds: 8
 progress: false
 write_gait_figure: false
 checkpoint_every: 0
+robot:
+  params:
+    reference_link: middle  # the runner's swimmer frame, as in conf/released/swimmer-forward.yaml
 
 hydra:
   mode: MULTIRUN

@@ -4,7 +4,9 @@
 #   t_interval 8 s; C_update 50 (counted within the episode there; with T = 500 a multiple of 50 that is
 #   the same as counting globally); memory total_iterations // 50 = 100, learning once it holds more than
 #   100 / 5 = 20 transitions; minibatch of 8 drawn without replacement (random.sample), one
-#   train_on_batch per sample; rewards 50/50/5; every episode from the start shape with theta 0;
+#   train_on_batch per sample; rewards 50/50/5 (the runner's forward weights: its other tasks' weights
+#   and its swimmer's middle-link frame are per job, conf/released/<robot>-<task>.yaml, the jobs of
+#   +experiment=released_code); every episode from the start shape with theta 0;
 #   ONE hidden ReLU layer of 15,050 units ("150_50" read by int()), Keras' Glorot init; RMSprop 2e-4.
 # Left as Table 1 here: epsilon decays per iteration from the first (the runner decays it per replay
 # call, i.e. from iteration 21 on: epsilon reaches its floor 21 iterations later).
