@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines test-cluster navigate physics nlink robustness swimmer-v5 goal-nav latency sample-efficient robot-ready clean
+.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines test-cluster navigate physics nlink robustness swimmer-v5 goal-nav latency sample-efficient robot-ready authors-runner clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -205,6 +205,13 @@ released-code: install  ## the authors' runner settings (+variant=released_code)
 		--title "The released code's settings, $(SEEDS) seeds, 5,000 iterations"; \
 	$(BIN)/python -m snake_dqn.report own --runs results/released_code/runs --out results/released_code || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/released_code/study.md, own_task.md"
+
+authors-runner: install  ## the authors' DeepRobots runner (6402b0b, throwaway tf_keras venv in .authors/) on swimmer forward, seeds FIRST-LAST (default 0-15), beside released_code's 32 seeds (after make released-code): results/authors_runner/
+	@start=$$(date +%s); \
+	OUT=$(CURDIR)/results/authors_runner/runner experiments/authors_runner.sh $(or $(FIRST),0) $(or $(LAST),15) || exit 1; \
+	$(BIN)/python experiments/authors_runner_table.py --runner results/authors_runner/runner \
+		--job results/released_code/runs/released_code/swimmer-forward --out results/authors_runner || exit 1; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/authors_runner/authors_runner.md"
 
 clean:  ## remove the virtual environment and caches
 	rm -rf $(VENV) .pytest_cache .ruff_cache site
