@@ -25,15 +25,16 @@ from ..common.tables import markdown_table, write_markdown
 from ..dqn.loop import algorithm1
 from ..envs.goal import GoalVectorEnv
 from ..run.checkpoint import Policy
-from ..run.config import compose_train_config, env_kwargs
+from ..run.config import CONFIG_DIR, compose_train_config, env_kwargs
 from ..run.learner import build_agent
 from .cli import parse_key_values, run_command
 from .navigate import random_courses
 
 
-def train_goal_policy(robot: str, seeds: list[int], iterations: int):
-    """The reliable config (and the robot's pair settings: t_interval) on GoalVectorEnv."""
-    cfg = compose_train_config(["+variant=reliable", f"robot={robot}", "task=forward"])
+def train_goal_policy(robot: str, seeds: list[int], iterations: int, variant: str = "reliable", overrides=()):
+    """A named config (`variant`, default reliable; the robot's own t_interval) on GoalVectorEnv, with
+    a memory of the whole run and epsilon reaching its floor near the end; `overrides` go on top."""
+    cfg = compose_train_config([f"+variant={variant}", f"robot={robot}", "task=forward", *overrides])
     a = OmegaConf.to_object(cfg.agent)
     a.episodes = max(1, iterations // a.iterations_per_episode)
     a.memory_size = max(a.memory_size, iterations)
@@ -55,7 +56,8 @@ def run_courses(agent, seed_index: int, kwargs: dict, waypoints: np.ndarray, max
     env.goal = waypoints[:, 0].copy()
     obs = env._goal_observation(np.concatenate([env.alpha, env.pose[:, 2:]], axis=1))
     done, steps, path = np.zeros(courses, bool), np.zeros(courses, int), np.zeros(courses)
-    policy = Policy(agent.q, kwargs, seed_index, agent.seeds[seed_index])  # the seed's greedy policy
+    masked = bool(agent.cfg.mask_null_actions)  # trained among the moving actions: run the same way
+    policy = Policy(agent.q, kwargs, seed_index, agent.seeds[seed_index], masked)  # the seed's greedy policy
     for _ in range(max_steps):
         if done.all():
             break
@@ -80,12 +82,13 @@ def run_courses(agent, seed_index: int, kwargs: dict, waypoints: np.ndarray, max
 
 
 USAGE = """usage: python -m snake_dqn.apps.goal_nav robot=wheeled|swimmer out=DIR [seed=100] [seeds=8]
-                                   [iterations=40000] [courses=50] [max_steps=2000]
+                                   [iterations=40000] [courses=50] [max_steps=2000] [variant=reliable]
 
-  Train DQN on the goal-conditioned task (seeds seed..seed+seeds-1 in lockstep) and run every seed's
+  Train DQN on the goal-conditioned task (seeds seed..seed+seeds-1 in lockstep; variant: a named
+  config of conf/variant/, the reliable one by default) and run every seed's
   greedy policy on navigation's random courses (course seed 0, the courses of make navigate), each
   course within max_steps actions; writes goal_nav.md and goal_nav.json under out."""
-KEYS = {"robot", "out", "seed", "seeds", "iterations", "courses", "max_steps"}
+KEYS = {"robot", "out", "seed", "seeds", "iterations", "courses", "max_steps", "variant"}
 
 
 def _positive_int(args: dict, key: str, default: int) -> int:
@@ -96,7 +99,8 @@ def _positive_int(args: dict, key: str, default: int) -> int:
 
 
 def _arguments(argv: list[str]):
-    """The study's key=value arguments, checked: robot, out, seeds, iterations, courses, max_steps."""
+    """The study's key=value arguments, checked: robot, out, seeds, iterations, courses, max_steps and
+    variant."""
     args = parse_key_values(argv, KEYS, USAGE)
     robot = args.get("robot")
     if robot not in ("wheeled", "swimmer"):
@@ -109,10 +113,13 @@ def _arguments(argv: list[str]):
     n, iterations = _positive_int(args, "seeds", 8), _positive_int(args, "iterations", 40000)
     courses, max_steps = _positive_int(args, "courses", 50), _positive_int(args, "max_steps", 2000)
     seeds = list(range(seed, seed + n))
-    return robot, Path(args["out"]), seeds, iterations, courses, max_steps
+    variant = str(args.get("variant", "reliable"))
+    if not (Path(CONFIG_DIR) / "variant" / f"{variant}.yaml").is_file():
+        raise UsageError(f"variant={variant!r} is invalid: no conf/variant/{variant}.yaml")
+    return robot, Path(args["out"]), seeds, iterations, courses, max_steps, variant
 
 
-def _write_markdown(path: Path, robot, seeds, iterations, courses, max_steps, rows) -> None:
+def _write_markdown(path: Path, robot, seeds, iterations, courses, max_steps, rows, variant) -> None:
     header = [
         "seed",
         "courses with all 5 waypoints",
@@ -125,8 +132,8 @@ def _write_markdown(path: Path, robot, seeds, iterations, courses, max_steps, ro
         "",
         __doc__.split("\n\n")[1].strip(),
         "",
-        f"Seeds {seeds[0]}-{seeds[-1]}, {iterations} iterations, {courses} courses (course seed 0), "
-        f"{max_steps} actions per course at most.",
+        f"`+variant={variant}`, seeds {seeds[0]}-{seeds[-1]}, {iterations} iterations, {courses} courses "
+        f"(course seed 0), {max_steps} actions per course at most.",
         "",
         markdown_table(header, rows),
     ]
@@ -134,8 +141,8 @@ def _write_markdown(path: Path, robot, seeds, iterations, courses, max_steps, ro
 
 
 def _study(argv: list[str]) -> dict:
-    robot, out, seeds, iterations, courses, max_steps = _arguments(argv)
-    agent, kwargs = train_goal_policy(robot, seeds, iterations)
+    robot, out, seeds, iterations, courses, max_steps, variant = _arguments(argv)
+    agent, kwargs = train_goal_policy(robot, seeds, iterations, variant)
     body = GoalVectorEnv(1, None, **kwargs).body_length
     waypoints = random_courses(courses, body, seed=0)
     rows, per_seed = [], []
@@ -170,11 +177,12 @@ def _study(argv: list[str]) -> dict:
         "iterations": iterations,
         "courses": courses,
         "max_steps": max_steps,
+        "variant": variant,
         "body_length": body,
         "per_seed": per_seed,
     }
     write_json(out / "goal_nav.json", summary)
-    _write_markdown(out / "goal_nav.md", robot, seeds, iterations, courses, max_steps, rows)
+    _write_markdown(out / "goal_nav.md", robot, seeds, iterations, courses, max_steps, rows, variant)
     return {"out": str(out / "goal_nav.md"), "success_rates": [e["success_rate"] for e in per_seed]}
 
 
