@@ -122,7 +122,13 @@ def _observations(policy: Policy, alpha: np.ndarray, theta: np.ndarray) -> np.nd
     return alpha
 
 
-def _step_all(primitives: Primitives, memo: StepMemo, pose, alpha, actions):
+def shape_key(alpha: np.ndarray) -> bytes:
+    """A joint state as a dictionary key: rounded to 1e-9 rad (a lattice state reached by another
+    sum of the same steps, or a servo's command, is the same state), -0.0 read as 0.0."""
+    return (np.round(np.asarray(alpha, dtype=float), 9) + 0.0).tobytes()
+
+
+def _step_all(primitives: Primitives, memo, pose, alpha, actions):
     return memo.step(pose, alpha, primitives.env.action_values[actions], primitives.env.t_interval)
 
 
@@ -150,7 +156,7 @@ def primitive_rates(primitives: Primitives) -> dict:
             pose, alpha = result.pose, result.alpha
             theta_unwrapped += float(result.dtheta[0])
             if i >= actions // 2:  # the gait's own cycle, past its first strokes
-                cycle.setdefault(alpha[0].tobytes(), []).append(float(pose[0, 2]))
+                cycle.setdefault(shape_key(alpha[0]), []).append(float(pose[0, 2]))
                 headings.append(float(pose[0, 2]))
         rates[name] = {
             "dx": float(pose[0, 0]) / actions,
@@ -252,7 +258,7 @@ def _steer(rule, pose, alpha, phi, active, turning, turn_right, frame, turned):
     turned = np.where(start, 0, turned + turning)
     turning = turning | start
     for i in np.flatnonzero(turning & active):
-        handed = _hand_over(cycle.get(alpha[i].tobytes(), ()), pose[i, 2], phi[i], settle)
+        handed = _hand_over(cycle.get(shape_key(alpha[i]), ()), pose[i, 2], phi[i], settle)
         if handed is not None or turned[i] * turn_rate > 2 * np.pi + 1.0:  # or after a full turn
             turning[i] = False
             frame[i] = phi[i] if handed is None else handed
@@ -266,9 +272,13 @@ def navigate(
     tolerance: float = 0.6,
     settle: float = 0.25,
     max_steps: int | None = None,
+    physics: dict | None = None,
 ) -> NavigationResult:
     """Follow C courses of W waypoints (C, W, 2) at once, every course from the evaluation start
-    (the robot's start shape at the origin, heading 0), by the module's switching rule."""
+    (the robot's start shape at the origin, heading 0), by the module's switching rule. With
+    `physics` (a dict of the robot's MuJoCo parameters, {} for the defaults) every course runs on a
+    simulated robot (snake_dqn.physics.env.MujocoSteps: the pose measured, the joints as commanded)
+    instead of the kinematic model; the rule and its primitives are the same."""
     waypoints = _checked_waypoints(waypoints)
     reach = primitives.body_length if reach is None else float(reach)
     _check_rule(reach, tolerance, settle)
@@ -279,7 +289,12 @@ def navigate(
     max_steps = _step_budget(rates, course_length, n_wp, turn_rate) if max_steps is None else max_steps
     rule = (rates["forward"], tolerance, settle, turn_rate)
 
-    memo = StepMemo(primitives.robot)
+    if physics is None:
+        memo = StepMemo(primitives.robot)
+    else:
+        from ..physics.env import MujocoSteps
+
+        memo = MujocoSteps(primitives.robot, course, physics)
     pose, alpha = np.zeros((course, 3)), np.tile(primitives.robot.start_shape(), (course, 1))
     target, steps, turns, turned = (np.zeros(course, int) for _ in range(4))
     done, path = np.zeros(course, bool), np.zeros(course)
@@ -406,17 +421,26 @@ def _write_courses_csv(path: Path, result: NavigationResult) -> None:
     write_csv(path, header, rows)
 
 
-def _write_summary(path: Path, stats: dict, robot: str, body_length: float, seed: int, seeds: dict) -> None:
+def _write_summary(
+    path: Path, stats: dict, robot: str, body_length: float, seed: int, seeds: dict, backend: str
+) -> None:
     """navigate.md: the study's one-row table."""
     q_time, q_ratio = stats["time_s_quartiles"], stats["path_over_course_quartiles"]
     low, high = stats["success_ci95"]
+    where = " in MuJoCo" if backend == "mujoco" else ""
+    on = (
+        " The robot is MuJoCo's (snake_dqn.physics; pose measured, joints as commanded); the "
+        "primitives and the rule's gait knowledge are the kinematic ones."
+        if backend == "mujoco"
+        else ""
+    )
     text = "\n".join(
         [
-            f"# Navigation from learned primitives: {robot}",
+            f"# Navigation from learned primitives: {robot}{where}",
             "",
             f"{stats['courses']} random courses of 5 waypoints (legs of 2-4 body lengths, body length "
             f"{body_length:g}; course seed {seed}), every course from the evaluation start; "
-            f"primitive seeds {seeds}. Rule: snake_dqn/apps/navigate.py.",
+            f"primitive seeds {seeds}. Rule: snake_dqn/apps/navigate.py.{on}",
             "",
             "| courses | success rate [95% CI] | waypoints reached (mean) "
             "| time of a successful course, s (median [IQR]) "
@@ -434,19 +458,26 @@ def _write_summary(path: Path, stats: dict, robot: str, body_length: float, seed
 
 
 def navigation_study(
-    primitives: Primitives, out: Path, courses: int = 50, seed: int = 0, max_steps: int | None = None
+    primitives: Primitives,
+    out: Path,
+    courses: int = 50,
+    seed: int = 0,
+    max_steps: int | None = None,
+    backend: str = "kinematic",
 ) -> dict:
-    """`courses` random courses of 5 waypoints: navigate.md, courses.csv, navigate_courses.png."""
+    """`courses` random courses of 5 waypoints: navigate.md, courses.csv, navigate_courses.png; on
+    the kinematic robot or (backend "mujoco") its MuJoCo stand-in with the default parameters."""
     out = Path(out)
     waypoints = random_courses(courses, primitives.body_length, seed=seed)
-    result = navigate(primitives, waypoints, max_steps=max_steps)
+    physics = {} if backend == "mujoco" else None
+    result = navigate(primitives, waypoints, max_steps=max_steps, physics=physics)
     stats = summary(result)
     robot = primitives.forward.env_kwargs["robot"]
     seeds = {name: getattr(primitives, name).seed for name in PRIMITIVES}
 
     _write_courses_csv(out / "courses.csv", result)
-    _write_summary(out / "navigate.md", stats, robot, primitives.body_length, seed, seeds)
-    write_json(out / "navigate.json", {"robot": robot, "seeds": seeds, **stats})
+    _write_summary(out / "navigate.md", stats, robot, primitives.body_length, seed, seeds, backend)
+    write_json(out / "navigate.json", {"robot": robot, "backend": backend, "seeds": seeds, **stats})
     reach = primitives.body_length
     write_course_figure(
         out / "navigate_courses.png", result, reach, f"{robot}: four of the {courses} courses"
@@ -478,13 +509,16 @@ def write_course_animation(path: Path, primitives: Primitives, result: Navigatio
 
 USAGE = """usage: python -m snake_dqn.apps.navigate run_dirs=[FORWARD,ROTATE_LEFT,ROTATE_RIGHT]
                                    [waypoints=[[x,y],...]] [out=DIR] [courses=50] [seed=0]
+                                   [backend=kinematic|mujoco]
 
   run_dirs   three training runs: a forward, a rotate_left and a rotate_right one (same robot)
   waypoints  one course to follow (prints the result as JSON); without it, the study below
   out        where the study writes navigate.md, courses.csv, navigate.json, navigate_courses.png
   courses    random courses of 5 waypoints in the study (default 50)
-  seed       the courses' random seed (default 0)"""
-KEYS = {"run_dirs", "waypoints", "out", "courses", "seed"}
+  seed       the courses' random seed (default 0)
+  backend    the robot the courses run on: the kinematic model (default) or its MuJoCo stand-in"""
+KEYS = {"run_dirs", "waypoints", "out", "courses", "seed", "backend"}
+BACKENDS = ("kinematic", "mujoco")
 
 
 def _parse(argv: list[str]) -> dict:
@@ -496,6 +530,8 @@ def _parse(argv: list[str]) -> dict:
     courses = args.get("courses", 50)
     if isinstance(courses, bool) or not isinstance(courses, int) or courses < 1:
         raise NavigationError(f"courses={courses!r} is invalid: must be a positive integer")
+    if args.get("backend", "kinematic") not in BACKENDS:
+        raise NavigationError(f"backend={args['backend']!r} is invalid: 'kinematic' or 'mujoco'")
     if "waypoints" not in args and "out" not in args:
         raise NavigationError("give waypoints=[[x,y],...] (one course) or out=DIR (the study)")
     if "waypoints" in args:
@@ -513,10 +549,12 @@ def _parse(argv: list[str]) -> dict:
 def _navigate_command(argv: list[str]) -> dict:
     args = _parse(argv)
     primitives = load_primitives(args["run_dirs"])
+    backend = args.get("backend", "kinematic")
     if "waypoints" not in args:
         courses, seed = int(args.get("courses", 50)), int(args.get("seed", 0))
-        return navigation_study(primitives, Path(args["out"]), courses, seed)
-    result = navigate(primitives, np.asarray(args["waypoints"], dtype=float))
+        return navigation_study(primitives, Path(args["out"]), courses, seed, backend=backend)
+    physics = {} if backend == "mujoco" else None
+    result = navigate(primitives, np.asarray(args["waypoints"], dtype=float), physics=physics)
     return {
         "success": bool(result.success[0]),
         "waypoints_reached": int(result.reached[0]),

@@ -124,3 +124,23 @@ class MujocoSwimmerVectorEnv(MujocoVectorEnv):
     def __init__(self, num_envs: int, max_episode_steps: int | None = 500, physics=None, **env_kwargs):
         env_kwargs.setdefault("robot", "swimmer")
         super().__init__(num_envs, max_episode_steps, physics, **env_kwargs)
+
+
+class MujocoSteps:
+    """K simulated robots stepped like the kinematic `StepMemo.step(pose, alpha, alpha_dot, duration)`,
+    for a controller that plans from the robot's state (navigation's switching rule): the pose is
+    measured from the simulation (theta wrapped), as a motion-capture system reads it; the joint
+    angles returned are the servos' commands, the joint state the controller asked for (on the
+    action lattice, where the measured angles lag it slightly). The simulation holds the state: the
+    pose and alpha passed in are those it returned last."""
+
+    def __init__(self, robot, n: int, physics: dict | PhysicsParams | None = None):
+        self.sim = simulator_for(robot)(robot, n, physics_params(robot, physics))
+        self.sim.reset(np.tile(robot.start_shape(), (n, 1)), np.zeros((n, 3)))
+
+    def step(self, pose, alpha, alpha_dot, duration) -> StepResult:
+        before = self.sim.command.copy()
+        dtheta, refused = self.sim.act(alpha_dot, float(duration))
+        measured = _measured(self.sim, before, alpha_dot, dtheta, refused)
+        command = self.sim.command.copy()
+        return StepResult(measured.pose, command, measured.dtheta, measured.rejected, measured.at_limit)
