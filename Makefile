@@ -39,7 +39,7 @@ import-graph: install  ## print the package's import graph between its layers, a
 test-slow: install  ## run only the slow tests
 	$(BIN)/python -m pytest -m slow
 
-navigate: install  ## navigation from learned primitives: reliable forward/rotate_left/rotate_right (8 held-out seeds), 50 random courses per robot: results/navigate/
+navigate: install  ## navigation from learned primitives: reliable forward/rotate_left/rotate_right (8 held-out seeds), 50 random courses per robot, on the kinematic robots and on their MuJoCo stand-ins: results/navigate/
 	@start=$$(date +%s); rm -rf results/navigate/runs; \
 	$(BIN)/python -m snake_dqn.train -m +experiment=reliable n_seeds=8 hydra.sweep.dir=results/navigate/runs \
 		+pair=wheeled-forward,wheeled-rotate_left,wheeled-rotate_right,swimmer-forward,swimmer-rotate_left,swimmer-rotate_right \
@@ -48,8 +48,11 @@ navigate: install  ## navigation from learned primitives: reliable forward/rotat
 		$(BIN)/python -m snake_dqn.apps.navigate out=results/navigate/$$robot courses=50 \
 			run_dirs=[results/navigate/runs/$$robot-forward,results/navigate/runs/$$robot-rotate_left,results/navigate/runs/$$robot-rotate_right] \
 			|| exit 1; \
+		$(BIN)/python -m snake_dqn.apps.navigate out=results/navigate/mujoco_$$robot courses=50 backend=mujoco \
+			run_dirs=[results/navigate/runs/$$robot-forward,results/navigate/runs/$$robot-rotate_left,results/navigate/runs/$$robot-rotate_right] \
+			|| exit 1; \
 	done; \
-	echo "done in $$(( $$(date +%s) - start )) s: results/navigate/{wheeled,swimmer}/navigate.md, navigate_courses.png"
+	echo "done in $$(( $$(date +%s) - start )) s: results/navigate/{wheeled,swimmer,mujoco_wheeled,mujoco_swimmer}/navigate.md, navigate_courses.png"
 
 physics: install  ## MuJoCo as the physical robot (both robots): validation, the reliable config (10 held-out seeds) trained kinematic and in MuJoCo, transfer: results/physics/
 	@start=$$(date +%s); rm -rf results/physics/runs; \

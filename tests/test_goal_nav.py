@@ -57,7 +57,9 @@ def test_bad_input_names_key_and_value(capsys):
     assert "iterations=0 is invalid: must be a positive integer" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["robot=wheeled", "out=/tmp/x", "variant=no_such_config"])
-    assert "variant='no_such_config' is invalid: no conf/variant/no_such_config.yaml" in capsys.readouterr().err
+    assert (
+        "variant='no_such_config' is invalid: no conf/variant/no_such_config.yaml" in capsys.readouterr().err
+    )
 
 
 def test_the_command_runs_in_a_fresh_process(tmp_path):

@@ -89,6 +89,39 @@ def test_the_study_writes_its_table_csv_and_figure(runs, tmp_path):
     np.testing.assert_array_equal(random_courses(3, 6.0, seed=1), random_courses(3, 6.0, seed=1))
 
 
+def test_mujoco_steps_measure_the_pose_and_return_the_commanded_joints():
+    """navigate's MuJoCo stepper: the measured pose is the MuJoCo vector env's, step for step, and the
+    joints it returns are the servos' commands, the kinematic joint path's end."""
+    from snake_dqn.physics.env import MujocoSteps, MujocoVectorEnv
+
+    kwargs = {"robot": "swimmer", "robot_kwargs": {"link_length": 4.0}, "task": "forward", "t_interval": 4.0}
+    env = MujocoVectorEnv(3, max_episode_steps=None, **kwargs)
+    env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.0})
+    steps = MujocoSteps(env.robot, 3)
+    pose, alpha, limits = np.zeros((3, 3)), np.tile(env.robot.start_shape(), (3, 1)), env.robot.joint_limits
+    for i in range(4):
+        actions = np.array([0, 2, 5])[(np.arange(3) + i) % 3]
+        velocity = env.action_values[actions]
+        result = steps.step(pose, alpha, velocity, env.t_interval)
+        env.step(actions)
+        np.testing.assert_allclose(result.pose, env.pose, atol=1e-12)
+        expected = np.clip(alpha + velocity * env.t_interval, limits[:, 0], limits[:, 1])
+        np.testing.assert_allclose(result.alpha, expected, atol=1e-12)
+        assert np.abs(env.alpha - result.alpha).max() > 0  # the measured joints lag their command
+        pose, alpha = result.pose, result.alpha
+
+
+def test_the_study_runs_on_the_mujoco_robot(runs, tmp_path):
+    primitives = load_primitives(ordered(runs))
+    stats = navigation_study(primitives, tmp_path / "mj", courses=2, seed=1, max_steps=20, backend="mujoco")
+    saved = json.loads((tmp_path / "mj" / "navigate.json").read_text())
+    assert saved["backend"] == "mujoco" and saved["courses"] == stats["courses"] == 2
+    assert "in MuJoCo" in (tmp_path / "mj" / "navigate.md").read_text()
+    kinematic = navigation_study(primitives, tmp_path / "k", courses=2, seed=1, max_steps=20)
+    assert json.loads((tmp_path / "k" / "navigate.json").read_text())["backend"] == "kinematic"
+    assert kinematic["courses"] == 2
+
+
 def test_bad_input_is_one_line_naming_it(runs, tmp_path, capsys):
     with pytest.raises(NavigationError, match="must list 3 runs"):
         load_primitives([runs["forward"], runs["rotate_left"]])
@@ -104,6 +137,7 @@ def test_bad_input_is_one_line_naming_it(runs, tmp_path, capsys):
     run_dirs = "run_dirs=[" + ",".join(ordered(runs)) + "]"
     for argv, message in [
         ([run_dirs, "courses=0"], "courses=0 is invalid"),
+        ([run_dirs, "out=x", "backend=gazebo"], "backend='gazebo' is invalid"),
         ([run_dirs, "speed=3"], "speed=3 is not a key"),
         ([run_dirs, "waypoints=[[1,inf]]"], "finite"),
         ([run_dirs], "give waypoints"),
