@@ -111,6 +111,8 @@ def table(runner: list[dict], package: list[dict], optimum: float) -> tuple[list
         for name, s in (("the authors' runner (DeepRobots 6402b0b)", runner), ("released_code", package))
     ]
     lines = [
+        "## The two rates",
+        "",
         markdown_table(
             ["", "seeds", f"learned (dx >= {LEARNED} of the optimum)", "dx >= 0.9", "median fraction"], rows
         ),
@@ -133,7 +135,11 @@ def table(runner: list[dict], package: list[dict], optimum: float) -> tuple[list
         for s in seeds
     ]
     lines += [
-        markdown_table(["", "seed", "dx", "fraction", "loop period", "loop (pi/8)", "runner error"], per_seed)
+        "## Seed by seed",
+        "",
+        markdown_table(
+            ["", "seed", "dx", "fraction", "loop period", "loop (pi/8)", "runner error"], per_seed
+        ),
     ]
     return lines, summary
 
@@ -158,7 +164,7 @@ def main() -> None:
     write_json(
         args.out / "authors_runner.json", {**summary, "runner_seeds": runner, "released_code_seeds": package}
     )
-    print("\n".join(lines[:3]))
+    print("\n".join(lines[2:7]))
 
 
 if __name__ == "__main__":
