@@ -99,8 +99,12 @@ robot-ready: install  ## issue 21's configuration (conf/ready/: reliable + the s
 	$(BIN)/python -m snake_dqn.report efficiency --runs results/robot_ready/runs --out results/robot_ready || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/robot_ready/study.md, efficiency.md"
 
-goal-nav: install  ## the learned alternative to navigation's rule: goal-conditioned DQN (wheeled, seeds 100-107, 40,000 iterations) on the same 50 courses: results/navigate/goal_wheeled/
-	$(BIN)/python -m snake_dqn.apps.goal_nav robot=wheeled out=results/navigate/goal_wheeled
+goal-nav: install  ## the learned alternative to navigation's rule: goal-conditioned DQN (+variant=goal_nav, seeds 100-107, 40,000 iterations), both robots, on the same 50 courses: results/navigate/goal_{wheeled,swimmer}/
+	@start=$$(date +%s); \
+	for robot in wheeled swimmer; do \
+		$(BIN)/python -m snake_dqn.apps.goal_nav robot=$$robot variant=goal_nav out=results/navigate/goal_$$robot || exit 1; \
+	done; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/navigate/goal_wheeled/goal_nav.md, goal_swimmer/goal_nav.md"
 
 swimmer-v5: install  ## the learned swimmer gait on Gymnasium's own Swimmer-v5 (after make reproduce-reliable): results/swimmer_v5/
 	@test -d results/reliable/runs/swimmer-forward || { echo "run make reproduce-reliable first"; exit 1; }
