@@ -62,16 +62,23 @@ def test_bad_input_names_key_and_value(capsys):
     )
 
 
-def test_the_command_runs_in_a_fresh_process(tmp_path):
+@pytest.mark.parametrize("robot", ["wheeled", "swimmer"])
+def test_the_command_runs_in_a_fresh_process(tmp_path, robot):
     # make goal-nav's command line end to end on a tiny budget, in its own interpreter (the config
     # schema must be registered by the command itself, not by an earlier import of a test)
+    import json
     import subprocess
     import sys
 
     out = tmp_path / "goal"
-    args = ["robot=wheeled", f"out={out}", "seeds=2", "iterations=600", "courses=2", "max_steps=20"]
+    args = [f"robot={robot}", "variant=goal_nav", f"out={out}", "seeds=2", "iterations=600", "courses=2"]
     done = subprocess.run(
-        [sys.executable, "-m", "snake_dqn.apps.goal_nav", *args], capture_output=True, text=True, timeout=600
+        [sys.executable, "-m", "snake_dqn.apps.goal_nav", *args, "max_steps=20"],
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
     assert done.returncode == 0, done.stderr[-2000:]
-    assert (out / "goal_nav.md").is_file() and (out / "goal_nav.json").is_file()
+    summary = json.loads((out / "goal_nav.json").read_text())
+    assert summary["robot"] == robot and summary["variant"] == "goal_nav" and len(summary["per_seed"]) == 2
+    assert "`+variant=goal_nav`" in (out / "goal_nav.md").read_text()
