@@ -13,7 +13,7 @@
 #     + 8 updates per iteration:                        38-48, median 44.5 (not kept)
 #     hidden [256, 128] instead:                        38-50, median 47 (not kept: 3x the time)
 #   swimmer, + mask_null_actions:                       50 of 50 on every seed
-#   swimmer, + mask + hidden [128, 64]:                 see the note of issue 22
+#   swimmer, + mask + hidden [128, 64]:                 48-50, median 50 (the variant: one for both)
 tag: goal_nav
 defaults:
   - reliable
