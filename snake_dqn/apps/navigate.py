@@ -265,6 +265,16 @@ def _steer(rule, pose, alpha, phi, active, turning, turn_right, frame, turned):
     return turning, turn_right, turned
 
 
+def _stepper(primitives: Primitives, courses: int, physics: dict | None):
+    """The kinematic step (remembered per joint state and action), or MuJoCo's robots (`physics`:
+    their parameters; snake_dqn.physics.env.MujocoSteps)."""
+    if physics is None:
+        return StepMemo(primitives.robot)
+    from ..physics.env import MujocoSteps
+
+    return MujocoSteps(primitives.robot, courses, physics)
+
+
 def navigate(
     primitives: Primitives,
     waypoints,
@@ -289,12 +299,7 @@ def navigate(
     max_steps = _step_budget(rates, course_length, n_wp, turn_rate) if max_steps is None else max_steps
     rule = (rates["forward"], tolerance, settle, turn_rate)
 
-    if physics is None:
-        memo = StepMemo(primitives.robot)
-    else:
-        from ..physics.env import MujocoSteps
-
-        memo = MujocoSteps(primitives.robot, course, physics)
+    memo = _stepper(primitives, course, physics)
     pose, alpha = np.zeros((course, 3)), np.tile(primitives.robot.start_shape(), (course, 1))
     target, steps, turns, turned = (np.zeros(course, int) for _ in range(4))
     done, path = np.zeros(course, bool), np.zeros(course)
@@ -322,18 +327,9 @@ def navigate(
         done |= target >= n_wp
         poses.append(pose.copy())
         alphas.append(alpha.copy())
-    return NavigationResult(
-        success=done,
-        reached=target,
-        steps=steps,
-        time=steps * primitives.env.t_interval,
-        path_length=path,
-        course_length=course_length,
-        turning_share=turns / np.maximum(steps, 1),
-        poses=np.stack(poses, axis=1),
-        alphas=np.stack(alphas, axis=1),
-        waypoints=waypoints,
-    )
+    time, share = steps * primitives.env.t_interval, turns / np.maximum(steps, 1)
+    trail, joints = np.stack(poses, axis=1), np.stack(alphas, axis=1)
+    return NavigationResult(done, target, steps, time, path, course_length, share, trail, joints, waypoints)
 
 
 def random_courses(n_courses: int, body_length: float, seed: int = 0, n_waypoints: int = 5) -> np.ndarray:
