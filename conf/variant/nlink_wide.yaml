@@ -6,7 +6,7 @@
 #   nlink + 7 heading relabels + time reversal, 4:    0.18 / 0 of 8 (not kept)
 #   nlink_wide, 4 links:                              1.12 / 8 of 8
 #   nlink, 5 links:                                   0.80 / 1 of 8
-#   nlink_wide, 5 links:                              NLINK5_WIDE
+#   nlink_wide, 5 links:                              0.91 / 5 of 8
 # Not yet run on held-out seeds; the nlink variant itself is unchanged until it is.
 tag: nlink_wide
 defaults:
