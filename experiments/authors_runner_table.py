@@ -6,7 +6,8 @@
 Both sides are scored by the greedy policy's rollout from the start shape for 200 actions of 8 s
 (the runner's own `policy_rollout`; for `released_code` the seed's final network through the
 package's env): dx, as a fraction of the optimal policy's dx over the same 200 actions in the
-job's own task (its frame, weights and gamma; 44.58 for swimmer forward in the middle-link frame).
+job's own task (its frame, weights and gamma): 42.98 for swimmer forward in the runner's
+middle-link frame (44.58 in the proximal frame, the same square read at link 1).
 A seed "learned" when that fraction is at least LEARNED (0.5: a steady forward gait, the squares and
 triangles both); the share at 0.9 is given too. The two shares are compared by Fisher's exact test.
 Each seed's gait is its loop (period in actions, and the joint states it passes, in units of pi/8).

@@ -31,10 +31,10 @@ from .cli import parse_key_values, run_command
 from .navigate import random_courses
 
 
-def train_goal_policy(robot: str, seeds: list[int], iterations: int, variant: str = "reliable", overrides=()):
+def train_goal_policy(robot: str, seeds: list[int], iterations: int, variant: str = "reliable"):
     """A named config (`variant`, default reliable; the robot's own t_interval) on GoalVectorEnv, with
-    a memory of the whole run and epsilon reaching its floor near the end; `overrides` go on top."""
-    cfg = compose_train_config([f"+variant={variant}", f"robot={robot}", "task=forward", *overrides])
+    a memory of the whole run and epsilon reaching its floor near the end."""
+    cfg = compose_train_config([f"+variant={variant}", f"robot={robot}", "task=forward"])
     a = OmegaConf.to_object(cfg.agent)
     a.episodes = max(1, iterations // a.iterations_per_episode)
     a.memory_size = max(a.memory_size, iterations)
