@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import time
 from pathlib import Path
 
 import gymnasium as gym
@@ -157,12 +158,95 @@ def train_dqn(stroke: float, n_seeds: int = 10, overrides=(), evaluations=range(
     return returns
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--run", type=Path, default=Path("results/reliable/runs/swimmer-forward"))
-    parser.add_argument("--out", type=Path, default=Path("results/swimmer_v5"))
-    args = parser.parse_args()
-    job = load_job(args.run)
+TORQUE_CONFIGS = Path(__file__).resolve().parents[1] / "conf" / "swimmer_v5"
+
+
+def torque_config(name: str) -> dict:
+    """conf/swimmer_v5/NAME.yaml: the action set (bins, repeat), the env-step budget per seed and the
+    agent's overrides on top of the train config; a name without a file is refused by name."""
+    from omegaconf import OmegaConf
+
+    path = TORQUE_CONFIGS / f"{name}.yaml"
+    if not path.is_file():
+        known = sorted(p.stem for p in TORQUE_CONFIGS.glob("*.yaml"))
+        raise SystemExit(f"swimmer_v5 config={name!r}: no conf/swimmer_v5/{name}.yaml (known: {known})")
+    return OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+
+
+class EpisodeReturns:
+    """A harness for `algorithm1` that keeps each training episode's return per seed (epsilon-greedy,
+    so a learning curve) and prints their mean every `every` episodes."""
+
+    def __init__(self, n_seeds: int, every: int = 25):
+        self.n_seeds, self.every, self.curve = n_seeds, every, []
+
+    def begin(self):
+        return 0, None, np.zeros(self.n_seeds)
+
+    def log_losses(self, t, td_error, q_values) -> None:
+        pass
+
+    def after_iteration(self, t, epsilon, obs, episode_return, episode_end) -> None:
+        if episode_end:
+            self.curve.append([float(r) for r in episode_return])
+            if len(self.curve) % self.every == 0:
+                recent = np.mean(self.curve[-self.every :], axis=0).round(1).tolist()
+                print(f"episode {len(self.curve)}, epsilon {epsilon:.3f}: returns {recent}", flush=True)
+
+    def finish(self):
+        return self.curve
+
+
+def train_torque_dqn(name: str, seeds, resets, env_steps: int | None = None, overrides=(), keep=None) -> dict:
+    """DQN on Swimmer-v5's own observation and torque bins (conf/swimmer_v5/NAME.yaml), seeds in
+    lockstep, each for env_steps 0.04 s steps (the config's budget unless given); each seed's greedy
+    policy is scored by Swimmer-v5's return from every reset in `resets`. A list `keep` gets the
+    trained (agent, env). `overrides` go on top of the config's (a test's short budget)."""
+    import torch
+    from omegaconf import OmegaConf
+
+    from snake_dqn.dqn.loop import algorithm1
+    from snake_dqn.physics.swimmer_v5_env import EPISODE_STEPS, SwimmerV5TorqueEnv, greedy_returns
+    from snake_dqn.run.config import compose_train_config
+    from snake_dqn.run.learner import build_agent
+
+    c = torque_config(name)
+    env_steps = int(env_steps or c["env_steps"])
+    if env_steps % EPISODE_STEPS or env_steps > 1_000_000:
+        raise SystemExit(f"swimmer_v5 env_steps={env_steps}: need whole episodes of 1,000, at most 1M")
+    env = SwimmerV5TorqueEnv(len(seeds), bins=c["bins"], repeat=c["repeat"])
+    episodes = [f"agent.episodes={env_steps // EPISODE_STEPS}"]
+    per_episode = [f"agent.iterations_per_episode={env.decisions_per_episode}"]
+    cfg = compose_train_config([*c["overrides"], *episodes, *per_episode, *overrides])
+    torch.set_num_threads(int(cfg.torch_threads))
+    agent = build_agent(OmegaConf.to_object(cfg.agent), env, list(seeds))
+    started = time.time()
+    curve = algorithm1(agent, env, list(seeds), harness=EpisodeReturns(len(seeds)))
+    trained = time.time() - started
+    returns = greedy_returns(agent, env, list(resets))
+    if keep is not None:
+        keep.append((agent, env))
+    return {
+        "config": name,
+        "seeds": list(seeds),
+        "resets": list(resets),
+        "env_steps_per_seed": env_steps,
+        "train_seconds": trained,
+        "returns": returns.tolist(),
+        "mean_per_seed": returns.mean(axis=1).tolist(),
+        "training_episode_returns": curve,
+    }
+
+
+#: the torque DQN's config, chosen on training seeds 0-1 (resets 0-9): conf/swimmer_v5/
+TORQUE_CONFIG = "torque3_r4"
+TORQUE_SEEDS = range(100, 105)  #: the reported training seeds (none of them looked at while choosing)
+HELD_OUT = range(10, 20)  #: Swimmer-v5's resets every reported return is the mean over
+
+
+def gait_part(run: Path) -> dict:
+    """The learned kinematic gait, its direction and stroke chosen on resets 0-9, on resets 10-19."""
+    job = load_job(run)
     env = job.env()
     looped = [s for s in job.seeds if learned_cycle(env, s.rollout) is not None]
     best = max(looped, key=lambda s: s.metrics["eval"]["steady_fraction"])
@@ -178,9 +262,9 @@ def main() -> None:
         for stroke in STROKES
     }
     (name, stroke), _ = max(choosing.items(), key=lambda item: item[1])
-    returns = [play(loops[name], stroke, seed) for seed in range(10, 20)]
-    result = {
-        "run": str(args.run),
+    returns = [play(loops[name], stroke, seed) for seed in HELD_OUT]
+    return {
+        "run": str(run),
         "seed_of_the_gait": best.seed,
         "loop_corners": loops[name].tolist(),
         "direction": name,
@@ -190,18 +274,123 @@ def main() -> None:
         "mean": float(np.mean(returns)),
         "std": float(np.std(returns, ddof=1)),
     }
-    result["open_loop"] = open_loop_reference()
+
+
+def velocity_dqn_part(stroke: float) -> dict:
+    """DQN through the package's joint-velocity strokes (train_dqn), 10 seeds, resets 10-19."""
     dqn = train_dqn(stroke)
-    result["dqn_stroke_seconds"] = stroke
-    result["dqn_returns_per_seed"] = dqn
-    result["dqn_mean"], result["dqn_std"] = float(np.mean(dqn)), float(np.std(dqn, ddof=1))
-    args.out.mkdir(parents=True, exist_ok=True)
-    tmp = args.out / "swimmer_v5.json.tmp"
+    return {
+        "dqn_velocity_stroke_seconds": stroke,
+        "dqn_velocity_returns_per_seed": dqn,
+        "dqn_velocity_mean": float(np.mean(dqn)),
+        "dqn_velocity_std": float(np.std(dqn, ddof=1)),
+    }
+
+
+def torque_dqn_part(name: str = TORQUE_CONFIG, seeds=TORQUE_SEEDS) -> dict:
+    """DQN on Swimmer-v5's own observation and torque bins (train_torque_dqn), resets 10-19."""
+    r = train_torque_dqn(name, list(seeds), HELD_OUT)
+    per_seed = r["mean_per_seed"]
+    return {
+        "dqn_config": name,
+        "dqn_training_seeds": r["seeds"],
+        "dqn_env_steps_per_seed": r["env_steps_per_seed"],
+        "dqn_train_seconds": r["train_seconds"],
+        "dqn_returns": r["returns"],
+        "dqn_returns_per_seed": per_seed,
+        "dqn_mean": float(np.mean(per_seed)),
+        "dqn_std": float(np.std(per_seed, ddof=1)),
+        "dqn_training_episode_returns": r["training_episode_returns"],
+    }
+
+
+def write_result(out: Path, result: dict) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = out / "swimmer_v5.json.tmp"
     tmp.write_text(json.dumps(result, indent=2))
-    tmp.replace(args.out / "swimmer_v5.json")
-    print(json.dumps({k: v for k, v in result.items() if k != "choosing_seeds_0_9"}, indent=1))
-    for key, value in result["choosing_seeds_0_9"].items():
-        print(f"  choosing: {key:<22} mean return {value:8.1f}")
+    tmp.replace(out / "swimmer_v5.json")
+
+
+PUBLISHED = "366, 359, 355, 346, 282"  #: rl-baselines3-zoo, 1M steps: TRPO, TD3, ARS, SAC, PPO
+
+
+def _mean_std(values) -> str:
+    return f"{np.mean(values):.0f} +- {np.std(values, ddof=1):.0f}" if len(values) > 1 else "-"
+
+
+def table_rows(result: dict) -> list[list]:
+    """The table's rows for every part the result holds: what it is, mean +- std, per-seed range."""
+    rows = []
+    if "open_loop" in result:
+        returns = result["open_loop"]["returns_seeds_10_19"]
+        rows.append(["open-loop oscillator (zero training, chosen on resets 0-9)", _mean_std(returns), "-"])
+    if "returns_seeds_10_19" in result:
+        name = f"the learned kinematic gait, tracked (seed {result['seed_of_the_gait']})"
+        rows.append([name, _mean_std(result["returns_seeds_10_19"]), "-"])
+    if "dqn_velocity_returns_per_seed" in result:
+        v, stroke = result["dqn_velocity_returns_per_seed"], result["dqn_velocity_stroke_seconds"]
+        name = f"DQN, joint-velocity strokes of {stroke} s (reliable, 5,000 actions, {len(v)} seeds)"
+        rows.append([name, _mean_std(v), f"{min(v):.0f} to {max(v):.0f}"])
+    if "dqn_config" in result:
+        d, steps = result["dqn_returns_per_seed"], result["dqn_env_steps_per_seed"]
+        name = f"DQN, torque bins (`{result['dqn_config']}`, {steps:,} steps, {len(d)} seeds)"
+        rows.append([name, _mean_std(d), f"{min(d):.0f} to {max(d):.0f}"])
+    rows.append(["published, 1M steps (rl-baselines3-zoo): TRPO, TD3, ARS, SAC, PPO", PUBLISHED, "-"])
+    return rows
+
+
+def write_table(out: Path, result: dict) -> None:
+    """swimmer_v5.md: every row the result holds, on Swimmer-v5's resets 10-19, and the torque DQN
+    seed by seed."""
+    from snake_dqn.common.tables import markdown_table, write_markdown
+
+    header = ["Swimmer-v5, resets 10-19", "return (mean +- std over seeds)", "per seed"]
+    lines = ["# Swimmer-v5 (make swimmer-v5)", "", "## Returns on resets 10-19", ""]
+    lines += [markdown_table(header, table_rows(result)), "", "Gymnasium's reward threshold: 360."]
+    if "dqn_config" in result:
+        lines += ["", "## The torque DQN seed by seed", ""]
+        pairs = zip(result["dqn_training_seeds"], result["dqn_returns"])
+        table = [[seed, np.mean(r), np.min(r), np.max(r)] for seed, r in pairs]
+        header = ["training seed", "mean over resets 10-19", "lowest", "highest"]
+        lines.append(markdown_table(header, table, digits=4))
+    write_markdown(out / "swimmer_v5.md", lines)
+
+
+PARTS = ("gait", "open_loop", "velocity_dqn", "torque_dqn")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--run", type=Path, default=Path("results/reliable/runs/swimmer-forward"))
+    parser.add_argument("--out", type=Path, default=Path("results/swimmer_v5"))
+    parser.add_argument(
+        "--parts",
+        default=",".join(PARTS),
+        help=f"comma-separated, of {PARTS}; the others are kept from --out",
+    )
+    args = parser.parse_args()
+    parts = args.parts.split(",")
+    unknown = [p for p in parts if p not in PARTS]
+    if unknown:
+        raise SystemExit(f"--parts: unknown part {unknown[0]!r} (known: {', '.join(PARTS)})")
+    path = args.out / "swimmer_v5.json"
+    result = json.loads(path.read_text()) if path.is_file() else {}
+    if "velocity_dqn" in parts and "gait" not in parts and "stroke_seconds" not in result:
+        raise SystemExit(f"--parts velocity_dqn needs the gait part's stroke: run it too or keep {path}")
+    if "gait" in parts:
+        result.update(gait_part(args.run))
+        write_result(args.out, result)
+    if "open_loop" in parts:
+        result["open_loop"] = open_loop_reference()
+        write_result(args.out, result)
+    if "velocity_dqn" in parts:
+        result.update(velocity_dqn_part(result["stroke_seconds"]))
+        write_result(args.out, result)
+    if "torque_dqn" in parts:
+        result.update(torque_dqn_part())
+        write_result(args.out, result)
+    write_table(args.out, result)
+    print(json.dumps({k: v for k, v in result.items() if not isinstance(v, (list, dict))}, indent=1))
 
 
 if __name__ == "__main__":

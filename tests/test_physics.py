@@ -312,3 +312,81 @@ def test_swimmer_v5_experiments_dqn_trains_and_is_scored_by_swimmer_v5_itself():
         0.8, n_seeds=2, overrides=["agent.episodes=1", "agent.iterations_per_episode=60"], evaluations=[10]
     )
     assert len(returns) == 2 and all(np.isfinite(returns))
+
+
+def test_swimmer_v5_torque_env_is_swimmer_v5_itself_with_held_torque_bins():
+    """The torque env's observation and summed reward are those of a plain gym.make("Swimmer-v5")
+    from the same reset, each bin's torques held for `repeat` steps; bad bins and repeats are refused
+    by name."""
+    import gymnasium as gym
+
+    pytest.importorskip("mujoco")
+    from snake_dqn.physics.swimmer_v5_env import SwimmerV5TorqueEnv, torque_bins
+
+    np.testing.assert_array_equal(torque_bins(3)[[0, 4, 8]], [[-1, -1], [0, 0], [1, 1]])
+    env = SwimmerV5TorqueEnv(2, bins=3, repeat=5)
+    obs, _ = env.reset(seed=[7, 8])
+    plain = gym.make("Swimmer-v5")
+    plain_obs, _ = plain.reset(seed=8)
+    np.testing.assert_allclose(obs[1], plain_obs, rtol=1e-6)
+    for actions in ([0, 2], [8, 6], [4, 1]):
+        obs, rewards, _, _, _ = env.step(np.array(actions))
+        total = 0.0
+        for _ in range(5):
+            plain_obs, r, _, _, _ = plain.step(env.action_values[actions[1]])
+            total += r
+        np.testing.assert_allclose(obs[1], plain_obs, rtol=1e-5, atol=1e-6)
+        assert rewards[1] == pytest.approx(total, abs=1e-9)
+    assert env.single_observation_space.shape == (8,) and env.t_interval == pytest.approx(0.2)
+    with pytest.raises(ValueError, match="swimmer_v5.bins"):
+        torque_bins(1)
+    with pytest.raises(ValueError, match="swimmer_v5.repeat: need a divisor of 1000, got 3"):
+        SwimmerV5TorqueEnv(1, repeat=3)
+
+
+def test_swimmer_v5_torque_dqn_trains_and_its_score_is_swimmer_v5_return_of_its_greedy_policy():
+    """make swimmer-v5's torque DQN on a short budget: the named config composes, trains two seeds in
+    lockstep, and each seed's score is the Swimmer-v5 return of its greedy policy, replayed here
+    through a plain gym.make("Swimmer-v5") from the same reset."""
+    import sys
+
+    import gymnasium as gym
+
+    pytest.importorskip("mujoco")
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
+    import swimmer_v5
+
+    agents = []
+    result = swimmer_v5.train_torque_dqn(
+        "torque3_r4", [0, 1], [12], env_steps=3000, overrides=["agent.replay_start=200"], keep=agents
+    )
+    assert result["env_steps_per_seed"] == 3000 and np.shape(result["returns"]) == (2, 1)
+    agent, env = agents[0]
+    # it learned: one update an iteration once D holds 200 (8-step returns: the first 7 wait)
+    assert agent.updates == 3 * 250 - (200 + 7) + 1
+    plain = gym.make("Swimmer-v5")
+    obs, _ = plain.reset(seed=12)
+    total, repeat = 0.0, env.repeat
+    for _ in range(1000 // repeat):
+        both = np.repeat(obs[None].astype(np.float32), 2, axis=0)
+        torque = env.action_values[agent.act(both, 0.0)[1]]
+        for _ in range(repeat):
+            obs, r, _, _, _ = plain.step(torque)
+            total += r
+    assert result["returns"][1][0] == pytest.approx(total, rel=1e-4, abs=1e-3)
+    with pytest.raises(SystemExit, match="swimmer_v5 config='nope'"):
+        swimmer_v5.train_torque_dqn("nope", [0], [0])
+
+
+def test_swimmer_v5_script_refuses_an_unknown_part_before_any_work(tmp_path):
+    import subprocess
+    import sys
+
+    script = Path(__file__).resolve().parents[1] / "experiments" / "swimmer_v5.py"
+    out = subprocess.run(
+        [sys.executable, str(script), "--parts", "gait,nope", "--out", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode != 0 and "--parts: unknown part 'nope'" in out.stderr
+    assert not (tmp_path / "out").exists()
