@@ -34,6 +34,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from snake_dqn.physics.swimmer_v5_env import greedy_returns
 from snake_dqn.report.analysis import learned_cycle
 from snake_dqn.report.jobs import load_job
 
@@ -175,10 +176,16 @@ def torque_config(name: str) -> dict:
 
 class EpisodeReturns:
     """A harness for `algorithm1` that keeps each training episode's return per seed (epsilon-greedy,
-    so a learning curve) and prints their mean every `every` episodes."""
+    a learning curve), prints their mean every `every` episodes and, every `eval_every` episodes,
+    scores the greedy policies on Swimmer-v5's resets `resets` (an env of its own, so training's
+    sims and generators are untouched) and hands the scores to `on_eval(episodes, returns)`."""
 
-    def __init__(self, n_seeds: int, every: int = 25):
+    def __init__(
+        self, n_seeds: int, every: int = 25, eval_every: int = 0, eval_env=None, resets=(), on_eval=None
+    ):
         self.n_seeds, self.every, self.curve = n_seeds, every, []
+        self.eval_every, self.eval_env, self.resets, self.on_eval = eval_every, eval_env, resets, on_eval
+        self.agent = None  # set by train_torque_dqn once the agent exists
 
     def begin(self):
         return 0, None, np.zeros(self.n_seeds)
@@ -187,26 +194,36 @@ class EpisodeReturns:
         pass
 
     def after_iteration(self, t, epsilon, obs, episode_return, episode_end) -> None:
-        if episode_end:
-            self.curve.append([float(r) for r in episode_return])
-            if len(self.curve) % self.every == 0:
-                recent = np.mean(self.curve[-self.every :], axis=0).round(1).tolist()
-                print(f"episode {len(self.curve)}, epsilon {epsilon:.3f}: returns {recent}", flush=True)
+        if not episode_end:
+            return
+        self.curve.append([float(r) for r in episode_return])
+        episodes = len(self.curve)
+        if episodes % self.every == 0:
+            recent = np.mean(self.curve[-self.every :], axis=0).round(1).tolist()
+            print(f"episode {episodes}, epsilon {epsilon:.3f}: returns {recent}", flush=True)
+        if self.eval_every and episodes % self.eval_every == 0:
+            returns = greedy_returns(self.agent, self.eval_env, list(self.resets))
+            means = returns.mean(axis=1).round(1).tolist()
+            print(f"episode {episodes}: greedy on resets {list(self.resets)}: {means}", flush=True)
+            self.on_eval(episodes, returns)
 
     def finish(self):
         return self.curve
 
 
-def train_torque_dqn(name: str, seeds, resets, env_steps: int | None = None, overrides=(), keep=None) -> dict:
+def train_torque_dqn(
+    name: str, seeds, resets, env_steps=None, overrides=(), keep=None, eval_every=0, on_eval=None
+) -> dict:
     """DQN on Swimmer-v5's own observation and torque bins (conf/swimmer_v5/NAME.yaml), seeds in
     lockstep, each for env_steps 0.04 s steps (the config's budget unless given); each seed's greedy
     policy is scored by Swimmer-v5's return from every reset in `resets`. A list `keep` gets the
-    trained (agent, env). `overrides` go on top of the config's (a test's short budget)."""
+    trained (agent, env). `overrides` go on top of the config's (a test's short budget). With
+    eval_every, the greedy policies are scored on `resets` every eval_every episodes too (on_eval)."""
     import torch
     from omegaconf import OmegaConf
 
     from snake_dqn.dqn.loop import algorithm1
-    from snake_dqn.physics.swimmer_v5_env import EPISODE_STEPS, SwimmerV5TorqueEnv, greedy_returns
+    from snake_dqn.physics.swimmer_v5_env import EPISODE_STEPS, SwimmerV5TorqueEnv
     from snake_dqn.run.config import compose_train_config
     from snake_dqn.run.learner import build_agent
 
@@ -221,7 +238,12 @@ def train_torque_dqn(name: str, seeds, resets, env_steps: int | None = None, ove
     torch.set_num_threads(int(cfg.torch_threads))
     agent = build_agent(OmegaConf.to_object(cfg.agent), env, list(seeds))
     started = time.time()
-    curve = algorithm1(agent, env, list(seeds), harness=EpisodeReturns(len(seeds)))
+    eval_env = SwimmerV5TorqueEnv(len(seeds), bins=c["bins"], repeat=c["repeat"]) if eval_every else None
+    harness = EpisodeReturns(
+        len(seeds), eval_every=eval_every, eval_env=eval_env, resets=resets, on_eval=on_eval
+    )
+    harness.agent = agent
+    curve = algorithm1(agent, env, list(seeds), harness=harness)
     trained = time.time() - started
     returns = greedy_returns(agent, env, list(resets))
     if keep is not None:
@@ -242,6 +264,8 @@ def train_torque_dqn(name: str, seeds, resets, env_steps: int | None = None, ove
 TORQUE_CONFIG = "torque3_r4"
 TORQUE_SEEDS = range(100, 105)  #: the reported training seeds (none of them looked at while choosing)
 HELD_OUT = range(10, 20)  #: Swimmer-v5's resets every reported return is the mean over
+EVAL_EVERY = 100  #: episodes between the torque DQN's greedy scores on HELD_OUT (a learning curve)
+EPISODE_STEPS_PER = 1000  #: Swimmer-v5's steps per episode
 
 
 def gait_part(run: Path) -> dict:
@@ -287,9 +311,17 @@ def velocity_dqn_part(stroke: float) -> dict:
     }
 
 
-def torque_dqn_part(name: str = TORQUE_CONFIG, seeds=TORQUE_SEEDS) -> dict:
-    """DQN on Swimmer-v5's own observation and torque bins (train_torque_dqn), resets 10-19."""
-    r = train_torque_dqn(name, list(seeds), HELD_OUT)
+def torque_dqn_part(name: str = TORQUE_CONFIG, seeds=TORQUE_SEEDS, on_eval=None) -> dict:
+    """DQN on Swimmer-v5's own observation and torque bins (train_torque_dqn), resets 10-19, and the
+    greedy policies' returns there every EVAL_EVERY episodes (`dqn_progress`; on_eval sees each)."""
+    progress = {}
+
+    def evaluated(episodes, returns):
+        progress[episodes * EPISODE_STEPS_PER] = returns.mean(axis=1).tolist()
+        if on_eval:
+            on_eval({"dqn_progress": {str(k): v for k, v in progress.items()}})
+
+    r = train_torque_dqn(name, list(seeds), HELD_OUT, eval_every=EVAL_EVERY, on_eval=evaluated)
     per_seed = r["mean_per_seed"]
     return {
         "dqn_config": name,
@@ -301,6 +333,7 @@ def torque_dqn_part(name: str = TORQUE_CONFIG, seeds=TORQUE_SEEDS) -> dict:
         "dqn_mean": float(np.mean(per_seed)),
         "dqn_std": float(np.std(per_seed, ddof=1)),
         "dqn_training_episode_returns": r["training_episode_returns"],
+        "dqn_progress": {str(k): v for k, v in progress.items()},
     }
 
 
@@ -386,8 +419,9 @@ def main() -> None:
     if "velocity_dqn" in parts:
         result.update(velocity_dqn_part(result["stroke_seconds"]))
         write_result(args.out, result)
-    if "torque_dqn" in parts:
-        result.update(torque_dqn_part())
+    if "torque_dqn" in parts:  # the torque DQN's fields of a run before are dropped, not mixed in
+        result = {k: v for k, v in result.items() if not k.startswith("dqn_") or k.startswith("dqn_velocity")}
+        result.update(torque_dqn_part(on_eval=lambda partial: write_result(args.out, {**result, **partial})))
         write_result(args.out, result)
     write_table(args.out, result)
     print(json.dumps({k: v for k, v in result.items() if not isinstance(v, (list, dict))}, indent=1))

@@ -16,6 +16,8 @@ from types import SimpleNamespace
 import gymnasium as gym
 import numpy as np
 
+from ..dqn.fast_engine import greedy_actions
+
 EPISODE_STEPS = 1000  #: Swimmer-v5's episode (its TimeLimit), in 0.04 s steps
 #: the observation's factors to about [-1, 1]: angles by 2 rad, the torso's speeds by 1 and 2,
 #: its turn rate and the joint rates by 2, 4 and 4 (the spread of an oscillator that swims at ~340)
@@ -73,12 +75,12 @@ class SwimmerV5TorqueEnv:
 
 
 def greedy_returns(agent, env: SwimmerV5TorqueEnv, resets) -> np.ndarray:
-    """(K, len(resets)) Swimmer-v5's episodic return of each seed's greedy policy (agent.act with
-    epsilon 0), every seed's sim reset with the same seed `r` for each r in resets."""
+    """(K, len(resets)) Swimmer-v5's episodic return of each seed's greedy policy (argmax_a Q, no
+    exploration draw), every seed's sim reset with the same seed `r` for each r in resets."""
     out = np.zeros((env.num_envs, len(resets)))
     for j, r in enumerate(resets):
         obs, _ = env.reset(seed=[r] * env.num_envs)
         for _ in range(env.decisions_per_episode):
-            obs, rewards, _, _, _ = env.step(agent.act(obs, 0.0))
+            obs, rewards, _, _, _ = env.step(greedy_actions(agent.online, obs, agent.allowed(obs)))
             out[:, j] += rewards
     return out
