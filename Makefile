@@ -107,7 +107,7 @@ goal-nav: install  ## the learned alternative to navigation's rule: goal-conditi
 	echo "done in $$(( $$(date +%s) - start )) s: results/navigate/goal_wheeled/goal_nav.md, goal_swimmer/goal_nav.md"
 
 swimmer-v5: install  ## Gymnasium's own Swimmer-v5: the learned gait (after make reproduce-reliable), the open-loop oscillator, DQN on joint-velocity strokes and on torque bins (PARTS=torque_dqn for one part): results/swimmer_v5/
-	@start=$$(date +%s); parts=$(or $(PARTS),gait,open_loop,velocity_dqn,torque_dqn); \
+	@start=$$(date +%s); parts=$(or $(PARTS),gait,open_loop,action_sets,velocity_dqn,torque_dqn); \
 	case ",$$parts," in *,gait,*) test -d results/reliable/runs/swimmer-forward \
 		|| { echo "run make reproduce-reliable first (or PARTS=open_loop,torque_dqn)"; exit 1; };; esac; \
 	$(BIN)/python experiments/swimmer_v5.py --run results/reliable/runs/swimmer-forward --out results/swimmer_v5 \

@@ -151,14 +151,30 @@ def main() -> None:
     parser.add_argument(
         "--job", type=Path, default=Path("results/released_code/runs/released_code/swimmer-forward")
     )
+    parser.add_argument(
+        "--released-from",
+        type=Path,
+        help="take released_code's seeds and optimum from this table's authors_runner.json instead of"
+        " rolling out --job (refreshing the runner's side only)",
+    )
     parser.add_argument("--out", type=Path, default=Path("results/authors_runner"))
     args = parser.parse_args()
-    if not (args.job / ".hydra" / "config.yaml").is_file():
+    if args.released_from is not None and not args.released_from.is_file():
+        parser.error(f"--released-from: no file '{args.released_from}'")
+    if args.released_from is None and not (args.job / ".hydra" / "config.yaml").is_file():
         parser.error(f"--job: no released_code run in '{args.job}' (make released-code first)")
     if not args.runner.is_dir():
         parser.error(f"--runner: no runner results in '{args.runner}' (experiments/authors_runner.sh first)")
     runner = runner_seeds(args.runner)
-    package, optimum = package_seeds(args.job)
+    if args.released_from is not None:
+        before = json.loads(args.released_from.read_text())
+        optimum = float(before["optimum_dx"])
+        package = [
+            {**s, "loop": [tuple(row) for row in s["loop"] or []] or None}
+            for s in before["released_code_seeds"]
+        ]
+    else:
+        package, optimum = package_seeds(args.job)
     lines, summary = table(runner, package, optimum)
     title = ["# The authors' runner beside released_code (swimmer forward, 5,000 iterations)", ""]
     write_markdown(args.out / "authors_runner.md", title + lines)

@@ -107,6 +107,53 @@ def oscillator(amplitude: float, period: float, phase: float):
     return targets
 
 
+#: the torque DQN's candidate action sets, (bins per joint, steps a torque pair is held)
+ACTION_SETS = ((3, 4), (5, 4), (3, 2), (5, 2), (3, 1))
+#: the oscillators each action set is probed with (amplitude, period, phase lag)
+HELD_GRID = [
+    (a, t, p) for a in (0.9, 1.2, 1.5) for t in (1.3, 1.6, 2.0) for p in (-np.pi / 12, -np.pi / 8, -np.pi / 6)
+]
+
+
+def held_torque_oscillator(bins: int, repeat: int, targets, seed: int, steps: int = 1000) -> float:
+    """Swimmer-v5's return of the PD-tracked oscillator `targets` when its torques are rounded to
+    the action set's nearest bin pair and held for `repeat` steps (the PD torque of the hold's middle):
+    a controller that one action set can carry, the probe of what it costs a gait."""
+    from snake_dqn.physics.swimmer_v5_env import torque_bins
+
+    pairs = torque_bins(bins)
+    env = gym.make("Swimmer-v5")
+    env.reset(seed=seed)
+    sim = env.unwrapped
+    gear, total = sim.model.actuator_gear[:, 0], 0.0
+    for i in range(0, steps, repeat):
+        target, velocity = targets((i + repeat / 2) * sim.dt)
+        q, qd = sim.data.qpos[3:5], sim.data.qvel[3:5]
+        u = np.clip((KP * (target - q) + KD * (velocity - qd)) / gear, -1.0, 1.0)
+        torque = pairs[np.abs(pairs - u).sum(axis=1).argmin()]
+        for _ in range(repeat):
+            total += float(sim.step(torque)[1])
+    env.close()
+    return total
+
+
+def action_set_probe(resets=range(5)) -> dict:
+    """Each candidate action set's best held-torque oscillator over HELD_GRID, mean over `resets`
+    (choosing resets only): how much of the oscillator's return the action set can carry."""
+    out = {}
+    for bins, repeat in ACTION_SETS:
+        scores = [
+            np.mean([held_torque_oscillator(bins, repeat, oscillator(*g), r) for r in resets])
+            for g in HELD_GRID
+        ]
+        best = int(np.argmax(scores))
+        out[f"{bins} bins, {repeat} steps"] = {
+            "return": float(scores[best]),
+            "oscillator": list(HELD_GRID[best]),
+        }
+    return out
+
+
 def open_loop_reference() -> dict:
     """The oscillator chosen on seeds 0-9 over OPEN_LOOP_GRID, and its returns on seeds 10-19."""
     grid = OPEN_LOOP_GRID
@@ -389,7 +436,7 @@ def write_table(out: Path, result: dict) -> None:
     write_markdown(out / "swimmer_v5.md", lines)
 
 
-PARTS = ("gait", "open_loop", "velocity_dqn", "torque_dqn")
+PARTS = ("gait", "open_loop", "action_sets", "velocity_dqn", "torque_dqn")
 
 
 def main() -> None:
@@ -415,6 +462,9 @@ def main() -> None:
         write_result(args.out, result)
     if "open_loop" in parts:
         result["open_loop"] = open_loop_reference()
+        write_result(args.out, result)
+    if "action_sets" in parts:
+        result["action_set_probe_resets_0_4"] = action_set_probe()
         write_result(args.out, result)
     if "velocity_dqn" in parts:
         result.update(velocity_dqn_part(result["stroke_seconds"]))

@@ -116,3 +116,24 @@ def test_a_real_released_code_run_is_scored_beside_the_runner(tmp_path):
     learned = sum(s["dx"] >= 0.5 * optimum for s in package)
     assert summary["released_code"]["learned"] == learned
     assert 0.0 < summary["fisher_p"] <= 1.0 and any("| runner | 0 | 30 |" in line for line in lines)
+
+
+def test_the_runner_side_refreshed_beside_the_committed_released_code_side(tmp_path):
+    """--released-from takes released_code's seeds and optimum from a table written before: on the
+    committed snapshot's own runner seeds it writes that snapshot again, byte for byte."""
+    snapshot = REPO / "docs" / "results" / "authors_runner"
+    script = REPO / "experiments" / "authors_runner_table.py"
+    args = ["--runner", str(snapshot / "runner"), "--out", str(tmp_path)]
+    subprocess.run(
+        [sys.executable, str(script), *args, "--released-from", str(snapshot / "authors_runner.json")],
+        check=True,
+        capture_output=True,
+    )
+    for name in ("authors_runner.md", "authors_runner.json"):
+        assert (tmp_path / name).read_text() == (snapshot / name).read_text()
+    missing = subprocess.run(
+        [sys.executable, str(script), *args, "--released-from", str(tmp_path / "nope.json")],
+        capture_output=True,
+        text=True,
+    )
+    assert missing.returncode == 2 and "--released-from: no file" in missing.stderr
