@@ -433,6 +433,19 @@ def write_table(out: Path, result: dict) -> None:
         table = [[seed, np.mean(r), np.min(r), np.max(r)] for seed, r in pairs]
         header = ["training seed", "mean over resets 10-19", "lowest", "highest"]
         lines.append(markdown_table(header, table, digits=4))
+    if result.get("dqn_progress"):
+        lines += ["", "## The torque DQN's greedy policies during training", ""]
+        seeds = result.get("dqn_training_seeds", [])
+        header = ["env steps a seed", "mean over seeds", *[f"seed {s}" for s in seeds]]
+        rows = [[f"{int(k):,}", np.mean(v), *v] for k, v in result["dqn_progress"].items()]
+        lines.append(markdown_table(header, rows, digits=4))
+    if "action_set_probe_resets_0_4" in result:
+        lines += ["", "## What each action set can carry: the held-torque oscillator (resets 0-4)", ""]
+        probe = result["action_set_probe_resets_0_4"]
+        rows = [
+            [name, v["return"], ", ".join(f"{x:.3g}" for x in v["oscillator"])] for name, v in probe.items()
+        ]
+        lines.append(markdown_table(["action set", "best return", "amplitude, period, lag"], rows, digits=4))
     write_markdown(out / "swimmer_v5.md", lines)
 
 

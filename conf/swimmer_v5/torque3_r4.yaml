@@ -4,6 +4,10 @@
 # seed. The package's state-action Q-network (observation and torques in, one value out) on the fast
 # engine, 64/64 units: the torch engine's per-action 256/256 network cost 28 ms a decision here
 # against 2.4 ms, which is 2 hours a 1M-step run instead of 20 minutes.
+# Chosen on training seeds 0-1 (greedy returns on Swimmer-v5's resets 0-9, never the reported
+# 10-19), 200,000 env steps a seed, against torque3_r4_g999 (gamma 0.999 a step):
+#   gamma 0.9996 a decision: training returns 236, 233 at 125,000 steps; greedy 247, 245 at 200,000
+#   gamma 0.996 a decision:  training returns 201, 133 at 125,000 steps (stopped there)
 bins: 3
 repeat: 4
 env_steps: 1000000
