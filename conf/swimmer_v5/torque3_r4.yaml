@@ -1,9 +1,10 @@
 # DQN on Swimmer-v5 itself (experiments/swimmer_v5.py, the torque_dqn part): Swimmer-v5's own
 # 8-number observation, 3 torque levels per joint (-1, 0, 1: 9 actions) held for 4 of its 0.04 s
 # steps (0.16 s: about ten decisions per cycle of the oscillator that swims at ~340), 1M env steps a
-# seed. The package's state-action Q-network (observation and torques in, one value out) on the fast
-# engine, 64/64 units: the torch engine's per-action 256/256 network cost 28 ms a decision here
-# against 2.4 ms, which is 2 hours a 1M-step run instead of 20 minutes.
+# seed. The package's state-action Q-network (observation and torques in, one value out) on the
+# compiled fast engine, 64/64 units, chosen for speed before training: five seeds of 1M steps have to
+# run in about an hour on one core (a per-action 256/256 network on the torch engine was several
+# times slower a decision, in a probe not kept).
 # Chosen on training seeds 0-1 (greedy returns on Swimmer-v5's resets 0-9, never the reported
 # 10-19), 200,000 env steps a seed, against torque3_r4_g999 (gamma 0.999 a step):
 #   gamma 0.9996 a decision: training returns 236, 233 at 125,000 steps; greedy 247, 245 at 200,000
