@@ -358,30 +358,42 @@ def velocity_dqn_part(stroke: float) -> dict:
     }
 
 
-def torque_dqn_part(name: str = TORQUE_CONFIG, seeds=TORQUE_SEEDS, on_eval=None) -> dict:
-    """DQN on Swimmer-v5's own observation and torque bins (train_torque_dqn), resets 10-19, and the
-    greedy policies' returns there every EVAL_EVERY episodes (`dqn_progress`; on_eval sees each)."""
-    progress = {}
-
-    def evaluated(episodes, returns):
-        progress[episodes * EPISODE_STEPS_PER] = returns.mean(axis=1).tolist()
-        if on_eval:
-            on_eval({"dqn_progress": {str(k): v for k, v in progress.items()}})
-
-    r = train_torque_dqn(name, list(seeds), HELD_OUT, eval_every=EVAL_EVERY, on_eval=evaluated)
-    per_seed = r["mean_per_seed"]
-    return {
+def torque_fields(name: str, seeds, env_steps: int, returns, progress: dict) -> dict:
+    """The snapshot's torque-DQN fields for greedy policies after env_steps a seed: `returns` (K, 10)
+    on resets 10-19, or (K,) their means when only those are kept (a progress point)."""
+    returns = np.asarray(returns, dtype=float)
+    per_seed = returns.mean(axis=1) if returns.ndim == 2 else returns
+    fields = {
         "dqn_config": name,
-        "dqn_training_seeds": r["seeds"],
-        "dqn_env_steps_per_seed": r["env_steps_per_seed"],
-        "dqn_train_seconds": r["train_seconds"],
-        "dqn_returns": r["returns"],
-        "dqn_returns_per_seed": per_seed,
-        "dqn_mean": float(np.mean(per_seed)),
-        "dqn_std": float(np.std(per_seed, ddof=1)),
-        "dqn_training_episode_returns": r["training_episode_returns"],
+        "dqn_training_seeds": list(seeds),
+        "dqn_env_steps_per_seed": int(env_steps),
+        "dqn_returns_per_seed": per_seed.tolist(),
+        "dqn_mean": float(per_seed.mean()),
+        "dqn_std": float(per_seed.std(ddof=1)),
         "dqn_progress": {str(k): v for k, v in progress.items()},
     }
+    if returns.ndim == 2:
+        fields["dqn_returns"] = returns.tolist()
+    return fields
+
+
+def torque_dqn_part(name: str = TORQUE_CONFIG, seeds=TORQUE_SEEDS, on_eval=None) -> dict:
+    """DQN on Swimmer-v5's own observation and torque bins (train_torque_dqn), resets 10-19, and the
+    greedy policies' returns there every EVAL_EVERY episodes (`dqn_progress`). on_eval gets the
+    fields as of each such point, so a run stopped early leaves the snapshot of its last one."""
+    progress, seeds = {}, list(seeds)
+
+    def evaluated(episodes, returns):
+        steps = episodes * EPISODE_STEPS_PER
+        progress[steps] = returns.mean(axis=1).tolist()
+        if on_eval:
+            on_eval(torque_fields(name, seeds, steps, returns, progress))
+
+    r = train_torque_dqn(name, seeds, HELD_OUT, eval_every=EVAL_EVERY, on_eval=evaluated)
+    fields = torque_fields(name, seeds, r["env_steps_per_seed"], r["returns"], progress)
+    fields["dqn_train_seconds"] = r["train_seconds"]
+    fields["dqn_training_episode_returns"] = r["training_episode_returns"]
+    return fields
 
 
 def write_result(out: Path, result: dict) -> None:
@@ -427,7 +439,7 @@ def write_table(out: Path, result: dict) -> None:
     header = ["Swimmer-v5, resets 10-19", "return (mean +- std over seeds)", "per seed"]
     lines = ["# Swimmer-v5 (make swimmer-v5)", "", "## Returns on resets 10-19", ""]
     lines += [markdown_table(header, table_rows(result)), "", "Gymnasium's reward threshold: 360."]
-    if "dqn_config" in result:
+    if "dqn_returns" in result:  # each reset's return (a run's end; a progress point keeps means)
         lines += ["", "## The torque DQN seed by seed", ""]
         pairs = zip(result["dqn_training_seeds"], result["dqn_returns"])
         table = [[seed, np.mean(r), np.min(r), np.max(r)] for seed, r in pairs]
