@@ -44,8 +44,25 @@ def test_every_conf_file_composes_and_validates(group, name):
         assert cfg.tag == OmegaConf.load(CONF / group / f"{name}.yaml").tag
 
 
+TORQUE = sorted(p.stem for p in (CONF / "swimmer_v5").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("name", TORQUE)
+def test_every_swimmer_v5_torque_config_composes_and_validates(name):
+    """conf/swimmer_v5/ is not a group of the train config: experiments/swimmer_v5.py reads each file
+    and composes its overrides onto the train config, which must validate."""
+    c = OmegaConf.to_container(OmegaConf.load(CONF / "swimmer_v5" / f"{name}.yaml"))
+    assert set(c) == {"bins", "repeat", "env_steps", "overrides"}
+    assert c["env_steps"] <= 1_000_000 and 1000 % c["repeat"] == 0
+    validate(
+        compose_train(
+            [*c["overrides"], "agent.episodes=2", f"agent.iterations_per_episode={1000 // c['repeat']}"]
+        )
+    )
+
+
 def test_every_conf_file_is_in_the_test():
-    groups = {p.parent.name for p in CONF.glob("*/*.yaml")} - {"launcher", "agent"}
+    groups = {p.parent.name for p in CONF.glob("*/*.yaml")} - {"launcher", "agent", "swimmer_v5"}
     assert groups == set(GROUPS)
     assert len(FILES) == sum(1 for g in GROUPS for _ in (CONF / g).glob("*.yaml")) > 60
 
