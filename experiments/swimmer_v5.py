@@ -1,8 +1,12 @@
-"""The learned swimmer gait on Gymnasium's own Swimmer-v5, an environment this package did not write,
-and DQN trained on Swimmer-v5 itself through the same discrete joint-velocity actions.
+"""Gymnasium's own Swimmer-v5, an environment this package did not write: the learned swimmer gait
+on it, the open-loop oscillator, and DQN trained on it through joint-velocity strokes and through
+torque bins on its own observation.
 
     .venv/bin/python experiments/swimmer_v5.py [--run results/reliable/runs/swimmer-forward]
-                                               [--out results/swimmer_v5]
+        [--out results/swimmer_v5] [--parts gait,open_loop,action_sets,velocity_dqn,torque_dqn]
+
+Each part is written into OUT/swimmer_v5.json as it finishes (parts not run are kept from it), then
+the tables OUT/swimmer_v5.md.
 
 Swimmer-v5's actions are joint torques (gear 150, control in [-1, 1]); its reward is the torso's
 x velocity minus 1e-4 |u|^2 per 0.04 s step, 1,000 steps. The gait is the loop of joint states the
@@ -22,6 +26,13 @@ iterations, 10 seeds in lockstep, each action a joint velocity of {-a, 0, a}^2 h
 time the gait above was played best at on seeds 0-9, with a = (pi / 2) / stroke, so that an action
 is a quarter-turn stroke (chosen before training, not tuned); each seed's greedy policy is scored by
 Swimmer-v5's own return from its own resets, seeds 10-19.
+
+DQN on Swimmer-v5's own observation (snake_dqn.physics.swimmer_v5_env.SwimmerV5TorqueEnv, the
+`torque_dqn` part): a named config of conf/swimmer_v5/ (bins, repeat, env steps, the agent's
+overrides; TORQUE_CONFIG, chosen on training seeds 0-1 and resets 0-9), seeds TORQUE_SEEDS, each
+greedy policy scored on resets 10-19 every EVAL_EVERY episodes and at the end. The `action_sets` part
+probes what each candidate action set can carry: the oscillator's PD torques rounded to the set's
+bins and held for its steps.
 """
 
 from __future__ import annotations
