@@ -422,7 +422,10 @@ def _mean_std(values) -> str:
 
 
 def table_rows(result: dict) -> list[list]:
-    """The table's rows for every part the result holds: what it is, mean +- std, per-seed range."""
+    """The table's rows for every part the result holds: what it is, mean +- std, per-seed range (for
+    the torque DQN also the IQM over seeds with its 95% bootstrap CI and the seeds at 360)."""
+    from snake_dqn.common.statistics import bootstrap_iqm, iqm
+
     rows = []
     if "open_loop" in result:
         returns = result["open_loop"]["returns_seeds_10_19"]
@@ -437,7 +440,9 @@ def table_rows(result: dict) -> list[list]:
     if "dqn_config" in result:
         d, steps = result["dqn_returns_per_seed"], result["dqn_env_steps_per_seed"]
         name = f"DQN, torque bins (`{result['dqn_config']}`, {steps:,} steps, {len(d)} seeds)"
-        rows.append([name, _mean_std(d), f"{min(d):.0f} to {max(d):.0f}"])
+        low, high = bootstrap_iqm([np.asarray(d)], np.random.default_rng(0))
+        spread = f"{min(d):.0f} to {max(d):.0f}; IQM {iqm(d):.0f} [{low:.0f}, {high:.0f}]"
+        rows.append([name, _mean_std(d), f"{spread}; {sum(x >= 360 for x in d)}/{len(d)} at 360"])
     rows.append(["published, 1M steps (rl-baselines3-zoo): TRPO, TD3, ARS, SAC, PPO", PUBLISHED, "-"])
     return rows
 

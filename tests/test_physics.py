@@ -390,3 +390,22 @@ def test_swimmer_v5_script_refuses_an_unknown_part_before_any_work(tmp_path):
     )
     assert out.returncode != 0 and "--parts: unknown part 'nope'" in out.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_the_swimmer_v5_tables_are_the_snapshots_own(tmp_path):
+    """docs/results/swimmer_v5/swimmer_v5.md is what the script's write_table makes of the committed
+    swimmer_v5.json, and the snapshot keeps each training seed's mean over the held-out resets."""
+    import json
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
+    import swimmer_v5
+
+    snapshot = Path(__file__).resolve().parents[1] / "docs" / "results" / "swimmer_v5"
+    result = json.loads((snapshot / "swimmer_v5.json").read_text())
+    swimmer_v5.write_table(tmp_path, result)
+    assert (tmp_path / "swimmer_v5.md").read_text() == (snapshot / "swimmer_v5.md").read_text()
+    per_seed = result["dqn_returns_per_seed"]
+    assert len(per_seed) == len(result["dqn_training_seeds"]) >= 5
+    assert per_seed == result["dqn_progress"][str(result["dqn_env_steps_per_seed"])]
+    assert result["dqn_mean"] == pytest.approx(np.mean(per_seed))

@@ -19,7 +19,7 @@ import numpy as np
 from ..dqn.fast_engine import greedy_actions
 
 EPISODE_STEPS = 1000  #: Swimmer-v5's episode (its TimeLimit), in 0.04 s steps
-#: the observation's factors to about [-1, 1]: angles by 2 rad, the torso's speeds by 1 and 2,
+#: the observation's factors to order 1: angles by 2 rad, the torso's speeds by 1 and 2,
 #: its turn rate and the joint rates by 2, 4 and 4 (the spread of an oscillator that swims at ~340)
 OBSERVATION_SCALE = np.array([0.5, 0.5, 0.5, 1.0, 0.5, 0.5, 0.25, 0.25])
 
