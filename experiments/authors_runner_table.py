@@ -9,7 +9,7 @@ package's env): dx, as a fraction of the optimal policy's dx over the same 200 a
 job's own task (its frame, weights and gamma): 42.98 for swimmer forward in the runner's
 middle-link frame (44.58 in the proximal frame, the same square read at link 1).
 A seed "learned" when that fraction is at least LEARNED (0.5: a steady forward gait, the squares and
-triangles both); the share at 0.9 is given too. The two shares are compared by Fisher's exact test.
+triangles both); the share at 0.9 is given too. Both shares are compared by Fisher's exact test.
 Each seed's gait is its loop (period in actions, and the joint states it passes, in units of pi/8).
 """
 
@@ -88,18 +88,23 @@ def share(seeds: list[dict], optimum: float, level: float) -> int:
     return sum(s["dx"] >= level * optimum for s in seeds)
 
 
+def fisher(runner: list[dict], package: list[dict], optimum: float, level: float) -> float:
+    """Fisher's exact test (two-sided) of the two sides' shares of seeds at `level` of the optimum."""
+    if not (runner and package):
+        return float("nan")
+    a, b = share(runner, optimum, level), share(package, optimum, level)
+    return float(fisher_exact([[a, len(runner) - a], [b, len(package) - b]])[1])
+
+
 def table(runner: list[dict], package: list[dict], optimum: float) -> tuple[list[str], dict]:
     a, b = share(runner, optimum, LEARNED), share(package, optimum, LEARNED)
-    _, p = (
-        fisher_exact([[a, len(runner) - a], [b, len(package) - b]])
-        if runner and package
-        else (None, float("nan"))
-    )
+    p, p_09 = fisher(runner, package, optimum, LEARNED), fisher(runner, package, optimum, SUCCESS)
     summary = {
         "optimum_dx": optimum,
         "runner": {"seeds": len(runner), "learned": a, "at_0.9": share(runner, optimum, SUCCESS)},
         "released_code": {"seeds": len(package), "learned": b, "at_0.9": share(package, optimum, SUCCESS)},
         "fisher_p": float(p),
+        "fisher_p_at_0.9": float(p_09),
     }
     rows = [
         [
@@ -119,7 +124,7 @@ def table(runner: list[dict], package: list[dict], optimum: float) -> tuple[list
         ),
         "",
         f"Optimum: dx {optimum:.2f} in {ACTIONS} actions. Fisher's exact test on the learned shares:"
-        f" p = {p:.3g}.",
+        f" p = {p:.3g}; on the shares at 0.9: p = {p_09:.3g}.",
         "",
     ]
     per_seed = [
