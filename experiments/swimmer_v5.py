@@ -45,7 +45,8 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from snake_dqn.physics.swimmer_v5_env import greedy_returns
+from snake_dqn.dqn.fast_engine import greedy_actions
+from snake_dqn.physics.swimmer_v5_env import policy_returns
 from snake_dqn.report.analysis import learned_cycle
 from snake_dqn.report.jobs import load_job
 
@@ -220,6 +221,13 @@ def train_dqn(stroke: float, n_seeds: int = 10, overrides=(), evaluations=range(
 TORQUE_CONFIGS = Path(__file__).resolve().parents[1] / "conf" / "swimmer_v5"
 
 
+def greedy_returns(agent, env, resets) -> np.ndarray:
+    """(K, len(resets)) each seed's greedy policy (argmax_a Q, no exploration draw) on Swimmer-v5."""
+    return policy_returns(
+        lambda obs: greedy_actions(agent.online, obs, agent.allowed(obs)), env, list(resets)
+    )
+
+
 def torque_config(name: str) -> dict:
     """conf/swimmer_v5/NAME.yaml: the action set (bins, repeat), the env-step budget per seed and the
     agent's overrides on top of the train config; a name without a file is refused by name."""
@@ -260,7 +268,7 @@ class EpisodeReturns:
             recent = np.mean(self.curve[-self.every :], axis=0).round(1).tolist()
             print(f"episode {episodes}, epsilon {epsilon:.3f}: returns {recent}", flush=True)
         if self.eval_every and episodes % self.eval_every == 0:
-            returns = greedy_returns(self.agent, self.eval_env, list(self.resets))
+            returns = greedy_returns(self.agent, self.eval_env, self.resets)
             means = returns.mean(axis=1).round(1).tolist()
             print(f"episode {episodes}: greedy on resets {list(self.resets)}: {means}", flush=True)
             self.on_eval(episodes, returns)
@@ -303,7 +311,7 @@ def train_torque_dqn(
     harness.agent = agent
     curve = algorithm1(agent, env, list(seeds), harness=harness)
     trained = time.time() - started
-    returns = greedy_returns(agent, env, list(resets))
+    returns = greedy_returns(agent, env, resets)
     if keep is not None:
         keep.append((agent, env))
     return {

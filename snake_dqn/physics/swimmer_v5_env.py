@@ -5,8 +5,8 @@ torso's angle, the two joint angles, and the five velocities), its own reward (f
 
 `SwimmerV5TorqueEnv` is a vector env of K Swimmer-v5 simulations in lockstep with the attributes the
 agent's seam reads (single_observation_space, action_values, robot.n_joints, t_interval,
-observation_scale), so `algorithm1` trains on it unchanged; `greedy_returns` scores each seed's
-greedy policy by Swimmer-v5's own episodic return from given resets.
+observation_scale), so `algorithm1` trains on it unchanged; `policy_returns` scores a policy per seed
+(the agent's greedy one, say) by Swimmer-v5's own episodic return from given resets.
 """
 
 from __future__ import annotations
@@ -15,8 +15,6 @@ from types import SimpleNamespace
 
 import gymnasium as gym
 import numpy as np
-
-from ..dqn.fast_engine import greedy_actions
 
 EPISODE_STEPS = 1000  #: Swimmer-v5's episode (its TimeLimit), in 0.04 s steps
 #: the observation's factors to order 1: angles by 2 rad, the torso's speeds by 1 and 2,
@@ -74,13 +72,13 @@ class SwimmerV5TorqueEnv:
             env.close()
 
 
-def greedy_returns(agent, env: SwimmerV5TorqueEnv, resets) -> np.ndarray:
-    """(K, len(resets)) Swimmer-v5's episodic return of each seed's greedy policy (argmax_a Q, no
-    exploration draw), every seed's sim reset with the same seed `r` for each r in resets."""
+def policy_returns(policy, env: SwimmerV5TorqueEnv, resets) -> np.ndarray:
+    """(K, len(resets)) Swimmer-v5's episodic return of `policy` (obs (K, 8) -> K action indices, one
+    per seed), every seed's sim reset with the same seed `r` for each r in resets."""
     out = np.zeros((env.num_envs, len(resets)))
     for j, r in enumerate(resets):
         obs, _ = env.reset(seed=[r] * env.num_envs)
         for _ in range(env.decisions_per_episode):
-            obs, rewards, _, _, _ = env.step(greedy_actions(agent.online, obs, agent.allowed(obs)))
+            obs, rewards, _, _, _ = env.step(policy(obs))
             out[:, j] += rewards
     return out
