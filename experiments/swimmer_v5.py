@@ -46,7 +46,7 @@ import gymnasium as gym
 import numpy as np
 
 from snake_dqn.dqn.fast_engine import greedy_actions
-from snake_dqn.physics.swimmer_v5_env import policy_returns
+from snake_dqn.physics.swimmer_v5_env import EPISODE_STEPS, policy_returns
 from snake_dqn.report.analysis import learned_cycle
 from snake_dqn.report.jobs import load_job
 
@@ -289,7 +289,7 @@ def train_torque_dqn(
     from omegaconf import OmegaConf
 
     from snake_dqn.dqn.loop import algorithm1
-    from snake_dqn.physics.swimmer_v5_env import EPISODE_STEPS, SwimmerV5TorqueEnv
+    from snake_dqn.physics.swimmer_v5_env import SwimmerV5TorqueEnv
     from snake_dqn.run.config import compose_train_config
     from snake_dqn.run.learner import build_agent
 
@@ -331,7 +331,6 @@ TORQUE_CONFIG = "torque3_r4"
 TORQUE_SEEDS = range(100, 105)  #: the reported training seeds (none of them looked at while choosing)
 HELD_OUT = range(10, 20)  #: Swimmer-v5's resets every reported return is the mean over
 EVAL_EVERY = 100  #: episodes between the torque DQN's greedy scores on HELD_OUT (a learning curve)
-EPISODE_STEPS_PER = 1000  #: Swimmer-v5's steps per episode
 
 
 def gait_part(run: Path) -> dict:
@@ -403,7 +402,7 @@ def torque_dqn_part(name: str = TORQUE_CONFIG, seeds=TORQUE_SEEDS, on_eval=None)
     progress, seeds = {}, list(seeds)
 
     def evaluated(episodes, returns):
-        steps = episodes * EPISODE_STEPS_PER
+        steps = episodes * EPISODE_STEPS
         progress[steps] = returns.mean(axis=1).tolist()
         if on_eval:
             on_eval(torque_fields(name, seeds, steps, returns, progress))
