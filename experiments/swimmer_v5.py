@@ -246,12 +246,9 @@ class EpisodeReturns:
     scores the greedy policies on Swimmer-v5's resets `resets` (an env of its own, so training's
     sims and generators are untouched) and hands the scores to `on_eval(episodes, returns)`."""
 
-    def __init__(
-        self, n_seeds: int, every: int = 25, eval_every: int = 0, eval_env=None, resets=(), on_eval=None
-    ):
-        self.n_seeds, self.every, self.curve = n_seeds, every, []
+    def __init__(self, agent, every: int = 25, eval_every: int = 0, eval_env=None, resets=(), on_eval=None):
+        self.agent, self.n_seeds, self.every, self.curve = agent, len(agent.seeds), every, []
         self.eval_every, self.eval_env, self.resets, self.on_eval = eval_every, eval_env, resets, on_eval
-        self.agent = None  # set by train_torque_dqn once the agent exists
 
     def begin(self):
         return 0, None, np.zeros(self.n_seeds)
@@ -303,12 +300,9 @@ def train_torque_dqn(
     cfg = compose_train_config([*c["overrides"], *episodes, *per_episode, *overrides])
     torch.set_num_threads(int(cfg.torch_threads))
     agent = build_agent(OmegaConf.to_object(cfg.agent), env, list(seeds))
-    started = time.time()
     eval_env = SwimmerV5TorqueEnv(len(seeds), bins=c["bins"], repeat=c["repeat"]) if eval_every else None
-    harness = EpisodeReturns(
-        len(seeds), eval_every=eval_every, eval_env=eval_env, resets=resets, on_eval=on_eval
-    )
-    harness.agent = agent
+    harness = EpisodeReturns(agent, eval_every=eval_every, eval_env=eval_env, resets=resets, on_eval=on_eval)
+    started = time.time()
     curve = algorithm1(agent, env, list(seeds), harness=harness)
     trained = time.time() - started
     returns = greedy_returns(agent, env, resets)
