@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import sys
+import threading
 
 from omegaconf import OmegaConf
 
@@ -32,11 +34,29 @@ def run_command(argv: list[str] | None, usage: str, body) -> None:
     if any(a in ("-h", "--help", "help") for a in argv):
         print(usage)
         return
+    main_thread = threading.current_thread() is threading.main_thread()
+    # SIGTERM as Ctrl-C: the command stops the same way, its unfinished outputs removed
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt) if main_thread else None
     try:
         result = body(argv)
+    except KeyboardInterrupt:
+        name = _INTERRUPTED.pop() if _INTERRUPTED else "SIGINT"
+        print(f"stopped by {name}: nothing half-written is left; run it again to redo it", file=sys.stderr)
+        raise SystemExit(128 + signal.Signals[name].value) from None
     except UsageError as error:
         if os.environ.get("HYDRA_FULL_ERROR") == "1":
             raise
         print(f"error: {error}", file=sys.stderr)
         raise SystemExit(1) from None
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
     print(json.dumps(result))
+
+
+_INTERRUPTED: list[str] = []
+
+
+def _raise_interrupt(signum, frame):
+    _INTERRUPTED.append(signal.Signals(signum).name)
+    raise KeyboardInterrupt

@@ -9,7 +9,6 @@ rollout.csv, metrics.json and gait.png; prints the displacements as JSON.
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 from ..common.errors import UsageError
 from ..run.evaluation import evaluate_run
@@ -40,7 +39,7 @@ def _evaluate_command(argv: list[str]):
         str(args["run_dir"]), args.get("duration"), flags["gait_figure"], flags["video"], backend
     )
     for result in results:  # the JSON goes to stdout; where the files went, to the console
-        written = sorted(p.name for p in Path(result["outputs"]).iterdir())
+        written = result.pop("written")  # this call's files, not those of an earlier call
         print(
             f"seed {result['seed']}: outputs in {result['outputs']} ({', '.join(written)})", file=sys.stderr
         )

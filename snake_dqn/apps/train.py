@@ -13,7 +13,9 @@ from __future__ import annotations
 import json
 import logging
 import os
+import shlex
 import shutil
+import signal
 import sys
 import time
 from pathlib import Path
@@ -25,8 +27,10 @@ from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
 from ..common.files import atomic_write
+from ..run.checkpoint import CHECKPOINT
 from ..run.config import CONFIG_DIR, ConfigError, register_configs
-from ..run.preflight import CommandLineError, check
+from ..run.interrupt import RunInterrupted, requested, stop_on_signals
+from ..run.preflight import CommandLineError, check, free_form_as_adds
 from ..run.resume import config_to_resume
 from ..run.train import train
 
@@ -70,6 +74,23 @@ def _resume_config(run_dir: Path, overrides: list[str]) -> DictConfig:
     return cfg
 
 
+def _after_interrupt(stop: RunInterrupted, multirun: bool) -> None:
+    """A run stopped by a signal: one line saying where it stopped, and (a single run) the command
+    that continues it; a sweep's main() lists its jobs once they have all stopped."""
+    where = f"stopped by {signal.Signals(stop.signum).name} after iteration {stop.iteration} of {stop.total}"
+    if multirun:
+        log.warning(
+            "job %d %s; checkpoint in %s", HydraConfig.get().job.num, where, stop.run_dir / CHECKPOINT
+        )
+        return
+    print(
+        f"{where[0].upper()}{where[1:]}, checkpoint in {stop.run_dir / CHECKPOINT}; continue it with: "
+        f"python -m snake_dqn.train {shlex.quote('hydra.run.dir=' + str(stop.run_dir))} resume=true",
+        file=sys.stderr,
+    )
+    sys.exit(stop.exit_status)
+
+
 @hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="train")
 def hydra_app(cfg: DictConfig) -> None:
     """One job: a single run, or one job of a sweep (what Hydra's launchers call)."""
@@ -80,10 +101,17 @@ def hydra_app(cfg: DictConfig) -> None:
         for handler in logging.getLogger().handlers:
             if not isinstance(handler, logging.FileHandler):
                 handler.addFilter(lambda record: record.name != "snake_dqn.harness")
+    if multirun:
+        log.info("job %d started: %s", hydra_cfg.job.num, " ".join(hydra_cfg.overrides.task))
     try:
-        if cfg.resume:
-            cfg = _resume_config(run_dir, list(hydra_cfg.overrides.task))
-        metrics = train(cfg, run_dir)  # validates before it writes anything
+        # a sweep's jobs in one process: once asked to stop, each later job stops at its start
+        with stop_on_signals(sweep_job=multirun):
+            if cfg.resume:
+                cfg = _resume_config(run_dir, list(hydra_cfg.overrides.task))
+            metrics = train(cfg, run_dir)  # validates before it writes anything
+    except RunInterrupted as stop:
+        _after_interrupt(stop, multirun)
+        return
     except ConfigError as error:
         _after_config_error(run_dir, error, multirun, bool(cfg.get("resume")))
         if os.environ.get("HYDRA_FULL_ERROR") == "1":
@@ -107,10 +135,30 @@ def hydra_app(cfg: DictConfig) -> None:
         print(json.dumps(summary if len(summary) > 1 else summary[0]))
 
 
+def _finished(job_dir: Path) -> bool:
+    return (job_dir / "metrics.json").is_file() or any(job_dir.glob("seed_*/metrics.json"))
+
+
+def _report_stopped_sweep(job_dirs: list[Path], signum: int) -> None:
+    """A sweep stopped by a signal: which jobs can be continued, and the command that does it."""
+    stopped = [d for d in job_dirs if (d / CHECKPOINT).is_file() and not _finished(d)]
+    done = sum(_finished(d) for d in job_dirs)
+    args = [a for a in sys.argv[1:] if not a.startswith("resume=")]
+    names = ", ".join(d.name for d in stopped[:4]) + (", ..." if len(stopped) > 4 else "")
+    print(
+        f"Stopped by {signal.Signals(signum).name}: {len(stopped)} of {len(job_dirs)} jobs can be "
+        f"continued ({names or 'none'}), {done} finished; continue the sweep with: python -m "
+        f"snake_dqn.train {shlex.join(args)} resume=true",
+        file=sys.stderr,
+    )
+    sys.exit(128 + int(signum))
+
+
 def main() -> None:
     """`python -m snake_dqn.train ARGS` (and `snake-dqn-train`): the command line is checked first
     (snake_dqn.run.preflight: every job composed and validated, its folder its own), so a bad input gets
     one line and leaves nothing behind; then Hydra runs it."""
+    sys.argv[1:] = free_form_as_adds(sys.argv[1:])
     try:
         job_dirs, pins = check(sys.argv[1:])
     except CommandLineError as error:
@@ -119,7 +167,14 @@ def main() -> None:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(1)
     sys.argv += pins  # a folder named by the clock is the one the check looked at
-    hydra_app()
+    try:
+        with stop_on_signals():
+            hydra_app()
+    except KeyboardInterrupt:  # a second signal: stop at once
+        print("stopped at once by a second signal: runs keep their last checkpoint", file=sys.stderr)
+        sys.exit(130)
+    if job_dirs and requested():
+        _report_stopped_sweep(job_dirs, requested())
     failed = [d for d in job_dirs if (d / "error.txt").is_file()]
     if failed:
         print(

@@ -191,6 +191,8 @@ def performance_profile(scores: dict[str, list[list[float]]], path_stem: Path, t
         if len(pooled):
             profiles[tag] = (pooled[None, :] > taus[:, None]).mean(axis=1)
     chosen = sorted(profiles, key=lambda t: -profiles[t].sum())[:top]
+    if not chosen:  # no job has a score yet (an interrupted sweep)
+        return None
     labels = varying_labels(list(scores))
     fig, ax = plt.subplots(figsize=(6.0, 3.8), constrained_layout=True)
     for tag in chosen:

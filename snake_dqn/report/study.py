@@ -194,7 +194,7 @@ def _seed_rows(cells: dict) -> list[dict]:
     ]
 
 
-def _every_start_section(cells: dict, tags: list[str], present: list[tuple]) -> list[str]:
+def _every_start_section(cells: dict, tags: list[str], present: list[tuple], shown: dict) -> list[str]:
     """The share of seeds at >= 0.9 of the optimum from every start of the lattice (each start against
     its own optimum), per task: only for runs that measured it (eval.fraction_all_starts_min)."""
     if not any(c.all_starts for c in cells.values()):
@@ -208,7 +208,9 @@ def _every_start_section(cells: dict, tags: list[str], present: list[tuple]) -> 
         return f"{np.mean(low >= SUCCESS):.2f} ({np.nanmedian(low):.2f})"
 
     header = ["config"] + [f"{r} {t}" for r, t in present]
-    rows = [[tag] + [share((tag, robot, task), "all_starts") for robot, task in present] for tag in tags]
+    rows = [
+        [shown[tag]] + [share((tag, robot, task), "all_starts") for robot, task in present] for tag in tags
+    ]
     text = [
         "",
         "## From every start: share of seeds >= 0.9 from all lattice starts (median of their worst start)",
@@ -216,7 +218,10 @@ def _every_start_section(cells: dict, tags: list[str], present: list[tuple]) -> 
         markdown_table(header, rows),
     ]
     if any(c.every_start for c in cells.values()):
-        rows = [[tag] + [share((tag, robot, task), "every_start") for robot, task in present] for tag in tags]
+        rows = [
+            [shown[tag]] + [share((tag, robot, task), "every_start") for robot, task in present]
+            for tag in tags
+        ]
         text += [
             "",
             "## From every start, on and off the lattice: "
@@ -235,7 +240,7 @@ def study_report(
 ) -> tuple[Path, bool]:
     """Tables (markdown, CSV, JSON) and figures of every configuration under `runs`; the markdown is
     `<name>.md` (`report sweep` writes sweep.md). Returns its path and whether anything failed."""
-    from .figures import performance_profile, study_curves
+    from .figures import performance_profile, study_curves, varying_labels
 
     cells, failures = load_cells(runs)
     if not cells:
@@ -252,10 +257,13 @@ def study_report(
     write_json(out / "study.json", {"cells": rows, "aggregate": aggregates, "failures": failures})
     present = [rt for rt in TASK_ORDER if any((t, *rt) in cells for t in tags)]
     index = {(r["tag"], r["robot"], r["task"]): r for r in rows}
+    shown = varying_labels(tags)  # a sweep's job by the overrides that vary, as in the figures' legends
     per_task = [
-        [agg["tag"]] + [_per_task_cell(index.get((agg["tag"], robot, task))) for robot, task in present]
+        [shown[agg["tag"]]]
+        + [_per_task_cell(index.get((agg["tag"], robot, task))) for robot, task in present]
         for agg in aggregates
     ]
+    overall = [[shown[r["tag"]]] + [r[k] for k in AGGREGATE_KEYS[1:]] for r in aggregates]
     text = [
         f"# {title}",
         "",
@@ -264,7 +272,7 @@ def study_report(
         "",
         "## Over all tasks (IQM with stratified-bootstrap 95% CI)",
         "",
-        _table(AGGREGATE_HEADER, [[r[k] for k in AGGREGATE_KEYS] for r in aggregates]),
+        _table(AGGREGATE_HEADER, overall),
         "",
         "## Per task: IQM [95% CI] / share of seeds >= 0.9 / median",
         "",
@@ -272,7 +280,7 @@ def study_report(
         "",
         f"Seeds per cell: {', '.join(map(str, sorted({r['n_seeds'] for r in rows})))}.",
     ]
-    text += _every_start_section(cells, [a["tag"] for a in aggregates], present)
+    text += _every_start_section(cells, [a["tag"] for a in aggregates], present, shown)
     if failures:
         text += ["", "## Failed or skipped", ""] + [f"- {f}" for f in failures]
     figures = [

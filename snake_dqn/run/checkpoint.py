@@ -15,7 +15,7 @@ from ..common.errors import UsageError
 from ..dqn import QNetwork
 from ..dqn.agent import input_scale
 from ..dqn.fast_engine import q_function
-from ..dqn.torch_engine import build_q
+from ..dqn.torch_engine import NetworkError, build_q
 from ..envs import SnakeEnv
 from .backends import make_backend_env
 from .config import env_kwargs
@@ -67,8 +67,18 @@ def load_network(checkpoint: dict):
     if OmegaConf.select(cfg, "agent.network"):
         a = cfg.agent
         scale = input_scale(make_backend_env(1, **kwargs), a.a_max) if a.scale_inputs else None
-        q = build_q(a, observation_size(cfg, env), env.action_values, list(checkpoint["seeds"]), scale)
-        q.module.load_state_dict(checkpoint["agent"]["q"])
+        target = OmegaConf.select(cfg, "agent.network._target_")
+        try:
+            q = build_q(a, observation_size(cfg, env), env.action_values, list(checkpoint["seeds"]), scale)
+        except NetworkError as error:
+            raise UsageError(f"{error} (this run's network; is its module on PYTHONPATH?)") from None
+        try:
+            q.module.load_state_dict(checkpoint["agent"]["q"])
+        except RuntimeError as error:  # the module changed since training: a size mismatch
+            first = next((line.strip() for line in str(error).splitlines()[1:] if line.strip()), str(error))
+            raise UsageError(
+                f"agent.network._target_={target!r} no longer matches the weights this run trained ({first})"
+            ) from None
         return q, kwargs
     network = QNetwork(
         observation_size(cfg, env),
@@ -81,38 +91,100 @@ def load_network(checkpoint: dict):
 
 
 class Policy:
-    """The greedy policy argmax_a Q(s, a) of one seed of a trained run, for any Gymnasium loop:
-    `policy(obs)` takes one observation (n_obs,) and returns an int, or a batch (B, n_obs) and
-    returns B actions. `env_kwargs` are the settings it was trained with (SnakeEnv's arguments)."""
+    """The greedy policy argmax_a Q(s, a) of one seed of a trained run, for any Gymnasium loop.
+
+    `policy(obs)` takes one observation of shape `(n_obs,)` and returns an int, or a batch of shape
+    `(B, n_obs)` and returns `B` actions. Made by `load_policy`.
+
+    Attributes:
+        env_kwargs: the settings it was trained with (`SnakeEnv`'s arguments).
+        seed: the training seed whose network this is.
+        n_obs: the length of one observation.
+        masked: trained with `agent.mask_null_actions`: the argmax runs over the actions that move
+            the joints.
+    """
 
     def __init__(self, network: QNetwork, env_kwargs: dict, seed_index: int, seed: int, masked: bool = False):
         self.q = q_function(network)  # FastQ, or the torch engine's Q
         self.env_kwargs, self.seed = env_kwargs, seed
+        self.n_obs = int(self.q.n_state)
         self._k = seed_index
-        #: trained with agent.mask_null_actions: the argmax runs over the actions that move the joints
         self.masked = bool(masked)
         self._env = SnakeEnv(**env_kwargs) if self.masked else None
 
     def __call__(self, obs):
-        obs = np.asarray(obs, dtype=np.float32)
-        batch = obs[None] if obs.ndim == 1 else obs
-        q = self.q_values(batch)
+        """The greedy action of each observation.
+
+        Args:
+            obs: one observation `(n_obs,)` or a batch `(B, n_obs)` of finite numbers.
+
+        Returns:
+            An int for one observation, an int array of `B` actions for a batch.
+
+        Raises:
+            ValueError: `obs` has another shape, or holds NaN or infinity.
+        """
+        batch = self._checked(obs)
+        q = self._q(batch)
         if self.masked:
             robot, env = self._env.robot, self._env
             allowed = robot.moving_actions(batch[:, : robot.n_joints], env.action_values, env.t_interval)
             q = np.where(allowed, q, -np.inf)
         actions = q.argmax(axis=-1)
-        return int(actions[0]) if obs.ndim == 1 else actions
+        return int(actions[0]) if np.ndim(obs) == 1 else actions
 
-    def q_values(self, obs: np.ndarray) -> np.ndarray:
-        """Q(s, a) of every action for a batch of observations (B, n_obs) -> (B, n_actions)."""
-        stacked = np.zeros((self.q.n_seeds, *np.shape(obs)), dtype=np.float32)
-        stacked[self._k] = obs
+    def q_values(self, obs) -> np.ndarray:
+        """Q(s, a) of every action.
+
+        Args:
+            obs: a batch of observations `(B, n_obs)` (or one, `(n_obs,)`, read as a batch of one).
+
+        Returns:
+            A float array `(B, n_actions)`.
+
+        Raises:
+            ValueError: `obs` has another shape, or holds NaN or infinity.
+        """
+        return self._q(self._checked(obs))
+
+    def _checked(self, obs) -> np.ndarray:
+        """`obs` as a float32 batch (B, n_obs), or ValueError naming the expected shape: the compiled
+        kernels read exactly n_obs numbers a row, so nothing else may reach them."""
+        try:
+            array = np.asarray(obs, dtype=np.float32)
+        except (TypeError, ValueError) as error:
+            raise ValueError(
+                f"obs is invalid: expected numbers of shape ({self.n_obs},) or (batch, {self.n_obs}) "
+                f"({error})"
+            ) from None
+        if array.ndim not in (1, 2) or array.shape[-1] != self.n_obs or array.size == 0:
+            raise ValueError(
+                f"obs of shape {array.shape} is invalid: expected ({self.n_obs},) or (batch, {self.n_obs})"
+            )
+        if not np.isfinite(array).all():
+            raise ValueError(f"obs={array.tolist()!r} is invalid: it holds NaN or infinity")
+        return np.ascontiguousarray(array[None] if array.ndim == 1 else array)
+
+    def _q(self, batch: np.ndarray) -> np.ndarray:
+        stacked = np.zeros((self.q.n_seeds, *batch.shape), dtype=np.float32)
+        stacked[self._k] = batch
         return self.q.all_q_values(stacked)[self._k]
 
 
 def load_policy(run_dir: str | Path, seed: int | None = None) -> Policy:
-    """The greedy policy of a saved run (its first seed, or `seed`)."""
+    """The greedy policy of one seed of a saved training run.
+
+    Args:
+        run_dir: the run's folder (it holds checkpoint.pt).
+        seed: which of the run's seeds; its first when None.
+
+    Returns:
+        The `Policy`: `action = policy(obs)`.
+
+    Raises:
+        UsageError: `run_dir` holds no readable checkpoint, `seed` is not one of the run's seeds, or
+            the run's own network (`agent.network`) cannot be built as it was trained.
+    """
     checkpoint = load_checkpoint(run_dir)
     network, kwargs = load_network(checkpoint)
     seeds = list(checkpoint["seeds"])

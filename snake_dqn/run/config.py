@@ -326,7 +326,9 @@ def help_text() -> str:
         "  python -m snake_dqn.train +variant=reliable ...          (named configs: conf/variant/)",
         "",
         "The training budget is agent.episodes x agent.iterations_per_episode iterations.",
-        "Unknown keys are refused, even with +key=value. Every key, with its documentation:",
+        "Unknown keys are refused, even with +key=value; the free-form dictionaries (robot.params,",
+        "robot.physics, robot.perturbation, robot.randomize, agent.network) take any key, with or",
+        "without +. Every key, with its documentation:",
         "",
     ]
     lines += [f"  {key:<{width}}  {doc}" for key, doc in docs.items() if doc != "(a group)"]
@@ -567,6 +569,14 @@ def _validate_run(cfg) -> None:
     _require(cfg.log_every >= 1, "log_every", cfg.log_every, "must be >= 1")
     _require(cfg.torch_threads >= 1, "torch_threads", cfg.torch_threads, "must be >= 1")
     _require(0 <= cfg.seed < 2**32, "seed", cfg.seed, "must lie in [0, 2**32)")
+    given = list(cfg.seeds)
+    _require(
+        not (given and cfg.n_seeds and cfg.n_seeds != len(given)),
+        "seeds",
+        given,
+        f"conflicts with n_seeds={cfg.n_seeds} (an experiment may set it): give n_seeds={len(given)} "
+        "too, or n_seeds=0",
+    )
     seeds = run_seeds(cfg)
     _require(all(0 <= s < 2**32 for s in seeds), "seeds", seeds, "must lie in [0, 2**32)")
     _require(len(set(seeds)) == len(seeds), "seeds", seeds, "must be distinct")

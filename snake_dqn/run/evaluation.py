@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -177,6 +178,26 @@ def _backend(cfg, backend: str | None) -> tuple[dict, str]:
     return {"backend": backend, "physics": {}}, f"_{backend}"
 
 
+def _write_all_or_nothing(out: Path, write) -> list[str]:
+    """`write(folder)` into a new temporary folder beside `out`, then each file moved into `out`: an
+    interrupted or failed call leaves `out` as it was (the temporary folder, its own, removed).
+    Returns the names of the files written."""
+    import shutil
+    import tempfile
+
+    out.parent.mkdir(parents=True, exist_ok=True)
+    partial = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    try:
+        write(partial)
+        names = sorted(p.name for p in partial.iterdir())
+        out.mkdir(exist_ok=True)
+        for name in names:
+            os.replace(partial / name, out / name)
+        return names
+    finally:
+        shutil.rmtree(partial, ignore_errors=True)
+
+
 def evaluate_run(
     run_dir: str | Path,
     duration: float | None = None,
@@ -214,16 +235,21 @@ def evaluate_run(
             **displacement(rollout, k),
             "fraction_of_optimal": stick.fraction(stick.progress(rollout, k)),
         }
-        write_json(out / "metrics.json", result)
-        write_rollout_csv(out / "rollout.csv", rollout, k, SnakeEnv(**kwargs).action_values)
-        if gait_figure:
-            write_gait_figure(out / "gait.png", rollout, k, f"{cfg.robot.name} {cfg.task.name}, seed {seed}")
-        if video:
-            from ..analysis.animation import write_rollout_animation
 
-            robot = SnakeEnv(**kwargs).robot
-            title = f"{cfg.robot.name} {cfg.task.name}, seed {seed}, greedy rollout"
-            write_rollout_animation(out / "rollout.gif", robot, rollout, k, title)
+        def write(folder: Path, k=k, seed=seed, result=result) -> None:
+            write_json(folder / "metrics.json", result)
+            write_rollout_csv(folder / "rollout.csv", rollout, k, SnakeEnv(**kwargs).action_values)
+            if gait_figure:
+                title = f"{cfg.robot.name} {cfg.task.name}, seed {seed}"
+                write_gait_figure(folder / "gait.png", rollout, k, title)
+            if video:
+                from ..analysis.animation import write_rollout_animation
+
+                robot = SnakeEnv(**kwargs).robot
+                title = f"{cfg.robot.name} {cfg.task.name}, seed {seed}, greedy rollout"
+                write_rollout_animation(folder / "rollout.gif", robot, rollout, k, title)
+
+        result["written"] = _write_all_or_nothing(out, write)  # what this call wrote (not a metrics field)
         result["outputs"] = str(out)  # where it wrote (not a field of its metrics.json)
         results.append(result)
     return results

@@ -26,6 +26,7 @@ from .evaluation import (
     write_learning_curve,
     write_rollout_csv,
 )
+from .interrupt import RunInterrupted, requested
 from .resume import check_resume
 
 
@@ -134,6 +135,8 @@ class Harness:
         self.sps_clock, self.sps_iteration = time.perf_counter(), start
         show = self.cfg.progress and sys.stderr.isatty()
         self.bar = tqdm(total=self.total, initial=start, disable=not show, desc="iterations")
+        if requested():  # asked to stop before the first iteration (a later job of a stopped sweep)
+            self.stop(start)
         return start, self.obs, self.episode_return
 
     def wall_seconds(self) -> float:
@@ -188,6 +191,17 @@ class Harness:
         if self.checkpoint_every and t % self.checkpoint_every == 0:
             self.save_checkpoint(t)
         self.bar.update(1)
+        if requested():
+            self.stop(t)
+
+    def stop(self, iteration: int) -> None:
+        """On a stop request (SIGINT, SIGTERM: snake_dqn.run.interrupt): the checkpoint of
+        `iteration`, the writers closed, and RunInterrupted for the app to report."""
+        self.save_checkpoint(iteration)
+        self.bar.close()
+        for writer in self.writers:
+            writer.close()
+        raise RunInterrupted(requested(), iteration, self.total, self.run_dir)
 
     def evaluate(self, iteration: int, log: bool = True):
         """Greedy rollout of every seed; displacement, its fraction of the optimal policy's, and the

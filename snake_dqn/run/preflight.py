@@ -29,6 +29,23 @@ class CommandLineError(ConfigError):
     """A command line that cannot run; the message is the one line shown."""
 
 
+def free_form_as_adds(argv: list[str]) -> list[str]:
+    """A plain `key=value` under a free-form dictionary (FREE_FORM: robot.params, agent.network, ...)
+    as `++key=value`, which sets the key or adds it: such a dictionary's keys are not in the schema,
+    so Hydra would otherwise ask for `+`."""
+    out = []
+    for arg in argv:
+        key = arg.split("=", 1)[0]
+        if (
+            "=" in arg
+            and not arg.startswith(("+", "~", "-"))
+            and key.startswith(tuple(p + "." for p in FREE_FORM))
+        ):
+            arg = f"++{arg}"
+        out.append(arg)
+    return out
+
+
 def check(argv: list[str]) -> tuple[list[Path], list[str]]:
     """Raise CommandLineError (one line) if the training command `argv` cannot run as asked.
 
@@ -247,8 +264,14 @@ def _check_job(cfg: DictConfig, job: list[str], run_dir: Path, where: str) -> No
     taken = [name for name in RUN_FILES if (run_dir / name).exists()] + [
         str(p.relative_to(run_dir)) for p in sorted(run_dir.glob("seed_*/metrics.json"))[:1]
     ]
-    if taken:
+    if not taken:
+        return
+    elsewhere = f"write elsewhere (hydra.run.dir=... or hydra.sweep.dir=...) or remove it first{where}"
+    if (run_dir / "checkpoint.pt").is_file():
         raise CommandLineError(
-            f"{run_dir} already holds a run ({taken[0]}): continue it with resume=true, write elsewhere "
-            f"(hydra.run.dir=... or hydra.sweep.dir=...), or remove it first{where}"
+            f"{run_dir} already holds a run ({taken[0]}): continue it with resume=true, {elsewhere}"
         )
+    raise CommandLineError(
+        f"{run_dir} already holds a run that stopped before its first checkpoint ({taken[0]}), so it "
+        f"cannot be continued: {elsewhere}"
+    )

@@ -31,13 +31,21 @@ from .config import (
     validate,
 )
 from .harness import Harness
+from .interrupt import stop_on_signals
 from .learner import build_agent
 
 
 def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     """Train every seed of `cfg` (Algorithm 1) and write the run's outputs to `run_dir`.
 
-    Returns one metrics dict per seed (also written as metrics.json)."""
+    Returns one metrics dict per seed (also written as metrics.json). On SIGINT or SIGTERM the run
+    finishes its iteration, writes its checkpoint and raises snake_dqn.run.interrupt.RunInterrupted
+    (`resume=true` continues it)."""
+    with stop_on_signals():
+        return _train(cfg, run_dir)
+
+
+def _train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     validate(cfg)
     agent_cfg: AgentConfig = OmegaConf.to_object(cfg.agent)  # plain attributes: no lookups in the loop
     seeds = run_seeds(cfg)
