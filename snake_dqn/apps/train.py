@@ -28,9 +28,9 @@ from omegaconf import DictConfig, OmegaConf
 
 from ..common.files import atomic_write
 from ..run.checkpoint import CHECKPOINT
-from ..run.config import CONFIG_DIR, ConfigError, register_configs
+from ..run.config import CONFIG_DIR, ConfigError, free_form_as_adds, register_configs
 from ..run.interrupt import RunInterrupted, requested, stop_on_signals
-from ..run.preflight import CommandLineError, check, free_form_as_adds
+from ..run.preflight import CommandLineError, check
 from ..run.resume import config_to_resume
 from ..run.train import train
 

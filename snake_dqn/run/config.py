@@ -342,6 +342,27 @@ def register_configs() -> None:
         OmegaConf.register_new_resolver("snake_dqn_help", help_text)
 
 
+#: Schema keys whose values are free-form dictionaries (any sub-key may be set, with or without +).
+FREE_FORM = ("robot.params", "robot.physics", "robot.perturbation", "robot.randomize", "agent.network")
+
+
+def free_form_as_adds(argv: list[str]) -> list[str]:
+    """A plain `key=value` under a free-form dictionary (FREE_FORM: robot.params, agent.network, ...)
+    as `++key=value`, which sets the key or adds it: such a dictionary's keys are not in the schema,
+    so Hydra would otherwise ask for `+`."""
+    out = []
+    for arg in argv:
+        key = arg.split("=", 1)[0]
+        if (
+            "=" in arg
+            and not arg.startswith(("+", "~", "-"))
+            and key.startswith(tuple(p + "." for p in FREE_FORM))
+        ):
+            arg = f"++{arg}"
+        out.append(arg)
+    return out
+
+
 def compose_train_config(overrides=()) -> DictConfig:
     """The training config as `python -m snake_dqn.train OVERRIDES` would compose it, for scripts,
     notebooks and tests (no Hydra app, no run directory)."""
@@ -349,7 +370,7 @@ def compose_train_config(overrides=()) -> DictConfig:
 
     register_configs()
     with initialize_config_dir(config_dir=CONFIG_DIR, version_base="1.3"):
-        return compose(config_name="train", overrides=list(overrides))
+        return compose(config_name="train", overrides=free_form_as_adds(list(overrides)))
 
 
 def run_seeds(cfg) -> list[int]:

@@ -17,33 +17,21 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf, open_dict
 
-from .config import CONFIG_DIR, ConfigError, field_docs, register_configs, validate
+from .config import (
+    CONFIG_DIR,
+    FREE_FORM,
+    ConfigError,
+    field_docs,
+    register_configs,
+    validate,
+)
 
-#: Schema keys whose values are free-form dictionaries (any sub-key may be added with +).
-FREE_FORM = ("robot.params", "robot.physics", "robot.perturbation", "robot.randomize", "agent.network")
 #: What a run directory of another run holds: a folder with any of these is never written into.
 RUN_FILES = ("checkpoint.pt", "metrics.json", "error.txt", "train.log", ".hydra")
 
 
 class CommandLineError(ConfigError):
     """A command line that cannot run; the message is the one line shown."""
-
-
-def free_form_as_adds(argv: list[str]) -> list[str]:
-    """A plain `key=value` under a free-form dictionary (FREE_FORM: robot.params, agent.network, ...)
-    as `++key=value`, which sets the key or adds it: such a dictionary's keys are not in the schema,
-    so Hydra would otherwise ask for `+`."""
-    out = []
-    for arg in argv:
-        key = arg.split("=", 1)[0]
-        if (
-            "=" in arg
-            and not arg.startswith(("+", "~", "-"))
-            and key.startswith(tuple(p + "." for p in FREE_FORM))
-        ):
-            arg = f"++{arg}"
-        out.append(arg)
-    return out
 
 
 def check(argv: list[str]) -> tuple[list[Path], list[str]]:

@@ -1,0 +1,143 @@
+"""Stopping a run or a sweep with a real signal, and continuing it: the CLI in a subprocess."""
+
+import json
+import shlex
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import torch
+from hydra_utils import compose_train
+
+from snake_dqn.run.preflight import CommandLineError, check
+from snake_dqn.train import train
+
+REPO = Path(__file__).resolve().parents[1]
+TIMING_KEYS = {"wall_seconds", "iterations_per_second", "peak_memory_mb", "n_seeds_in_process"}
+
+#: as the reliable and robot_ready jobs run: no periodic checkpoint at all
+RUN = [
+    "agent.episodes=3",
+    "agent.iterations_per_episode=400",
+    "checkpoint_every=0",
+    "eval_every=100",
+    "progress=false",
+    "write_gait_figure=false",
+    "task.eval_duration=40",
+    "seed=7",
+]
+
+
+def _wait_for(predicate, process, seconds=180):
+    deadline = time.monotonic() + seconds
+    while not predicate():
+        assert process.poll() is None, process.communicate()
+        assert time.monotonic() < deadline, "the run never got that far"
+        time.sleep(0.02)
+
+
+def _evaluated(log: Path, times: int = 1):
+    """True once the run's train.log shows `times` periodic evaluations: it is mid-training."""
+    return lambda: log.is_file() and log.read_text().count(": fraction of the optimal policy median") >= times
+
+
+def _continue_command(stderr: str) -> list[str]:
+    """The command the one-line message names, as a list to run."""
+    assert "continue" in stderr, stderr
+    words = shlex.split(stderr.split("with: ", 1)[1].strip())
+    assert words[:3] == ["python", "-m", "snake_dqn.train"], words
+    return [sys.executable, *words[1:]]
+
+
+def comparable(metrics: dict) -> dict:
+    return {k: v for k, v in metrics.items() if k not in TIMING_KEYS}
+
+
+def test_sigint_writes_a_checkpoint_and_its_command_resumes_to_the_uninterrupted_end(tmp_path):
+    stopped = tmp_path / "stopped"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "snake_dqn.train", f"hydra.run.dir={stopped}", *RUN],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    _wait_for(_evaluated(stopped / "train.log"), process)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert "Stopped by SIGINT after iteration" in err and "resume=true" in err
+    saved = torch.load(stopped / "checkpoint.pt", weights_only=False)["progress"]["iteration"]
+    assert 100 <= saved < 1200 and not (stopped / "metrics.json").exists()
+    assert f"after iteration {saved} of 1200" in err
+
+    resumed = subprocess.run(_continue_command(err), cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    straight = train(compose_train(RUN), tmp_path / "straight")[0]
+    after = json.loads((stopped / "metrics.json").read_text())
+    assert comparable(after) == comparable(json.loads(json.dumps(straight)))
+
+
+def test_a_sweep_on_sigterm_stops_every_job_with_a_checkpoint_and_names_the_command_to_continue(tmp_path):
+    sweep = tmp_path / "sweep"
+    args = ["-m", "hydra/launcher=local", "task=forward,backward", f"hydra.sweep.dir={sweep}", *RUN]
+    process = subprocess.Popen(
+        [sys.executable, "-m", "snake_dqn.train", *args],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # the signal goes to the sweep's process only; it passes it on
+    )
+    first = lambda: any(_evaluated(log)() for log in sweep.glob("*/train.log"))  # noqa: E731
+    _wait_for(first, process)
+    process.send_signal(signal.SIGTERM)
+    out, err = process.communicate(timeout=180)
+    assert process.returncode == 143, err
+    assert "Traceback" not in err and "leaked" not in err, err
+    assert "job 0 started" in out  # a line per job as it starts
+    jobs = sorted(d for d in sweep.iterdir() if d.is_dir())
+    assert len(jobs) == 2
+    unfinished = [d for d in jobs if not (d / "metrics.json").exists()]
+    assert unfinished and all((d / "checkpoint.pt").is_file() for d in unfinished)
+    assert f"{len(unfinished)} of 2 jobs can be continued" in err.strip().splitlines()[-1], err
+
+    resumed = subprocess.run(_continue_command(err), cwd=REPO, capture_output=True, text=True, timeout=600)
+    assert resumed.returncode == 0, resumed.stderr
+    for job in jobs:
+        assert json.loads((job / "metrics.json").read_text())["iterations"] == 1200
+
+
+def test_evaluate_stopped_by_a_signal_leaves_its_folder_as_it_was(tmp_path):
+    run_dir = tmp_path / "run"
+    train(compose_train([*RUN[:1], "agent.iterations_per_episode=100", *RUN[2:]]), run_dir)
+    before = sorted(p.name for p in run_dir.iterdir())
+    process = subprocess.Popen(
+        [sys.executable, "-m", "snake_dqn.evaluate", f"run_dir={run_dir}", "duration=2000", "video=true"],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    _wait_for(lambda: any(run_dir.glob(".eval_2000s.partial-*")), process)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert sorted(p.name for p in run_dir.iterdir()) == before  # no eval_2000s/, no partial folder
+
+
+def test_a_rerun_into_a_run_without_checkpoint_does_not_offer_resume(tmp_path):
+    run_dir = tmp_path / "killed"
+    (run_dir / ".hydra").mkdir(parents=True)
+    (run_dir / "train.log").write_text("killed before its first checkpoint\n")
+    with pytest.raises(CommandLineError) as refused:
+        check([f"hydra.run.dir={run_dir}"])
+    assert "resume=true" not in str(refused.value) and "cannot be continued" in str(refused.value)
+    torch.save({}, run_dir / "checkpoint.pt")
+    with pytest.raises(CommandLineError, match="continue it with resume=true"):
+        check([f"hydra.run.dir={run_dir}"])

@@ -1,0 +1,198 @@
+"""What a new user hits: the policy API on bad input, a network that no longer builds, conflicting
+seed settings, what evaluate lists, free-form keys without +, a report of an unfinished sweep."""
+
+import math
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hydra_utils import QUICK, compose_train
+
+import snake_dqn
+from snake_dqn.run.config import ConfigError, free_form_as_adds, validate
+from snake_dqn.run.preflight import check
+from snake_dqn.train import train
+
+REPO = Path(__file__).resolve().parents[1]
+SHORT = ["agent.episodes=1", *QUICK[1:]]
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """One short run per engine (the torch one with the paper's network and with the null-action mask)."""
+    root = tmp_path_factory.mktemp("runs")
+    for name, overrides in {
+        "fast": [],
+        "torch": ["agent.engine=torch"],
+        "masked": ["agent.mask_null_actions=true", "robot=wheeled"],
+    }.items():
+        train(compose_train([*SHORT, *overrides]), root / name)
+    return root
+
+
+BAD = [
+    ([0.0, 0.0], "shape (2,)"),
+    ([0.0], "shape (1,)"),
+    ([0.0] * 5, "shape (5,)"),
+    ([math.nan] * 3, "NaN"),
+    ([0.0, math.inf, 0.0], "NaN or infinity"),
+    (np.zeros((1, 1)), "shape (1, 1)"),
+    (np.zeros((2, 2, 3)), "shape (2, 2, 3)"),
+    ([], "shape (0,)"),
+    ([[0.0, 0.0], [0.0]], "expected numbers of shape (3,)"),
+    ("abc", "expected numbers of shape (3,)"),
+]
+
+
+@pytest.mark.parametrize("engine", ["fast", "torch", "masked"])
+@pytest.mark.parametrize("obs, message", BAD)
+def test_the_policy_refuses_a_wrong_shape_or_nan_naming_the_expected_shape(runs, engine, obs, message):
+    policy = snake_dqn.load_policy(runs / engine)
+    for call in (policy, policy.q_values):
+        with pytest.raises(ValueError) as refused:
+            call(obs)
+        assert message in str(refused.value)
+        assert "(3,) or (batch, 3)" in str(refused.value) or "NaN" in message
+
+
+@pytest.mark.parametrize("engine", ["fast", "torch", "masked"])
+def test_the_policy_gives_one_action_per_observation(runs, engine):
+    policy = snake_dqn.load_policy(runs / engine)
+    obs = np.random.default_rng(0).uniform(-1, 1, (6, 3))
+    batch = policy(obs)
+    assert batch.shape == (6,) and [policy(o) for o in obs] == batch.tolist()
+    assert policy.q_values(obs).shape == (6, len(policy.q.action_values))
+    assert np.array_equal(policy.q_values(obs[:1]), policy.q_values(obs[0]))
+
+
+def _network_run(tmp_path, width: int) -> tuple[Path, Path]:
+    """A torch-engine run of a network from a module outside the package (tmp_path/nets/mynet.py)."""
+    nets = tmp_path / "nets"
+    nets.mkdir(exist_ok=True)
+    (nets / "mynet.py").write_text(
+        "import torch.nn as nn\n\n\n"
+        f"def mlp(n_inputs, n_state, n_actions, width={width}):\n"
+        "    return nn.Sequential(nn.Linear(n_inputs, width), nn.ReLU(), nn.Linear(width, 1))\n"
+    )
+    return nets, tmp_path / "run"
+
+
+def _evaluate(run_dir, pythonpath=None):
+    env = None
+    if pythonpath is not None:
+        import os
+
+        env = {**os.environ, "PYTHONPATH": str(pythonpath)}
+    command = [sys.executable, "-m", "snake_dqn.evaluate", f"run_dir={run_dir}", "gait_figure=false"]
+    return subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=120, env=env)
+
+
+def test_evaluate_of_a_network_that_cannot_be_built_is_one_line(tmp_path, monkeypatch):
+    nets, run_dir = _network_run(tmp_path, width=16)
+    monkeypatch.syspath_prepend(str(nets))
+    train(compose_train([*SHORT, "agent.engine=torch", "agent.network._target_=mynet.mlp"]), run_dir)
+
+    missing = _evaluate(run_dir)  # the module is not on PYTHONPATH
+    assert missing.returncode == 1
+    assert missing.stderr.count("\n") == 1 and "Traceback" not in missing.stderr, missing.stderr
+    assert "agent.network._target_='mynet.mlp' cannot be built" in missing.stderr
+
+    _network_run(tmp_path, width=12)  # the module changed since training
+    changed = _evaluate(run_dir, pythonpath=nets)
+    assert changed.returncode == 1
+    assert changed.stderr.count("\n") == 1 and "Traceback" not in changed.stderr, changed.stderr
+    assert (
+        "no longer matches the weights this run trained" in changed.stderr
+        and "size mismatch" in changed.stderr
+    )
+
+
+def test_seeds_and_a_different_n_seeds_are_refused_naming_both():
+    with pytest.raises(ConfigError, match=r"seeds=\[5, 6\] is invalid: conflicts with n_seeds=3"):
+        validate(compose_train(["n_seeds=3", "seeds=[5,6]"]))
+    validate(compose_train(["n_seeds=2", "seeds=[5,6]"]))  # the same seeds said twice
+    validate(compose_train(["seeds=[5,6]"]))
+
+
+def test_the_experiments_n_seeds_and_a_seed_list_conflict_before_anything_is_made(tmp_path):
+    sweep = tmp_path / "sweep"
+    command = [
+        sys.executable,
+        "-m",
+        "snake_dqn.train",
+        "+experiment=reliable",
+        "+pair=swimmer-forward",
+        "seeds=[5,6]",
+        f"hydra.sweep.dir={sweep}",
+    ]
+    refused = subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert refused.returncode == 1 and refused.stderr.count("\n") == 1, refused.stderr
+    assert "seeds=[5, 6] is invalid: conflicts with n_seeds=32" in refused.stderr
+    assert not sweep.exists()
+
+
+def test_a_free_form_key_takes_the_plain_form(tmp_path):
+    argv = ["agent.engine=torch", "agent.network._target_=snake_dqn.networks.layernorm.layernorm_mlp"]
+    assert free_form_as_adds(argv)[1] == f"++{argv[1]}"
+    assert free_form_as_adds(["+agent.network.width=3", "agent.lr=0.1"]) == [
+        "+agent.network.width=3",
+        "agent.lr=0.1",
+    ]
+    check([*free_form_as_adds(argv), f"hydra.run.dir={tmp_path / 'run'}"])  # composes and validates
+    run_dir = tmp_path / "cli"
+    done = subprocess.run(
+        [sys.executable, "-m", "snake_dqn.train", *argv, *SHORT, f"hydra.run.dir={run_dir}"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    assert (run_dir / "metrics.json").is_file()
+
+
+def test_evaluate_lists_the_files_this_call_wrote(runs):
+    from snake_dqn.run.evaluation import evaluate_run
+
+    run_dir = runs / "fast"
+    (first,) = evaluate_run(run_dir, 20, gait_figure=True)
+    assert first["written"] == ["gait.png", "metrics.json", "rollout.csv"]
+    (second,) = evaluate_run(run_dir, 20, gait_figure=False)
+    assert second["written"] == ["metrics.json", "rollout.csv"]  # gait.png is the first call's
+    assert (Path(second["outputs"]) / "gait.png").is_file()
+    assert not list(run_dir.glob(".eval_*"))
+
+
+def test_the_report_of_a_sweep_with_no_finished_job_warns_of_nothing(tmp_path):
+    from snake_dqn.report.study import study_report
+
+    job = tmp_path / "sweep" / "task=forward"
+    (job / ".hydra").mkdir(parents=True)
+    (job / ".hydra" / "config.yaml").write_text(
+        "robot:\n  name: swimmer\ntask:\n  name: forward\ntag: null\n"
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        path, failed = study_report(tmp_path / "sweep", tmp_path / "report", "Sweep", "sweep")
+    assert failed and "no metrics.json" in path.read_text()
+
+
+def test_the_sweep_report_labels_rows_by_what_varies(runs, tmp_path):
+    import shutil
+
+    from omegaconf import OmegaConf
+
+    from snake_dqn.report.study import study_report
+
+    for engine in ("fast", "torch"):
+        job = tmp_path / "sweep" / f"agent.episodes=1,agent.engine={engine},robot=swimmer"
+        shutil.copytree(runs / engine, job)
+        cfg = compose_train([*SHORT] + (["agent.engine=torch"] if engine == "torch" else []))
+        (job / ".hydra").mkdir()
+        OmegaConf.save(cfg, job / ".hydra" / "config.yaml")
+    path, failed = study_report(tmp_path / "sweep", tmp_path / "report", "Sweep", "sweep")
+    rows = [line.split(" | ")[0] for line in path.read_text().splitlines() if line.startswith("| agent")]
+    assert not failed and sorted(set(rows)) == ["| agent.engine=fast", "| agent.engine=torch"], rows
