@@ -17,6 +17,17 @@ class QNetwork(nn.Module):
     and the forward pass is one batched matmul per layer. Seed k is initialised with its own
     generator exactly like torch.nn.Linear (uniform in +-1/sqrt(fan_in)), so learner k of a K-seed
     network equals a one-seed network built with `seeds[k]`.
+
+    Args:
+        obs_dim: Numbers in an observation (3 for the paper's robots: two joints and theta).
+        action_values: (n_actions, n_joints) joint velocities, the action half of the input.
+        hidden: Widths of the hidden ReLU layers.
+        seeds: One learner per seed, each initialised from its own generator.
+        input_scale: (obs_dim + n_joints,) positive factors applied to the input; None for ones.
+        init: `"torch"` (as torch.nn.Linear) or `"glorot"` (Keras' Glorot-uniform).
+
+    Raises:
+        ValueError: `input_scale` has the wrong shape or a non-positive value, or `init` is unknown.
     """
 
     def __init__(

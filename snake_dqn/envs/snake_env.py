@@ -97,6 +97,25 @@ class SnakeEnv(gym.Env):
     Actions: `Discrete(n)`; `action_values[a]` are the joint velocities of action a.
     Reward: Eq. 8 for forward/backward, Eq. 10 for rotate_left/rotate_right.
     Episodes never terminate; truncation after T steps comes from the registered TimeLimit.
+
+    Args:
+        robot: `"wheeled"`, `"swimmer"` or a `KinematicRobot` instance.
+        task: `"forward"`, `"backward"`, `"rotate_left"` or `"rotate_right"`.
+        t_interval: Seconds each action runs (§5.1: 2 wheeled, 4 swimmer).
+        a_max: Largest joint velocity of an action.
+        a_interval: Spacing of the joint-velocity grid the actions are drawn from.
+        c1: Weight of the task's progress in the reward.
+        c2: Weight of the penalty P0 for not moving.
+        c3: Weight of the heading term (forward and backward).
+        observe_theta: Observe theta after the joint angles.
+        randomize_theta: Start each episode at a uniformly random theta.
+        robot_kwargs: Constructor arguments of the named robot (not with an instance).
+        render_mode: None or `"rgb_array"`.
+
+    Raises:
+        ValueError: An unknown robot, task or render mode, a negative reward weight, a
+            non-positive `t_interval`, `a_max` or `a_interval`, or `robot_kwargs` given with a
+            robot instance.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}

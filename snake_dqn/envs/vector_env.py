@@ -31,6 +31,15 @@ class SnakeVectorEnv(VectorEnv):
     `num_envs` registered single envs: each copy keeps its own random generator, episodes are
     truncated after `max_episode_steps`, and the step after a truncation resets that copy (its
     action is ignored, its reward is 0), as Gymnasium's NEXT_STEP autoreset does.
+
+    Args:
+        num_envs: Copies stepped together (one per seed in training).
+        max_episode_steps: Steps before a copy is truncated; None never truncates.
+        **env_kwargs: The arguments of `SnakeEnv` (robot, task, t_interval, ...), shared by every copy.
+
+    Raises:
+        ValueError: `num_envs` or `max_episode_steps` is not a positive integer, or `env_kwargs`
+            is not a valid `SnakeEnv` configuration.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}

@@ -28,4 +28,17 @@ class PerActionMLP(nn.Module):
 
 
 def per_action_mlp(n_inputs: int, n_state: int, n_actions: int, hidden=(64, 64)) -> PerActionMLP:
+    """A per-action network of your own: the state in, one Q value per action out.
+
+    Its module sets `per_action = True`, so the torch engine feeds it states only.
+
+    Args:
+        n_inputs: Numbers in a state-action input (unused: this network takes the state alone).
+        n_state: Numbers in a state.
+        n_actions: Number of actions, its outputs.
+        hidden: Widths of the hidden ReLU layers.
+
+    Returns:
+        A `PerActionMLP` mapping (N, n_state) to (N, n_actions).
+    """
     return PerActionMLP(n_state, n_actions, tuple(hidden))

@@ -1,4 +1,4 @@
-"""Sample efficiency (issue 21, part 4): how many iterations, each an action of the robot, a seed
+"""Sample efficiency: how many iterations, each an action of the robot, a seed
 needs to reach 0.9 of the optimal policy. Read off the evaluations made during training (the run's
 `eval_every`; `+experiment=sample_efficient` evaluates every 50 iterations), per robot x task:
 

@@ -26,8 +26,7 @@ from ..common.files import write_json
 from ..common.statistics import SUCCESS, TASK_ORDER, bootstrap_iqm, iqm
 from ..common.tables import fmt_fixed, markdown_table, write_dict_csv, write_markdown
 
-#: The reliable config's goal (issue "Learning that works"): on every task >= 90% of seeds succeed
-#: and the median is >= 0.95.
+#: The reliable config's goal: on every task >= 90% of seeds succeed and the median is >= 0.95.
 GOAL_SHARE, GOAL_MEDIAN = 0.9, 0.95
 
 

@@ -341,8 +341,21 @@ def register_configs() -> None:
 
 
 def compose_train_config(overrides=()) -> DictConfig:
-    """The training config as `python -m snake_dqn.train OVERRIDES` would compose it, for scripts,
-    notebooks and tests (no Hydra app, no run directory)."""
+    """Compose the training config as `python -m snake_dqn.train OVERRIDES` would.
+
+    For scripts, notebooks and tests: no Hydra app runs and no run directory is created.
+
+    Args:
+        overrides: Hydra overrides as on the command line, e.g. `["robot=wheeled",
+            "+variant=reliable", "agent.lr=1e-3"]`.
+
+    Returns:
+        The composed config (an OmegaConf `DictConfig` over the `TrainConfig` schema), ready for
+        `train` or `validate`.
+
+    Raises:
+        hydra.errors.HydraException: An override names a group choice or key Hydra cannot compose.
+    """
     from hydra import compose, initialize_config_dir
 
     register_configs()
@@ -383,7 +396,15 @@ def unknown_keys(cfg: DictConfig, schema=TrainConfig, prefix: str = "") -> list[
 
 
 def validate(cfg: DictConfig | TrainConfig) -> None:
-    """Raise ConfigError (naming key and value) for any setting that cannot train."""
+    """Check that a training config can train, before anything is created.
+
+    Args:
+        cfg: The config to check: a composed `DictConfig` or a `TrainConfig`.
+
+    Raises:
+        ConfigError: A key the schema does not have, a required setting left unset, or a value
+            (or combination of values) that cannot train; the message names key and value.
+    """
     if not isinstance(cfg, DictConfig):
         cfg = OmegaConf.structured(cfg)
     unknown = unknown_keys(cfg)

@@ -184,6 +184,25 @@ def evaluate_run(
     video: bool = False,
     backend: str | None = None,
 ) -> list[dict]:
+    """Evaluate a saved run's greedy policy, every seed, and write the results beside it.
+
+    Each seed's outputs go to `eval_<duration>s/` in its folder (`eval_<duration>s_mujoco/` on the
+    MuJoCo backend): `metrics.json`, `rollout.csv`, and `gait.png` and `rollout.gif` when asked.
+
+    Args:
+        run_dir: A run's folder, holding its `checkpoint.pt`.
+        duration: Seconds of the greedy rollout; None takes the task's `eval_duration`.
+        gait_figure: Write `gait.png`, the joint angles and the path.
+        video: Write `rollout.gif`, an animation of the rollout.
+        backend: `"kinematic"` or `"mujoco"`; None evaluates on the backend the run trained on.
+
+    Returns:
+        One dict per seed: robot, task, seed, iteration, backend, the displacement (dx, dy,
+        dtheta), `fraction_of_optimal` and `outputs`, the folder it wrote.
+
+    Raises:
+        UsageError: `run_dir` holds no readable checkpoint, or `duration` or `backend` is invalid.
+    """
     run_dir = Path(run_dir)
     if duration is not None:
         try:

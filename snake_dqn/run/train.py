@@ -35,9 +35,24 @@ from .learner import build_agent
 
 
 def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
-    """Train every seed of `cfg` (Algorithm 1) and write the run's outputs to `run_dir`.
+    """Train every seed of `cfg` with Algorithm 1 and write the run's outputs to `run_dir`.
 
-    Returns one metrics dict per seed (also written as metrics.json)."""
+    The seeds train in lockstep as one batch; seed k equals its one-seed run. With `resume=true` in
+    `cfg`, training continues from `run_dir/checkpoint.pt`.
+
+    Args:
+        cfg: A training config, as `compose_train_config` composes it (or the Hydra app).
+        run_dir: The run's folder: `metrics.json`, `checkpoint.pt`, `tb/`, `train.log` and the
+            figures land in it (per seed in `seed_<s>/` when several seeds train).
+
+    Returns:
+        One metrics dict per seed, as written to its `metrics.json`: the final evaluation (`eval`,
+        with `fraction_of_optimal`), the periodic evaluations and the wall time.
+
+    Raises:
+        ConfigError: A setting cannot train (the message names key and value), `resume=true` finds
+            no checkpoint, or the values explode during training (`TrainingDiverged`).
+    """
     validate(cfg)
     agent_cfg: AgentConfig = OmegaConf.to_object(cfg.agent)  # plain attributes: no lookups in the loop
     seeds = run_seeds(cfg)
