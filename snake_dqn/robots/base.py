@@ -127,7 +127,9 @@ def _check_finite(name: str, value: np.ndarray) -> None:
 class KinematicRobot:
     """A snake robot whose group motion is fixed by its shape motion: xi = -A(alpha) alpha_dot.
 
-    Subclasses set `n_joints`, `joint_limits` and `singularity_margin` and implement `connection`.
+    Subclasses set `n_joints`, `n_links`, `link_length`, `joint_limits` (and `singularity_margin`),
+    lay out their links with `use_serial_chain`, and implement `_connection` (`connection` without
+    the input checks).
     Singular configurations, if any, are the hyperplanes `singular_planes` (rows (a, b) of a . alpha = b).
     """
 
@@ -138,6 +140,18 @@ class KinematicRobot:
     singularity_margin: float = 0.0
     _link_angle_map: np.ndarray
     _centre_map: np.ndarray
+
+    def use_serial_chain(self, reference_index: int = 0) -> None:
+        """Lay the links out as a serial chain of `n_links` equal links joined end to end.
+
+        Sets the link maps `link_poses` draws with (`chain_maps`) and `reference_index`; a subclass
+        calls it once in its `__init__`, after setting `n_links`.
+
+        Args:
+            reference_index: The link whose frame is the robot's body frame (0: the first link).
+        """
+        self.reference_index = int(reference_index)
+        self._link_angle_map, self._centre_map = chain_maps(self.n_links, self.reference_index)
 
     def connection(self, alpha: np.ndarray) -> np.ndarray:
         """Local connection A(alpha): (..., n_joints) -> (..., 3, n_joints), with xi = -A alpha_dot."""
