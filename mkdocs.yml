@@ -31,30 +31,36 @@ validation:
     unrecognized_links: warn
   omitted_files: ignore
 nav:
-  - Home: index.md
-  - The paper:
-      - Reproducing the paper: reproducing.md
-      - The yardstick: yardstick.md
-      - The robot models: robots.md
-  - Learning:
-      - What learns, and how reliably: learning.md
-      - The released code: released_code.md
-      - Two engines and your own networks: engines.md
-  - Past the paper:
-      - Navigation: navigation.md
-      - More joints: nlink.md
-      - Physics and transfer: physics.md
-      - Gaits a robot can use: robot_ready.md
-      - Robustness: robustness.md
-      - Swimmer-v5: swimmer_v5.md
-  - Using it:
-      - Training outputs, resume, determinism: training.md
-      - The environments with Gymnasium: environments.md
+  - Getting started:
+      - Install and quickstart: index.md
+      - First results: first_results.md
+  - User guide:
+      - Training: training.md
+      - Configuration: configuring.md
       - Sweeps and clusters: sweeps.md
+      - Evaluation and the policy API: evaluation.md
+      - The environments with Gymnasium: environments.md
       - Extending: extending.md
-      - Choices where the paper is silent: choices.md
-      - Benchmarks: benchmarks.md
+  - Results:
+      - The paper:
+          - Reproducing the paper: reproducing.md
+          - The yardstick: yardstick.md
+          - The robot models: robots.md
+          - Choices where the paper is silent: choices.md
+      - What learns:
+          - What learns, and how reliably: learning.md
+          - The released code: released_code.md
+          - Two engines and your own networks: engines.md
+          - Benchmarks: benchmarks.md
+      - Past the paper:
+          - Navigation: navigation.md
+          - More joints: nlink.md
+          - Physics and transfer: physics.md
+          - Gaits a robot can use: robot_ready.md
+          - Robustness: robustness.md
+          - Swimmer-v5: swimmer_v5.md
   - Reference:
-      - Configuration: configuration.md
+      - Configuration keys: configuration.md
       - API: api.md
       - The package's layers: layers.md
+      - Make targets: make.md
