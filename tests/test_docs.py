@@ -99,3 +99,195 @@ def test_a_pages_generated_tables_are_its_snapshots(script, snapshot, page):
     text = (DOCS / page).read_text()
     missing = [line for line in lines if line not in text]
     assert lines and not missing, f"{page} lacks ({script}.py): {missing[:2]}"
+
+
+# --- lists that mirror the code: each is tested against it ------------------------------------
+
+CONF = ROOT / "conf"
+
+
+def table_rows(page: str, marker: str) -> list[list[str]]:
+    """The cells of the markdown table right after `<!-- marker -->` on a docs page."""
+    text = (DOCS / page).read_text().split(f"<!-- {marker} -->\n", 1)[1]
+    rows = []
+    for line in text.splitlines()[2:]:
+        if not line.startswith("|"):
+            break
+        rows.append([cell.strip() for cell in line.strip("|").split("|")])
+    return rows
+
+
+def choices(group: str) -> set[str]:
+    return {p.stem for p in (CONF / group).glob("*.yaml")}
+
+
+def sweep_jobs(name: str) -> int:
+    """The number of jobs of conf/experiment/NAME.yaml: the product of its sweeper's value lists,
+    following a default on another experiment (table1_tuned on table1); 1 without a sweep."""
+    import yaml
+
+    spec = yaml.safe_load((CONF / "experiment" / f"{name}.yaml").read_text())
+    params = ((spec.get("hydra") or {}).get("sweeper") or {}).get("params")
+    if params is None:
+        parents = [d for d in spec.get("defaults", []) if isinstance(d, str) and d in choices("experiment")]
+        return sweep_jobs(parents[0]) if parents else 1
+    jobs = 1
+    for values in params.values():
+        jobs *= len(str(values).split(","))
+    return jobs
+
+
+def test_the_sweeps_page_lists_every_experiment_with_its_jobs_and_make_target():
+    rows = table_rows("sweeps.md", "experiments")
+    listed = {row[0].strip("`"): row for row in rows}
+    assert set(listed) == choices("experiment"), "docs/sweeps.md's experiments are conf/experiment/'s"
+    targets = make_targets()
+    for name, (_, purpose, jobs, target) in listed.items():
+        assert purpose, f"{name}: say what it is for"
+        assert int(jobs) == sweep_jobs(name), f"{name}: {jobs} jobs on the page, {sweep_jobs(name)} in conf"
+        assert target.strip("`") in targets, f"{name}: {target} is not a make target"
+
+
+@pytest.mark.parametrize("group", ["pair", "ready", "released", "efficiency", "latency"])
+def test_the_configuration_page_lists_every_choice_of_a_group(group):
+    rows = table_rows("configuring.md", f"group: {group}")
+    listed = [row[0].strip("`") for row in rows]
+    assert all(item.startswith(f"+{group}=") for item in listed), listed
+    assert sorted(item.split("=", 1)[1] for item in listed) == sorted(choices(group))
+    assert all(len(row) > 1 and all(row[1:]) for row in rows), f"+{group}: say what each choice is for"
+
+
+def make_targets() -> set[str]:
+    """The targets of the Makefile that carry a `## ` help comment (what `make help` lists)."""
+    text = (ROOT / "Makefile").read_text()
+    return set(re.findall(r"^([a-zA-Z0-9_-]+):.*## ", text, re.M))
+
+
+def test_the_make_page_lists_every_target():
+    text = (DOCS / "make.md").read_text()
+    listed = set(re.findall(r"^\| `make ([a-zA-Z0-9_-]+)` \|", text, re.M))
+    assert listed == make_targets(), "docs/make.md's rows are the Makefile's `## ` targets"
+
+
+# --- guide and reference pages carry no history; results keep it in one block at the end -------
+
+
+def commit_hashes(text: str) -> list[str]:
+    """The hex words of 7-12 characters in `text` that name a commit of this repository."""
+    found = []
+    for word in sorted(set(re.findall(r"\b[0-9a-f]{7,12}\b", text))):
+        done = subprocess.run(["git", "cat-file", "-e", f"{word}^{{commit}}"], cwd=ROOT, capture_output=True)
+        if done.returncode == 0:
+            found.append(word)
+    return found
+
+
+@pytest.mark.parametrize("page", sorted(p.name for p in DOCS.glob("*.md")))
+def test_no_commit_hash_before_a_pages_last_section(page):
+    # a results page keeps its provenance (command, commit, machine, wall time) in a final section
+    lines = (DOCS / page).read_text().splitlines()
+    headings = [i for i, line in enumerate(lines) if line.startswith("## ")]
+    body = "\n".join(lines[: headings[-1]] if headings else lines)
+    assert not commit_hashes(body), f"{page}: move {commit_hashes(body)} to its final ## Provenance"
+
+
+GUIDE = ["index.md", "first_results.md", "training.md", "configuring.md", "sweeps.md", "evaluation.md",
+         "environments.md", "extending.md", "configuration.md", "api.md", "layers.md", "make.md"]  # fmt: skip
+
+
+@pytest.mark.parametrize("page", GUIDE)
+def test_a_guide_or_reference_page_carries_no_history(page):
+    text = (DOCS / page).read_text()
+    assert not commit_hashes(text), f"{page} names commits {commit_hashes(text)}"
+    assert not re.search(r"\bissue \d+|#\d+\b", text, re.I), f"{page} names an issue"
+    loads = (
+        r"beside (another|other|a second) sweep|other (work|sweeps) on the cores|this machine's|\(\d+ s here"
+    )
+    assert not re.search(loads, text), f"{page} reports a machine load"
+
+
+def test_the_nav_has_the_four_sections_and_every_page():
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        pass
+
+    Loader.add_multi_constructor("", lambda loader, suffix, node: None)  # mkdocs' !!python tags
+    nav = yaml.load((ROOT / "mkdocs.yml").read_text(), Loader=Loader)["nav"]
+    assert [next(iter(section)) for section in nav] == [
+        "Getting started",
+        "User guide",
+        "Results",
+        "Reference",
+    ]
+
+    def pages(node) -> list[str]:
+        if isinstance(node, str):
+            return [node]
+        if isinstance(node, dict):
+            return [p for value in node.values() for p in pages(value)]
+        return [p for item in node for p in pages(item)]
+
+    assert sorted(pages(nav)) == sorted(p.name for p in DOCS.glob("*.md"))
+
+
+# --- the API page: every entry has a docstring, the public API Google-style sections -----------
+
+#: The public API whose entries must show a parameter table: `Args:` naming every parameter, and
+#: `Returns:` for a function that returns something.
+GOOGLE_STYLE = {
+    "snake_dqn.run.train.train",
+    "snake_dqn.run.evaluation.evaluate_run",
+    "snake_dqn.run.config.compose_train_config",
+    "snake_dqn.run.config.validate",
+    "snake_dqn.dqn.engines.make_agent",
+    "snake_dqn.dqn.network.QNetwork",
+    "snake_dqn.envs.SnakeEnv",
+    "snake_dqn.envs.SnakeVectorEnv",
+    "snake_dqn.networks.layernorm_mlp",
+    "snake_dqn.networks.per_action_mlp",
+}
+
+
+def api_entries() -> list[str]:
+    return re.findall(r"^::: ([\w.]+)$", (DOCS / "api.md").read_text(), re.M)
+
+
+def resolve(path: str):
+    import importlib
+
+    module, _, name = path.rpartition(".")
+    return getattr(importlib.import_module(module), name)
+
+
+@pytest.mark.parametrize("entry", api_entries())
+def test_every_api_entry_has_a_docstring(entry):
+    import inspect
+
+    assert inspect.getdoc(resolve(entry)), f"{entry} has an empty entry on docs/api.md"
+
+
+@pytest.mark.parametrize("entry", sorted(GOOGLE_STYLE))
+def test_the_public_api_has_google_style_args_and_returns(entry):
+    import inspect
+
+    assert entry in api_entries(), f"{entry} is not on docs/api.md"
+    obj = resolve(entry)
+    doc = inspect.getdoc(obj)
+    signature = inspect.signature(obj.__init__ if inspect.isclass(obj) else obj)
+    names = [n for n in signature.parameters if n != "self"]
+    if names:
+        assert "\nArgs:\n" in doc, f"{entry}: no Args section"
+        args = doc.split("\nArgs:\n", 1)[1]
+        for name in names:
+            kind = signature.parameters[name].kind
+            shown = {inspect.Parameter.VAR_KEYWORD: f"**{name}", inspect.Parameter.VAR_POSITIONAL: f"*{name}"}
+            assert re.search(rf"^\s+{re.escape(shown.get(kind, name))}:", args, re.M), (
+                f"{entry}: {name} not in Args"
+            )
+    if not inspect.isclass(obj) and signature.return_annotation not in (
+        None,
+        "None",
+        inspect.Signature.empty,
+    ):
+        assert "\nReturns:\n" in doc, f"{entry}: no Returns section"
