@@ -91,7 +91,7 @@ sample-efficient: install  ## robot time: iterations to 0.9 per seed, shares at 
 		--title "Sample efficiency: the reliable config and its chosen change, held-out seeds 100-131" || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/sample_efficient/efficiency.md, study.md"
 
-robot-ready: install  ## issue 21's configuration (conf/ready/: reliable + the sample-efficient change + the null-action mask) on held-out seeds 100-131: start shape, every start on and off the lattice, shares within 1,000 iterations: results/robot_ready/
+robot-ready: install  ## the configuration for a robot (conf/ready/: reliable + the sample-efficient change + the null-action mask) on held-out seeds 100-131: start shape, every start on and off the lattice, shares within 1,000 iterations: results/robot_ready/
 	@start=$$(date +%s); rm -rf results/robot_ready/runs; \
 	$(BIN)/python -m snake_dqn.train +experiment=robot_ready || echo "!! some robot_ready jobs failed; the report lists them"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/robot_ready/runs --out results/robot_ready \

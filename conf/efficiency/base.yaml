@@ -1,4 +1,4 @@
 # @package _global_
-# Sample efficiency (issue 21, part 4), the baseline: the reliable job as it is (conf/pair/), only
+# Sample efficiency, the baseline: the reliable job as it is (conf/pair/), only
 # evaluated every 50 iterations by +experiment=sample_efficient. Its own row of a study.
 tag: se_base

@@ -1,5 +1,5 @@
 # @package _global_
-# Latency as a task (issue 21, part 2): +experiment=reliable's eight jobs (conf/pair/) with the action
+# Latency as a task: +experiment=reliable's eight jobs (conf/pair/) with the action
 # chosen at step t run at step t + k, k = 1 and 2 (conf/latency/: task.latency), delay-aware (the
 # observation carries the k pending actions: the delay MDP) and delay-unaware (the robot's state
 # alone), each its own tag. Scored against the delay-free optimal policy over the same evaluation.

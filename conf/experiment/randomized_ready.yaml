@@ -1,5 +1,5 @@
 # @package _global_
-# Domain randomisation on robot_ready's jobs (issue 21, part 3): conf/ready/ (reliable's job with the
+# Domain randomisation on robot_ready's jobs: conf/ready/ (reliable's job with the
 # sample-efficient change and agent.mask_null_actions) trained on a robot whose joints and camera differ
 # per seed and episode, the ranges of +variant=randomized (joints 0.8-1.2 times as fast, jitter up to
 # 0.2 a_max, heading noise up to 0.2 rad); evaluations stay on the exact robot. The three tasks the

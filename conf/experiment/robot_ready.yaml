@@ -1,5 +1,5 @@
 # @package _global_
-# Gaits a robot can use (issue 21): +experiment=reliable's eight jobs with the changes of conf/ready/
+# Gaits a robot can use: +experiment=reliable's eight jobs with the changes of conf/ready/
 # on top, scored at the start shape, from every start of the lattice and 8 random starts off it, and
 # every 50 iterations for the share of seeds at 0.9 within 1,000 iterations. Chosen on seeds 0-31
 # (seed=0), reported on held-out seeds 100-131 (make robot-ready).

@@ -1,5 +1,5 @@
 # @package _global_
-# Sample efficiency (issue 21, part 4): +experiment=reliable's eight jobs (conf/pair/) with a change of
+# Sample efficiency: +experiment=reliable's eight jobs (conf/pair/) with a change of
 # conf/efficiency/ on top, evaluated every 50 iterations so that `report efficiency` reads each seed's
 # iterations to 0.9 of the optimal policy and the share of seeds at 0.9 at 500-5,000 iterations.
 # The candidates are compared on seeds 0-31 (seed=0, 2,000 iterations: agent.episodes=4); the chosen

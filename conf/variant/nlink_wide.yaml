@@ -1,5 +1,5 @@
 # @package _global_
-# A candidate for +variant=nlink (issue 22, five links that go forward): the nlink variant with a
+# A candidate for +variant=nlink (five links that go forward): the nlink variant with a
 # 128/64 network instead of the paper's 50/10, on training seeds 0-7, forward (median fraction of the
 # optimal policy / seeds >= 0.9, `+experiment=nlink seed=0 n_seeds=8 task=forward`):
 #   nlink, 4 links:                                   0.69 / 4 of 8
