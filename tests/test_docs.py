@@ -237,6 +237,9 @@ def test_the_nav_has_the_four_sections_and_every_page():
 #: `Returns:` for a function that returns something.
 GOOGLE_STYLE = {
     "snake_dqn.run.train.train",
+    "snake_dqn.run.checkpoint.load_policy",
+    "snake_dqn.run.checkpoint.Policy",
+    "snake_dqn.run.interrupt.RunInterrupted",
     "snake_dqn.run.evaluation.evaluate_run",
     "snake_dqn.run.config.compose_train_config",
     "snake_dqn.run.config.validate",

@@ -96,6 +96,13 @@ class Policy:
     `policy(obs)` takes one observation of shape `(n_obs,)` and returns an int, or a batch of shape
     `(B, n_obs)` and returns `B` actions. Made by `load_policy`.
 
+    Args:
+        network: the run's trained Q-network (`load_network`'s).
+        env_kwargs: the settings it was trained with (`SnakeEnv`'s arguments).
+        seed_index: which of the network's stacked seeds this policy is.
+        seed: that seed's number.
+        masked: choose only among the actions that move the joints.
+
     Attributes:
         env_kwargs: the settings it was trained with (`SnakeEnv`'s arguments).
         seed: the training seed whose network this is.

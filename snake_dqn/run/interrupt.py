@@ -27,7 +27,14 @@ _state: dict = {"signal": None, "at": 0.0, "depth": 0}
 
 
 class RunInterrupted(Exception):
-    """A run stopped on a signal after `iteration` of `total` iterations, its checkpoint written."""
+    """A run stopped on a signal after `iteration` of `total` iterations, its checkpoint written.
+
+    Args:
+        signum: the signal (SIGINT or SIGTERM).
+        iteration: the iterations done; the checkpoint is of this one.
+        total: the run's iterations in all.
+        run_dir: the run's folder (`resume=true` there continues it).
+    """
 
     def __init__(self, signum: int, iteration: int, total: int, run_dir: Path):
         self.signum, self.iteration, self.total, self.run_dir = signum, iteration, total, Path(run_dir)
