@@ -9,9 +9,9 @@ import pytest
 import torch
 from hydra_utils import compose_train
 
-from snake_dqn.dqn import Adam, DQNAgent, FastQ, QNetwork, RMSprop, epsilon_at
+from snake_dqn.dqn import Adam, DQNAgent, FastQ, QNetwork, RMSprop, epsilon_at, kernels
 from snake_dqn.dqn.agent import NStepBuffer, input_scale
-from snake_dqn.dqn.replay import Transitions
+from snake_dqn.dqn.replay import ReplayMemory, Transitions
 from snake_dqn.envs import SnakeEnv, SnakeVectorEnv, action_grid
 from snake_dqn.envs.symmetry import Augmenter, check_symmetry
 from snake_dqn.run.config import ConfigError, validate
@@ -38,17 +38,35 @@ def random_batch(rng, k=2, b=8):
     )
 
 
+def memory_of(batch: Transitions) -> tuple[ReplayMemory, np.ndarray]:
+    """A memory holding exactly `batch` (K, B), and the index (K, B) that draws it back in order."""
+    k, b = batch.actions.shape
+    masks = None if batch.next_masks is None else batch.next_masks.shape[-1]
+    memory = ReplayMemory(b, batch.observations.shape[-1], list(range(k)), masks)
+    for j in range(b):
+        next_masks = None if masks is None else batch.next_masks[:, j]
+        fields = [np.asarray(v)[:, j] for v in batch[:5]]
+        memory.add(*fields, next_masks=next_masks)
+    return memory, np.tile(np.arange(b), (k, 1))
+
+
+def targets(agent, batch: Transitions) -> np.ndarray:
+    """The fast learner's TD targets of `batch` (the compiled kernel's, kernels.td_targets)."""
+    return agent.learner.targets(*memory_of(batch))
+
+
 def test_double_dqn_target_by_hand(rng):
     agent, _ = agent_for(["agent.double=true"])
+    q, q_target = agent.learner.network, agent.learner.target_network
     with torch.no_grad():  # make the target network differ from the online one
-        agent.q_target.flat.mul_(-0.5)
+        q_target.flat.mul_(-0.5)
     batch = random_batch(rng)
-    target = agent.targets(batch)
+    target = targets(agent, batch)
     nxt = torch.as_tensor(batch.next_observations)
     with torch.no_grad():
-        chosen = agent.q.all_q_values(nxt).argmax(-1)
-        value = agent.q_target.all_q_values(nxt).gather(-1, chosen[..., None])[..., 0].numpy()
-        plain = agent.q_target.all_q_values(nxt).max(-1).values.numpy()
+        chosen = q.all_q_values(nxt).argmax(-1)
+        value = q_target.all_q_values(nxt).gather(-1, chosen[..., None])[..., 0].numpy()
+        plain = q_target.all_q_values(nxt).max(-1).values.numpy()
     np.testing.assert_allclose(target, batch.rewards + 0.99 * value, rtol=1e-5, atol=1e-5)
     assert not np.allclose(value, plain)  # the test would notice a plain max
 
@@ -59,7 +77,8 @@ def test_the_fused_update_bootstraps_from_q_hat_at_the_online_argmax(rng, batch_
     # Q-hat at the chosen action only: its y = td + Q against torch's forward pass of every action.
     overrides = ["agent.double=true", "agent.scale_inputs=true", f"agent.minibatch_size={batch_size}"]
     agent, _ = agent_for(overrides, n_seeds=32)
-    agent.q_target.flat.mul_(-0.5).add_(0.01)
+    q, q_target = agent.learner.network, agent.learner.target_network
+    q_target.flat.mul_(-0.5).add_(0.01)
     batch = random_batch(rng, k=32, b=agent.memory.capacity)
     for j in range(agent.memory.capacity):
         agent.memory.add(*[np.asarray(v)[:, j] for v in batch[:4]], 0.99)
@@ -72,8 +91,8 @@ def test_the_fused_update_bootstraps_from_q_hat_at_the_online_argmax(rng, batch_
 
     s2 = torch.as_tensor(take(batch.next_observations))
     with torch.no_grad():  # before the update changes Q
-        chosen = agent.q.all_q_values(s2).argmax(-1)
-        value = agent.q_target.all_q_values(s2).gather(-1, chosen[..., None])[..., 0].numpy()
+        chosen = q.all_q_values(s2).argmax(-1)
+        value = q_target.all_q_values(s2).gather(-1, chosen[..., None])[..., 0].numpy()
     td, q = agent.update()
     np.testing.assert_allclose(td + q, take(batch.rewards) + 0.99 * value, rtol=1e-5, atol=1e-5)
 
@@ -96,13 +115,13 @@ def test_masked_agent_chooses_and_bootstraps_only_actions_that_move_the_joints(r
     plain_best = agent.online.all_q_values(batch.next_observations).argmax(-1)
     masks = np.broadcast_to(allowed[:, None], (2, 8, 8)) & (np.arange(8) != plain_best[..., None])
     with torch.no_grad():
-        agent.q_target.flat.mul_(-0.5)
-    target = agent.targets(batch._replace(next_masks=masks))
+        agent.learner.target_network.flat.mul_(-0.5)
+    target = targets(agent, batch._replace(next_masks=masks))
     online = np.where(masks, agent.online.all_q_values(batch.next_observations), -np.inf)
-    hat = agent.target.all_q_values(batch.next_observations)
+    hat = agent.learner.target.all_q_values(batch.next_observations)
     value = np.take_along_axis(hat, online.argmax(-1)[..., None], -1)[..., 0]
     np.testing.assert_allclose(target, batch.rewards + 0.99 * value, rtol=1e-6)
-    unmasked = agent.targets(batch)
+    unmasked = targets(agent, batch)
     assert not np.allclose(unmasked, target)  # the test would notice an unmasked argmax
 
 
@@ -148,25 +167,30 @@ def test_n_step_returns_against_the_written_out_sum():
 
 
 def test_huber_and_mse_gradients_match_autograd(rng):
+    # The loss is written once on the fast engine, in the kernels: its gradient against autograd's.
     for loss, torch_loss in (
         ("huber", torch.nn.functional.smooth_l1_loss),
         ("mse", torch.nn.functional.mse_loss),
     ):
         agent, _ = agent_for([f"agent.loss={loss}"], n_seeds=1)
+        learner, q = agent.learner, agent.learner.q
         batch = random_batch(rng, k=1)
-        target = torch.as_tensor(
-            agent.targets(batch) * 0 + rng.normal(scale=3, size=(1, 8)), dtype=torch.float32
-        )
-        x = torch.as_tensor(agent.online.state_action(batch.observations, batch.actions))
-        value = torch_loss(agent.q(x), target)
+        memory, index = memory_of(batch)
+        y = rng.normal(scale=3, size=(1, 8)).astype(np.float32)
+        td, q_values = np.empty((1, 8), np.float32), np.empty((1, 8), np.float32)
+        kernels.target_update(*q.kernel_args, *q.grad_args, memory.observations, memory.actions, index,
+                              q.state_scale, q.actions_scaled, y, loss == "huber", td, q_values)  # fmt: skip
+        x = torch.as_tensor(q.state_action(batch.observations, batch.actions))
+        prediction = learner.network(x)
+        value = torch_loss(prediction, torch.as_tensor(y))
         value.backward()
-        expected = torch.cat([p.grad.reshape(-1) for p in [*agent.q.weights, *agent.q.biases]])
-        q_values, inputs = agent.online.forward(x.numpy())
-        grad = agent.online.split(
-            agent.online.backward(inputs, agent.loss_gradient(target.numpy() - q_values))
-        )
+        network = learner.network
+        expected = torch.cat([p.grad.reshape(-1) for p in [*network.weights, *network.biases]])
+        grad = q.split(q.grad)
         ours = np.concatenate([g.reshape(-1) for g in grad[0::2] + grad[1::2]])
         np.testing.assert_allclose(ours, expected.numpy(), rtol=1e-4, atol=1e-6)
+        np.testing.assert_allclose(q_values, prediction.detach().numpy(), rtol=1e-5, atol=1e-6)
+        np.testing.assert_allclose(td, y - q_values, rtol=1e-6)
 
 
 def test_adam_matches_torch_optim(rng):
@@ -184,8 +208,9 @@ def test_adam_matches_torch_optim(rng):
 
 def test_per_sample_update_is_one_torch_step_per_transition(rng):
     agent, _ = agent_for(["agent.update=per_sample"], n_seeds=1)
+    network = agent.learner.network
     reference = QNetwork(3, VALUES, (50, 10), [0])
-    reference.load_state_dict(agent.q.state_dict())
+    reference.load_state_dict(network.state_dict())
     params = [*reference.weights, *reference.biases]
     optimizer = torch.optim.RMSprop(params, lr=2e-4, alpha=0.9, eps=1e-7)
     batch = random_batch(rng, k=1)
@@ -196,10 +221,12 @@ def test_per_sample_update_is_one_torch_step_per_transition(rng):
         )
     saved = agent.memory.state_dict()
     drawn = agent.memory.sample(8)
-    target = agent.targets(drawn)
-    state = {k: v.clone() for k, v in agent.q.state_dict().items()}
+    with torch.no_grad():  # every step towards the targets of Q-hat (= Q) before the first
+        next_q = reference.all_q_values(torch.as_tensor(drawn.next_observations)).max(-1).values
+    target = drawn.rewards + drawn.discounts * next_q.numpy()
+    state = {k: v.clone() for k, v in network.state_dict().items()}
     agent.memory.load_state_dict(saved)  # the update draws `drawn` again
-    agent.update()
+    td, q_values = agent.update()
     reference.load_state_dict(state)
     x = torch.as_tensor(agent.online.state_action(drawn.observations, drawn.actions))
     for j in range(8):
@@ -207,8 +234,11 @@ def test_per_sample_update_is_one_torch_step_per_transition(rng):
         loss = ((torch.as_tensor(target[:, j : j + 1]) - reference(x[:, j : j + 1])) ** 2).mean()
         loss.backward()
         optimizer.step()
-    for ours, theirs in zip(agent.q.parameters(), reference.parameters()):
+    for ours, theirs in zip(network.parameters(), reference.parameters()):
         torch.testing.assert_close(ours.detach(), theirs.detach(), rtol=1e-4, atol=1e-6)
+    with torch.no_grad():  # Q after the last step, as the harness logs it
+        np.testing.assert_allclose(q_values, reference(x).numpy(), rtol=1e-4, atol=1e-5)
+    np.testing.assert_allclose(td + q_values, target, rtol=1e-5, atol=1e-5)
 
 
 def test_soft_target_update_and_epsilon_schedules():
@@ -245,7 +275,7 @@ def test_input_scale_reads_the_envs_own_factors_and_refuses_an_env_without_them(
     np.testing.assert_allclose(env.observation_scale, [*joints, 1 / np.pi])
     env.observation_scale = np.array([1.0, 2.0])
     np.testing.assert_allclose(input_scale(env, 0.5), [1.0, 2.0, 2.0, 2.0])
-    bare = type("Bare", (), {"robot": env.robot})()
+    bare = type("Bare", (), {"action_values": env.action_values})()
     with pytest.raises(ValueError, match="observation_scale"):
         input_scale(bare, 0.5)
 

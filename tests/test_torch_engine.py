@@ -62,7 +62,8 @@ def agents_on_the_same_data(overrides, robot="wheeled", seeds=(3, 4)):
 
 
 def parameters(agent) -> list[np.ndarray]:
-    return [p.detach().numpy().copy() for p in list(agent.q.weights) + list(agent.q.biases)]
+    network = agent.learner.network
+    return [p.detach().numpy().copy() for p in list(network.weights) + list(network.biases)]
 
 
 @pytest.mark.parametrize("option", list(OPTIONS))
@@ -83,22 +84,26 @@ def test_one_update_is_the_same_on_both_engines(option):
         assert step > 0
         # the step each engine took agrees to 1e-6 of the parameters' scale
         np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-6 * max(1.0, np.abs(start).max()))
-    targets = zip(fast.q_target.state_dict().values(), slow.q_target.state_dict().values())
+    targets = zip(
+        fast.learner.target_network.state_dict().values(), slow.learner.target_network.state_dict().values()
+    )
     for want, got in targets:
         np.testing.assert_allclose(got.numpy(), want.numpy(), rtol=1e-6, atol=1e-6)
 
 
 def test_the_torch_update_is_autograd_and_torch_optim():
     _, slow = agents_on_the_same_data(["agent.loss=huber", "agent.lr_final_fraction=0.5"])
-    assert isinstance(slow.optimizer, torch.optim.RMSprop)
-    group = slow.optimizer.param_groups[0]
+    learner = slow.learner
+    assert isinstance(learner.optimizer, torch.optim.RMSprop)
+    group = learner.optimizer.param_groups[0]
     assert (group["alpha"], group["eps"]) == (0.9, 1e-7)  # Keras' rho and epsilon
-    assert isinstance(slow.scheduler, torch.optim.lr_scheduler.LambdaLR)
     slow.update()
-    assert all(p.grad is not None for p in slow.q.parameters())  # loss.backward() filled them
-    assert slow.learning_rate() < slow.cfg.lr
+    assert all(p.grad is not None for p in learner.network.parameters())  # loss.backward() filled them
+    assert slow.learning_rate() < slow.cfg.lr == group["lr"]  # the first step at lr, then decayed
+    slow.update()
+    assert group["lr"] == pytest.approx(slow.cfg.lr * (1 - 0.5 / slow._total_updates), rel=1e-12)
     _, adam = agents_on_the_same_data(["agent.optimizer=adam"])
-    assert isinstance(adam.optimizer, torch.optim.Adam)
+    assert isinstance(adam.learner.optimizer, torch.optim.Adam)
 
 
 def test_seed_k_of_a_k_seed_torch_run_equals_its_one_seed_run(tmp_path):
@@ -182,14 +187,14 @@ def test_cuda_without_a_gpu_is_refused_by_name():
 def test_the_device_memory_draws_and_gathers_what_the_host_memory_does(monkeypatch):
     """DeviceReplayMemory (the torch engine's memory on agent.device) exercised on the CPU device:
     the same minibatches as the host memory, and so the same updates."""
+    from snake_dqn.dqn import agent as agent_module
     from snake_dqn.dqn.replay import DeviceReplayMemory
-    from snake_dqn.dqn.torch_engine_agent import TorchDQNAgent
 
     _, plain = agents_on_the_same_data(["agent.mask_null_actions=true", "+variant=reliable"])
-    monkeypatch.setattr(
-        TorchDQNAgent,
-        "_memory",
-        lambda self, a, obs_dim, n: DeviceReplayMemory(a.memory_size, obs_dim, self.seeds, n, "cpu"),
+    monkeypatch.setattr(  # what agent.device=cuda builds, on the CPU device
+        agent_module,
+        "ReplayMemory",
+        lambda capacity, obs_dim, seeds, n: DeviceReplayMemory(capacity, obs_dim, seeds, n, "cpu"),
     )
     _, mirrored = agents_on_the_same_data(["agent.mask_null_actions=true", "+variant=reliable"])
     assert isinstance(mirrored.memory, DeviceReplayMemory)

@@ -359,9 +359,10 @@ class Yardstick:
 
     def q_error(self, network, n_theta: int = 64) -> np.ndarray:
         """Per seed: mean |Q - Q*| over the lattice states, n_theta headings and every action, with Q*
-        of the run's own MDP (times reward_scale, as the stored rewards are)."""
+        of the run's own MDP (times reward_scale, as the stored rewards are). `network` is a
+        snake_dqn.common.interfaces.QFunction."""
         own = self._own
-        if network.wide:  # a wide layer: fewer headings, same states
+        if network.expensive:  # costly to evaluate (a wide layer): fewer headings, same states
             n_theta = min(n_theta, 8)
         step = max(1, len(own.thetas) // n_theta)
         thetas = own.thetas[::step]

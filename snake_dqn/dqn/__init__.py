@@ -3,7 +3,8 @@ either engine (fast: hand-written numpy passes; torch: autograd and torch.optim)
 
 from .agent import DQNAgent
 from .engines import make_agent
-from .fast_engine import Adam, FastQ, RMSprop
+from .fast_engine import Adam, FastLearner, FastQ, RMSprop
+from .learner import Learner, make_learner
 from .network import QNetwork
 from .replay import ReplayMemory, Transitions
 from .schedule import epsilon_at
@@ -11,11 +12,14 @@ from .schedule import epsilon_at
 __all__ = [
     "Adam",
     "DQNAgent",
+    "FastLearner",
     "FastQ",
+    "Learner",
     "QNetwork",
     "RMSprop",
     "ReplayMemory",
     "Transitions",
     "epsilon_at",
     "make_agent",
+    "make_learner",
 ]

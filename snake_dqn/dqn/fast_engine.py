@@ -1,7 +1,8 @@
 """The fast engine (agent.engine=fast): the paper's state-action MLP (QNetwork) trained through
 compiled kernels (snake_dqn.dqn.kernels) on numpy views of its parameters, with RMSprop and Adam as
-one compiled pass each. The torch engine (torch_engine.py) is the reference it is checked against.
-`q_function` is what the loop, the harness and the evaluation call any engine's Q through."""
+one compiled pass each. `FastLearner` is this engine behind snake_dqn.dqn.learner.Learner; the torch
+engine (torch_engine.py) is the reference it is checked against. `q_function` is what the loop, the
+harness and the evaluation call any engine's Q through."""
 
 from __future__ import annotations
 
@@ -77,6 +78,11 @@ class FastQ:
     def wide(self) -> bool:
         """A layer wider than 1,024 units (the released code's network)."""
         return max(w.shape[2] for w in self.weights) > 1024
+
+    @property
+    def expensive(self) -> bool:
+        """snake_dqn.common.interfaces.QFunction's flag: a wide layer is costly to sweep."""
+        return self.wide
 
     def split(self, flat: np.ndarray) -> list[np.ndarray]:
         """Views of a flat array (laid out like `flat`) shaped as weight 0, bias 0, weight 1, ..."""
@@ -231,6 +237,106 @@ def q_function(network):
     """What the loop, the harness and the evaluation call Q through: a QNetwork's FastQ, or a Q
     function as it is (FastQ, the torch engine's TorchQ: all_q_values, greedy, n_seeds, n_state)."""
     return FastQ(network) if isinstance(network, QNetwork) else network
+
+
+class FastLearner:
+    """The fast engine behind snake_dqn.dqn.learner.Learner: Q and Q-hat as QNetworks read and written
+    through numpy views (FastQ), every update one compiled call (snake_dqn.dqn.kernels: the TD
+    target and the loss are written there, once), the optimizer one compiled pass.
+
+    Args:
+        agent: the AgentConfig (hidden, init, optimizer and its settings, double, loss, update).
+        n_state: the observation's length.
+        action_values: (n_actions, n_joints) the actions' joint velocities.
+        seeds: one learner per seed, seed k initialised with seeds[k].
+        input_scale: (n_state + n_joints,) factors of the network's inputs, or None.
+    """
+
+    engine = "fast"
+
+    def __init__(self, agent, n_state: int, action_values, seeds: list[int], input_scale=None):
+        self.cfg = agent
+        args = (n_state, torch.as_tensor(action_values), tuple(agent.hidden), list(seeds), input_scale)
+        self.network = QNetwork(*args, init=agent.init)
+        self.target_network = QNetwork(*args, init=agent.init)
+        self.target_network.load_state_dict(self.network.state_dict())
+        # The updates work on numpy views of both networks' parameters: same weights, less overhead.
+        self.q, self.target = FastQ(self.network), FastQ(self.target_network)
+        if agent.optimizer == "adam":
+            self.optimizer = Adam(self.q.flat, lr=agent.lr, eps=agent.adam_eps)
+        else:
+            self.optimizer = RMSprop(
+                self.q.flat, lr=agent.lr, alpha=agent.rmsprop_alpha, eps=agent.rmsprop_eps
+            )
+
+    _no_masks = np.ones((1, 1, 1), dtype=bool)
+
+    def _memory_args(self, memory) -> tuple:
+        masks = memory.next_masks if memory.next_masks is not None else self._no_masks
+        return (memory.observations, memory.actions, memory.rewards, memory.next_observations,
+                memory.discounts, masks, memory.next_masks is not None)  # fmt: skip
+
+    def targets(self, memory, index: np.ndarray) -> np.ndarray:
+        """(K, B) the TD targets of the minibatch `index` (K, B) of `memory` (kernels.td_targets)."""
+        from . import kernels  # numba only where the fast engine runs
+
+        q, target = self.q, self.target
+        y = np.empty(index.shape, np.float32)
+        kernels.td_targets(
+            *q.kernel_args, *target.kernel_args, *self._memory_args(memory), index, q.state_scale,
+            q.actions_scaled, self.cfg.double, y,
+        )  # fmt: skip
+        return y
+
+    def update(self, memory, index: np.ndarray, lr: float) -> tuple[np.ndarray, np.ndarray]:
+        """One update on the minibatch `index` (K, B) of `memory` at learning rate lr: one gradient
+        step on its mean loss, or (agent.update=per_sample, the released code) one step per
+        transition towards the targets of Q-hat before the first. Returns (y - Q, Q), (K, B) each,
+        with Q before the step (minibatch) or after the last (per_sample)."""
+        from . import kernels
+
+        cfg, q, target = self.cfg, self.q, self.target
+        self.optimizer.lr = lr
+        k, b = index.shape
+        td_error, q_values = np.empty((k, b), np.float32), np.empty((k, b), np.float32)
+        huber = cfg.loss == "huber"
+        if cfg.update != "per_sample":
+            kernels.minibatch_update(
+                *q.kernel_args, *target.kernel_args, *q.grad_args, *self._memory_args(memory), index,
+                q.state_scale, q.actions_scaled, cfg.double, huber, td_error, q_values,
+            )  # fmt: skip
+            self.optimizer.step(q.grad)
+            return td_error, q_values
+        y = self.targets(memory, index)
+        observations, actions = memory.observations, memory.actions
+        for j in range(b):  # the released code: one step per transition
+            column = np.ascontiguousarray(index[:, j : j + 1])
+            kernels.target_update(
+                *q.kernel_args, *q.grad_args, observations, actions, column, q.state_scale,
+                q.actions_scaled, np.ascontiguousarray(y[:, j : j + 1]), huber,
+                td_error[:, j : j + 1], q_values[:, j : j + 1],
+            )  # fmt: skip
+            self.optimizer.step(q.grad)
+        kernels.q_taken(
+            *q.kernel_args, observations, actions, index, q.state_scale, q.actions_scaled, q_values
+        )
+        return y - q_values, q_values
+
+    def sync_target(self, tau: float = 1.0) -> None:
+        """Q-hat = Q (tau = 1), or the soft update Q-hat <- tau Q + (1 - tau) Q-hat."""
+        self.target.copy_from(self.q, tau)
+
+    def state_dict(self) -> dict:
+        return {
+            "q": self.network.state_dict(),
+            "q_target": self.target_network.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        self.network.load_state_dict(state["q"])
+        self.target_network.load_state_dict(state["q_target"])
+        self.optimizer.load_state_dict(state["optimizer"])
 
 
 class RMSprop:

@@ -213,14 +213,71 @@ def minibatch_update(online, online_b, target, target_b, grad_w, grad_b, observa
     x = np.empty((batch, n_state + n_joint), np.float32)
     next_states = np.empty((batch, n_state), np.float32)
     masks = np.ones((batch, n_actions), np.bool_)
+    y = np.empty(batch, np.float32)
     for k in range(n_seeds):
         _gather(k, index, observations, actions, next_observations, next_masks, use_mask, scale,
                 actions_scaled, x, next_states, masks)  # fmt: skip
         values = _next_values(online, online_b, target, target_b, k, next_states, masks, use_mask,
                               double, scale, actions_scaled, pair_states, pair_actions)  # fmt: skip
+        _td_target(k, index, rewards, discounts, values, y)
         q, inputs = _forward_keep(online, online_b, k, x)
-        d_q = _loss_gradient(k, index, rewards, discounts, values, q, huber, td_out, q_out)
+        d_q = _loss_gradient(y, q, huber, td_out[k], q_out[k])
         _backward(online, k, inputs, d_q, grad_w, grad_b)
+
+
+@nb.njit(**_JIT)
+def td_targets(online, online_b, target, target_b, observations, actions, rewards, next_observations,
+               discounts, next_masks, use_mask, index, scale, actions_scaled, double, y_out):  # fmt: skip
+    """y_out (K, B) = the TD targets of the minibatch gathered from D by `index` (K, B), as
+    minibatch_update computes them (the per-sample update takes all its steps towards these)."""
+    n_seeds, batch = index.shape
+    n_state = next_observations.shape[2]
+    n_actions, n_joint = actions_scaled.shape
+    pair_states, pair_actions = _pair_index(batch, n_actions)
+    x = np.empty((batch, n_state + n_joint), np.float32)
+    next_states = np.empty((batch, n_state), np.float32)
+    masks = np.ones((batch, n_actions), np.bool_)
+    for k in range(n_seeds):
+        _gather(k, index, observations, actions, next_observations, next_masks, use_mask, scale,
+                actions_scaled, x, next_states, masks)  # fmt: skip
+        values = _next_values(online, online_b, target, target_b, k, next_states, masks, use_mask,
+                              double, scale, actions_scaled, pair_states, pair_actions)  # fmt: skip
+        _td_target(k, index, rewards, discounts, values, y_out[k])
+
+
+@nb.njit(**_JIT)
+def target_update(online, online_b, grad_w, grad_b, observations, actions, index, scale, actions_scaled,
+                  y, huber, td_out, q_out):  # fmt: skip
+    """The gradient of the minibatch mean loss of Q(s, a) towards given targets y (K, B) for every
+    seed, (s, a) gathered from D by `index` (K, B): the per-sample update calls it with one column
+    of index and y. td_out, q_out (K, B) get y - Q and Q."""
+    n_seeds, batch = index.shape
+    n_state = observations.shape[2]
+    n_actions, n_joint = actions_scaled.shape
+    x = np.empty((batch, n_state + n_joint), np.float32)
+    next_states = np.empty((batch, n_state), np.float32)
+    masks = np.ones((1, 1), np.bool_)
+    for k in range(n_seeds):
+        _gather(k, index, observations, actions, observations, masks.reshape(1, 1, 1), False, scale,
+                actions_scaled, x, next_states, masks)  # fmt: skip
+        q, inputs = _forward_keep(online, online_b, k, x)
+        d_q = _loss_gradient(y[k], q, huber, td_out[k], q_out[k])
+        _backward(online, k, inputs, d_q, grad_w, grad_b)
+
+
+@nb.njit(**_JIT)
+def q_taken(online, online_b, observations, actions, index, scale, actions_scaled, q_out):
+    """q_out (K, B) = Q(s, a) of the minibatch gathered from D by `index` (K, B)."""
+    n_seeds, batch = index.shape
+    n_state = observations.shape[2]
+    n_actions, n_joint = actions_scaled.shape
+    x = np.empty((batch, n_state + n_joint), np.float32)
+    next_states = np.empty((batch, n_state), np.float32)
+    masks = np.ones((1, 1), np.bool_)
+    for k in range(n_seeds):
+        _gather(k, index, observations, actions, observations, masks.reshape(1, 1, 1), False, scale,
+                actions_scaled, x, next_states, masks)  # fmt: skip
+        q_out[k] = _forward_keep(online, online_b, k, x)[0]
 
 
 @nb.njit(**_JIT)
@@ -242,17 +299,23 @@ def _gather(k, index, observations, actions, next_observations, next_masks, use_
 
 
 @nb.njit(**_JIT)
-def _loss_gradient(k, index, rewards, discounts, values, q, huber, td_out, q_out):
-    """d loss / d Q (B,) of seed k's minibatch mean of (y - Q)^2, or of Huber(y - Q) with delta 1,
-    where y = r + discount * next value; td_out[k], q_out[k] get y - Q and Q."""
-    batch = index.shape[1]
+def _td_target(k, index, rewards, discounts, values, y):
+    """y (B,) = r + discount * next value of seed k's minibatch: the TD target, written once."""
+    for j in range(index.shape[1]):
+        row = index[k, j]
+        y[j] = rewards[k, row] + discounts[k, row] * values[j]
+
+
+@nb.njit(**_JIT)
+def _loss_gradient(y, q, huber, td_out, q_out):
+    """d loss / d Q (B,) of the minibatch mean of (y - Q)^2, or of Huber(y - Q) with delta 1:
+    the loss, written once; td_out, q_out (B,) get y - Q and Q."""
+    batch = y.shape[0]
     inv_batch = np.float32(1.0) / np.float32(batch)
     d_q = np.empty(batch, np.float32)
     for j in range(batch):
-        row = index[k, j]
-        y = rewards[k, row] + discounts[k, row] * values[j]
-        error = np.float32(y - q[j])
-        td_out[k, j], q_out[k, j] = error, q[j]
+        error = np.float32(y[j] - q[j])
+        td_out[j], q_out[j] = error, q[j]
         if huber:
             d_q[j] = -min(max(error, np.float32(-1.0)), np.float32(1.0)) * inv_batch
         else:

@@ -85,7 +85,10 @@ class ReplayMemory:
     def sample(self, batch_size: int, replacement: bool = True) -> Transitions:
         """A uniform minibatch per seed from its stored transitions, with replacement (or without, as
         the released code's random.sample)."""
-        index = self.indices(batch_size, replacement)
+        return self.gather(self.indices(batch_size, replacement))
+
+    def gather(self, index: np.ndarray) -> Transitions:
+        """The transitions at positions `index` (K, B): seed k's row j is its position index[k, j]."""
         # Seed k's row j of every field: one flat index into the (K * capacity) rows, gathered with
         # np.take (a copy, as advanced indexing makes, at half its cost).
         flat = (index + self._rows * self.capacity).ravel()
@@ -171,7 +174,11 @@ class DeviceReplayMemory(ReplayMemory):
             self.mirror[name][r, p] = tensor[rows, positions].to(self.device)
 
     def sample_on_device(self, batch_size: int, replacement: bool = True) -> dict[str, torch.Tensor]:
-        index = torch.as_tensor(self.indices(batch_size, replacement), device=self.device)
+        return self.gather_on_device(self.indices(batch_size, replacement))
+
+    def gather_on_device(self, index: np.ndarray) -> dict[str, torch.Tensor]:
+        """`gather` on the device: every field's rows at `index` (K, B), as tensors there."""
+        index = torch.as_tensor(index, device=self.device)
         flat = (index + self._rows_t * self.capacity).reshape(-1)
         return {
             name: t.reshape(-1, *t.shape[2:])[flat].reshape(*index.shape, *t.shape[2:])

@@ -1,11 +1,13 @@
 """The torch engine (agent.engine=torch): Algorithm 1's learner with autograd and torch.optim, the
 reference the fast engine (snake_dqn/dqn/fast_engine.py's compiled kernels) is checked against.
 
-Its update reads as CleanRL's does (`TorchDQNAgent._update`): the TD target under torch.no_grad()
-(max, Double DQN, n-step discounts), the loss as a function (`td_loss`: MSE, or Huber from
+`TorchLearner` is this engine behind snake_dqn.dqn.learner.Learner. Its update reads as CleanRL's
+does (`TorchLearner.update`): the TD target under torch.no_grad() (`td_target`: max, Double DQN,
+n-step discounts), the loss as a function (`loss`, by default `td_loss`: MSE, or Huber from
 torch.nn.functional), then `optimizer.zero_grad(); loss.backward(); optimizer.step()`. RMSprop is
 torch.optim.RMSprop with Keras' rho 0.9 and eps 1e-7 (AgentConfig's rmsprop_alpha, rmsprop_eps), Adam
-is torch.optim.Adam, the linear learning-rate decay a torch.optim.lr_scheduler.LambdaLR.
+is torch.optim.Adam; the learning rate of each update is the agent's (its linear decay).
+An algorithm on this engine is a subclass that overrides `build_q`, `td_target` or `loss`.
 
 Any network: `agent.network` is a Hydra `_target_` node naming a callable, called with keyword
 arguments n_inputs (state plus action inputs), n_state and n_actions, that returns a torch.nn.Module
@@ -20,6 +22,7 @@ as the fast engine's, so both engines start from the same weights.
 from __future__ import annotations
 
 import copy
+from typing import NamedTuple
 
 import numpy as np
 import torch
@@ -124,7 +127,7 @@ class TorchQ:
             None if input_scale is None else torch.as_tensor(input_scale, dtype=torch.float32, device=device)
         )
         self.n_seeds = next(iter(module.parameters())).shape[0]
-        self.wide = False
+        self.expensive = False  #: snake_dqn.common.interfaces.QFunction's flag
 
     def _run(self, x: torch.Tensor) -> torch.Tensor:
         if self._scale is not None:
@@ -185,3 +188,160 @@ def build_q(agent, obs_dim: int, action_values, seeds: list[int], scale, device=
     _check_shape(modules[0], node._target_, n_inputs, obs_dim, n_actions)
     stack = SeedStack(modules)
     return TorchQ(stack, action_values, obs_dim, scale, stack.per_action, device)
+
+
+class Batch(NamedTuple):
+    """A minibatch as torch tensors (K, B, ...) on the learner's device."""
+
+    obs: torch.Tensor
+    actions: torch.Tensor
+    rewards: torch.Tensor
+    next_obs: torch.Tensor
+    discounts: torch.Tensor
+    next_masks: torch.Tensor | None
+
+
+class TorchLearner:
+    """The torch engine behind snake_dqn.dqn.learner.Learner: Q and Q-hat as TorchQ (any network of
+    agent.network, or the paper's), autograd and torch.optim.
+
+    Args:
+        agent: the AgentConfig (network or hidden/init, optimizer and its settings, double, loss,
+            update, device).
+        n_state: the observation's length.
+        action_values: (n_actions, n_joints) the actions' joint velocities.
+        seeds: one learner per seed, seed k initialised with seeds[k].
+        input_scale: (n_state + n_joints,) factors of the network's inputs, or None.
+    """
+
+    engine = "torch"
+
+    def __init__(self, agent, n_state: int, action_values, seeds: list[int], input_scale=None):
+        self.cfg = agent
+        self.device = torch.device(getattr(agent, "device", "cpu"))
+        self.online = self.build_q(agent, n_state, action_values, list(seeds), input_scale)
+        self.target = self.build_q(agent, n_state, action_values, list(seeds), input_scale)
+        self.q = self.online  #: the Learner's Q function
+        self.network, self.target_network = self.online.module, self.target.module
+        self.target_network.load_state_dict(self.network.state_dict())  # theta- = theta
+        for p in self.target_network.parameters():
+            p.requires_grad_(False)
+        params = list(self.network.parameters())
+        if agent.optimizer == "adam":
+            self.optimizer = torch.optim.Adam(params, lr=agent.lr, eps=agent.adam_eps, foreach=True)
+        else:  # Keras' RMSprop: rho 0.9, eps 1e-7 by default (AgentConfig)
+            self.optimizer = torch.optim.RMSprop(
+                params, lr=agent.lr, alpha=agent.rmsprop_alpha, eps=agent.rmsprop_eps, foreach=True
+            )
+
+    def build_q(self, agent, n_state: int, action_values, seeds: list[int], input_scale) -> TorchQ:
+        """Q (and, called again, Q-hat) for `seeds`: build_q's, the paper's or agent.network's."""
+        return build_q(agent, n_state, action_values, seeds, input_scale, self.device)
+
+    def batch(self, memory, index: np.ndarray) -> Batch:
+        """The minibatch `index` (K, B) of `memory` as tensors: gathered on the device for a
+        DeviceReplayMemory (only the indices go across), else torch views of the gathered arrays."""
+        if hasattr(memory, "gather_on_device"):
+            m = memory.gather_on_device(index)
+            fields = ("observations", "actions", "rewards", "next_observations", "discounts")
+            return Batch(*(m[f] for f in fields), m.get("next_masks"))
+        t = memory.gather(index)
+        masks = torch.from_numpy(t.next_masks) if t.next_masks is not None else None
+        return Batch(*(torch.from_numpy(np.ascontiguousarray(x)) for x in t[:5]), masks)
+
+    def td_target(self, b: Batch) -> torch.Tensor:
+        """y_j = r_j + discount_j max_a' Q-hat(s_j+1, a') (discount gamma, or gamma^n for n-step), or
+        with double: Q-hat at argmax_a' Q(s_j+1, a'); a' over the allowed actions when masking."""
+        if self.cfg.double:
+            online_q = self.online.all_q(b.next_obs)
+            if b.next_masks is not None:
+                online_q = online_q.masked_fill(~b.next_masks, -torch.inf)
+            chosen = online_q.argmax(dim=-1)
+            next_value = self.target.q_taken(b.next_obs, chosen)
+            if b.next_masks is not None:
+                allowed = b.next_masks.gather(-1, chosen[..., None])[..., 0]
+                next_value = next_value.masked_fill(~allowed, -torch.inf)
+        else:
+            next_q = self.target.all_q(b.next_obs)
+            if b.next_masks is not None:
+                next_q = next_q.masked_fill(~b.next_masks, -torch.inf)
+            next_value = next_q.max(dim=-1).values
+        return b.rewards + b.discounts * next_value
+
+    def q_taken(self, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        """The prediction the loss compares with the target: Q(s_j, a_j), (K, B)."""
+        return self.online.q_taken(obs, actions)
+
+    def loss(self, prediction: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        """The loss of one step (td_loss: agent.loss, each seed's minibatch mean, summed)."""
+        return td_loss(prediction, target, self.cfg.loss)
+
+    def _step(self, loss: torch.Tensor) -> None:
+        self.optimizer.zero_grad()
+        loss.backward()
+        self.optimizer.step()
+
+    def update(self, memory, index: np.ndarray, lr: float) -> tuple[np.ndarray, np.ndarray]:
+        """One update on the minibatch `index` (K, B) of `memory` at learning rate lr (one step on
+        the mean loss, or agent.update=per_sample one step per transition). Returns (y - Q, Q) as
+        numpy (K, B): Q before the step (minibatch) or after the last (per_sample)."""
+        for group in self.optimizer.param_groups:
+            group["lr"] = lr
+        b = self.batch(memory, index)
+        with torch.no_grad():
+            target = self.td_target(b)
+        if self.cfg.update == "per_sample":  # the released code: one step per transition
+            for j in range(target.shape[1]):
+                prediction = self.q_taken(b.obs[:, j : j + 1], b.actions[:, j : j + 1])
+                self._step(self.loss(prediction, target[:, j : j + 1]))
+            with torch.no_grad():
+                prediction = self.q_taken(b.obs, b.actions)
+        else:
+            prediction = self.q_taken(b.obs, b.actions)
+            self._step(self.loss(prediction, target))
+        # The one crossing to the CPU besides the actions: the harness's divergence check and logging.
+        with torch.no_grad():
+            q = self.expected(prediction).detach().cpu().numpy()
+            y = self.expected(target).cpu().numpy()
+        return y - q, q
+
+    def expected(self, values: torch.Tensor) -> torch.Tensor:
+        """(K, B) the Q values of a prediction or a target, for the harness's logs: the values
+        themselves here (a distributional learner gives their means)."""
+        return values
+
+    def sync_target(self, tau: float = 1.0) -> None:
+        """Q-hat = Q (tau = 1), or the soft update Q-hat <- tau Q + (1 - tau) Q-hat."""
+        with torch.no_grad():
+            for p_target, p in zip(self.target_network.parameters(), self.network.parameters()):
+                if tau == 1.0:
+                    p_target.copy_(p)
+                else:
+                    p_target.mul_(1.0 - tau)
+                    p_target.add_(tau * p)
+
+    def state_dict(self) -> dict:
+        """The state on the CPU (a checkpoint loads on a machine without the training's GPU)."""
+        return _on_cpu(
+            {
+                "q": self.network.state_dict(),
+                "q_target": self.target_network.state_dict(),
+                "optimizer": self.optimizer.state_dict(),
+            }
+        )
+
+    def load_state_dict(self, state: dict) -> None:
+        self.network.load_state_dict(state["q"])
+        self.target_network.load_state_dict(state["q_target"])
+        self.optimizer.load_state_dict(state["optimizer"])
+
+
+def _on_cpu(value):
+    """Every tensor of a nested state (dicts, lists, tuples) copied to the CPU."""
+    if isinstance(value, torch.Tensor):
+        return value.cpu()
+    if isinstance(value, dict):
+        return {k: _on_cpu(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return type(value)(_on_cpu(v) for v in value)
+    return value

@@ -127,9 +127,14 @@ class SnakeVectorEnv(VectorEnv):
         info["_dy"] = self._all_envs
         return self._observation(), rewards, np.zeros(self.num_envs, dtype=bool), truncated, info
 
-    def action_masks(self) -> np.ndarray:
-        """(num_envs, n_actions) bool: SnakeEnv.action_masks for every env."""
-        return self.robot.moving_actions(self.alpha, self.action_values, self.t_interval)
+    def action_masks(self, observations: np.ndarray | None = None) -> np.ndarray:
+        """(num_envs, n_actions) bool: SnakeEnv.action_masks for every env; with `observations`
+        (..., n_obs), the same mask at their joint angles (the observation's first n_joints)
+        instead of the envs' own (snake_dqn.common.interfaces.LearnerEnv)."""
+        if observations is None:
+            return self.robot.moving_actions(self.alpha, self.action_values, self.t_interval)
+        alpha = np.asarray(observations, dtype=float)[..., : self.robot.n_joints]
+        return self.robot.moving_actions(alpha, self.action_values, self.t_interval)
 
     def get_state(self) -> dict[str, Any]:
         """Everything needed to continue exactly where this env is (for checkpoints)."""

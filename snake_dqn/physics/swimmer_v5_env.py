@@ -3,15 +3,14 @@ torso's angle, the two joint angles, and the five velocities), its own reward (f
 1e-4 |u|^2 a step) and its own 1,000-step episode; the action is one of `bins`^2 torque pairs held for
 `repeat` of its 0.04 s steps.
 
-`SwimmerV5TorqueEnv` is a vector env of K Swimmer-v5 simulations in lockstep with the attributes the
-agent's seam reads (single_observation_space, action_values, robot.n_joints, t_interval,
-observation_scale), so `algorithm1` trains on it unchanged; `policy_returns` scores a policy per seed
-(the agent's greedy one, say) by Swimmer-v5's own episodic return from given resets.
+`SwimmerV5TorqueEnv` is a vector env of K Swimmer-v5 simulations in lockstep with what the learner
+reads from an env (snake_dqn.common.interfaces.LearnerEnv: single_observation_space, action_values,
+action_masks, and observation_scale), so `algorithm1` trains on it unchanged; `policy_returns`
+scores a policy per seed (the agent's greedy one, say) by Swimmer-v5's own episodic return from given
+resets.
 """
 
 from __future__ import annotations
-
-from types import SimpleNamespace
 
 import gymnasium as gym
 import numpy as np
@@ -47,8 +46,12 @@ class SwimmerV5TorqueEnv:
         self.single_observation_space = self.envs[0].observation_space
         self.t_interval = self.repeat * self.sims[0].dt
         self.observation_scale = OBSERVATION_SCALE
-        self.robot = SimpleNamespace(n_joints=2)  # the agent scales its action inputs by a_max = 1
         self.decisions_per_episode = EPISODE_STEPS // self.repeat
+
+    def action_masks(self, observations: np.ndarray | None = None) -> np.ndarray:
+        """(K, n_actions) bool, all True: every torque pair acts (there is no joint limit to pin at)."""
+        shape = (self.num_envs,) if observations is None else np.shape(observations)[:-1]
+        return np.ones((*shape, len(self.action_values)), dtype=bool)
 
     def reset(self, seed=None, options=None):
         seeds = [None] * self.num_envs if seed is None else [int(s) for s in np.atleast_1d(seed)]

@@ -15,6 +15,7 @@ from ..common.errors import UsageError
 from ..dqn import QNetwork
 from ..dqn.agent import input_scale
 from ..dqn.fast_engine import q_function
+from ..dqn.learner import learner_state, make_learner
 from ..dqn.torch_engine import build_q
 from ..envs import SnakeEnv
 from .backends import make_backend_env
@@ -37,7 +38,7 @@ def load_checkpoint(run_dir: str | Path) -> dict:
         raise UsageError(f"run_dir={str(run_dir)!r} holds no {CHECKPOINT}")
     try:
         checkpoint = torch.load(path, weights_only=False)
-        checkpoint["agent"]["q"], checkpoint["config"], checkpoint["seeds"]
+        checkpoint["agent"]["memory"], checkpoint["config"], checkpoint["seeds"]
     except Exception as error:  # truncated zip, pickle garbage, another program's file
         raise UsageError(
             f"{path} is not a checkpoint of this package, or is damaged ({type(error).__name__})"
@@ -64,6 +65,13 @@ def load_network(checkpoint: dict):
     cfg = OmegaConf.create(checkpoint["config"])
     kwargs = env_kwargs(cfg)
     env = SnakeEnv(**kwargs)
+    if OmegaConf.select(cfg, "agent.learner"):  # a learner of its own: rebuilt, its state loaded
+        a = cfg.agent
+        scale = input_scale(make_backend_env(1, **kwargs), a.a_max) if a.scale_inputs else None
+        size = observation_size(cfg, env)
+        learner = make_learner(a, size, env.action_values, list(checkpoint["seeds"]), scale)
+        learner.load_state_dict(learner_state(checkpoint["agent"]))
+        return learner.q, kwargs
     if OmegaConf.select(cfg, "agent.network"):
         a = cfg.agent
         scale = input_scale(make_backend_env(1, **kwargs), a.a_max) if a.scale_inputs else None

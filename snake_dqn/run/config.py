@@ -222,6 +222,12 @@ class AgentConfig:
         "one seed (agent.engine=torch; snake_dqn/networks/ has examples); unset: the paper's 50/10 "
         "network",
     )
+    learner: Any = setting(
+        None,
+        "a Hydra `_target_` node of a learner class of your own (snake_dqn.dqn.learner.Learner), "
+        "built with agent, n_state, action_values, seeds, input_scale and the node's other keys; "
+        "unset: agent.engine's",
+    )
     device: str = setting(
         "cpu",
         'where the torch engine keeps the networks, the optimizer state and the replay memory: "cpu",'

@@ -20,7 +20,14 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from .config import CONFIG_DIR, ConfigError, field_docs, register_configs, validate
 
 #: Schema keys whose values are free-form dictionaries (any sub-key may be added with +).
-FREE_FORM = ("robot.params", "robot.physics", "robot.perturbation", "robot.randomize", "agent.network")
+FREE_FORM = (
+    "robot.params",
+    "robot.physics",
+    "robot.perturbation",
+    "robot.randomize",
+    "agent.network",
+    "agent.learner",
+)
 #: What a run directory of another run holds: a folder with any of these is never written into.
 RUN_FILES = ("checkpoint.pt", "metrics.json", "error.txt", "train.log", ".hydra")
 
