@@ -11,6 +11,7 @@ import pytest
 import torch
 from hydra_utils import QUICK, compose_train
 
+from snake_dqn.envs import SnakeVectorEnv
 from snake_dqn.run.config import validate
 from snake_dqn.train import train
 
@@ -61,3 +62,41 @@ def test_the_quantile_huber_loss_against_its_written_out_sum():
         total += np.mean(per_sample)
     got = quantile_huber_loss(torch.as_tensor(prediction), torch.as_tensor(target))
     assert float(got) == pytest.approx(total, rel=1e-12)
+
+
+def test_munchausen_trains_checkpoints_resumes_and_evaluates(tmp_path):
+    train_checkpoint_resume_evaluate(tmp_path, "munchausen", "munchausen")
+
+
+def test_the_munchausen_target_against_a_hand_computation():
+    from omegaconf import OmegaConf
+
+    from snake_dqn.dqn.torch_engine import Batch
+    from snake_dqn.run.learner import build_agent
+
+    cfg = compose_train(["+variant=munchausen", "agent.mask_null_actions=true"])
+    env = SnakeVectorEnv(2, robot="swimmer")
+    learner = build_agent(OmegaConf.to_object(cfg.agent), env, [0, 1]).learner
+    rng = np.random.default_rng(1)
+    obs = torch.as_tensor(rng.uniform(-1.5, 1.5, size=(2, 5, 3)), dtype=torch.float32)
+    nxt = torch.as_tensor(rng.uniform(-1.5, 1.5, size=(2, 5, 3)), dtype=torch.float32)
+    actions = torch.as_tensor(rng.integers(0, 8, size=(2, 5)))
+    rewards = torch.as_tensor(rng.normal(size=(2, 5)), dtype=torch.float32)
+    masks = torch.as_tensor(rng.random((2, 5, 8)) < 0.7)
+    masks[..., 0] = True
+    b = Batch(obs, actions, rewards, nxt, torch.full((2, 5), 0.9), masks)
+    with torch.no_grad():
+        got = learner.td_target(b).numpy()
+        q_s, q_next = learner.target.all_q(obs).double().numpy(), learner.target.all_q(nxt).double().numpy()
+    tau, alpha, want = 0.03, 0.9, np.zeros((2, 5))
+    for k in range(2):
+        for j in range(5):
+            z = q_s[k, j] / tau
+            log_pi = z - z.max() - np.log(np.exp(z - z.max()).sum())
+            bonus = alpha * np.clip(tau * log_pi[actions[k, j]], -1.0, 0.0)
+            allowed = masks[k, j].numpy()
+            z = q_next[k, j, allowed] / tau
+            log_pi = z - z.max() - np.log(np.exp(z - z.max()).sum())
+            soft = (np.exp(log_pi) * (q_next[k, j, allowed] - tau * log_pi)).sum()
+            want[k, j] = rewards[k, j] + bonus + 0.9 * soft
+    np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-5)
