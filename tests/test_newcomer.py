@@ -196,3 +196,11 @@ def test_the_sweep_report_labels_rows_by_what_varies(runs, tmp_path):
     path, failed = study_report(tmp_path / "sweep", tmp_path / "report", "Sweep", "sweep")
     rows = [line.split(" | ")[0] for line in path.read_text().splitlines() if line.startswith("| agent")]
     assert not failed and sorted(set(rows)) == ["| agent.engine=fast", "| agent.engine=torch"], rows
+
+
+@pytest.mark.parametrize("shape", [(1, 1, 1), (1, 2, 5), (2, 1, 3)])
+def test_the_compiled_q_function_refuses_an_input_it_would_read_past(runs, shape):
+    q = snake_dqn.load_policy(runs / "fast").q
+    with pytest.raises(ValueError, match=r"expected \(1, batch, 3\)"):
+        q.all_q_values(np.zeros(shape, dtype=np.float32))
+    assert q.all_q_values(np.zeros((1, 2, 3), dtype=np.float32)).shape == (1, 2, len(q.action_values))

@@ -189,6 +189,10 @@ class FastQ:
         """Q(s, a) of every action, obs (K, B, n_obs) -> (K, B, n_actions), in one forward pass
         (one kernel call: the first layer's state part once per state, each action's part added)."""
         k, b, d = obs.shape
+        if (k, d) != (self.n_seeds, self.n_state):  # the kernel reads exactly these: nothing else
+            raise ValueError(
+                f"obs of shape {obs.shape} is invalid: expected ({self.n_seeds}, batch, {self.n_state})"
+            )
         n = len(self.action_values)
         if self.fused:
             from . import kernels  # numba (and its 110 MB of LLVM) only for the fast engine

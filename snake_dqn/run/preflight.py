@@ -183,7 +183,6 @@ def _one_line(error: Exception) -> str:
 def _jobs(base: DictConfig, parsed) -> list[list[str]]:
     """Every job of the sweep, as Hydra's basic sweeper makes them: the experiment's
     hydra.sweeper.params first, then the command line's overrides (a later key replaces an earlier)."""
-    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
     target = str(OmegaConf.select(base, "hydra.sweeper._target_", default=""))
@@ -191,7 +190,28 @@ def _jobs(base: DictConfig, parsed) -> list[list[str]]:
         return [[o.input_line for o in parsed]]  # another sweeper: its jobs are its own to make
     params = OmegaConf.select(base, "hydra.sweeper.params", default=None) or {}
     from_config = OverridesParser.create().parse_overrides([f"{k}={v}" for k, v in params.items()])
-    return BasicSweeper.split_arguments(from_config + list(parsed), None)[0]
+    return sweep_jobs(from_config + list(parsed))
+
+
+def sweep_jobs(overrides) -> list[list[str]]:
+    """The cartesian product of parsed Hydra overrides, in the basic sweeper's order: one value list
+    per key (a sweep's values, or the one value), a later override of a key replacing the earlier.
+    Written here on Hydra's public Override API rather than imported from its private sweeper."""
+    import itertools
+
+    values: dict[str, list[str]] = {}
+    for override in overrides:
+        key = override.get_key_element()
+        if not override.is_sweep_override():
+            values[key] = [f"{key}={override.get_value_element_as_str()}"]
+        elif override.is_discrete_sweep():
+            values[key] = [f"{key}={value}" for value in override.sweep_string_iterator()]
+        else:
+            raise CommandLineError(
+                f"{override.input_line} is a continuous sweep, which the basic sweeper does not run: "
+                "give its values as a list (a,b,c), range() or choice()"
+            )
+    return [list(job) for job in itertools.product(*values.values())]
 
 
 def _run_dir(cfg: DictConfig, number: int, multirun: bool) -> Path:
