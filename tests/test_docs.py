@@ -57,11 +57,11 @@ def examples() -> list[str]:
     return re.findall(r"```python\n(.*?)```", (DOCS / "extending.md").read_text(), re.S)
 
 
-def test_the_extending_page_has_its_four_examples():
-    assert len(examples()) == 4
+def test_the_extending_page_has_its_five_examples():
+    assert len(examples()) == 5
 
 
-@pytest.mark.parametrize("index", range(4), ids=["robot", "task", "dqn_option", "network"])
+@pytest.mark.parametrize("index", range(5), ids=["robot", "task", "dqn_option", "algorithm", "network"])
 def test_each_extending_example_runs_as_written(index, tmp_path):
     script = tmp_path / "example.py"
     script.write_text(examples()[index])
