@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines test-cluster navigate physics nlink robustness swimmer-v5 goal-nav latency sample-efficient robot-ready authors-runner clean
+.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines algorithms test-cluster navigate physics nlink robustness swimmer-v5 goal-nav latency sample-efficient robot-ready authors-runner clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -194,6 +194,17 @@ reproduce-reliable: install  ## the reliable config on held-out seeds 100-131, a
 		--title "The reliable config on held-out seeds 100-131, 5,000 iterations" || exit 1; \
 	$(BIN)/python experiments/every_start_ceiling.py --out results/reliable/every_start_ceiling.md || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/reliable/study.md, every_start_ceiling.md"
+
+algorithms: install  ## the algorithm plugins QR-DQN and Munchausen-DQN beside the reliable config's DQN, all eight tasks, seeds 0-31, Fisher's test per cell: results/algorithms/
+	@start=$$(date +%s); \
+	$(BIN)/python -m snake_dqn.train +experiment=algorithms || echo "!! some algorithms jobs failed or stopped; the report lists them"; \
+	$(BIN)/python -m snake_dqn.report study --runs results/algorithms/runs --out results/algorithms \
+		--title "The algorithm plugins beside DQN: the reliable config, seeds 0-31, 5,000 iterations"; \
+	for algorithm in qr_dqn munchausen; do \
+		$(BIN)/python -m snake_dqn.report compare --runs results/algorithms/runs --out results/algorithms \
+			--a reliable --b $$algorithm --name compare_$$algorithm || exit 1; \
+	done; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/algorithms/study.md, compare_qr_dqn.md, compare_munchausen.md"
 
 engines: install  ## the reliable config on the fast and the torch engine, and two networks of your own (LayerNorm; per-action head), all eight tasks, seeds 0-31: results/engines/
 	@start=$$(date +%s); rm -rf results/engines/runs; \
