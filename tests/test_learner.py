@@ -60,3 +60,23 @@ def test_a_learner_of_your_own_trains_checkpoints_resumes_and_evaluates(tmp_path
     resumed = train(compose_train([*QUICK, "n_seeds=2", LINEAR, "resume=true"]), tmp_path / "half")
     for a, b in zip(resumed, whole):
         assert a["eval"]["dx"] == b["eval"]["dx"] and a["episode_returns"] == b["episode_returns"]
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (
+            ["agent.learner._target_=nosuch.Learner"],
+            "agent.learner._target_='nosuch.Learner' cannot be built",
+        ),
+        (["agent.learner._target_=collections.OrderedDict"], "OrderedDict is not a Learner"),
+        (["+variant=qr_dqn", "agent.learner.n_quantiles=0"], "agent.learner.n_quantiles=0 is invalid"),
+        (["+variant=munchausen", "agent.learner.tau=0"], "agent.learner.tau=0 is invalid"),
+    ],
+)
+def test_a_learner_that_cannot_be_built_is_refused_before_training(overrides, message):
+    from snake_dqn.run.config import ConfigError, compose_train_config, validate
+
+    with pytest.raises(ConfigError) as refused:
+        validate(compose_train_config(overrides))
+    assert message in str(refused.value) and "\n" not in str(refused.value)

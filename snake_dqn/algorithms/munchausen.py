@@ -36,6 +36,10 @@ class MunchausenLearner(TorchLearner):
         self, agent, n_state, action_values, seeds, input_scale=None, tau=0.03, alpha=0.9, clip=-1.0
     ):
         self.tau, self.alpha, self.clip = float(tau), float(alpha), float(clip)
+        if not self.tau > 0:
+            raise ValueError(f"agent.learner.tau={tau!r} is invalid: must be > 0")
+        if self.clip > 0:
+            raise ValueError(f"agent.learner.clip={clip!r} is invalid: must be <= 0 (log pi is)")
         super().__init__(agent, n_state, action_values, seeds, input_scale)
 
     def td_target(self, b: Batch) -> torch.Tensor:

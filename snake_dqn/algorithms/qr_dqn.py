@@ -80,6 +80,10 @@ class QRDQNLearner(TorchLearner):
 
     def __init__(self, agent, n_state, action_values, seeds, input_scale=None, n_quantiles=25, kappa=1.0):
         self.n_quantiles, self.kappa = int(n_quantiles), float(kappa)
+        if self.n_quantiles < 1:
+            raise ValueError(f"agent.learner.n_quantiles={n_quantiles!r} is invalid: must be >= 1")
+        if not self.kappa > 0:
+            raise ValueError(f"agent.learner.kappa={kappa!r} is invalid: must be > 0")
         super().__init__(agent, n_state, action_values, seeds, input_scale)
 
     def build_q(self, agent, n_state, action_values, seeds, input_scale) -> QuantileQ:

@@ -650,6 +650,7 @@ def _validate_with_env(cfg) -> None:
     _validate_backend(r)
     _validate_perturbation(r)
     _validate_network(a, env)
+    _validate_learner(a, env)
     from ..envs.symmetry import check_symmetry
 
     for name in a.symmetry:
@@ -678,6 +679,21 @@ def _validate_network(a, env) -> None:
         build_q(a, env.observation_space.shape[0], env.action_values, [0], None)
     except NetworkError as error:
         raise ConfigError(str(error)) from None
+
+
+def _validate_learner(a, env) -> None:
+    """A learner of your own (agent.learner) is built once, for one seed."""
+    if not a.learner:
+        return
+    from ..dqn.learner import make_learner
+
+    node = OmegaConf.to_container(a.learner) if OmegaConf.is_config(a.learner) else a.learner
+    target = node.get("_target_") if isinstance(node, dict) else None
+    try:
+        make_learner(a, env.observation_space.shape[0], env.action_values, [0], None)
+    except Exception as error:  # an import that fails, a bad argument, not a Learner
+        first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        raise ConfigError(f"agent.learner._target_={target!r} cannot be built: {first}") from None
 
 
 def _validate_backend(r) -> None:
