@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import math
 import os
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -225,13 +226,7 @@ def evaluate_run(
         UsageError: `run_dir` holds no readable checkpoint, or `duration` or `backend` is invalid.
     """
     run_dir = Path(run_dir)
-    if duration is not None:
-        try:
-            duration = float(duration)
-        except (TypeError, ValueError):
-            raise UsageError(f"duration={duration!r} is invalid: must be a positive number") from None
-        if not math.isfinite(duration) or duration <= 0:
-            raise UsageError(f"duration={duration!r} is invalid: must be a positive number")
+    duration = _checked_duration(duration)
     checkpoint = load_checkpoint(run_dir)
     cfg = OmegaConf.create(checkpoint["config"])
     duration = float(cfg.task.eval_duration if duration is None else duration)
@@ -254,21 +249,34 @@ def evaluate_run(
             **displacement(rollout, k),
             "fraction_of_optimal": stick.fraction(stick.progress(rollout, k)),
         }
-
-        def write(folder: Path, k=k, seed=seed, result=result) -> None:
-            write_json(folder / "metrics.json", result)
-            write_rollout_csv(folder / "rollout.csv", rollout, k, SnakeEnv(**kwargs).action_values)
-            if gait_figure:
-                title = f"{cfg.robot.name} {cfg.task.name}, seed {seed}"
-                write_gait_figure(folder / "gait.png", rollout, k, title)
-            if video:
-                from ..analysis.animation import write_rollout_animation
-
-                robot = SnakeEnv(**kwargs).robot
-                title = f"{cfg.robot.name} {cfg.task.name}, seed {seed}, greedy rollout"
-                write_rollout_animation(folder / "rollout.gif", robot, rollout, k, title)
-
+        figures = {"gait.png": gait_figure, "rollout.gif": video}
+        write = partial(_write_seed, cfg, kwargs, rollout, k, seed, result, figures)
         result["written"] = _write_all_or_nothing(out, write)  # what this call wrote (not a metrics field)
         result["outputs"] = str(out)  # where it wrote (not a field of its metrics.json)
         results.append(result)
     return results
+
+
+def _checked_duration(duration) -> float | None:
+    if duration is None:
+        return None
+    try:
+        duration = float(duration)
+    except (TypeError, ValueError):
+        raise UsageError(f"duration={duration!r} is invalid: must be a positive number") from None
+    if not math.isfinite(duration) or duration <= 0:
+        raise UsageError(f"duration={duration!r} is invalid: must be a positive number")
+    return duration
+
+
+def _write_seed(cfg, kwargs, rollout, k: int, seed: int, result: dict, figures: dict, folder: Path) -> None:
+    """One seed's evaluation outputs into `folder`: metrics.json, rollout.csv and the figures asked for."""
+    write_json(folder / "metrics.json", result)
+    write_rollout_csv(folder / "rollout.csv", rollout, k, SnakeEnv(**kwargs).action_values)
+    if figures["gait.png"]:
+        write_gait_figure(folder / "gait.png", rollout, k, f"{cfg.robot.name} {cfg.task.name}, seed {seed}")
+    if figures["rollout.gif"]:
+        from ..analysis.animation import write_rollout_animation
+
+        title = f"{cfg.robot.name} {cfg.task.name}, seed {seed}, greedy rollout"
+        write_rollout_animation(folder / "rollout.gif", SnakeEnv(**kwargs).robot, rollout, k, title)
