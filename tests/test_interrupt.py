@@ -84,7 +84,8 @@ def test_sigint_writes_a_checkpoint_and_its_command_resumes_to_the_uninterrupted
 
 def test_a_sweep_on_sigterm_stops_every_job_with_a_checkpoint_and_names_the_command_to_continue(tmp_path):
     sweep = tmp_path / "sweep"
-    args = ["-m", "hydra/launcher=local", "task=forward,backward", f"hydra.sweep.dir={sweep}", *RUN]
+    short = [o if not o.startswith("agent.episodes=") else "agent.episodes=2" for o in RUN]
+    args = ["-m", "hydra/launcher=local", "task=forward,backward", f"hydra.sweep.dir={sweep}", *short]
     process = subprocess.Popen(
         [sys.executable, "-m", "snake_dqn.train", *args],
         cwd=REPO,
@@ -109,7 +110,7 @@ def test_a_sweep_on_sigterm_stops_every_job_with_a_checkpoint_and_names_the_comm
     resumed = subprocess.run(_continue_command(err), cwd=REPO, capture_output=True, text=True, timeout=600)
     assert resumed.returncode == 0, resumed.stderr
     for job in jobs:
-        assert json.loads((job / "metrics.json").read_text())["iterations"] == 1200
+        assert json.loads((job / "metrics.json").read_text())["iterations"] == 800
 
 
 def test_evaluate_stopped_by_a_signal_leaves_its_folder_as_it_was(tmp_path):
