@@ -8,6 +8,7 @@ naming the key and the value.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
@@ -72,11 +73,43 @@ class Engine(Choice):
     torch = "torch"
 
 
-def setting(default=MISSING, help: str = "", *, factory=None):
-    """A schema field with its documentation (what --help and the configuration reference show)."""
+@dataclass(frozen=True)
+class Check:
+    """A field's own constraint, kept with the field: `holds(value)`, and what the one-line message
+    says when it does not (`<key>=<value> is invalid: <expected>`)."""
+
+    holds: Callable[[Any], bool]
+    expected: str
+
+
+def _finite(v) -> bool:
+    return isinstance(v, (int, float)) and math.isfinite(v)
+
+
+POSITIVE = Check(lambda v: _finite(v) and v > 0, "must be positive")
+POSITIVE_INTEGER = Check(lambda v: v >= 1, "must be a positive integer")
+AT_LEAST_ONE = Check(lambda v: v >= 1, "must be >= 1")
+NOT_NEGATIVE = Check(lambda v: _finite(v) and v >= 0, "must be >= 0")
+SEED = Check(lambda v: 0 <= v < 2**32, "must lie in [0, 2**32)")
+
+
+def interval(low: float, high: float, closed: str) -> Check:
+    """A value in an interval; `closed` names the closed ends: "", "low", "high" or "both"."""
+    above = (lambda v: v >= low) if closed in ("low", "both") else (lambda v: v > low)
+    below = (lambda v: v <= high) if closed in ("high", "both") else (lambda v: v < high)
+    left, right = "[" if closed in ("low", "both") else "(", "]" if closed in ("high", "both") else ")"
+    return Check(
+        lambda v: _finite(v) and above(v) and below(v), f"must lie in {left}{low:g}, {high:g}{right}"
+    )
+
+
+def setting(default=MISSING, help: str = "", *, factory=None, check: Check | None = None):
+    """A schema field with its documentation (what --help and the configuration reference show) and
+    its own constraint, if any (`validate` runs every field's once)."""
+    metadata = {"help": help, "check": check}
     if factory is not None:
-        return field(default_factory=factory, metadata={"help": help})
-    return field(default=default, metadata={"help": help})
+        return field(default_factory=factory, metadata=metadata)
+    return field(default=default, metadata=metadata)
 
 
 class ConfigError(ValueError):
@@ -86,8 +119,12 @@ class ConfigError(ValueError):
 @dataclass
 class RobotConfig:
     name: str = setting(MISSING, '"wheeled" or "swimmer"')
-    t_interval: float = setting(MISSING, "seconds per action (§5.1: 2 s wheeled, 4 s swimmer)")
-    link_length: float = setting(MISSING, "the released code's lengths: 2 (wheeled), 4 (swimmer)")
+    t_interval: float = setting(
+        MISSING, "seconds per action (§5.1: 2 s wheeled, 4 s swimmer)", check=POSITIVE
+    )
+    link_length: float = setting(
+        MISSING, "the released code's lengths: 2 (wheeled), 4 (swimmer)", check=POSITIVE
+    )
     params: dict[str, Any] = setting(
         factory=dict,
         help="extra constructor arguments of the robot (singularity_margin, n_links, drag_ratio, "
@@ -120,16 +157,19 @@ class RobotConfig:
 @dataclass
 class TaskConfig:
     name: str = setting(MISSING, "forward, backward, rotate_left or rotate_right")
-    c1: float = setting(10.0, "weight of delta_x (Eq. 8) or delta_theta (Eq. 10)")
-    c2: float = setting(10.0, "weight of the zero-displacement penalty P0")
-    c3: float = setting(1.0, "weight of R_theta (Eq. 9), translation only")
+    c1: float = setting(10.0, "weight of delta_x (Eq. 8) or delta_theta (Eq. 10)", check=NOT_NEGATIVE)
+    c2: float = setting(10.0, "weight of the zero-displacement penalty P0", check=NOT_NEGATIVE)
+    c3: float = setting(1.0, "weight of R_theta (Eq. 9), translation only", check=NOT_NEGATIVE)
     eval_duration: float = setting(
-        MISSING, "seconds of a greedy evaluation rollout (§5.1: 200 translation, 400 rotation)"
+        MISSING,
+        "seconds of a greedy evaluation rollout (§5.1: 200 translation, 400 rotation)",
+        check=POSITIVE,
     )
     latency: int = setting(
         0,
         "actions of latency: the action chosen at step t runs at step t + latency, in training and "
         "evaluation (snake_dqn.envs.delay; the pending actions hold the joints still at an episode's start)",
+        check=Check(lambda v: v >= 0, "a whole number of actions >= 0"),
     )
     latency_aware: bool = setting(
         True, "the observation carries the pending actions (the delay MDP); false: the robot's state alone"
@@ -138,40 +178,61 @@ class TaskConfig:
 
 @dataclass
 class AgentConfig:
-    memory_size: int = setting(TABLE1["memory_size"], "N_memory, replay memory size")
-    episodes: int = setting(TABLE1["episodes"], "M, total number of episodes")
-    iterations_per_episode: int = setting(TABLE1["iterations_per_episode"], "T, iterations per episode")
+    memory_size: int = setting(TABLE1["memory_size"], "N_memory, replay memory size", check=POSITIVE_INTEGER)
+    episodes: int = setting(TABLE1["episodes"], "M, total number of episodes", check=POSITIVE_INTEGER)
+    iterations_per_episode: int = setting(
+        TABLE1["iterations_per_episode"], "T, iterations per episode", check=POSITIVE_INTEGER
+    )
     epsilon_start: float = setting(TABLE1["epsilon_start"], "epsilon_0")
-    epsilon_decay: float = setting(TABLE1["epsilon_decay"], "tau_decay, multiplied in once per iteration")
+    epsilon_decay: float = setting(
+        TABLE1["epsilon_decay"], "tau_decay, multiplied in once per iteration", check=interval(0, 1, "high")
+    )
     epsilon_min: float = setting(0.1, "floor of epsilon (the released code's; Table 1 is silent)")
-    replay_start: int = setting(TABLE1["replay_start"], "C_memory, transitions stored before learning starts")
-    minibatch_size: int = setting(TABLE1["minibatch_size"], "N_minibatch")
-    gamma: float = setting(TABLE1["gamma"], "discount factor")
-    target_update: int = setting(TABLE1["target_update"], "C_update, iterations between copies Q -> Q-hat")
-    a_max: float = setting(TABLE1["a_max"], "maximum joint velocity (rad/s)")
-    a_interval: float = setting(TABLE1["a_interval"], "joint velocity discretization")
-    lr: float = setting(TABLE1["lr"], "learning rate (of RMSprop, Table 1, or of Adam)")
+    replay_start: int = setting(
+        TABLE1["replay_start"], "C_memory, transitions stored before learning starts", check=POSITIVE_INTEGER
+    )
+    minibatch_size: int = setting(TABLE1["minibatch_size"], "N_minibatch", check=POSITIVE_INTEGER)
+    gamma: float = setting(
+        TABLE1["gamma"],
+        "discount factor",
+        check=Check(lambda v: 0 < v < 1, "must lie in (0, 1): the yardstick solves the discounted MDP"),
+    )
+    target_update: int = setting(
+        TABLE1["target_update"], "C_update, iterations between copies Q -> Q-hat", check=POSITIVE_INTEGER
+    )
+    a_max: float = setting(TABLE1["a_max"], "maximum joint velocity (rad/s)", check=POSITIVE)
+    a_interval: float = setting(TABLE1["a_interval"], "joint velocity discretization", check=POSITIVE)
+    lr: float = setting(TABLE1["lr"], "learning rate (of RMSprop, Table 1, or of Adam)", check=POSITIVE)
     lr_final_fraction: float = setting(
         1.0,
         "the learning rate of the last gradient step as a fraction of `lr`, reached linearly over the"
         " run (1: constant, Table 1)",
+        check=interval(0, 1, "both"),
     )
-    rmsprop_alpha: float = setting(0.9, "RMSprop smoothing (Keras' rho, which the authors used)")
-    rmsprop_eps: float = setting(1e-7, "RMSprop epsilon (Keras' default)")
+    rmsprop_alpha: float = setting(
+        0.9, "RMSprop smoothing (Keras' rho, which the authors used)", check=interval(0, 1, "")
+    )
+    rmsprop_eps: float = setting(1e-7, "RMSprop epsilon (Keras' default)", check=POSITIVE)
     hidden: list[int] = setting(
-        factory=lambda: list(HIDDEN), help="hidden ReLU layer sizes (§4.3)"
+        factory=lambda: list(HIDDEN),
+        help="hidden ReLU layer sizes (§4.3)",
+        check=Check(
+            lambda v: len(v) >= 1 and all(h >= 1 for h in v), "must be one or more positive layer sizes"
+        ),
     )  # ---- DQN's parts as switches (snake_dqn/dqn/agent.py); each default is Algorithm 1 / Table 1.
     update: Update = setting(
         Update.minibatch,
         '"minibatch": one gradient step on the minibatch mean (Algorithm 1); "per_sample": one step '
         "per transition of the minibatch (the released code)",
     )
-    updates_per_iteration: int = setting(1, "gradient steps (each on a fresh minibatch) per iteration")
+    updates_per_iteration: int = setting(
+        1, "gradient steps (each on a fresh minibatch) per iteration", check=POSITIVE_INTEGER
+    )
     optimizer: Optimizer = setting(Optimizer.rmsprop, '"rmsprop" (Table 1) or "adam"')
-    adam_eps: float = setting(1e-8, "Adam's epsilon (torch's default)")
+    adam_eps: float = setting(1e-8, "Adam's epsilon (torch's default)", check=POSITIVE)
     loss: Loss = setting(Loss.mse, '"mse" (Algorithm 1) or "huber" (delta 1)')
     double: bool = setting(False, "Double DQN target: Q-hat(s', argmax_a Q(s', a))")
-    n_step: int = setting(1, "n-step returns (1: Algorithm 1)")
+    n_step: int = setting(1, "n-step returns (1: Algorithm 1)", check=POSITIVE_INTEGER)
     scale_inputs: bool = setting(
         False,
         "scale every network input to [-1, 1]: joint angles by their limits, theta by pi, velocities "
@@ -180,14 +241,20 @@ class AgentConfig:
     replacement: bool = setting(
         True, "minibatches drawn with replacement (False: distinct, as random.sample)"
     )
-    target_tau: float = setting(1.0, "at each target update Q-hat <- tau Q + (1 - tau) Q-hat (1: a copy)")
+    target_tau: float = setting(
+        1.0,
+        "at each target update Q-hat <- tau Q + (1 - tau) Q-hat (1: a copy)",
+        check=interval(0, 1, "high"),
+    )
     epsilon_schedule: EpsilonSchedule = setting(
         EpsilonSchedule.exponential,
         '"exponential": epsilon_0 tau_decay^t (Table 1); "linear": to epsilon_min in '
         "epsilon_linear_iterations",
     )
-    epsilon_linear_iterations: int = setting(2500, "length of the linear schedule")
-    reward_scale: float = setting(1.0, "stored rewards are multiplied by this (the env's rewards are not)")
+    epsilon_linear_iterations: int = setting(2500, "length of the linear schedule", check=POSITIVE_INTEGER)
+    reward_scale: float = setting(
+        1.0, "stored rewards are multiplied by this (the env's rewards are not)", check=POSITIVE
+    )
     symmetry: list[str] = setting(
         factory=list,
         help="augment each stored transition by these maps of snake_dqn/envs/symmetry.py: time_reversal, "
@@ -197,6 +264,7 @@ class AgentConfig:
         0,
         "store each transition also at this many other headings, evenly spaced (SE(2) invariance: the same "
         "body motion, the env's reward of the rotated displacement; snake_dqn.envs.symmetry.Augmenter)",
+        check=Check(lambda v: v >= 0, "a whole number >= 0"),
     )
     start: Start = setting(
         Start.random,
@@ -240,23 +308,33 @@ class TrainConfig:
     robot: RobotConfig = field(default_factory=RobotConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
     agent: AgentConfig = field(default_factory=AgentConfig)
-    seed: int = setting(0, "the run's seed when `seeds` is empty")
+    seed: int = setting(0, "the run's seed when `seeds` is empty", check=SEED)
     seeds: list[int] = setting(factory=list, help="train these seeds in lockstep in one process")
-    n_seeds: int = setting(0, "shorthand for seeds = [seed, ..., seed + n_seeds - 1]")
-    eval_every: int = setting(250, "iterations between greedy evaluations during training (0: none)")
+    n_seeds: int = setting(0, "shorthand for seeds = [seed, ..., seed + n_seeds - 1]", check=NOT_NEGATIVE)
+    eval_every: int = setting(
+        250, "iterations between greedy evaluations during training (0: none)", check=NOT_NEGATIVE
+    )
     eval_off_lattice_starts: int = setting(
         0,
         "the final evaluation also from this many random joint states off the lattice (the same for every "
         "run of a task), each against the optimum of the lattice reachable from it (seconds of solve each)",
+        check=NOT_NEGATIVE,
     )
-    checkpoint_every: int = setting(1000, "iterations between checkpoints (0: only at the end)")
-    log_every: int = setting(50, "iterations between loss and Q-value scalars in TensorBoard")
+    checkpoint_every: int = setting(
+        1000, "iterations between checkpoints (0: only at the end)", check=NOT_NEGATIVE
+    )
+    log_every: int = setting(
+        50, "iterations between loss and Q-value scalars in TensorBoard", check=AT_LEAST_ONE
+    )
     resume: bool = setting(False, "continue from checkpoint.pt in the run directory")
     progress: bool = setting(True, "tqdm bar (quiet anyway when stderr is not a terminal)")
-    torch_threads: int = setting(1, "the network is tiny: more threads only add overhead")
+    torch_threads: int = setting(1, "the network is tiny: more threads only add overhead", check=AT_LEAST_ONE)
     write_gait_figure: bool = setting(True, "gait.png at the end of training")
     tag: str = setting("", "a name for this configuration in reports (conf/variant/ files set it)")
 
+
+#: the schema's nested groups
+_NESTED = {"robot": RobotConfig, "task": TaskConfig, "agent": AgentConfig}
 
 #: conf/ at the top of the repository, as an absolute path (Hydra apps and scripts find it anywhere).
 CONFIG_DIR = str(Path(__file__).resolve().parents[2] / "conf")
@@ -455,6 +533,7 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
         _require(
             not OmegaConf.is_missing(cfg, key), key, "???", "must be set (choose robot=... and task=...)"
         )
+    check_fields(cfg)
     _validate_robot_task(cfg.robot, cfg.task)
     _validate_agent(cfg.agent)
     _validate_latency(cfg.task, cfg.agent)
@@ -462,11 +541,26 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
     _validate_with_env(cfg)
 
 
+def check_fields(cfg, schema=TrainConfig, prefix: str = "") -> None:
+    """Every field's own constraint (its `setting(check=...)`), once, on the composed config: the
+    first that fails is a ConfigError naming the key and the value."""
+    import dataclasses
+
+    for f in dataclasses.fields(schema):
+        if schema is TrainConfig and f.name in _NESTED:
+            check_fields(cfg[f.name], _NESTED[f.name], f"{prefix}{f.name}.")
+            continue
+        check = f.metadata.get("check")
+        if check is None or OmegaConf.is_missing(cfg, f.name):
+            continue
+        node = cfg[f.name]
+        value = OmegaConf.to_container(node) if OmegaConf.is_config(node) else node
+        _require(check.holds(value), f"{prefix}{f.name}", value, check.expected)
+
+
 def _validate_latency(t, a) -> None:
     """A whole number of actions >= 0, and not with the options that read the robot's state from
     the observation as if the action ran at once."""
-    _require(t.latency >= 0, "task.latency", t.latency, "a whole number of actions >= 0")
-    _require(a.heading_relabels >= 0, "agent.heading_relabels", a.heading_relabels, "a whole number >= 0")
     _require(
         not (a.heading_relabels and a.n_step > 1),
         "agent.heading_relabels",
@@ -492,36 +586,18 @@ def _validate_robot_task(r, t) -> None:
     """The robot and task names, the physical scales, the reward weights."""
     _require(r.name in ROBOTS, "robot.name", r.name, f"one of {sorted(ROBOTS)}")
     _require(t.name in TASKS, "task.name", t.name, f"one of {list(TASKS)}")
-    for key, value in [
-        ("robot.t_interval", r.t_interval),
-        ("robot.link_length", r.link_length),
-        ("task.eval_duration", t.eval_duration),
-    ]:
-        _require(math.isfinite(value) and value > 0, key, value, "must be positive")
-    for key, value in [("task.c1", t.c1), ("task.c2", t.c2), ("task.c3", t.c3)]:
-        _require(math.isfinite(value) and value >= 0, key, value, "must be >= 0")
 
 
 def _validate_agent(a) -> None:
-    """Every AgentConfig field: sizes and counts, rates in their ranges, and the combinations that
-    cannot work together (an option's values are its Enum's, refused as Hydra composes)."""
+    """What no single AgentConfig field can check alone (each field's own range: its `check`): sizes
+    against each other, and the combinations that cannot work together (an option's values are its
+    Enum's, refused as Hydra composes)."""
     _validate_sizes(a)
     _validate_rates(a)
     _validate_combinations(a)
 
 
 def _validate_sizes(a) -> None:
-    for key in ("lr", "a_max", "a_interval", "rmsprop_eps"):
-        _require(math.isfinite(a[key]) and a[key] > 0, f"agent.{key}", a[key], "must be positive")
-    for key in (
-        "memory_size",
-        "episodes",
-        "iterations_per_episode",
-        "replay_start",
-        "minibatch_size",
-        "target_update",
-    ):
-        _require(a[key] >= 1, f"agent.{key}", a[key], "must be a positive integer")
     _require(
         a.minibatch_size <= a.memory_size,
         "agent.minibatch_size",
@@ -534,38 +610,14 @@ def _validate_sizes(a) -> None:
         a.replay_start,
         f"must not exceed agent.memory_size={a.memory_size}",
     )
-    for key in ("updates_per_iteration", "n_step", "epsilon_linear_iterations"):
-        _require(a[key] >= 1, f"agent.{key}", a[key], "must be a positive integer")
-    _require(
-        len(a.hidden) >= 1 and all(h >= 1 for h in a.hidden),
-        "agent.hidden",
-        list(a.hidden),
-        "must be one or more positive layer sizes",
-    )
 
 
 def _validate_rates(a) -> None:
-    _require(
-        0 < a.gamma < 1, "agent.gamma", a.gamma, "must lie in (0, 1): the yardstick solves the discounted MDP"
-    )
     _require(
         0 <= a.epsilon_min <= a.epsilon_start <= 1,
         "agent.epsilon_min",
         a.epsilon_min,
         f"need 0 <= epsilon_min <= epsilon_start={a.epsilon_start} <= 1",
-    )
-    _require(0 < a.epsilon_decay <= 1, "agent.epsilon_decay", a.epsilon_decay, "must lie in (0, 1]")
-    _require(0 < a.rmsprop_alpha < 1, "agent.rmsprop_alpha", a.rmsprop_alpha, "must lie in (0, 1)")
-    _require(0 < a.target_tau <= 1, "agent.target_tau", a.target_tau, "must lie in (0, 1]")
-    _require(
-        math.isfinite(a.reward_scale) and a.reward_scale > 0,
-        "agent.reward_scale",
-        a.reward_scale,
-        "must be positive",
-    )
-    _require(math.isfinite(a.adam_eps) and a.adam_eps > 0, "agent.adam_eps", a.adam_eps, "must be positive")
-    _require(
-        0 <= a.lr_final_fraction <= 1, "agent.lr_final_fraction", a.lr_final_fraction, "must lie in [0, 1]"
     )
 
 
@@ -618,12 +670,7 @@ def _validate_device(a) -> None:
 
 
 def _validate_run(cfg) -> None:
-    """The run's own settings: logging and checkpoint periods, threads, seeds."""
-    for key in ("eval_every", "checkpoint_every", "n_seeds", "eval_off_lattice_starts"):
-        _require(cfg[key] >= 0, key, cfg[key], "must be >= 0")
-    _require(cfg.log_every >= 1, "log_every", cfg.log_every, "must be >= 1")
-    _require(cfg.torch_threads >= 1, "torch_threads", cfg.torch_threads, "must be >= 1")
-    _require(0 <= cfg.seed < 2**32, "seed", cfg.seed, "must lie in [0, 2**32)")
+    """The seeds: `seeds` against `n_seeds`, each in range, none twice."""
     given = list(cfg.seeds)
     _require(
         not (given and cfg.n_seeds and cfg.n_seeds != len(given)),
