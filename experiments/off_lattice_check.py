@@ -286,15 +286,22 @@ def comparison(pair: str, n_starts: int = N_STARTS, starts=None) -> list[dict]:
     return rows
 
 
-def table() -> str:
+def tables() -> tuple[str, str]:
+    """The per-task summary and the per-start table."""
     lines = [
         "| robot | task | start | actions | package's reference | independent, same definition | ratio "
         "| most progress in those actions | reference / most | most, moving actions only |",
         "|---|---|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
+    summary = [
+        "| robot | task | starts | package's reference / independent, same definition "
+        "| reference / most progress | most with moving actions only / most |",
+        "|---|---|---:|---|---|---|",
+    ]
     for pair in PAIRS:
         robot, task = pair.split("-", 1)
-        for r in comparison(pair):
+        rows = comparison(pair)
+        for r in rows:
             for key in ("most", "masked"):  # the bound is attained: its sequence replays to it
                 assert abs(r[key] - r[f"{key}_replay"]) <= 1e-9 * max(1.0, abs(r[key])), (pair, r)
             angles = ", ".join(f"{a:.3f}" for a in r["start"])
@@ -304,24 +311,44 @@ def table() -> str:
                 f"| {r['package'] / r['discounted']:.4f} | {r['most']:.4f} | {r['package'] / r['most']:.3f} "
                 f"| {r['masked']:.4f} |"
             )
-    return "\n".join(lines) + "\n"
+
+        def span(values, digits):
+            low, high = min(values), max(values)
+            return (
+                f"{low:.{digits}f}"
+                if f"{low:.{digits}f}" == f"{high:.{digits}f}"
+                else (f"{low:.{digits}f}-{high:.{digits}f}")
+            )
+
+        summary.append(
+            f"| {robot} | {task} | {len(rows)} | {span([r['package'] / r['discounted'] for r in rows], 4)} "
+            f"| {span([r['package'] / r['most'] for r in rows], 3)} "
+            f"| {span([r['masked'] / r['most'] for r in rows], 3)} |"
+        )
+    return "\n".join(summary) + "\n", "\n".join(lines) + "\n"
+
+
+def report() -> str:
+    summary, per_start = tables()
+    return (
+        "# The off-lattice yardstick against an independent computation\n\n"
+        "Per task of +experiment=robot_ready, over its 8 random starts off the lattice "
+        "(eval_off_lattice_starts: 8), theta 0: the package's reference progress (the paper's task's "
+        "optimal policy on the joint states reachable from the start, rolled out for the evaluation's "
+        "actions) over the same quantity solved without snake_dqn.analysis.oracle; over the most "
+        "progress any sequence of those actions makes from the start (exact, its sequence replayed "
+        "through the env); and that most over the actions that move the joints only against all "
+        "(experiments/off_lattice_check.py; range over the starts):\n\n"
+        + summary
+        + "\n## Per start\n\n"
+        + per_start
+    )
 
 
 def main() -> None:
     from snake_dqn.common.files import table_command
 
-    table_command(
-        __doc__,
-        lambda: (
-            "# The off-lattice yardstick against an independent computation\n\n"
-            "Per task and random start of +experiment=robot_ready (eval_off_lattice_starts: 8), theta 0: "
-            "the package's reference progress (the paper's task's optimal policy on the lattice "
-            "reachable from the start, rolled out for the evaluation's actions), the same quantity "
-            "solved without snake_dqn.analysis.oracle, and the most progress any sequence of those "
-            "actions makes from the start (exact, its sequence replayed through the env), also over "
-            "the actions that move the joints only (experiments/off_lattice_check.py):\n\n" + table()
-        ),
-    )
+    table_command(__doc__, report)
 
 
 if __name__ == "__main__":
