@@ -101,7 +101,6 @@ def hydra_app(cfg: DictConfig) -> None:
         for handler in logging.getLogger().handlers:
             if not isinstance(handler, logging.FileHandler):
                 handler.addFilter(lambda record: record.name != "snake_dqn.harness")
-    if multirun:
         log.info("job %d started: %s", hydra_cfg.job.num, " ".join(hydra_cfg.overrides.task))
     try:
         # a sweep's jobs in one process: once asked to stop, each later job stops at its start
