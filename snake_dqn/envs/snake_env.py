@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -21,6 +22,17 @@ ROBOTS = {"wheeled": WheeledSnake, "swimmer": Swimmer}
 #: in the robot's length units or radians. The exact step gives exactly 0.0 for a rejected step or
 #: one with every moving joint pinned, so this only absorbs rounding.
 ZERO_DISPLACEMENT = 1e-9
+
+#: The action types SnakeEnv.step takes without going through `Discrete.contains` (bool is not one:
+#: it goes the long way, with the same outcome).
+_INDEX_TYPES = frozenset({int, *(np.dtype(c).type for c in np.typecodes["AllInteger"])})
+
+
+def _wrap(theta: float) -> float:
+    """`wrap_angle` for one Python float, to the bit: Python's float % is numpy's remainder (fmod,
+    then the divisor's sign), and the same rule maps -pi to pi."""
+    wrapped = (theta + math.pi) % (2.0 * math.pi) - math.pi
+    return math.pi if wrapped == -math.pi else wrapped
 
 
 def make_robot(robot: str | KinematicRobot, **robot_kwargs) -> KinematicRobot:
@@ -89,6 +101,17 @@ class RewardConfig:
         return self.c1 * progress - self.c2 * p0 + self.c3 * r_theta
 
 
+class _JointState:
+    """A joint state SnakeEnv has been in: its angles (read-only), its observation with theta left
+    at 0, and per action the step from it once taken: (motion x, y, theta in the frame at the step's
+    start, rejected, at_limit (read-only), the joint state it ends in)."""
+
+    __slots__ = ("alpha", "observation", "steps")
+
+    def __init__(self, alpha: np.ndarray, observation: np.ndarray, n_actions: int):
+        self.alpha, self.observation, self.steps = alpha, observation, [None] * n_actions
+
+
 class SnakeEnv(gym.Env):
     """A kinematic snake robot learning one locomotion task (paper §4.1).
 
@@ -97,6 +120,11 @@ class SnakeEnv(gym.Env):
     Actions: `Discrete(n)`; `action_values[a]` are the joint velocities of action a.
     Reward: Eq. 8 for forward/backward, Eq. 10 for rotate_left/rotate_right.
     Episodes never terminate; truncation after T steps comes from the registered TimeLimit.
+
+    `pose` is a new (3,) array at every read (set it whole); `alpha` after a step is shared with the
+    env's memory of joint states and read-only (set it whole, e.g. through reset's options). A step
+    from a joint state and action seen before is Python floats around one remembered value: the
+    same numbers, to the bit, as composing the exact step (`StepMemo`) with numpy.
 
     Args:
         robot: `"wheeled"`, `"swimmer"` or a `KinematicRobot` instance.
@@ -155,11 +183,37 @@ class SnakeEnv(gym.Env):
         if self.observe_theta:
             low, high = np.append(low, -np.pi), np.append(high, np.pi)
         self.observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+        #: the joint states met so far (by their bytes), bounded like the memo underneath
+        self._joint_states: dict[bytes, _JointState] = {}
+        self._n_actions = int(self.action_space.n)
+        self._max_joint_states = max(1, self.step_memo.max_entries // self._n_actions)
+        #: the step below is the exact kinematic one only where `_advance` is (not for a simulator)
+        self._remembers = type(self)._advance is SnakeEnv._advance
+        self._reward_terms: tuple | None = None
         self.pose = np.zeros(3)
         self.alpha = self.robot.start_shape()
         self.theta_unwrapped = 0.0
         self.time = 0.0
-        self._path: list[np.ndarray] = []
+        self._path: list[tuple[float, float]] = []
+
+    @property
+    def pose(self) -> np.ndarray:
+        """(3,) world (x, y, theta) of the reference frame, theta wrapped: a new array each read."""
+        return np.array((self._x, self._y, self._theta))
+
+    @pose.setter
+    def pose(self, value) -> None:
+        x, y, theta = np.asarray(value, dtype=float).reshape(3)
+        self._x, self._y, self._theta = float(x), float(y), float(theta)
+
+    @property
+    def alpha(self) -> np.ndarray:
+        """(n_joints,) joint angles (after a step: read-only, shared with the env's memory)."""
+        return self._alpha
+
+    @alpha.setter
+    def alpha(self, value) -> None:
+        self._alpha, self._joint_state = value, None
 
     # ------------------------------------------------------------------------------------ API
 
@@ -185,32 +239,128 @@ class SnakeEnv(gym.Env):
         self.pose = np.array([0.0, 0.0, wrap_angle(theta)])
         self.theta_unwrapped = theta
         self.time = 0.0
-        self._path = [self.pose[:2].copy()]
+        self._path = [(self._x, self._y)]
         self._placed()
         info = self._info(dx=0.0, dtheta=0.0, rejected=False, at_limit=np.zeros(self.robot.n_joints, bool))
         return self._observation(), info
 
     def step(self, action):
-        if not self.action_space.contains(action):
-            raise ValueError(f"action must be an integer in [0, {self.action_space.n}), got {action!r}")
-        result = self._advance(self.action_values[int(action)])
-        dx, dtheta = result.pose[0] - self.pose[0], float(result.dtheta)
+        if action.__class__ not in _INDEX_TYPES or not 0 <= action < self._n_actions:
+            if not self.action_space.contains(action):
+                raise ValueError(f"action must be an integer in [0, {self.action_space.n}), got {action!r}")
+            action = int(action)
+        if not self._remembers:
+            return self._step_advanced(action)
+        state = self._joint_state
+        if state is None:
+            state = self._joint_state = self._joint_state_of(self._alpha)
+        step = state.steps[action]
+        if step is None:
+            step = self._remember_step(state, action)
+        else:
+            self.step_memo.hits += 1
+        mx, my, mtheta, rejected, at_limit, after = step
+        x, y, theta = self._x, self._y, self._theta
+        if rejected:  # the robot stays put
+            new_x, new_y, new_theta, dtheta = x, y, theta, 0.0
+        else:  # KinematicRobot.compose_step (se2_compose, wrap_angle) in floats: the same operations
+            c, s = math.cos(theta), math.sin(theta)
+            new_x, new_y = x + c * mx - s * my, y + s * mx + c * my
+            new_theta, dtheta = _wrap(theta + mtheta), mtheta
+        dx = new_x - x
+        terms = self._reward_terms
+        if terms is None or terms[0] is not self.reward_fn:
+            terms = self._reward_terms = self._reward_terms_of(self.reward_fn)
+        if terms[1]:  # RewardConfig.__call__ (Eqs. 8-10) in floats: the same operations
+            _, _, rotation, sign, c1, c2, c3 = terms
+            progress = sign * (dtheta if rotation else dx)
+            p0 = 1.0 if abs(progress) < ZERO_DISPLACEMENT else 0.0
+            if rotation:
+                reward = c1 * progress - c2 * p0
+            else:
+                heading = abs(_wrap(new_theta))
+                r_theta = 1.0 if heading <= math.pi / 4 else math.pi / 4 - heading
+                reward = c1 * progress - c2 * p0 + c3 * r_theta
+        else:  # a reward of one's own
+            reward = float(self.reward_fn(dx, dtheta, new_theta))
+        self._x, self._y, self._theta = new_x, new_y, new_theta
+        self._alpha, self._joint_state = after.alpha, after
+        self.theta_unwrapped += dtheta
+        self.time += self.t_interval
+        self._path.append((new_x, new_y))
+        observation = after.observation.copy()
+        if self.observe_theta:
+            observation[-1] = new_theta
+        info = {
+            "x": new_x,
+            "y": new_y,
+            "theta": new_theta,
+            "theta_unwrapped": self.theta_unwrapped,
+            "dx": dx,
+            "dtheta": dtheta,
+            "rejected": rejected,
+            "at_limit": at_limit,
+            "time": self.time,
+        }
+        return observation, reward, False, False, info
+
+    def _step_advanced(self, action: int):
+        """The step through `_advance` (a simulator's motion, snake_dqn.physics)."""
+        pose = self.pose
+        result = self._advance(self.action_values[action])
+        dx, dtheta = result.pose[0] - pose[0], float(result.dtheta)
         reward = float(self.reward_fn(dx, dtheta, result.pose[2]))
         self.pose, self.alpha = result.pose, result.alpha
         self.theta_unwrapped += dtheta
         self.time += self.t_interval
-        self._path.append(self.pose[:2].copy())
+        self._path.append((self._x, self._y))
         info = self._info(
             dx=float(dx), dtheta=dtheta, rejected=bool(result.rejected), at_limit=result.at_limit
         )
         return self._observation(), reward, False, False, info
+
+    def _joint_state_of(self, alpha) -> _JointState:
+        """The joint state at `alpha`, met before or new (the table starts again empty when full)."""
+        alpha = np.array(alpha, dtype=float)
+        key = alpha.tobytes()
+        state = self._joint_states.get(key)
+        if state is None:
+            if len(self._joint_states) >= self._max_joint_states:
+                self._joint_states.clear()
+            alpha.flags.writeable = False
+            observation = np.append(alpha, 0.0) if self.observe_theta else alpha
+            state = _JointState(alpha, observation.astype(np.float32), self.action_space.n)
+            self._joint_states[key] = state
+        return state
+
+    def _remember_step(self, state: _JointState, action: int) -> tuple:
+        """The step of `action` from `state`: the memo's exact relative step (the one `_advance`
+        composes), kept as floats beside the joint state it ends in."""
+        _, alpha, alpha_dot, duration = self.robot.prepare_step(
+            np.zeros((1, 3)), state.alpha[None], self.action_values[action][None], np.array([self.t_interval])
+        )
+        relative = self.step_memo.relative(alpha, alpha_dot, duration)
+        at_limit = relative.at_limit[0].copy()
+        at_limit.flags.writeable = False
+        mx, my, mtheta = (float(v) for v in relative.motion[0])
+        step = (mx, my, mtheta, bool(relative.rejected[0]), at_limit, self._joint_state_of(relative.alpha[0]))
+        state.steps[action] = step
+        return step
+
+    @staticmethod
+    def _reward_terms_of(reward_fn) -> tuple:
+        """(reward_fn, is it RewardConfig's own, rotation, sign of progress, c1, c2, c3)."""
+        if type(reward_fn) is not RewardConfig:
+            return (reward_fn, False, None, None, None, None, None)
+        sign = 1.0 if reward_fn.task in ("forward", "rotate_left") else -1.0
+        return (reward_fn, True, reward_fn.rotation, sign, reward_fn.c1, reward_fn.c2, reward_fn.c3)
 
     def _advance(self, alpha_dot: np.ndarray):
         """The motion over one action (a StepResult): the exact kinematic step. A backend that
         simulates the robot instead (snake_dqn.physics) overrides this and `_placed`."""
         r = self.step_memo.step(
             self.pose[None], self.alpha[None], alpha_dot[None], np.array([self.t_interval])
-        )
+        )  # SnakeEnv.step itself composes the same remembered step in floats
         return StepResult(r.pose[0], r.alpha[0], r.dtheta[0], r.rejected[0], r.at_limit[0])
 
     def _placed(self) -> None:
@@ -232,14 +382,14 @@ class SnakeEnv(gym.Env):
     # -------------------------------------------------------------------------------- helpers
 
     def _observation(self) -> np.ndarray:
-        obs = np.append(self.alpha, self.pose[2]) if self.observe_theta else self.alpha
-        return obs.astype(np.float32)
+        obs = np.append(self.alpha, self._theta) if self.observe_theta else self.alpha
+        return np.asarray(obs).astype(np.float32)
 
     def _info(self, dx, dtheta, rejected, at_limit) -> dict[str, Any]:
         return {
-            "x": float(self.pose[0]),
-            "y": float(self.pose[1]),
-            "theta": float(self.pose[2]),
+            "x": self._x,
+            "y": self._y,
+            "theta": self._theta,
             "theta_unwrapped": float(self.theta_unwrapped),
             "dx": dx,
             "dtheta": dtheta,

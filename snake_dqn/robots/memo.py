@@ -37,7 +37,12 @@ class StepMemo:
         pose, alpha, alpha_dot, duration = robot.prepare_step(pose, alpha, alpha_dot, duration)
         if duration.ndim != 1:  # only flat batches are remembered
             return robot.compose_step(pose, robot.relative_step(alpha, alpha_dot, duration))
-        n = robot.n_joints
+        return robot.compose_step(pose, self.relative(alpha, alpha_dot, duration))
+
+    def relative(self, alpha, alpha_dot, duration) -> RelativeStep:
+        """`KinematicRobot.relative_step` for a flat batch (K,) of prepared arguments
+        (`KinematicRobot.prepare_step`), each row remembered or computed alone and remembered."""
+        robot, n = self.robot, self.robot.n_joints
         keys = np.concatenate([alpha, alpha_dot, duration[:, None]], axis=1)
         raw, width = keys.tobytes(), keys.shape[1] * keys.itemsize
         rows = [raw[i * width : (i + 1) * width] for i in range(len(keys))]
@@ -54,10 +59,9 @@ class StepMemo:
             )
             self._table[rows[i]] = found[i] = packed[0]
         table = np.stack(found)
-        relative = RelativeStep(
+        return RelativeStep(
             motion=table[:, :3],
             alpha=table[:, 3 : 3 + n],
             rejected=table[:, 3 + n] != 0,
             at_limit=table[:, 4 + n :] != 0,
         )
-        return robot.compose_step(pose, relative)

@@ -1,0 +1,184 @@
+"""The registered env's fast step (floats around the remembered exact step) against the computation
+it replaces: StepMemo.step composed with numpy, RewardConfig and np.append for the observation.
+Equality and behaviour only; the timing lives in experiments/bench.py."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import snake_dqn  # noqa: F401  (registers the environments)
+from snake_dqn.envs import TASKS, RewardConfig, SnakeEnv
+from snake_dqn.robots import StepMemo, WheeledSnake
+
+#: the brief of the fast path: today's numbers to 1e-12 (on this platform they agree to the bit,
+#: which tests/test_envs.py asks for the pose and joint angles)
+ATOL = 1e-12
+
+
+def old_step(env: SnakeEnv, memo: StepMemo, pose, alpha, theta_unwrapped, time, action):
+    """SnakeEnv.step as it was (060f4f3): the memo's composed step, the batched RewardConfig."""
+    r = memo.step(pose[None], alpha[None], env.action_values[action][None], np.array([env.t_interval]))
+    new_pose, new_alpha = r.pose[0], r.alpha[0]
+    dx, dtheta = new_pose[0] - pose[0], float(r.dtheta[0])
+    reward = float(env.reward_fn(dx, dtheta, new_pose[2]))
+    obs = (np.append(new_alpha, new_pose[2]) if env.observe_theta else new_alpha).astype(np.float32)
+    info = {
+        "x": float(new_pose[0]),
+        "y": float(new_pose[1]),
+        "theta": float(new_pose[2]),
+        "theta_unwrapped": float(theta_unwrapped + dtheta),
+        "dx": float(dx),
+        "dtheta": dtheta,
+        "rejected": bool(r.rejected[0]),
+        "at_limit": np.array(r.at_limit[0], dtype=bool),
+        "time": time + env.t_interval,
+    }
+    return new_pose, new_alpha, obs, reward, info
+
+
+def assert_same_step(got, expected):
+    (obs, reward, terminated, truncated, info), (_, alpha, exp_obs, exp_reward, exp_info) = got, expected
+    assert not terminated and not truncated
+    assert obs.dtype == np.float32 and obs.shape == exp_obs.shape
+    np.testing.assert_allclose(obs, exp_obs, rtol=0, atol=1e-6)  # float32 of the same numbers
+    np.testing.assert_array_equal(obs[: len(alpha)], exp_obs[: len(alpha)])  # joint angles: no trig
+    assert isinstance(reward, float) and abs(reward - exp_reward) <= ATOL
+    assert set(info) == set(exp_info)
+    for key in ("x", "y", "theta", "theta_unwrapped", "dx", "dtheta", "time"):
+        assert isinstance(info[key], float) and abs(info[key] - exp_info[key]) <= ATOL, key
+    assert info["rejected"] is exp_info["rejected"]
+    np.testing.assert_array_equal(info["at_limit"], exp_info["at_limit"])
+    assert info["at_limit"].dtype == bool
+
+
+def random_walk(env: SnakeEnv, steps: int, seed: int) -> int:
+    """Steps the env and the old computation side by side over a random walk with resets (random
+    starts, some with a given theta), checking each step; returns how many steps were rejected."""
+    rng = np.random.default_rng(seed)
+    memo = StepMemo(env.robot)
+    rejected = 0
+    env.reset(seed=seed)
+    for i in range(steps):
+        if i % 97 == 96:
+            options = {"theta": float(rng.uniform(-4, 4))} if rng.random() < 0.5 else None
+            env.reset(seed=int(rng.integers(1000)), options=options)
+        action = int(rng.integers(env.action_space.n))
+        pose, alpha = env.pose, np.array(env.alpha)
+        expected = old_step(env, memo, pose, alpha, env.theta_unwrapped, env.time, action)
+        got = env.step(action)
+        assert_same_step(got, expected)
+        np.testing.assert_allclose(env.pose, expected[0], rtol=0, atol=ATOL)
+        np.testing.assert_array_equal(env.alpha, expected[1])
+        rejected += got[4]["rejected"]
+    return rejected
+
+
+@pytest.mark.parametrize("robot", ["wheeled", "swimmer"])
+@pytest.mark.parametrize("task", TASKS)
+def test_the_fast_step_equals_the_old_computation_over_a_random_walk(robot, task):
+    t_interval = 2.0 if robot == "wheeled" else 4.0
+    env = SnakeEnv(robot=robot, task=task, t_interval=t_interval)
+    random_walk(env, 600, seed=len(task))
+    assert env.step_memo.hits > 300  # the walk revisits its joint states
+
+
+def test_the_fast_step_with_rejected_steps_random_theta_and_no_theta_observed():
+    rejecting = SnakeEnv(robot=WheeledSnake(singularity_margin=0.3), task="forward", t_interval=2.0)
+    assert random_walk(rejecting, 600, seed=1) > 0
+    random_walk(SnakeEnv(robot="swimmer", randomize_theta=True, task="rotate_right"), 300, seed=2)
+    blind = SnakeEnv(robot="swimmer", observe_theta=False)
+    random_walk(blind, 300, seed=3)
+    assert blind.observation_space.shape == (2,)
+
+
+def test_the_fast_step_equals_the_step_through_advance():
+    """A subclass that overrides `_advance` (a simulator's seam) steps through it: with the exact
+    step behind it, the same numbers as the fast path."""
+
+    class Advanced(SnakeEnv):
+        def _advance(self, alpha_dot):
+            return super()._advance(alpha_dot)
+
+    fast, slow = SnakeEnv(robot="wheeled", t_interval=2.0), Advanced(robot="wheeled", t_interval=2.0)
+    assert fast._remembers and not slow._remembers
+    rng = np.random.default_rng(5)
+    for env in (fast, slow):
+        env.reset(seed=4)
+    for _ in range(300):
+        action = int(rng.integers(8))
+        a, b = fast.step(action), slow.step(action)
+        np.testing.assert_allclose(a[0], b[0], rtol=0, atol=1e-6)
+        assert abs(a[1] - b[1]) <= ATOL
+        for key in ("x", "y", "theta", "theta_unwrapped", "dx", "dtheta", "time"):
+            assert abs(a[4][key] - b[4][key]) <= ATOL
+        np.testing.assert_array_equal(fast.alpha, slow.alpha)
+    assert np.array(fast._path).shape == np.array(slow._path).shape == (301, 2)
+
+
+def test_a_reward_of_ones_own_and_a_replaced_reward_are_used():
+    class Doubled(RewardConfig):
+        def __call__(self, dx, dtheta, theta_new):
+            return 2 * super().__call__(dx, dtheta, theta_new)
+
+    plain, doubled = SnakeEnv(), SnakeEnv()
+    doubled.reward_fn = Doubled("forward")
+    plain.reset(seed=0)
+    doubled.reset(seed=0)
+    for action in (1, 5, 7, 2):
+        assert doubled.step(action)[1] == 2 * plain.step(action)[1]
+    plain.reward_fn = RewardConfig("rotate_left")
+    memo = StepMemo(plain.robot)
+    expected = old_step(plain, memo, plain.pose, np.array(plain.alpha), plain.theta_unwrapped, plain.time, 3)
+    assert abs(plain.step(3)[1] - expected[3]) <= ATOL
+
+
+def test_actions_are_checked_as_before():
+    env = SnakeEnv()
+    env.reset(seed=0)
+    for good in (3, np.int64(3), np.int32(3), np.uint8(3), np.array(3), True):
+        env.step(good)
+    for bad in (-1, 8, 3.0, np.float64(3), "3", None, np.array([3])):
+        with pytest.raises(ValueError, match="action must be an integer"):
+            env.step(bad)
+
+
+def test_setting_pose_and_alpha_then_stepping_steps_from_there():
+    env = SnakeEnv(robot="swimmer")
+    env.reset(seed=0)
+    for action in range(8):
+        env.step(action)
+    alpha, pose = np.array([0.3, -0.4]), np.array([1.0, 2.0, 0.5])
+    env.alpha, env.pose = alpha, pose
+    expected = old_step(env, StepMemo(env.robot), pose, alpha, env.theta_unwrapped, env.time, 2)
+    assert_same_step(env.step(2), expected)
+    pose_read = env.pose
+    pose_read[0] = 99.0  # a read is a copy
+    assert env.pose[0] != 99.0
+    with pytest.raises(ValueError):  # a joint state's angles are shared with the env's memory
+        env.alpha[0] = 0.0
+
+
+def test_the_joint_state_table_is_bounded_and_the_numbers_stay():
+    env = SnakeEnv(robot="wheeled", t_interval=2.0)
+    env._max_joint_states = 3
+    random_walk(env, 400, seed=7)
+    assert len(env._joint_states) <= 3
+
+
+@pytest.mark.parametrize("env_id", ["snake_dqn/WheeledSnake-v0", "snake_dqn/Swimmer-v0"])
+def test_gym_make_adds_only_what_it_adds_for_every_env(env_id):
+    """The registered env under gym.make: the wrappers CartPole gets, and the fast path inside."""
+    ours, cartpole = gym.make(env_id), gym.make("CartPole-v1")
+    assert wrapper_names(ours)[:-1] == wrapper_names(cartpole)[:-1]
+    assert ours.unwrapped._remembers
+    ours.reset(seed=0)
+    obs, reward, terminated, truncated, info = ours.step(0)
+    assert ours.observation_space.contains(obs) and isinstance(reward, float)
+
+
+def wrapper_names(env) -> list[str]:
+    names = []
+    while isinstance(env, gym.Wrapper):
+        names.append(type(env).__name__)
+        env = env.env
+    return [*names, type(env).__name__]
