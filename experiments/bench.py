@@ -204,22 +204,74 @@ def default_run_section(sb3: float) -> tuple[float, float]:
     return peak, default_iteration
 
 
-def gym_env_step(robot: str, steps: int = 2000) -> float:
-    """Seconds per `step` of the registered Gymnasium env (what SB3 and every other client calls) on
-    states seen before: a random walk of `steps` actions after one of the same length."""
+GYM_IDS = {
+    "wheeled": "snake_dqn/WheeledSnake-v0",
+    "swimmer": "snake_dqn/Swimmer-v0",
+    "CartPole": "CartPole-v1",
+}
+
+
+def gym_step_timer(env_id: str, steps: int = 2000):
+    """A function giving the seconds per `step` of `gym.make(env_id)` (the wrappers gym.make adds for
+    every env included) over one random walk of `steps` actions, episode i reset with seed i, resets
+    not timed. The walk is the same at every call, so after the first one (which the timer makes)
+    every step of ours is from a state seen before."""
     import gymnasium as gym
 
-    env = gym.make(f"snake_dqn/{'WheeledSnake' if robot == 'wheeled' else 'Swimmer'}-v0", task="forward")
-    env.reset(seed=0)
+    import snake_dqn.envs  # noqa: F401  (registers the environments)
+
+    env = gym.make(env_id, **({} if env_id.startswith("CartPole") else {"task": "forward"}))
     rng = np.random.default_rng(0)
     actions = [int(a) for a in rng.integers(env.action_space.n, size=steps)]
-    for a in actions:  # the walk visits the lattice once: every later step is a state seen before
-        env.step(a)
-    env.reset(seed=0)
-    start = time.perf_counter()
-    for a in actions:
-        env.step(a)
-    return (time.perf_counter() - start) / steps
+    step, clock = env.step, time.perf_counter
+
+    def walk() -> float:
+        episode, i, total = 0, 0, 0.0
+        while i < steps:
+            env.reset(seed=episode)
+            start = clock()
+            while i < steps:
+                _, _, terminated, truncated, _ = step(actions[i])
+                i += 1
+                if terminated or truncated:
+                    break
+            total += clock() - start
+            episode += 1
+        return total / steps
+
+    walk()  # ours: the memo warm
+    return walk
+
+
+def gym_env_steps(rounds: int = 5, steps: int = 2000) -> dict[str, float]:
+    """Seconds per `step` through gym.make of both registered envs and CartPole-v1, side by side:
+    the fastest of `rounds` walks each, the envs taking turns so that load on the machine falls on
+    all of them alike."""
+    timers = {name: gym_step_timer(env_id, steps) for name, env_id in GYM_IDS.items()}
+    best = dict.fromkeys(timers, float("inf"))
+    for _ in range(rounds):
+        for name, walk in timers.items():
+            best[name] = min(best[name], walk())
+    return best
+
+
+def gym_section(odeint_us: dict | None = None) -> dict[str, float]:
+    """The registered Gymnasium envs' `step` beside CartPole-v1's, both through gym.make."""
+    per = gym_env_steps()
+    print(
+        "\n| through `gym.make`, states seen before | `step` (us) | ratio to CartPole-v1's `step` "
+        "(goal <= 2x) | speed-up vs odeint-11 |"
+    )
+    print("|---|---:|---:|---:|")
+    for name in ("wheeled", "swimmer", "CartPole"):
+        ratio = per[name] / per["CartPole"]
+        speedup = (
+            ""
+            if odeint_us is None or name not in odeint_us
+            else f"{odeint_us[name] / (per[name] * 1e6):.1f}x"
+        )
+        print(f"| {GYM_IDS[name]} | {per[name] * 1e6:.2f} | {ratio:.2f}x | {speedup} |")
+    return per
 
 
 def engines_section(iterations: int, repeats: int, sb3: float, odeint_us: dict) -> dict:
@@ -248,17 +300,24 @@ def engines_section(iterations: int, repeats: int, sb3: float, odeint_us: dict) 
             f"{times['fast'] / sb3:.4f}x (1/{sb3 / times['fast']:.0f}) | "
             f"{times['torch'] / sb3:.4f}x (1/{sb3 / times['torch']:.0f}) |"
         )
-    print("\n| registered Gymnasium env | `step`, states seen before (us) | speed-up vs odeint-11 |")
-    print("|---|---:|---:|")
-    for robot in ("wheeled", "swimmer"):
-        per = out[f"gym {robot}"] = gym_env_step(robot)
-        print(f"| {robot} | {per * 1e6:.1f} | {odeint_us[robot] / (per * 1e6):.1f}x |")
+    gym_steps = gym_section(odeint_us)
+    out.update({f"gym {name}": per for name, per in gym_steps.items()})
     out["memory"] = {engine: default_run(engine)[0] for engine in ("fast", "torch")}
     print(
         f"\nPeak resident memory of a default run: fast engine {out['memory']['fast']:.0f} MB, torch engine "
         f"{out['memory']['torch']:.0f} MB."
     )
     return out
+
+
+def memory_section() -> dict[str, float]:
+    """A default run's peak resident memory on either engine, each a fresh process."""
+    memory = {engine: default_run(engine)[0] for engine in ("fast", "torch")}
+    print(
+        f"Peak resident memory of a default run (robot=wheeled task=forward, its metrics.json): fast "
+        f"engine {memory['fast']:.0f} MB, torch engine {memory['torch']:.0f} MB (goal <= 400 MB each)."
+    )
+    return memory
 
 
 COMPILE_PROBE = """
@@ -404,6 +463,16 @@ def engine_goals(engines: dict, sb3: float, odeint_us: dict) -> list[tuple]:
             )
             for r in ("wheeled", "swimmer")
         ],
+        *[
+            (
+                f"registered Gymnasium env step through gym.make, {r}, states seen before",
+                "<= 2x CartPole-v1's, same run",
+                engines[f"gym {r}"] / engines["gym CartPole"],
+                engines[f"gym {r}"] / engines["gym CartPole"] <= 2,
+                "x",
+            )
+            for r in ("wheeled", "swimmer")
+        ],
         ("peak memory of a default run, either engine", "<= 400 MB", memory, memory <= 400, "MB"),
     ]
 
@@ -426,6 +495,12 @@ def main() -> None:
         "--iterations", type=int, default=5000, help="iterations of the Algorithm 1 comparison"
     )
     parser.add_argument("--quick", action="store_true", help="fewer repetitions (a smoke run)")
+    parser.add_argument(
+        "--only",
+        choices=("gym", "memory"),
+        help="one measurement alone: the registered envs' step beside CartPole's, or a default run's "
+        "peak memory on either engine",
+    )
     args = parser.parse_args()
     torch.set_num_threads(1)
     rng = np.random.default_rng(0)
@@ -434,6 +509,12 @@ def main() -> None:
         f"Machine: {cpu}, {torch.get_num_threads()} torch thread, Python {platform.python_version()}, "
         f"torch {torch.__version__}, numpy {np.__version__}\n"
     )
+    if args.only == "gym":
+        gym_section()
+        return
+    if args.only == "memory":
+        memory_section()
+        return
     step_rows = step_section(rng, 5 if args.quick else 20)
     repeats = 1 if args.quick else 3
     ours, sb3 = iteration_section(1000 if args.quick else args.iterations, repeats)
