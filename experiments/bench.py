@@ -124,14 +124,20 @@ def sb3_iteration(iterations: int) -> float:
     return (time.perf_counter() - start) / iterations
 
 
-def default_run(engine: str = "fast") -> tuple[float, float]:
+def default_run(engine: str = "fast") -> tuple[float, float, float | None]:
     """A default training run (on `engine`) in a fresh process: its peak resident memory (MB, as the
-    run itself records it in metrics.json: a parent's RUSAGE_CHILDREN can count the forked copy of a
-    large parent) and the seconds per iteration its metrics.json reports (evaluations, checkpoints
-    and TensorBoard included)."""
+    run itself records it in metrics.json, before the final gait figure: a parent's RUSAGE_CHILDREN
+    can count the forked copy of a large parent), the seconds per iteration its metrics.json reports
+    (evaluations, checkpoints and TensorBoard included), and the whole process's peak by GNU time's
+    %M, the gait figure included (None where /usr/bin/time is missing; time itself is the child
+    forked from here, so the run's own peak is counted from its execve on)."""
+    gnu_time = Path("/usr/bin/time")
     with tempfile.TemporaryDirectory() as tmp:
+        report = Path(tmp) / "maxrss"
+        prefix = [str(gnu_time), "-f", "%M", "-o", str(report)] if gnu_time.exists() else []
         subprocess.run(
             [
+                *prefix,
                 sys.executable,
                 "-m",
                 "snake_dqn.train",
@@ -146,7 +152,17 @@ def default_run(engine: str = "fast") -> tuple[float, float]:
             capture_output=True,
         )
         metrics = json.loads((Path(tmp) / "run" / "metrics.json").read_text())  # one seed: in the run dir
-    return metrics["peak_memory_mb"], 1.0 / metrics["iterations_per_second"]
+        whole = float(report.read_text().split()[-1]) / 1024 if prefix else None  # kB, as metrics.json's MB
+    return metrics["peak_memory_mb"], 1.0 / metrics["iterations_per_second"], whole
+
+
+def memory_line(peak: float, whole: float | None) -> str:
+    shown = f"{peak:.0f} MB by its metrics.json"
+    return (
+        shown
+        if whole is None
+        else f"{shown}, {whole:.0f} MB by `/usr/bin/time -f %M` (the gait figure included)"
+    )
 
 
 def step_section(rng, steps: int) -> list[tuple]:
@@ -194,14 +210,15 @@ def lockstep_section(iterations: int, repeats: int, sb3: float) -> dict[int, flo
 def default_run_section(sb3: float) -> tuple[float, float]:
     """4. A default run's peak memory and its own seconds per iteration."""
     print("\n### 4. A default run\n")
-    peak, default_iteration = default_run()
+    peak, default_iteration, whole = default_run()
     print(
         f"`python -m snake_dqn.train robot=wheeled task=forward` (5,000 iterations, a fresh process): peak "
-        f"resident memory {peak:.0f} MB; {default_iteration * 1e6:.0f} us per iteration by its metrics.json "
+        f"resident memory {memory_line(peak, whole)}; {default_iteration * 1e6:.0f} us per iteration "
+        "by its metrics.json "
         f"(evaluations, checkpoints and TensorBoard included), {default_iteration / sb3:.3f}x "
         "Stable-Baselines3's"
     )
-    return peak, default_iteration
+    return peak if whole is None else max(peak, whole), default_iteration
 
 
 GYM_IDS = {
@@ -302,21 +319,21 @@ def engines_section(iterations: int, repeats: int, sb3: float, odeint_us: dict) 
         )
     gym_steps = gym_section(odeint_us)
     out.update({f"gym {name}": per for name, per in gym_steps.items()})
-    out["memory"] = {engine: default_run(engine)[0] for engine in ("fast", "torch")}
-    print(
-        f"\nPeak resident memory of a default run: fast engine {out['memory']['fast']:.0f} MB, torch engine "
-        f"{out['memory']['torch']:.0f} MB."
-    )
+    print()
+    out["memory"] = memory_section()
     return out
 
 
 def memory_section() -> dict[str, float]:
     """A default run's peak resident memory on either engine, each a fresh process."""
-    memory = {engine: default_run(engine)[0] for engine in ("fast", "torch")}
-    print(
-        f"Peak resident memory of a default run (robot=wheeled task=forward, its metrics.json): fast "
-        f"engine {memory['fast']:.0f} MB, torch engine {memory['torch']:.0f} MB (goal <= 400 MB each)."
-    )
+    memory = {}
+    for engine in ("fast", "torch"):
+        peak, _, whole = default_run(engine)
+        memory[engine] = peak if whole is None else max(peak, whole)
+        print(
+            f"Peak resident memory of a default run (robot=wheeled task=forward), {engine} engine: "
+            f"{memory_line(peak, whole)} (goal <= 400 MB)."
+        )
     return memory
 
 
