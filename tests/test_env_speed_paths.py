@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 import snake_dqn  # noqa: F401  (registers the environments)
-from snake_dqn.envs import TASKS, RewardConfig, SnakeEnv
+from snake_dqn.envs import TASKS, RewardConfig, SnakeEnv, SnakeVectorEnv
+from snake_dqn.envs.vector_env import JointStateTable
 from snake_dqn.robots import StepMemo, WheeledSnake
 
 #: the brief of the fast path: today's numbers to 1e-12 (on this platform they agree to the bit,
@@ -182,3 +183,73 @@ def wrapper_names(env) -> list[str]:
         names.append(type(env).__name__)
         env = env.env
     return [*names, type(env).__name__]
+
+
+# ---------------------------------------------------------------------------- the vector env
+
+
+def vector_pair(k: int, max_episode_steps=20, **kwargs):
+    """The vector env's fast path beside its step through `_advance` (StepMemo.step, the
+    computation the fast path replaces), same settings and seeds."""
+    fast, reference = (SnakeVectorEnv(k, max_episode_steps=max_episode_steps, **kwargs) for _ in range(2))
+    reference._remembers = False
+    assert fast._remembers
+    return fast, reference
+
+
+def assert_same_vector_steps(fast, reference, steps: int, seed: int, mutate=False) -> int:
+    rng = np.random.default_rng(seed)
+    for env in (fast, reference):
+        env.reset(seed=seed)
+    rejected = 0
+    for i in range(steps):
+        actions = rng.integers(fast.single_action_space.n, size=fast.num_envs)
+        if mutate and i % 37 == 36:  # joint angles set in place or whole from outside the step
+            alpha = fast.robot.start_shape() * rng.uniform(0.2, 0.8)
+            for env in (fast, reference):
+                env.alpha[0] = alpha
+        got, expected = fast.step(actions), reference.step(actions)
+        for a, b in zip(got[:4], expected[:4]):
+            np.testing.assert_array_equal(a, b)
+        assert got[4].keys() == expected[4].keys()
+        for key in got[4]:
+            np.testing.assert_array_equal(got[4][key], expected[4][key], err_msg=key)
+        np.testing.assert_array_equal(fast.pose, reference.pose)
+        np.testing.assert_array_equal(fast.alpha, reference.alpha)
+        rejected += int(got[4]["rejected"].sum())
+    return rejected
+
+
+@pytest.mark.parametrize("k", [1, 8])
+@pytest.mark.parametrize(
+    "robot,task", [("swimmer", "forward"), ("wheeled", "rotate_left"), ("swimmer", "backward")]
+)
+def test_the_vector_envs_fast_step_equals_its_step_through_the_memo(k, robot, task):
+    t_interval = 2.0 if robot == "wheeled" else 4.0
+    fast, reference = vector_pair(k, robot=robot, task=task, t_interval=t_interval)
+    assert_same_vector_steps(fast, reference, 300, seed=k, mutate=True)
+    # every step counted once, as the memo counts it
+    assert fast.step_memo.hits + fast.step_memo.misses == 300 * k
+    assert (fast.step_memo.hits, fast.step_memo.misses) == (
+        reference.step_memo.hits,
+        reference.step_memo.misses,
+    )
+
+
+def test_the_vector_envs_fast_step_with_rejections_a_full_table_and_set_state():
+    fast, reference = vector_pair(3, robot=WheeledSnake(singularity_margin=0.3), t_interval=2.0)
+    fast._joint_states = JointStateTable(StepMemo(fast.robot, max_entries=80), fast.action_values, 2.0)
+    assert assert_same_vector_steps(fast, reference, 200, seed=3) > 0
+    assert len(fast._joint_states) <= 10  # max_entries // 8 actions
+    state = reference.get_state()
+    fast.set_state(state)
+    reference.set_state(state)
+    assert_same_vector_steps(fast, reference, 50, seed=4)
+
+
+def test_the_vector_env_with_a_velocity_hook_steps_through_advance():
+    fast, reference = vector_pair(4, robot="swimmer")
+    for env in (fast, reference):
+        env.velocity_hook = lambda alpha_dot: 0.5 * alpha_dot
+    assert_same_vector_steps(fast, reference, 60, seed=5)
+    assert len(fast._joint_states) == 0  # the hook's velocities are not action_values: not remembered

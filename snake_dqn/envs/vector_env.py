@@ -10,6 +10,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from ..robots.base import RelativeStep
 from ..robots.memo import StepMemo
 from .snake_env import SnakeEnv, sample_alpha
 
@@ -80,6 +81,9 @@ class SnakeVectorEnv(VectorEnv):
         #: None, or a function from the commanded joint velocities (K, n_joints) to the executed ones:
         #: the seam a perturbation wrapper (snake_dqn.envs.perturb) uses, on either backend
         self.velocity_hook = None
+        #: the step below is the exact kinematic one only where `_advance` is (not for a simulator)
+        self._remembers = type(self)._advance is SnakeVectorEnv._advance
+        self._joint_states = JointStateTable(self.step_memo, self.action_values, self.t_interval)
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         if seed is None or isinstance(seed, (int, np.integer)):
@@ -109,10 +113,13 @@ class SnakeVectorEnv(VectorEnv):
                 f"actions must be {self.num_envs} integers in [0, {len(self.action_values)}), got {actions!r}"
             )
         resetting = self._autoreset.copy()
-        alpha_dot = self.action_values[actions]
-        if self.velocity_hook is not None:  # what the joints execute (snake_dqn.envs.perturb)
-            alpha_dot = self.velocity_hook(alpha_dot)
-        result = self._advance(alpha_dot)
+        if self._remembers and self.velocity_hook is None:  # the joint velocities of action_values
+            result = self.robot.compose_step(self.pose, self._joint_states.relative(self.alpha, actions))
+        else:
+            alpha_dot = self.action_values[actions]
+            if self.velocity_hook is not None:  # what the joints execute (snake_dqn.envs.perturb)
+                alpha_dot = self.velocity_hook(alpha_dot)
+            result = self._advance(alpha_dot)
         dx, dy = result.pose[:, 0] - self.pose[:, 0], result.pose[:, 1] - self.pose[:, 1]
         rewards = self.reward_fn(dx, result.dtheta, result.pose[:, 2])
         self.pose, self.alpha = result.pose, result.alpha
@@ -208,6 +215,94 @@ class SnakeVectorEnv(VectorEnv):
         # Every key is present for every env (Gymnasium's "_key" masks), so one read-only mask serves all.
         info.update({f"_{key}": self._all_envs for key in list(info)})
         return info
+
+
+class JointStateTable:
+    """The joint states K copies have been in, each with the step of every action taken from it:
+    `StepMemo.relative` for whole rows of a vector env's step, by one lookup per copy (its joint
+    angles' bytes) and array indexing instead of a key per (joint state, action, duration). The
+    values are the memo's own, computed from the same prepared arguments, so a step composed from
+    them is the memo's step to the bit. Bounded like the memo (when full it starts again empty): at
+    most `memo.max_entries // n_actions` states, or the 2K one step can need where that is more."""
+
+    def __init__(self, memo: StepMemo, action_values: np.ndarray, t_interval: float):
+        self.memo, self.action_values, self.t_interval = memo, np.asarray(action_values), float(t_interval)
+        self.n_actions, self.n_joints = self.action_values.shape
+        self.max_states = max(1, memo.max_entries // self.n_actions)
+        self._index: dict[bytes, int] = {}
+        self._grow(64)
+
+    def _grow(self, capacity: int) -> None:
+        old = getattr(self, "_next", None)
+        a, n = self.n_actions, self.n_joints
+        tables = {
+            "_alpha": np.zeros((capacity, n)),
+            "_next": np.full((capacity, a), -1, dtype=np.int64),
+            "_motion": np.zeros((capacity, a, 3)),
+            "_rejected": np.zeros((capacity, a), dtype=bool),
+            "_at_limit": np.zeros((capacity, a, n), dtype=bool),
+        }
+        for name, table in tables.items():
+            if old is not None:
+                table[: len(old)] = getattr(self, name)
+            setattr(self, name, table)
+
+    def __len__(self) -> int:
+        return len(self._index)
+
+    def _ids(self, alpha: np.ndarray) -> np.ndarray:
+        """(K,) the state ids of the rows of alpha (K, n_joints), new states added."""
+        raw, width = alpha.tobytes(), self.n_joints * 8
+        index = self._index
+        rows = [raw[i * width : (i + 1) * width] for i in range(len(alpha))]
+        ids = [index.get(row) for row in rows]
+        for i, found in enumerate(ids):
+            if found is None:
+                found = index.get(rows[i])  # an earlier row of this batch may have added it
+                if found is None:
+                    found = index[rows[i]] = len(index)
+                    if found >= len(self._alpha):
+                        self._grow(2 * len(self._alpha))
+                    self._alpha[found] = alpha[i]
+                ids[i] = found
+        return np.array(ids, dtype=np.int64)
+
+    def relative(self, alpha, actions: np.ndarray) -> RelativeStep:
+        """The relative step of action `actions[k]` from joint angles `alpha[k]` for every copy."""
+        alpha = np.ascontiguousarray(alpha, dtype=float)
+        if len(self._index) + 2 * len(alpha) > self.max_states:  # room for this step's states
+            self._index.clear()
+            self._next[:] = -1
+        ids = self._ids(alpha)
+        after = self._next[ids, actions]
+        missing = np.flatnonzero(after < 0)
+        self.memo.hits += len(ids) - len(missing)
+        if len(missing):
+            self._remember(ids[missing], actions[missing])
+            after = self._next[ids, actions]
+        return RelativeStep(
+            motion=self._motion[ids, actions],
+            alpha=self._alpha[after],
+            rejected=self._rejected[ids, actions],
+            at_limit=self._at_limit[ids, actions],
+        )
+
+    def _remember(self, ids: np.ndarray, actions: np.ndarray) -> None:
+        """The memo's relative steps for (state, action) pairs not taken before, with the arguments
+        its own `step` prepares (KinematicRobot.prepare_step), and the states they end in."""
+        robot = self.memo.robot
+        _, alpha, alpha_dot, duration = robot.prepare_step(
+            np.zeros((len(ids), 3)),
+            self._alpha[ids],
+            self.action_values[actions],
+            np.full(len(ids), self.t_interval),
+        )
+        fresh = self.memo.relative(alpha, alpha_dot, duration)  # counts its own hits and misses
+        ends = self._ids(np.ascontiguousarray(fresh.alpha))
+        self._motion[ids, actions] = fresh.motion
+        self._rejected[ids, actions] = fresh.rejected
+        self._at_limit[ids, actions] = fresh.at_limit
+        self._next[ids, actions] = ends
 
 
 def make_vector_env(num_envs: int, env_id: str = "snake_dqn/Swimmer-v0", **kwargs) -> SnakeVectorEnv:
