@@ -274,17 +274,20 @@ class JointStateTable:
             self._index.clear()
             self._next[:] = -1
         ids = self._ids(alpha)
-        after = self._next[ids, actions]
-        missing = np.flatnonzero(after < 0)
-        self.memo.hits += len(ids) - len(missing)
-        if len(missing):
+        flat = ids * self.n_actions + actions  # (state, action) as one index into the tables
+        after = self._next.reshape(-1).take(flat)
+        if after.min() < 0:
+            missing = np.flatnonzero(after < 0)
+            self.memo.hits += len(ids) - len(missing)
             self._remember(ids[missing], actions[missing])
-            after = self._next[ids, actions]
+            after = self._next.reshape(-1).take(flat)
+        else:
+            self.memo.hits += len(ids)
         return RelativeStep(
-            motion=self._motion[ids, actions],
-            alpha=self._alpha[after],
-            rejected=self._rejected[ids, actions],
-            at_limit=self._at_limit[ids, actions],
+            motion=self._motion.reshape(-1, 3).take(flat, axis=0),
+            alpha=self._alpha.take(after, axis=0),
+            rejected=self._rejected.reshape(-1).take(flat),
+            at_limit=self._at_limit.reshape(-1, self.n_joints).take(flat, axis=0),
         )
 
     def _remember(self, ids: np.ndarray, actions: np.ndarray) -> None:
