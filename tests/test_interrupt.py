@@ -85,7 +85,9 @@ def test_sigint_writes_a_checkpoint_and_its_command_resumes_to_the_uninterrupted
 def test_a_sweep_on_sigterm_stops_every_job_with_a_checkpoint_and_names_the_command_to_continue(tmp_path):
     sweep = tmp_path / "sweep"
     short = [o if not o.startswith("agent.episodes=") else "agent.episodes=2" for o in RUN]
-    args = ["-m", "hydra/launcher=local", "task=forward,backward", f"hydra.sweep.dir={sweep}", *short]
+    # a named configuration, as the experiments' jobs are: the continue command repeats its +variant
+    args = ["-m", "hydra/launcher=local", "+variant=reliable", "task=forward,backward"]
+    args += [f"hydra.sweep.dir={sweep}", *short]
     process = subprocess.Popen(
         [sys.executable, "-m", "snake_dqn.train", *args],
         cwd=REPO,
@@ -111,6 +113,14 @@ def test_a_sweep_on_sigterm_stops_every_job_with_a_checkpoint_and_names_the_comm
     assert resumed.returncode == 0, resumed.stderr
     for job in jobs:
         assert json.loads((job / "metrics.json").read_text())["iterations"] == 800
+    # each stopped job ends where it would have without the signal
+    for job in unfinished:
+        task = job.name.split("task=")[1].split(",")[0]
+        straight = train(
+            compose_train(["+variant=reliable", f"task={task}", *short]), tmp_path / f"straight-{task}"
+        )
+        after = json.loads((job / "metrics.json").read_text())
+        assert comparable(after) == comparable(json.loads(json.dumps(straight[0])))
 
 
 def test_evaluate_stopped_by_a_signal_leaves_its_folder_as_it_was(tmp_path):
@@ -142,3 +152,27 @@ def test_a_rerun_into_a_run_without_checkpoint_does_not_offer_resume(tmp_path):
     torch.save({}, run_dir / "checkpoint.pt")
     with pytest.raises(CommandLineError, match="continue it with resume=true"):
         check([f"hydra.run.dir={run_dir}"])
+
+
+def test_a_checkpoint_at_an_episode_end_holds_its_n_step_returns_stored(tmp_path, monkeypatch):
+    """A stop right after the checkpoint of an episode's last iteration, then resume=true: the run
+    ends as an uninterrupted one (the episode's pending n-step returns were stored before it)."""
+    from snake_dqn.run.harness import Harness
+
+    quick = ["agent.n_step=3", "agent.episodes=2", "agent.iterations_per_episode=150", "checkpoint_every=150"]
+    quick += ["eval_every=0", "progress=false", "write_gait_figure=false", "task.eval_duration=40", "seed=3"]
+    straight = train(compose_train(quick), tmp_path / "straight")[0]
+
+    save = Harness.save_checkpoint
+
+    def save_then_die(self, iteration):
+        save(self, iteration)
+        if iteration == 150:
+            raise SystemExit("killed right after the checkpoint")
+
+    monkeypatch.setattr(Harness, "save_checkpoint", save_then_die)
+    with pytest.raises(SystemExit):
+        train(compose_train(quick), tmp_path / "stopped")
+    monkeypatch.undo()
+    resumed = train(compose_train([*quick, "resume=true"]), tmp_path / "stopped")[0]
+    assert comparable(json.loads(json.dumps(resumed))) == comparable(json.loads(json.dumps(straight)))

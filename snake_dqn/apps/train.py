@@ -74,6 +74,12 @@ def _resume_config(run_dir: Path, overrides: list[str]) -> DictConfig:
     return cfg
 
 
+def _hydra_value(path: Path) -> str:
+    """A path as a Hydra override's value: quoted when Hydra's grammar would read it otherwise."""
+    text = str(path)
+    return f"'{text}'" if any(c in text for c in " ,=[]{}()'\"\\") and "'" not in text else text
+
+
 def _after_interrupt(stop: RunInterrupted, multirun: bool) -> None:
     """A run stopped by a signal: one line saying where it stopped, and (a single run) the command
     that continues it; a sweep's main() lists its jobs once they have all stopped."""
@@ -85,7 +91,7 @@ def _after_interrupt(stop: RunInterrupted, multirun: bool) -> None:
         return
     print(
         f"{where[0].upper()}{where[1:]}, checkpoint in {stop.run_dir / CHECKPOINT}; continue it with: "
-        f"python -m snake_dqn.train {shlex.quote('hydra.run.dir=' + str(stop.run_dir))} resume=true",
+        f"python -m snake_dqn.train {shlex.quote('hydra.run.dir=' + _hydra_value(stop.run_dir))} resume=true",
         file=sys.stderr,
     )
     sys.exit(stop.exit_status)
@@ -105,6 +111,9 @@ def hydra_app(cfg: DictConfig) -> None:
     try:
         # a sweep's jobs in one process: once asked to stop, each later job stops at its start
         with stop_on_signals(sweep_job=multirun):
+            if cfg.resume and multirun and _finished(run_dir):  # a sweep continued: done already
+                log.info("job %d finished already: %s", hydra_cfg.job.num, run_dir)
+                return
             if cfg.resume:
                 cfg = _resume_config(run_dir, list(hydra_cfg.overrides.task))
             metrics = train(cfg, run_dir)  # validates before it writes anything
@@ -135,7 +144,11 @@ def hydra_app(cfg: DictConfig) -> None:
 
 
 def _finished(job_dir: Path) -> bool:
-    return (job_dir / "metrics.json").is_file() or any(job_dir.glob("seed_*/metrics.json"))
+    """Every seed of the job wrote its metrics.json (the final evaluation is done)."""
+    seeds = sorted(job_dir.glob("seed_*/"))
+    if seeds:
+        return all((d / "metrics.json").is_file() for d in seeds)
+    return (job_dir / "metrics.json").is_file()
 
 
 def _report_stopped_sweep(job_dirs: list[Path], signum: int) -> None:
@@ -167,7 +180,7 @@ def main() -> None:
         sys.exit(1)
     sys.argv += pins  # a folder named by the clock is the one the check looked at
     try:
-        with stop_on_signals():
+        with stop_on_signals(forward=True):
             hydra_app()
     except KeyboardInterrupt:  # a second signal: stop at once
         print("stopped at once by a second signal: runs keep their last checkpoint", file=sys.stderr)

@@ -36,7 +36,8 @@ def algorithm1(agent, env, seeds: list[int], start_options: dict | None = None, 
             # Every C_update steps reset Q-hat = Q.
             if (t + 1) % a.target_update == 0:
                 agent.update_target()
+            if i == T - 1:  # the episode's pending n-step returns are stored before any checkpoint
+                agent.end_episode()
             if harness:
                 harness.after_iteration(t + 1, epsilon, obs, episode_return, episode_end=i == T - 1)
-        agent.end_episode()
     return harness.finish() if harness else None

@@ -69,8 +69,15 @@ def load_network(checkpoint: dict):
         a = cfg.agent
         scale = input_scale(make_backend_env(1, **kwargs), a.a_max) if a.scale_inputs else None
         size = observation_size(cfg, env)
-        learner = make_learner(a, size, env.action_values, list(checkpoint["seeds"]), scale)
-        learner.load_state_dict(learner_state(checkpoint["agent"]))
+        target = OmegaConf.select(cfg, "agent.learner._target_")
+        try:
+            learner = make_learner(a, size, env.action_values, list(checkpoint["seeds"]), scale)
+            learner.load_state_dict(learner_state(checkpoint["agent"]))
+        except Exception as error:  # not importable here, or changed since training
+            first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+            raise UsageError(
+                f"agent.learner._target_={target!r} cannot be rebuilt as this run trained it: {first}"
+            ) from None
         return learner.q, kwargs
     if OmegaConf.select(cfg, "agent.network"):
         a = cfg.agent
@@ -176,8 +183,11 @@ class Policy:
             raise ValueError(
                 f"obs of shape {array.shape} is invalid: expected ({self.n_obs},) or (batch, {self.n_obs})"
             )
-        if not np.isfinite(array).all():
-            raise ValueError(f"obs={array.tolist()!r} is invalid: it holds NaN or infinity")
+        finite = np.isfinite(array)
+        if not finite.all():
+            row = np.argwhere(~finite)[0]
+            where = f"obs[{', '.join(map(str, row))}]"
+            raise ValueError(f"{where}={array[tuple(row)]} is invalid: obs must not hold NaN or infinity")
         return np.ascontiguousarray(array[None] if array.ndim == 1 else array)
 
     def _q(self, batch: np.ndarray) -> np.ndarray:

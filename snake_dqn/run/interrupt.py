@@ -23,7 +23,7 @@ SIGNALS = (signal.SIGINT, signal.SIGTERM)
 #: a sweep's workers both directly and through their parent); a later one stops at once.
 REPEAT_SECONDS = 1.0
 
-_state: dict = {"signal": None, "at": 0.0, "depth": 0}
+_state: dict = {"signal": None, "at": 0.0, "depth": 0, "forward": False}
 
 
 class RunInterrupted(Exception):
@@ -66,7 +66,8 @@ def _handler(signum, frame) -> None:
     now = time.monotonic()
     if _state["signal"] is None:
         _state["signal"], _state["at"] = signum, now
-        for pid in _children():  # a sweep's workers; SIGINT, which a resource tracker ignores
+        # the command's own sweep workers; SIGINT, which a resource tracker ignores
+        for pid in _children() if _state["forward"] else []:
             try:
                 os.kill(pid, signal.SIGINT)
             except OSError:
@@ -77,19 +78,25 @@ def _handler(signum, frame) -> None:
 
 
 @contextmanager
-def stop_on_signals(sweep_job: bool = False):
+def stop_on_signals(sweep_job: bool = False, forward: bool = False):
     """Record SIGINT and SIGTERM as a stop request while the block runs (main thread only; elsewhere
     signals keep their handlers). The outermost block starts with no request.
 
     `sweep_job`: a job of a sweep, in a process that runs several (a joblib worker, or the sweep's own
     process on Hydra's basic launcher). The request outlives the job, so that each later job stops at
     its start, and so does the handler, so that a signal reaching the worker between two jobs is a
-    request too, not a KeyboardInterrupt."""
+    request too, not a KeyboardInterrupt.
+
+    `forward`: pass the request on to this process's child processes (the training command's own
+    process, whose children are its sweep's workers; never a library caller's, whose children are
+    its own business)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    if _state["depth"] == 0 and not sweep_job:
-        _state["signal"] = None
+    if _state["depth"] == 0:
+        _state["forward"] = forward
+        if not sweep_job:
+            _state["signal"] = None
     previous = {s: signal.getsignal(s) for s in SIGNALS}
     for s in SIGNALS:
         signal.signal(s, _handler)

@@ -116,21 +116,32 @@ def config_to_resume(run_dir: Path, overrides: list[str]) -> tuple[DictConfig, S
     if not path.is_file():
         raise ConfigError(f"resume=true but there is no {path}")
     saved = read_saved_run(path)
-    cfg = resumed_config(saved.config, [o for o in overrides if not o.startswith(("resume=", "hydra."))])
+    own = [o for o in overrides if not o.startswith(("resume=", "hydra."))]
+    cfg = resumed_config(saved.config, own, saved.overrides)
     cfg.resume = True
     return cfg, saved
 
 
-def resumed_config(saved: dict, overrides: list[str]) -> DictConfig:
+def resumed_config(saved: dict, overrides: list[str], started_with: list[str] | None = None) -> DictConfig:
     """The saved run's configuration with the command line's overrides applied on top (Hydra's
-    `key=value` strings; `+key=value` and `~key` forms are not allowed on resume)."""
+    `key=value` strings). A `+group=choice` (an experiment, a pair, a variant) is taken when the run
+    was started with it, as a sweep's continue command repeats it, and refused otherwise; `+key=value`
+    and `++key=value` of a key are `key=value`; `~key` is refused."""
     from .config import TrainConfig
 
     cfg = OmegaConf.merge(OmegaConf.structured(TrainConfig), saved)  # typed, as Hydra composes it
+    started = {o.lstrip("+") for o in started_with or []}
     for override in overrides:
-        if override.startswith(("+", "~")) or "=" not in override:
+        if override.startswith("~") or "=" not in override:
             raise ConfigError(f"{override!r} is invalid on resume: only key=value overrides of the saved run")
-        key, value = override.split("=", 1)
+        key, value = override.lstrip("+").split("=", 1)
+        if key in _groups():  # a group's choice composes the config: it must be the run's own
+            if override.lstrip("+") not in started:
+                raise ConfigError(
+                    f"{override!r} is invalid on resume: the run in this folder was not started with it"
+                    f" (it was started with {sorted(started) or 'no group choices'})"
+                )
+            continue
         if key in ("robot", "task"):  # a config group: the choice must be the saved run's
             if value != saved[key]["name"]:
                 raise ConfigError(
@@ -140,5 +151,17 @@ def resumed_config(saved: dict, overrides: list[str]) -> DictConfig:
             continue
         if key == "agent" or "/" in key:  # agent=dqn, hydra/launcher=...: nothing the run learns from
             continue
-        OmegaConf.update(cfg, key, OmegaConf.create({"v": OmegaConf.from_dotlist([f"v={value}"]).v}).v)
+        OmegaConf.update(
+            cfg, key, OmegaConf.create({"v": OmegaConf.from_dotlist([f"v={value}"]).v}).v, force_add=True
+        )
     return cfg
+
+
+def _groups() -> set[str]:
+    """conf/'s groups chosen with +group=choice (not robot/task, which name the run's own)."""
+    from .config import CONFIG_DIR
+
+    root = Path(CONFIG_DIR)
+    return {
+        d.name for d in root.iterdir() if d.is_dir() and d.name not in ("robot", "task", "agent", "hydra")
+    }
