@@ -30,51 +30,87 @@ def tree(root: Path) -> list[str]:
     return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
 
 
+#: Each bad input, with a part of the one line it must give.
+BAD_INPUTS = [
+    (["agent.gamma=1"], "agent.gamma=1.0 is invalid: must lie in (0, 1)"),
+    (["agent.lrr=0.1"], "agent.lrr=0.1 is not a setting of this package; did you mean agent.lr?"),
+    (["+agent.lrr=0.1"], "did you mean agent.lr?"),
+    (["robot=snek"], "robot=snek is invalid: one of ['swimmer', 'wheeled']"),
+    (["task=sideways"], "task=sideways is invalid: one of ['backward', 'forward', 'rotate_left'"),
+    (["+experiment=relible"], "did you mean reliable?"),
+    (["agent.lr=abc"], "agent.lr=abc is invalid: Value 'abc'"),
+    (
+        ["agent.optimizer=sgd"],
+        "agent.optimizer=sgd is invalid: Invalid value 'sgd', expected one of [rmsprop, adam]",
+    ),
+    (
+        ["robot.backend=bullet"],
+        "robot.backend=bullet is invalid: Invalid value 'bullet', expected one of",
+    ),
+    (["agent.lr=1e-4,1e-3"], "is a sweep: add -m"),
+    (["-m", "agent.lr=0.1,-1"], "agent.lr=-1.0 is invalid: must be positive (sweep job 2 of 2"),
+    (["-m", "agent.gamma=0.9,1"], "agent.gamma=1.0 is invalid"),
+    (["resume=true", "hydra.run.dir=new-run"], "resume=true but there is no new-run/checkpoint.pt"),
+    (
+        ["+experiment=reliable", "robot=wheeled", "task=forward"],
+        "8 jobs of this sweep (+pair=wheeled-forward, +pair=wheeled-backward, ...) would all write "
+        "into results/reliable/runs/wheeled-forward",
+    ),
+    (
+        ["+experiment=reliable", "+pair=wheeled-forward", "robot=swimmer"],
+        "robot=swimmer contradicts +pair=wheeled-forward",
+    ),
+]
+
+
+def train_in_process(monkeypatch, capsys, cwd: Path, *args: str) -> tuple[int, str, str]:
+    """`python -m snake_dqn.train ARGS` as main() in this process, from `cwd`: the exit status, stdout
+    and stderr. The same code as the command's (snake_dqn.apps.train.main over sys.argv), without a
+    new interpreter's seconds of imports; train_cli runs the real command."""
+    from snake_dqn.apps.train import main
+
+    monkeypatch.chdir(cwd)
+    monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
+    monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *args])
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as stopped:
+        main()
+    out = capsys.readouterr()
+    return stopped.value.code, out.out, out.err
+
+
+def assert_one_line_exit_1_and_nothing_left(code, stdout, stderr, expected, root: Path):
+    lines = stderr.strip().splitlines()
+    assert code == 1
+    assert len(lines) == 1 and lines[0].startswith("error: "), stderr
+    assert expected in lines[0]
+    assert stdout == ""
+    assert tree(root) == []  # not even .hydra/ or an empty train.log
+
+
+@pytest.mark.parametrize("args,expected", BAD_INPUTS)
+def test_a_bad_input_is_one_line_exit_1_and_leaves_nothing(tmp_path, monkeypatch, capsys, args, expected):
+    code, stdout, stderr = train_in_process(monkeypatch, capsys, tmp_path, *args, "agent.episodes=1")
+    assert_one_line_exit_1_and_nothing_left(code, stdout, stderr, expected, tmp_path)
+
+
 @pytest.mark.parametrize(
     "args,expected",
-    [
-        (["agent.gamma=1"], "agent.gamma=1.0 is invalid: must lie in (0, 1)"),
-        (["agent.lrr=0.1"], "agent.lrr=0.1 is not a setting of this package; did you mean agent.lr?"),
-        (["+agent.lrr=0.1"], "did you mean agent.lr?"),
-        (["robot=snek"], "robot=snek is invalid: one of ['swimmer', 'wheeled']"),
-        (["task=sideways"], "task=sideways is invalid: one of ['backward', 'forward', 'rotate_left'"),
-        (["+experiment=relible"], "did you mean reliable?"),
-        (["agent.lr=abc"], "agent.lr=abc is invalid: Value 'abc'"),
-        (
-            ["agent.optimizer=sgd"],
-            "agent.optimizer=sgd is invalid: Invalid value 'sgd', expected one of [rmsprop, adam]",
-        ),
-        (
-            ["robot.backend=bullet"],
-            "robot.backend=bullet is invalid: Invalid value 'bullet', expected one of",
-        ),
-        (["agent.lr=1e-4,1e-3"], "is a sweep: add -m"),
-        (["-m", "agent.lr=0.1,-1"], "agent.lr=-1.0 is invalid: must be positive (sweep job 2 of 2"),
-        (["-m", "agent.gamma=0.9,1"], "agent.gamma=1.0 is invalid"),
-        (["resume=true", "hydra.run.dir=new-run"], "resume=true but there is no new-run/checkpoint.pt"),
-        (
-            ["+experiment=reliable", "robot=wheeled", "task=forward"],
-            "8 jobs of this sweep (+pair=wheeled-forward, +pair=wheeled-backward, ...) would all write "
-            "into results/reliable/runs/wheeled-forward",
-        ),
-        (
-            ["+experiment=reliable", "+pair=wheeled-forward", "robot=swimmer"],
-            "robot=swimmer contradicts +pair=wheeled-forward",
-        ),
-    ],
+    [case for case in BAD_INPUTS if case[0][-1] in ("agent.gamma=1", "agent.lr=0.1,-1", "task=forward")],
 )
-def test_a_bad_input_is_one_line_exit_1_and_leaves_nothing(tmp_path, args, expected):
+def test_a_bad_input_to_the_real_command_is_one_line_exit_1_and_leaves_nothing(tmp_path, args, expected):
+    """The same in a fresh interpreter, through `python -m snake_dqn.train`: a bad value of a single
+    run, of a sweep's job, and a sweep whose jobs would share a folder."""
     result = train_cli(tmp_path, *args, "agent.episodes=1")
-    lines = result.stderr.strip().splitlines()
-    assert result.returncode == 1
-    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
-    assert expected in lines[0]
-    assert result.stdout == ""
-    assert tree(tmp_path) == []  # not even .hydra/ or an empty train.log
+    assert_one_line_exit_1_and_nothing_left(
+        result.returncode, result.stdout, result.stderr, expected, tmp_path
+    )
 
 
-def test_the_one_line_for_overwriting_sweeps_names_the_one_job_to_run(tmp_path):
-    line = train_cli(tmp_path, "+experiment=reliable", "robot=wheeled", "task=forward").stderr
+def test_the_one_line_for_overwriting_sweeps_names_the_one_job_to_run(tmp_path, monkeypatch, capsys):
+    _, _, line = train_in_process(
+        monkeypatch, capsys, tmp_path, "+experiment=reliable", "robot=wheeled", "task=forward"
+    )
     assert "run one of them (+experiment=reliable +pair=wheeled-forward robot=wheeled task=forward)" in line
 
 
