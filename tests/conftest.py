@@ -1,8 +1,10 @@
+import shutil
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from filelock import FileLock
 from hypothesis import settings
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -17,3 +19,27 @@ settings.load_profile("snake_dqn")
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+@pytest.fixture(scope="session")
+def shared_folder(tmp_path_factory, worker_id):
+    """shared_folder(name, make) -> a folder that make(folder) fills once for the whole session, under
+    pytest-xdist too: the workers share the run's base temporary folder, and a file lock lets the
+    first worker that needs it build it while another waits. For trained runs that tests only read;
+    a test that writes into one copies it first (shutil.copytree)."""
+    root = tmp_path_factory.getbasetemp()
+    if worker_id != "master":  # each worker's basetemp is a folder of the session's own
+        root = root.parent
+    root = root / "shared"
+    root.mkdir(exist_ok=True)
+
+    def get(name: str, make) -> Path:
+        folder, done = root / name, root / f"{name}.done"
+        with FileLock(str(root / f"{name}.lock")):
+            if not done.exists():
+                shutil.rmtree(folder, ignore_errors=True)  # what a failed make left
+                make(folder)
+                done.touch()
+        return folder
+
+    return get

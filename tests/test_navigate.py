@@ -23,15 +23,18 @@ from snake_dqn.robots import StepMemo
 from snake_dqn.train import train
 
 
-@pytest.fixture(scope="module")
-def runs(tmp_path_factory):
-    root = tmp_path_factory.mktemp("primitives")
-    dirs = {}
-    for task in ("forward", "rotate_left", "rotate_right"):
-        cfg = compose_train(["robot=wheeled", f"task={task}", "n_seeds=2", *QUICK])
-        train(cfg, root / task)
-        dirs[task] = str(root / task)
-    return dirs
+@pytest.fixture(scope="session")
+def runs(shared_folder):
+    """The three primitives, trained once for the whole session (every xdist worker reads the same
+    folders; no test here writes into them)."""
+
+    def make(root):
+        for task in ("forward", "rotate_left", "rotate_right"):
+            cfg = compose_train(["robot=wheeled", f"task={task}", "n_seeds=2", *QUICK])
+            train(cfg, root / task)
+
+    root = shared_folder("navigate_primitives", make)
+    return {task: str(root / task) for task in ("forward", "rotate_left", "rotate_right")}
 
 
 def ordered(runs):
@@ -75,7 +78,8 @@ def test_the_loop_keeps_its_books(runs):
 
 def test_the_study_writes_its_table_csv_and_figure(runs, tmp_path):
     primitives = load_primitives(ordered(runs))
-    stats = navigation_study(primitives, tmp_path / "nav", courses=3, seed=1, max_steps=50)
+    # 20 actions a course: the animation (one frame drawn per action) is most of the study's time
+    stats = navigation_study(primitives, tmp_path / "nav", courses=3, seed=1, max_steps=20)
     rows = list(csv.DictReader((tmp_path / "nav" / "courses.csv").open()))
     assert len(rows) == 3 and {r["success"] for r in rows} <= {"0", "1"}
     assert stats["courses"] == 3 and stats["success_rate"] == np.mean([int(r["success"]) for r in rows])
@@ -85,7 +89,7 @@ def test_the_study_writes_its_table_csv_and_figure(runs, tmp_path):
     from PIL import Image
 
     with Image.open(tmp_path / "nav" / "navigate_course.gif") as gif:  # course 0, one frame per action
-        assert gif.n_frames == 51
+        assert gif.n_frames == 21
     np.testing.assert_array_equal(random_courses(3, 6.0, seed=1), random_courses(3, 6.0, seed=1))
 
 

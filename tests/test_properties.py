@@ -116,12 +116,14 @@ def test_sampling_without_replacement_is_a_draw_of_distinct_slots(capacity, seed
 
 # ---------------------------------------------------------------- n-step returns
 
-finite = st.floats(-10.0, 10.0, allow_nan=False, allow_infinity=False)
+# No subnormal floats: building an agent flushes them to zero for the whole process
+# (torch.set_flush_denormal in snake_dqn/dqn/engines.py), and hypothesis refuses to draw them then.
+finite = st.floats(-10.0, 10.0, allow_nan=False, allow_infinity=False, allow_subnormal=False)
 
 
 @given(
     st.integers(1, 6),
-    st.floats(0.0, 1.0),
+    st.floats(0.0, 1.0, allow_subnormal=False),
     st.integers(1, 3),
     st.lists(st.integers(0, 40), min_size=1, max_size=4),
     st.data(),
@@ -161,8 +163,8 @@ def test_n_step_returns_are_the_n_step_sum_written_out(n, gamma, n_seeds, episod
 
 # ---------------------------------------------------------------- SE(2)
 
-coordinate = st.floats(-100.0, 100.0, allow_nan=False, allow_infinity=False)
-angle = st.floats(-20.0, 20.0, allow_nan=False, allow_infinity=False)
+coordinate = st.floats(-100.0, 100.0, allow_nan=False, allow_infinity=False, allow_subnormal=False)
+angle = st.floats(-20.0, 20.0, allow_nan=False, allow_infinity=False, allow_subnormal=False)
 poses = st.tuples(coordinate, coordinate, angle).map(np.array)
 
 
@@ -208,7 +210,7 @@ def test_a_pose_composed_with_its_inverse_is_the_identity(g):
     np.testing.assert_allclose(se2_compose(g, local), [0.0, 0.0, 0.0], atol=1e-9)
 
 
-@given(st.floats(-1e4, 1e4, allow_nan=False, allow_infinity=False))
+@given(st.floats(-1e4, 1e4, allow_nan=False, allow_infinity=False, allow_subnormal=False))
 def test_wrap_angle_lands_in_the_half_open_turn_on_the_same_direction(theta):
     wrapped = float(wrap_angle(theta))
     assert -np.pi < wrapped <= np.pi
