@@ -3,6 +3,7 @@
 import csv
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -33,6 +34,32 @@ def weights(run_dir):
 
 def comparable(metrics):
     return {k: v for k, v in metrics.items() if k not in TIMING_KEYS | {"n_seeds_in_process"}}
+
+
+@pytest.fixture(scope="session")
+def swimmer_run(shared_folder):
+    """QUICK's swimmer forward run, seed 0, trained once for the session: the tests that only read a
+    run read it; one that writes into it copies it first (a_copy)."""
+    return shared_folder("swimmer_forward_seed0", lambda folder: run(folder.parent, folder.name, []))
+
+
+def a_copy(run_dir: Path, tmp_path: Path) -> Path:
+    return Path(shutil.copytree(run_dir, tmp_path / "a"))
+
+
+def train_in_process(monkeypatch, capsys, *args: str) -> tuple[int, str, str]:
+    """`python -m snake_dqn.train ARGS` as snake_dqn.apps.train.main() in this process, for a command
+    the preflight refuses (before Hydra runs): the exit status, stdout and stderr.
+    tests/test_command_line.py runs such refusals through the real command too."""
+    from snake_dqn.apps.train import main
+
+    monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
+    monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *args])
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as stopped:
+        main()
+    out = capsys.readouterr()
+    return stopped.value.code, out.out, out.err
 
 
 def test_outputs_and_tensorboard_tags(tmp_path):
@@ -107,15 +134,17 @@ def test_outputs_and_tensorboard_tags(tmp_path):
     assert events.Scalars("hparam/eval_dtheta")[0].value == pytest.approx(saved["eval"]["dtheta"], rel=1e-5)
 
 
-def test_same_seed_same_run_and_different_seeds_differ(tmp_path):
-    _, (a,) = run(tmp_path, "a", ["seed=1"])
-    _, (b,) = run(tmp_path, "b", ["seed=1"])
-    _, (c,) = run(tmp_path, "c", ["seed=2"])
-    assert comparable(a) == comparable(b)
-    for key, value in weights(tmp_path / "a").items():
+def test_same_seed_same_run_and_different_seeds_differ(tmp_path, swimmer_run):
+    """Seed 0 trained here and in the session's shared run (possibly in another xdist worker's
+    process): the same run, to the last weight; seed 1 differs."""
+    a = json.loads((swimmer_run / "metrics.json").read_text())
+    _, (b,) = run(tmp_path, "b", ["seed=0"])
+    _, (c,) = run(tmp_path, "c", ["seed=1"])
+    assert comparable(a) == comparable(json.loads(json.dumps(b)))
+    for key, value in weights(swimmer_run).items():
         assert torch.equal(value, weights(tmp_path / "b")[key]), key
-    assert comparable(a) != comparable(c)
-    assert not torch.equal(weights(tmp_path / "a")["weights.0"], weights(tmp_path / "c")["weights.0"])
+    assert comparable(json.loads(json.dumps(b))) != comparable(json.loads(json.dumps(c)))
+    assert not torch.equal(weights(tmp_path / "b")["weights.0"], weights(tmp_path / "c")["weights.0"])
 
 
 def test_seed_k_of_a_seed_batch_reproduces_the_single_run(tmp_path):
@@ -140,7 +169,7 @@ def train_command(run_dir, *overrides):
 
 
 LONG = [
-    "agent.episodes=4",
+    "agent.episodes=2",
     "agent.iterations_per_episode=300",
     "checkpoint_every=100",
     "eval_every=100",
@@ -165,7 +194,7 @@ def test_sigkill_and_resume_ends_identical_to_an_uninterrupted_run(tmp_path):
     process.wait()
     assert process.returncode == -signal.SIGKILL
     saved_at = torch.load(checkpoint, weights_only=False)["progress"]["iteration"]
-    assert 0 < saved_at < 1200 and not (killed / "metrics.json").exists()
+    assert 0 < saved_at < 600 and not (killed / "metrics.json").exists()
 
     resumed = subprocess.run(
         train_command(killed, *LONG, "resume=true"),
@@ -186,21 +215,19 @@ def test_sigkill_and_resume_ends_identical_to_an_uninterrupted_run(tmp_path):
     events = EventAccumulator(str(killed / "tb"))
     events.Reload()
     steps = [e.step for e in events.Scalars("eval/dx")]
-    assert steps == sorted(set(steps)) == list(range(100, 1201, 100))
+    assert steps == sorted(set(steps)) == list(range(100, 601, 100))
 
 
-def test_bad_config_exits_before_any_work_and_leaves_no_run_directory(tmp_path):
+def test_bad_config_exits_before_any_work_and_leaves_no_run_directory(tmp_path, monkeypatch, capsys):
     run_dir = tmp_path / "bad"
-    result = subprocess.run(
-        train_command(run_dir, "agent.lr=-0.5"), cwd=REPO, capture_output=True, text=True, timeout=120
-    )
-    assert result.returncode != 0
-    assert "agent.lr=-0.5" in result.stderr
+    code, _, stderr = train_in_process(monkeypatch, capsys, f"hydra.run.dir={run_dir}", "agent.lr=-0.5")
+    assert code != 0
+    assert "agent.lr=-0.5" in stderr
     assert not run_dir.exists()
 
 
-def test_evaluate_a_saved_run(tmp_path):
-    run(tmp_path, "a", ["robot=swimmer", "task=forward"])
+def test_evaluate_a_saved_run(tmp_path, swimmer_run):
+    a_copy(swimmer_run, tmp_path)  # evaluate_run writes eval_<duration>s/ into the run
     (result,) = evaluate_run(tmp_path / "a", duration=80)
     assert result["duration"] == 80 and result["iteration"] == 200
     assert (tmp_path / "a" / "eval_80s" / "rollout.csv").is_file()
@@ -251,24 +278,37 @@ def test_exploding_values_stop_the_run_naming_lr_and_keep_the_last_good_checkpoi
     assert all(torch.isfinite(v).all() for v in saved["agent"]["q"].values())
 
 
-def test_evaluate_cli_errors_are_one_line_naming_key_and_value(tmp_path):
-    run(tmp_path, "a", ["robot=swimmer", "task=forward"])
+def test_evaluate_cli_errors_are_one_line_naming_key_and_value(tmp_path, swimmer_run, monkeypatch, capsys):
+    """Each error through snake_dqn.evaluate's main() in this process; the first, and --help, through
+    the real snake-dqn-evaluate too."""
+    from snake_dqn.apps.evaluate import main as evaluate_main
+
     damaged = tmp_path / "damaged"
     damaged.mkdir()
-    (damaged / "checkpoint.pt").write_bytes((tmp_path / "a" / "checkpoint.pt").read_bytes()[:500])
+    (damaged / "checkpoint.pt").write_bytes((swimmer_run / "checkpoint.pt").read_bytes()[:500])
     scripts = Path(sys.executable).parent
     cases = {
         "run_dir=/nonexistent": "run_dir='/nonexistent' is not a directory",
         f"run_dir={damaged}": "is not a checkpoint of this package, or is damaged",
-        f"run_dir={tmp_path / 'a'} duration=-5": "duration=-5.0 is invalid",
-        f"run_dir={tmp_path / 'a'} speed=3": "speed=3 is not a key",
+        f"run_dir={swimmer_run} duration=-5": "duration=-5.0 is invalid",
+        f"run_dir={swimmer_run} speed=3": "speed=3 is not a key",
     }
+    monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
+    before = sorted(p.name for p in swimmer_run.iterdir())
     for args, message in cases.items():
-        out = subprocess.run(
-            [str(scripts / "snake-dqn-evaluate"), *args.split()], capture_output=True, text=True, timeout=120
-        )
-        assert out.returncode == 1 and message in out.stderr, (args, out.stderr)
-        assert out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
+        capsys.readouterr()
+        with pytest.raises(SystemExit) as stopped:
+            evaluate_main(args.split())
+        err = capsys.readouterr().err
+        assert stopped.value.code == 1 and message in err, (args, err)
+        assert err.count("\n") == 1 and "Traceback" not in err
+    assert sorted(p.name for p in swimmer_run.iterdir()) == before  # nothing written
+    args, message = next(iter(cases.items()))
+    out = subprocess.run(
+        [str(scripts / "snake-dqn-evaluate"), *args.split()], capture_output=True, text=True, timeout=120
+    )
+    assert out.returncode == 1 and message in out.stderr, (args, out.stderr)
+    assert out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
     shown = subprocess.run([str(scripts / "snake-dqn-evaluate"), "--help"], capture_output=True, text=True)
     assert shown.returncode == 0 and "duration" in shown.stdout
 
@@ -292,7 +332,7 @@ def test_load_policy_acts_in_a_plain_gymnasium_loop(tmp_path):
     assert batch.shape == (5,) and isinstance(policy(obs), int)
 
 
-def test_resume_takes_the_runs_config_and_refuses_what_would_mix_runs(tmp_path):
+def test_resume_takes_the_runs_config_and_refuses_what_would_mix_runs(tmp_path, monkeypatch, capsys):
     run_dir = tmp_path / "w"
     short = [
         "agent.episodes=1",
@@ -312,16 +352,24 @@ def test_resume_takes_the_runs_config_and_refuses_what_would_mix_runs(tmp_path):
     metrics = json.loads((run_dir / "metrics.json").read_text())
     assert metrics["robot"] == "wheeled" and metrics["iterations"] == 400
     assert "robot=wheeled" in (run_dir / ".hydra" / "overrides.yaml").read_text()
-    for override, message in (
+    refusals = (
         ("robot=swimmer", "robot.name='swimmer' is invalid on resume"),
         ("agent.lr=0.001", "agent.lr=0.001 is invalid on resume"),
         ("seed=3", "invalid on resume"),
         ("agent.episodes=1", "agent.episodes=1 is invalid on resume: 200 iterations is below the 400"),
-    ):
-        refused = subprocess.run(
-            train_command(run_dir, "resume=true", override), cwd=REPO, capture_output=True, text=True
+    )
+    # each refusal through main() in this process (the preflight refuses before Hydra runs), the first
+    # through the real command too
+    for override, message in refusals:
+        code, _, stderr = train_in_process(
+            monkeypatch, capsys, *train_command(run_dir, "resume=true", override)[3:]
         )
-        assert refused.returncode == 1 and message in refused.stderr, (override, refused.stderr)
+        assert code == 1 and message in stderr, (override, stderr)
+    override, message = refusals[0]
+    refused = subprocess.run(
+        train_command(run_dir, "resume=true", override), cwd=REPO, capture_output=True, text=True
+    )
+    assert refused.returncode == 1 and message in refused.stderr, (override, refused.stderr)
     assert json.loads((run_dir / "metrics.json").read_text())["iterations"] == 400  # untouched
 
 
