@@ -1,6 +1,12 @@
+import os
 import shutil
 import sys
 from pathlib import Path
+
+# One thread per process: pytest-xdist runs a worker per core, and the subprocesses the tests start
+# (examples, commands) inherit this; a training sets torch_threads=1 itself. Set before numpy and
+# torch are imported.
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np
 import pytest

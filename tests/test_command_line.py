@@ -114,7 +114,7 @@ def test_the_one_line_for_overwriting_sweeps_names_the_one_job_to_run(tmp_path, 
     assert "run one of them (+experiment=reliable +pair=wheeled-forward robot=wheeled task=forward)" in line
 
 
-def test_a_run_never_writes_into_another_runs_folder(tmp_path):
+def test_a_run_never_writes_into_another_runs_folder(tmp_path, monkeypatch, capsys):
     quick = [
         "hydra.run.dir=run",
         "agent.episodes=1",
@@ -126,9 +126,11 @@ def test_a_run_never_writes_into_another_runs_folder(tmp_path):
     first = train_cli(tmp_path, *quick)
     assert first.returncode == 0, first.stderr
     before = {p: p.read_bytes() for p in (tmp_path / "run").rglob("*") if p.is_file()}
-    again = train_cli(tmp_path, *quick, "seed=1")
-    lines = again.stderr.strip().splitlines()
-    assert again.returncode == 1 and len(lines) == 1
+    # the second command is refused before Hydra runs: main() in this process is the command's own
+    # code (test_a_bad_input_to_the_real_command_... runs refusals through the real one)
+    code, stdout, stderr = train_in_process(monkeypatch, capsys, tmp_path, *quick, "seed=1")
+    lines = stderr.strip().splitlines()
+    assert code == 1 and len(lines) == 1 and stdout == ""
     assert "run already holds a run (checkpoint.pt): continue it with resume=true" in lines[0]
     after = {p: p.read_bytes() for p in (tmp_path / "run").rglob("*") if p.is_file()}
     assert after == before  # not a byte of the first run changed, .hydra/ included
