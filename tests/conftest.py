@@ -28,13 +28,13 @@ def rng():
 
 
 @pytest.fixture(scope="session")
-def shared_folder(tmp_path_factory, worker_id):
+def shared_folder(tmp_path_factory, request):
     """shared_folder(name, make) -> a folder that make(folder) fills once for the whole session, under
     pytest-xdist too: the workers share the run's base temporary folder, and a file lock lets the
     first worker that needs it build it while another waits. For trained runs that tests only read;
     a test that writes into one copies it first (shutil.copytree)."""
     root = tmp_path_factory.getbasetemp()
-    if worker_id != "master":  # each worker's basetemp is a folder of the session's own
+    if hasattr(request.config, "workerinput"):  # an xdist worker's basetemp is a folder of the session's
         root = root.parent
     root = root / "shared"
     root.mkdir(exist_ok=True)
