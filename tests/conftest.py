@@ -1,12 +1,51 @@
+import os
+import shutil
 import sys
 from pathlib import Path
 
+# One thread per process: pytest-xdist runs a worker per core, and the subprocesses the tests start
+# (examples, commands) inherit this; a training sets torch_threads=1 itself. Set before numpy and
+# torch are imported.
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
 import numpy as np
 import pytest
+from filelock import FileLock
+from hypothesis import settings
 
 sys.path.insert(0, str(Path(__file__).parent))
+
+# tests/test_properties.py: the same cases on every run and every machine (derandomize: the examples
+# follow from the test itself), no example database written into the tree, no deadline (a loaded
+# 2-core machine is not a failure), and few enough examples to keep the suite fast.
+settings.register_profile("snake_dqn", derandomize=True, database=None, deadline=None, max_examples=60)
+settings.load_profile("snake_dqn")
 
 
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+@pytest.fixture(scope="session")
+def shared_folder(tmp_path_factory, request):
+    """shared_folder(name, make) -> a folder that make(folder) fills once for the whole session, under
+    pytest-xdist too: the workers share the run's base temporary folder, and a file lock lets the
+    first worker that needs it build it while another waits. For trained runs that tests only read;
+    a test that writes into one copies it first (shutil.copytree)."""
+    root = tmp_path_factory.getbasetemp()
+    if hasattr(request.config, "workerinput"):  # an xdist worker's basetemp is a folder of the session's
+        root = root.parent
+    root = root / "shared"
+    root.mkdir(exist_ok=True)
+
+    def get(name: str, make) -> Path:
+        folder, done = root / name, root / f"{name}.done"
+        with FileLock(str(root / f"{name}.lock")):
+            if not done.exists():
+                shutil.rmtree(folder, ignore_errors=True)  # what a failed make left
+                make(folder)
+                done.touch()
+        return folder
+
+    return get
