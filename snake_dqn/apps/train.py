@@ -156,7 +156,8 @@ def _report_stopped_sweep(job_dirs: list[Path], signum: int) -> None:
     stopped = [d for d in job_dirs if (d / CHECKPOINT).is_file() and not _finished(d)]
     done = sum(_finished(d) for d in job_dirs)
     args = [a for a in sys.argv[1:] if not a.startswith("resume=")]
-    names = ", ".join(d.name for d in stopped[:4]) + (", ..." if len(stopped) > 4 else "")
+    top = Path(os.path.commonpath(job_dirs)) if len(job_dirs) > 1 else job_dirs[0].parent
+    names = ", ".join(str(d.relative_to(top)) for d in stopped[:4]) + (", ..." if len(stopped) > 4 else "")
     print(
         f"Stopped by {signal.Signals(signum).name}: {len(stopped)} of {len(job_dirs)} jobs can be "
         f"continued ({names or 'none'}), {done} finished; continue the sweep with: python -m "
