@@ -49,3 +49,29 @@ def shared_folder(tmp_path_factory, request):
         return folder
 
     return get
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_sessionstart(session):
+    """Compile the fast engine's kernels once, before pytest-xdist starts its workers: on a fresh
+    clone every process that trains would otherwise compile them itself (about 13 s each) until one
+    had written numba's cache. The workers and the commands the tests start then load the cache."""
+    if hasattr(session.config, "workerinput"):
+        return
+    import subprocess
+
+    warm = (
+        "from snake_dqn.run.config import compose_train_config as c\n"
+        "from snake_dqn.train import train\n"
+        "import tempfile\n"
+        "quick = ['agent.episodes=1', 'agent.iterations_per_episode=60', 'agent.replay_start=20',\n"
+        "         'eval_every=0', 'checkpoint_every=0', 'progress=false', 'write_gait_figure=false',\n"
+        "         'task.eval_duration=8']\n"
+        "for extra in ([], ['agent.optimizer=adam', 'agent.double=true', 'agent.loss=huber'],\n"
+        "              ['agent.update=per_sample', 'agent.mask_null_actions=true', 'robot=wheeled']):\n"
+        "    with tempfile.TemporaryDirectory() as d:\n"
+        "        train(c(quick + extra), d)\n"
+    )
+    subprocess.run(
+        [sys.executable, "-c", warm], cwd=Path(__file__).parents[1], check=False, capture_output=True
+    )
