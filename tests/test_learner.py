@@ -72,6 +72,11 @@ def test_a_learner_of_your_own_trains_checkpoints_resumes_and_evaluates(tmp_path
         (["agent.learner._target_=collections.OrderedDict"], "OrderedDict is not a Learner"),
         (["+variant=qr_dqn", "agent.learner.n_quantiles=0"], "agent.learner.n_quantiles=0 is invalid"),
         (["+variant=munchausen", "agent.learner.tau=0"], "agent.learner.tau=0 is invalid"),
+        (["+variant=munchausen", "agent.n_step=3"], "agent.n_step=3 is invalid with Munchausen-DQN"),
+        (
+            ["+variant=qr_dqn", "agent.network._target_=snake_dqn.networks.layernorm.layernorm_mlp"],
+            "agent.network is invalid with QR-DQN",
+        ),
     ],
 )
 def test_a_learner_that_cannot_be_built_is_refused_before_training(overrides, message):

@@ -6,9 +6,10 @@ It changes the target and nothing else of the learner. With pi = softmax(Q-hat(s
     y = r + alpha * clip(tau * log pi(a | s), l0, 0)
           + discount * sum_a' pi(a' | s') (Q-hat(s', a') - tau * log pi(a' | s')),
 
-the sum over the allowed actions at s' when masking (discount gamma, or gamma^n for n-step
-returns). The paper's settings: tau 0.03, alpha 0.9, l0 -1 (the loss: agent.loss, Huber in the
-paper and in conf/variant/munchausen.yaml).
+the sum over the allowed actions at s' when masking (discount gamma; n-step returns are refused).
+The soft target takes the place of the max, so agent.double does not apply to it. The paper's
+settings: tau 0.03, alpha 0.9, l0 -1 (the loss: agent.loss, Huber in the paper and in
+conf/variant/munchausen.yaml).
 
 Use: `+variant=munchausen`, or `+agent.learner={_target_: snake_dqn.algorithms.munchausen.MunchausenLearner}`.
 """
@@ -40,6 +41,8 @@ class MunchausenLearner(TorchLearner):
             raise ValueError(f"agent.learner.tau={tau!r} is invalid: must be > 0")
         if self.clip > 0:
             raise ValueError(f"agent.learner.clip={clip!r} is invalid: must be <= 0 (log pi is)")
+        if getattr(agent, "n_step", 1) > 1:  # the bonus and the soft value are those of one step
+            raise ValueError(f"agent.n_step={agent.n_step!r} is invalid with Munchausen-DQN: use 1")
         super().__init__(agent, n_state, action_values, seeds, input_scale)
 
     def td_target(self, b: Batch) -> torch.Tensor:

@@ -84,6 +84,10 @@ class QRDQNLearner(TorchLearner):
             raise ValueError(f"agent.learner.n_quantiles={n_quantiles!r} is invalid: must be >= 1")
         if not self.kappa > 0:
             raise ValueError(f"agent.learner.kappa={kappa!r} is invalid: must be > 0")
+        if getattr(agent, "network", None):  # its head is its own: the paper's MLP on the state
+            raise ValueError(
+                "agent.network is invalid with QR-DQN: its quantile head is built on the paper's MLP"
+            )
         super().__init__(agent, n_state, action_values, seeds, input_scale)
 
     def build_q(self, agent, n_state, action_values, seeds, input_scale) -> QuantileQ:
