@@ -24,7 +24,7 @@ $(STAMP): pyproject.toml
 test: install  ## the layers (import-linter, no import cycle), the docs build, then the fast test suite on every core, its 15 slowest tests listed
 	$(BIN)/lint-imports
 	$(BIN)/python experiments/import_graph.py > /dev/null || $(BIN)/python experiments/import_graph.py
-	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet --site-dir $$(mktemp -d)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir $$(mktemp -d)
 	$(BIN)/python -m pytest --durations=15
 
 docs: install  ## the docs site (mkdocs) into site/

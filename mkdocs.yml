@@ -19,6 +19,9 @@ plugins:
             show_root_heading: true
             members_order: source
             docstring_style: google
+            # the docstrings name each argument's type in prose where the signature has no annotation
+            docstring_options:
+              warn_missing_types: false
             show_if_no_docstring: false
 markdown_extensions:
   - tables

@@ -181,7 +181,9 @@ def main() -> None:
         sys.exit(1)
     sys.argv += pins  # a folder named by the clock is the one the check looked at
     try:
-        with stop_on_signals(forward=True):
+        # sweep_job: the handler stays for the rest of the process, so that a signal while the
+        # launcher shuts its workers down is a request too, not a traceback
+        with stop_on_signals(forward=True, sweep_job=True):
             hydra_app()
     except KeyboardInterrupt:  # a second signal: stop at once
         print("stopped at once by a second signal: runs keep their last checkpoint", file=sys.stderr)

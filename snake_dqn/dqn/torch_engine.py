@@ -82,6 +82,7 @@ def _instantiate(node, seed: int, n_inputs: int, n_state: int, n_actions: int) -
             module = instantiate(node, n_inputs=n_inputs, n_state=n_state, n_actions=n_actions)
         except Exception as error:  # an import that fails, a bad argument: Hydra wraps them all
             first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+            first = first.replace(", set env var HYDRA_FULL_ERROR=1 to see chained exception", "")
             raise NetworkError(f"agent.network._target_={target!r} cannot be built: {first}") from None
     if not isinstance(module, nn.Module):
         raise NetworkError(

@@ -75,6 +75,7 @@ def load_network(checkpoint: dict):
             learner.load_state_dict(learner_state(checkpoint["agent"]))
         except Exception as error:  # not importable here, or changed since training
             first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+            first = first.replace(", set env var HYDRA_FULL_ERROR=1 to see chained exception", "")
             raise UsageError(
                 f"agent.learner._target_={target!r} cannot be rebuilt as this run trained it: {first}"
             ) from None

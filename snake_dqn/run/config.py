@@ -740,6 +740,7 @@ def _validate_learner(a, env) -> None:
         make_learner(a, env.observation_space.shape[0], env.action_values, [0], None)
     except Exception as error:  # an import that fails, a bad argument, not a Learner
         first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        first = first.replace(", set env var HYDRA_FULL_ERROR=1 to see chained exception", "")
         raise ConfigError(f"agent.learner._target_={target!r} cannot be built: {first}") from None
 
 
