@@ -12,3 +12,25 @@ QUICK = [
     "write_gait_figure=false",
     "task.eval_duration=40",
 ]
+
+
+def train_in_process(monkeypatch, capsys, *args: str, cwd=None) -> tuple[int, str, str]:
+    """`python -m snake_dqn.train ARGS` as snake_dqn.apps.train.main() in this process (from `cwd`
+    when given): the exit status, stdout and stderr. The same code as the command's (main over
+    sys.argv), without a new interpreter's seconds of imports; tests keep one real command per
+    behaviour beside it."""
+    import sys
+
+    import pytest
+
+    from snake_dqn.apps.train import main
+
+    if cwd is not None:
+        monkeypatch.chdir(cwd)
+    monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
+    monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *args])
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as stopped:
+        main()
+    out = capsys.readouterr()
+    return stopped.value.code, out.out, out.err

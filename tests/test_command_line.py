@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from hydra_utils import train_in_process
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -63,22 +64,6 @@ BAD_INPUTS = [
 ]
 
 
-def train_in_process(monkeypatch, capsys, cwd: Path, *args: str) -> tuple[int, str, str]:
-    """`python -m snake_dqn.train ARGS` as main() in this process, from `cwd`: the exit status, stdout
-    and stderr. The same code as the command's (snake_dqn.apps.train.main over sys.argv), without a
-    new interpreter's seconds of imports; train_cli runs the real command."""
-    from snake_dqn.apps.train import main
-
-    monkeypatch.chdir(cwd)
-    monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
-    monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *args])
-    capsys.readouterr()
-    with pytest.raises(SystemExit) as stopped:
-        main()
-    out = capsys.readouterr()
-    return stopped.value.code, out.out, out.err
-
-
 def assert_one_line_exit_1_and_nothing_left(code, stdout, stderr, expected, root: Path):
     lines = stderr.strip().splitlines()
     assert code == 1
@@ -90,7 +75,7 @@ def assert_one_line_exit_1_and_nothing_left(code, stdout, stderr, expected, root
 
 @pytest.mark.parametrize("args,expected", BAD_INPUTS)
 def test_a_bad_input_is_one_line_exit_1_and_leaves_nothing(tmp_path, monkeypatch, capsys, args, expected):
-    code, stdout, stderr = train_in_process(monkeypatch, capsys, tmp_path, *args, "agent.episodes=1")
+    code, stdout, stderr = train_in_process(monkeypatch, capsys, *args, "agent.episodes=1", cwd=tmp_path)
     assert_one_line_exit_1_and_nothing_left(code, stdout, stderr, expected, tmp_path)
 
 
@@ -109,7 +94,7 @@ def test_a_bad_input_to_the_real_command_is_one_line_exit_1_and_leaves_nothing(t
 
 def test_the_one_line_for_overwriting_sweeps_names_the_one_job_to_run(tmp_path, monkeypatch, capsys):
     _, _, line = train_in_process(
-        monkeypatch, capsys, tmp_path, "+experiment=reliable", "robot=wheeled", "task=forward"
+        monkeypatch, capsys, "+experiment=reliable", "robot=wheeled", "task=forward", cwd=tmp_path
     )
     assert "run one of them (+experiment=reliable +pair=wheeled-forward robot=wheeled task=forward)" in line
 
@@ -128,7 +113,7 @@ def test_a_run_never_writes_into_another_runs_folder(tmp_path, monkeypatch, caps
     before = {p: p.read_bytes() for p in (tmp_path / "run").rglob("*") if p.is_file()}
     # the second command is refused before Hydra runs: main() in this process is the command's own
     # code (test_a_bad_input_to_the_real_command_... runs refusals through the real one)
-    code, stdout, stderr = train_in_process(monkeypatch, capsys, tmp_path, *quick, "seed=1")
+    code, stdout, stderr = train_in_process(monkeypatch, capsys, *quick, "seed=1", cwd=tmp_path)
     lines = stderr.strip().splitlines()
     assert code == 1 and len(lines) == 1 and stdout == ""
     assert "run already holds a run (checkpoint.pt): continue it with resume=true" in lines[0]

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from hydra_utils import QUICK, compose_train
+from hydra_utils import QUICK, compose_train, train_in_process
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from snake_dqn.run.evaluation import evaluate_run
@@ -45,21 +45,6 @@ def swimmer_run(shared_folder):
 
 def a_copy(run_dir: Path, tmp_path: Path) -> Path:
     return Path(shutil.copytree(run_dir, tmp_path / "a"))
-
-
-def train_in_process(monkeypatch, capsys, *args: str) -> tuple[int, str, str]:
-    """`python -m snake_dqn.train ARGS` as snake_dqn.apps.train.main() in this process, for a command
-    the preflight refuses (before Hydra runs): the exit status, stdout and stderr.
-    tests/test_command_line.py runs such refusals through the real command too."""
-    from snake_dqn.apps.train import main
-
-    monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
-    monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *args])
-    capsys.readouterr()
-    with pytest.raises(SystemExit) as stopped:
-        main()
-    out = capsys.readouterr()
-    return stopped.value.code, out.out, out.err
 
 
 def test_outputs_and_tensorboard_tags(tmp_path):
