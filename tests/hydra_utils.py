@@ -24,10 +24,12 @@ def train_in_process(monkeypatch, capsys, *args: str, cwd=None) -> tuple[int, st
     import pytest
 
     from snake_dqn.apps.train import main
+    from snake_dqn.run.config import CHECKED_ENV
 
     if cwd is not None:
         monkeypatch.chdir(cwd)
     monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
+    monkeypatch.setenv(CHECKED_ENV, "")  # main() sets it for this process; undone after the test
     monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *args])
     capsys.readouterr()
     with pytest.raises(SystemExit) as stopped:

@@ -39,15 +39,13 @@ BAD_INPUTS = [
     (["robot=snek"], "robot=snek is invalid: one of ['swimmer', 'wheeled']"),
     (["task=sideways"], "task=sideways is invalid: one of ['backward', 'forward', 'rotate_left'"),
     (["+experiment=relible"], "did you mean reliable?"),
-    (["agent.lr=abc"], "agent.lr=abc is invalid: Value 'abc'"),
-    (
-        ["agent.optimizer=sgd"],
-        "agent.optimizer=sgd is invalid: Invalid value 'sgd', expected one of [rmsprop, adam]",
-    ),
-    (
-        ["robot.backend=bullet"],
-        "robot.backend=bullet is invalid: Invalid value 'bullet', expected one of",
-    ),
+    # a value Hydra or OmegaConf refuses as it composes: the line names key and value (and the
+    # choices) in whatever words the libraries use after that
+    (["agent.lr=abc"], ("agent.lr=abc is invalid: ",)),
+    (["agent.optimizer=sgd"], ("agent.optimizer=sgd is invalid: ", "rmsprop", "adam")),
+    (["robot.backend=bullet"], ("robot.backend=bullet is invalid: ", "kinematic", "mujoco")),
+    (["lrr=1"], "lrr=1 is not a setting of this package"),
+    (["-m", "agent.lrr=1,2"], "agent.lrr=1 is not a setting of this package; did you mean agent.lr?"),
     (["agent.lr=1e-4,1e-3"], "is a sweep: add -m"),
     (["-m", "agent.lr=0.1,-1"], "agent.lr=-1.0 is invalid: must be positive (sweep job 2 of 2"),
     (["-m", "agent.gamma=0.9,1"], "agent.gamma=1.0 is invalid"),
@@ -68,7 +66,8 @@ def assert_one_line_exit_1_and_nothing_left(code, stdout, stderr, expected, root
     lines = stderr.strip().splitlines()
     assert code == 1
     assert len(lines) == 1 and lines[0].startswith("error: "), stderr
-    assert expected in lines[0]
+    for part in (expected,) if isinstance(expected, str) else expected:
+        assert part in lines[0]
     assert stdout == ""
     assert tree(root) == []  # not even .hydra/ or an empty train.log
 

@@ -30,3 +30,81 @@ def test_a_later_override_of_a_key_replaces_the_earlier_in_its_place():
 def test_a_continuous_sweep_is_refused_in_one_line():
     with pytest.raises(CommandLineError, match=r"agent.lr=interval\(0.1,0.2\) is a continuous sweep"):
         jobs("agent.lr=interval(0.1,0.2)")
+
+
+QUICK = [
+    "agent.episodes=1",
+    "agent.iterations_per_episode=30",
+    "agent.replay_start=10",
+    "eval_every=0",
+    "task.eval_duration=8",
+    "write_gait_figure=false",
+]
+
+
+def counted_validate(monkeypatch) -> list:
+    """Every call of config.validate, wherever the package calls it from."""
+    import snake_dqn.run.config as config
+    import snake_dqn.run.preflight as preflight
+    import snake_dqn.run.train as train
+
+    calls, real = [], config.validate
+
+    def validate(cfg):
+        calls.append(cfg)
+        return real(cfg)
+
+    for module in (config, preflight, train):
+        monkeypatch.setattr(module, "validate", validate)
+    return calls
+
+
+def test_validate_runs_once_per_job(tmp_path, monkeypatch):
+    """The command line validates every job before Hydra runs; train() then does not again."""
+    import sys
+
+    from snake_dqn.apps.train import main
+    from snake_dqn.run.config import CHECKED_ENV
+
+    calls = counted_validate(monkeypatch)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv(CHECKED_ENV, "")  # main() sets it; undone after the test
+    monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *QUICK, "hydra.run.dir=one"])
+    main()
+    assert len(calls) == 1 and (tmp_path / "one" / "metrics.json").is_file()
+    calls.clear()
+    # a sweep's jobs in this process (Hydra's basic launcher): one validation each
+    sweep = ["-m", "hydra/launcher=basic", "seed=0,1", "hydra.sweep.dir=sweep", *QUICK]
+    monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *sweep])
+    main()
+    assert len(calls) == 2 and len(list((tmp_path / "sweep").glob("*/metrics.json"))) == 2
+
+
+def test_train_from_python_validates_what_the_command_line_did_not(tmp_path, monkeypatch):
+    """train(cfg) from Python validates; a job the preflight checked for another folder does too."""
+    from snake_dqn.run.config import CHECKED_ENV, checked_fingerprint, compose_train_config
+    from snake_dqn.run.train import train
+
+    calls = counted_validate(monkeypatch)
+    cfg = compose_train_config(QUICK)
+    monkeypatch.setenv(CHECKED_ENV, checked_fingerprint(cfg, tmp_path / "elsewhere"))
+    train(cfg, tmp_path / "run")
+    assert len(calls) == 1
+
+
+def test_an_unknown_key_is_refused_by_the_schema_in_one_wording_however_it_is_given(
+    tmp_path, monkeypatch, capsys
+):
+    """One check of unknown keys (config.unknown_keys, in validate): a plain key, a +key, a sweep's
+    key and a config from Python get the same line."""
+    from hydra_utils import train_in_process
+
+    from snake_dqn.run.config import ConfigError, compose_train_config, validate
+
+    line = "agent.lrr=1 is not a setting of this package; did you mean agent.lr?"
+    with pytest.raises(ConfigError) as from_python:
+        validate(compose_train_config(["+agent.lrr=1"]))
+    assert str(from_python.value).startswith(line)
+    for args in (["agent.lrr=1"], ["+agent.lrr=1"], ["-m", "agent.lrr=1,2"]):
+        code, _, err = train_in_process(monkeypatch, capsys, *args, cwd=tmp_path)
+        assert code == 1 and err.startswith(f"error: {str(from_python.value)}"), err

@@ -28,7 +28,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from ..common.files import atomic_write
 from ..run.checkpoint import CHECKPOINT
-from ..run.config import CONFIG_DIR, ConfigError, free_form_as_adds, register_configs
+from ..run.config import CHECKED_ENV, CONFIG_DIR, ConfigError, free_form_as_adds, register_configs
 from ..run.interrupt import RunInterrupted, requested, stop_on_signals
 from ..run.preflight import CommandLineError, check
 from ..run.resume import config_to_resume
@@ -173,13 +173,14 @@ def main() -> None:
     one line and leaves nothing behind; then Hydra runs it."""
     sys.argv[1:] = free_form_as_adds(sys.argv[1:])
     try:
-        job_dirs, pins = check(sys.argv[1:])
+        job_dirs, pins, validated = check(sys.argv[1:])
     except CommandLineError as error:
         if os.environ.get("HYDRA_FULL_ERROR") == "1":
             raise
         print(f"error: {error}", file=sys.stderr)
         sys.exit(1)
     sys.argv += pins  # a folder named by the clock is the one the check looked at
+    os.environ[CHECKED_ENV] = ",".join(validated)  # each job is validated once: train() skips these
     try:
         # sweep_job: the handler stays for the rest of the process, so that a signal while the
         # launcher shuts its workers down is a request too, not a traceback

@@ -8,6 +8,7 @@ naming the key and the value.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
@@ -118,7 +119,9 @@ class ConfigError(ValueError):
 
 @dataclass
 class RobotConfig:
-    name: str = setting(MISSING, '"wheeled" or "swimmer"')
+    name: str = setting(
+        MISSING, '"wheeled" or "swimmer"', check=Check(lambda v: v in ROBOTS, f"one of {sorted(ROBOTS)}")
+    )
     t_interval: float = setting(
         MISSING, "seconds per action (§5.1: 2 s wheeled, 4 s swimmer)", check=POSITIVE
     )
@@ -156,7 +159,11 @@ class RobotConfig:
 
 @dataclass
 class TaskConfig:
-    name: str = setting(MISSING, "forward, backward, rotate_left or rotate_right")
+    name: str = setting(
+        MISSING,
+        "forward, backward, rotate_left or rotate_right",
+        check=Check(lambda v: v in TASKS, f"one of {list(TASKS)}"),
+    )
     c1: float = setting(10.0, "weight of delta_x (Eq. 8) or delta_theta (Eq. 10)", check=NOT_NEGATIVE)
     c2: float = setting(10.0, "weight of the zero-displacement penalty P0", check=NOT_NEGATIVE)
     c3: float = setting(1.0, "weight of R_theta (Eq. 9), translation only", check=NOT_NEGATIVE)
@@ -300,6 +307,10 @@ class AgentConfig:
         "cpu",
         'where the torch engine keeps the networks, the optimizer state and the replay memory: "cpu",'
         ' or "cuda" ("cuda:N") where torch sees a GPU (the fast engine runs on the CPU)',
+        check=Check(
+            lambda v: v in ("cpu", "cuda") or (v.startswith("cuda:") and v[5:].isdigit()),
+            "one of ['cpu', 'cuda', 'cuda:N']",
+        ),
     )
 
 
@@ -426,15 +437,21 @@ def register_configs() -> None:
         OmegaConf.register_new_resolver("snake_dqn_help", help_text)
 
 
-#: Schema keys whose values are free-form dictionaries (any sub-key may be set, with or without +).
-FREE_FORM = (
-    "robot.params",
-    "robot.physics",
-    "robot.perturbation",
-    "robot.randomize",
-    "agent.network",
-    "agent.learner",
-)
+def _free_form() -> tuple[str, ...]:
+    """The schema's keys whose values are free-form (typed `dict[str, Any]` or `Any`): any sub-key
+    may be set, with or without +, and the schema does not check their keys."""
+    import dataclasses
+
+    return tuple(
+        f"{prefix}.{f.name}"
+        for prefix, schema in _NESTED.items()
+        for f in dataclasses.fields(schema)
+        if f.type in ("Any", "dict[str, Any]")
+    )
+
+
+#: robot.params, robot.physics, robot.perturbation, robot.randomize, agent.network, agent.learner
+FREE_FORM = _free_form()
 
 
 def free_form_as_adds(argv: list[str]) -> list[str]:
@@ -492,8 +509,10 @@ def _require(condition: bool, key: str, value: Any, expected: str) -> None:
 
 
 def unknown_keys(cfg: DictConfig, schema=TrainConfig, prefix: str = "") -> list[str]:
-    """Keys of `cfg` that the schema does not have (added with `+key=value`, which Hydra accepts even
-    on a structured config); `robot.params` is free-form."""
+    """Keys of `cfg` that the schema does not have: the one check of unknown keys (Hydra adds a key
+    given with `+key=value` even to a structured config, and the command line composes a plain
+    unknown key that way too, so that it is refused here, once). Free-form values (FREE_FORM) take
+    any key."""
     import dataclasses
 
     fields = {f.name: f for f in dataclasses.fields(schema)}
@@ -507,6 +526,42 @@ def unknown_keys(cfg: DictConfig, schema=TrainConfig, prefix: str = "") -> list[
         if sub is not None and dataclasses.is_dataclass(sub) and OmegaConf.is_dict(cfg[key]):
             unknown += unknown_keys(cfg[key], sub, f"{name}.")
     return unknown
+
+
+def _unknown_key_error(cfg: DictConfig, unknown: list[str]) -> ConfigError:
+    import difflib
+
+    first = unknown[0]
+    value = OmegaConf.select(cfg, first)
+    value = OmegaConf.to_container(value) if OmegaConf.is_config(value) else value
+    match = difflib.get_close_matches(first, list(field_docs()), n=1, cutoff=0.6)
+    others = f"; unknown keys: {unknown}" if len(unknown) > 1 else ""
+    return ConfigError(
+        f"{first}={value!r} is not a setting of this package"
+        + (f"; did you mean {match[0]}?" if match else "")
+        + f"{others} (`python -m snake_dqn.train --help` lists every key; the training budget is "
+        "agent.episodes x agent.iterations_per_episode)"
+    )
+
+
+#: The jobs the command line's preflight validated, as fingerprints (`checked_fingerprint`) of their
+#: config and folder: set by `python -m snake_dqn.train` for the processes that run them (a sweep's
+#: workers inherit it), so that `train` validates each job once.
+CHECKED_ENV = "SNAKE_DQN_CHECKED"
+
+
+def checked_fingerprint(cfg: DictConfig, run_dir: str | Path) -> str:
+    """The fingerprint of a job as validated: its config (without Hydra's node) and its folder."""
+    import hashlib
+
+    text = OmegaConf.to_yaml(cfg, sort_keys=True) + "\0" + str(Path(run_dir).resolve())
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def checked_by_preflight(cfg: DictConfig, run_dir: str | Path) -> bool:
+    """Whether the command line's preflight validated this job already (CHECKED_ENV)."""
+    listed = os.environ.get(CHECKED_ENV, "")
+    return bool(listed) and checked_fingerprint(cfg, run_dir) in listed.split(",")
 
 
 def validate(cfg: DictConfig | TrainConfig) -> None:
@@ -523,18 +578,12 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
         cfg = OmegaConf.structured(cfg)
     unknown = unknown_keys(cfg)
     if unknown:
-        first = unknown[0]
-        raise ConfigError(
-            f"{first}={OmegaConf.select(cfg, first)!r} is not a setting of this package (unknown keys: "
-            f"{unknown}); see `python -m snake_dqn.train --help` or snake_dqn/run/config.py. The training "
-            "budget is agent.episodes x agent.iterations_per_episode."
-        )
+        raise _unknown_key_error(cfg, unknown)
     for key in ("robot.name", "robot.t_interval", "robot.link_length", "task.name", "task.eval_duration"):
         _require(
             not OmegaConf.is_missing(cfg, key), key, "???", "must be set (choose robot=... and task=...)"
         )
     check_fields(cfg)
-    _validate_robot_task(cfg.robot, cfg.task)
     _validate_agent(cfg.agent)
     _validate_latency(cfg.task, cfg.agent)
     _validate_run(cfg)
@@ -550,12 +599,22 @@ def check_fields(cfg, schema=TrainConfig, prefix: str = "") -> None:
         if schema is TrainConfig and f.name in _NESTED:
             check_fields(cfg[f.name], _NESTED[f.name], f"{prefix}{f.name}.")
             continue
-        check = f.metadata.get("check")
+        check = f.metadata.get("check") or _choice_check(f.type)
         if check is None or OmegaConf.is_missing(cfg, f.name):
             continue
         node = cfg[f.name]
         value = OmegaConf.to_container(node) if OmegaConf.is_config(node) else node
         _require(check.holds(value), f"{prefix}{f.name}", value, check.expected)
+
+
+def _choice_check(kind) -> Check | None:
+    """An option's own constraint: one of its Enum's values (a composed config has it already; a
+    config made another way, e.g. OmegaConf.create, may not)."""
+    choice = globals().get(kind) if isinstance(kind, str) else kind
+    if not (isinstance(choice, type) and issubclass(choice, Choice)):
+        return None
+    values = [m.value for m in choice]
+    return Check(lambda v: str(v) in values, f"one of {values}")
 
 
 def _validate_latency(t, a) -> None:
@@ -580,12 +639,6 @@ def _validate_latency(t, a) -> None:
             True,
             "masks the actions that move the joints now; with task.latency they run later",
         )
-
-
-def _validate_robot_task(r, t) -> None:
-    """The robot and task names, the physical scales, the reward weights."""
-    _require(r.name in ROBOTS, "robot.name", r.name, f"one of {sorted(ROBOTS)}")
-    _require(t.name in TASKS, "task.name", t.name, f"one of {list(TASKS)}")
 
 
 def _validate_agent(a) -> None:
@@ -648,12 +701,6 @@ def _validate_combinations(a) -> None:
 
 def _validate_device(a) -> None:
     device = str(a.device)
-    _require(
-        device == "cpu" or device == "cuda" or device.startswith("cuda:"),
-        "agent.device",
-        device,
-        "one of ['cpu', 'cuda', 'cuda:N']",
-    )
     if device == "cpu":
         return
     _require(
@@ -745,10 +792,7 @@ def _validate_learner(a, env) -> None:
 
 
 def _validate_backend(r) -> None:
-    _require(
-        r.backend in ("kinematic", "mujoco"), "robot.backend", r.backend, "one of ['kinematic', 'mujoco']"
-    )
-    if r.backend == "kinematic":
+    if r.backend == "kinematic":  # an Enum: any other value is refused as Hydra composes
         return
     from ..physics.model import physics_params_class
 

@@ -12,8 +12,10 @@ Only what Hydra's own command line would run is checked: with flags other than -
 
 from __future__ import annotations
 
+import copy
 import difflib
 from pathlib import Path
+from typing import NamedTuple
 
 from omegaconf import DictConfig, OmegaConf, open_dict
 
@@ -21,6 +23,7 @@ from .config import (
     CONFIG_DIR,
     FREE_FORM,
     ConfigError,
+    checked_fingerprint,
     field_docs,
     register_configs,
     validate,
@@ -34,19 +37,27 @@ class CommandLineError(ConfigError):
     """A command line that cannot run; the message is the one line shown."""
 
 
-def check(argv: list[str]) -> tuple[list[Path], list[str]]:
-    """Raise CommandLineError (one line) if the training command `argv` cannot run as asked.
+class Checked(NamedTuple):
+    """What `check` found: the folders of a sweep's jobs (empty for a single run), the overrides
+    that pin a folder named by the clock (`${now:...}`) to the one checked, and the fingerprints of
+    the jobs it validated (config.checked_fingerprint: train() does not validate them again)."""
 
-    Returns the folders of a sweep's jobs (empty for a single run) and the overrides that pin a
-    folder named by the clock (`${now:...}`) to the one checked here."""
+    job_dirs: list[Path]
+    pins: list[str]
+    validated: list[str]
+
+
+def check(argv: list[str]) -> Checked:
+    """Raise CommandLineError (one line) if the training command `argv` cannot run as asked; else
+    return what it checked (`Checked`)."""
     if any(a.startswith("-") and a not in ("-m", "--multirun") for a in argv):
-        return [], []  # --help, --cfg, --config-name, ...: Hydra's own business
+        return Checked([], [], [])  # --help, --cfg, --config-name, ...: Hydra's own business
     from hydra import initialize_config_dir
 
     overrides = [a for a in argv if not a.startswith("-")]
     parsed = _parse(overrides)
     for override in parsed:
-        _check_key(override)
+        _check_group(override)
     register_configs()
     with initialize_config_dir(config_dir=CONFIG_DIR, version_base="1.3"):
         base = _compose([o.input_line for o in parsed if not o.is_sweep_override()], "")
@@ -61,13 +72,17 @@ def check(argv: list[str]) -> tuple[list[Path], list[str]]:
             f" (sweep job {n + 1} of {len(jobs)}: {' '.join(job)})" if len(jobs) > 1 else ""
             for n, job in enumerate(jobs)
         ]
-        configs = [_compose(job, w) for job, w in zip(jobs, where)]
+        if multirun:
+            configs = [_compose(job, w) for job, w in zip(jobs, where)]
+        else:  # the single job is the base
+            configs = [copy.deepcopy(base)]
         dirs = [_run_dir(cfg, number, multirun) for number, cfg in enumerate(configs)]
         top = Path(str(configs[0].hydra.sweep.dir if multirun else configs[0].hydra.run.dir))
         _check_folders(dirs, jobs, base, overrides)
-        for cfg, job, run_dir, w in zip(configs, jobs, dirs, where):
-            _check_job(cfg, job, run_dir, w)
-    return (dirs if multirun else []), _pins(base, multirun, top)
+        validated = [
+            _check_job(cfg, job, run_dir, w) for cfg, job, run_dir, w in zip(configs, jobs, dirs, where)
+        ]
+    return Checked(dirs if multirun else [], _pins(base, multirun, top), validated)
 
 
 def _check_folders(dirs: list[Path], jobs: list[list[str]], base: DictConfig, overrides) -> None:
@@ -113,37 +128,43 @@ def groups() -> dict[str, list[str]]:
     }
 
 
-def _check_key(override) -> None:
-    """A group choice must be a file of its group; a key must be the schema's (free-form dicts aside)."""
+def _check_group(override) -> None:
+    """A group choice must be a file of its group. Keys are the schema's to check (`validate`, once)."""
     key = override.key_or_group
-    if override.is_delete() or override.package is not None or key.startswith("hydra.") or key == "hydra":
+    if override.is_delete() or override.package is not None or key.startswith("hydra"):
+        return  # launchers and sweepers of installed plugins: Hydra knows them
+    known_groups = groups()
+    if key not in known_groups and "/" not in key:
         return
     values = (
         list(override.sweep_string_iterator())
         if override.is_sweep_override()
         else [override.get_value_element_as_str()]
     )
-    known_groups = groups()
-    if key in known_groups or "/" in key:
-        if key.startswith("hydra/"):
-            return  # launchers and sweepers of installed plugins: Hydra knows them
-        if key not in known_groups:
-            raise CommandLineError(f"{key}={values[0]} names no config group (groups: {_group_list()})")
-        choices = known_groups[key]
-        for value in values:
-            if value not in choices:
-                raise CommandLineError(
-                    f"{key}={value} is invalid: one of {choices} (conf/{key}/){_close(value, choices)}"
-                )
-        return
-    keys = sorted(field_docs())
-    if key in keys or any(key.startswith(prefix + ".") for prefix in FREE_FORM):
-        return
-    # the only groups the schema nests: robot, task, agent (a missing group is a dict)
-    raise CommandLineError(
-        f"{key}={values[0]} is not a setting of this package{_close(key, keys)} "
-        "(`python -m snake_dqn.train --help` lists every key)"
-    )
+    if key not in known_groups:
+        raise CommandLineError(f"{key}={values[0]} names no config group (groups: {_group_list()})")
+    choices = known_groups[key]
+    for value in values:
+        if value not in choices:
+            raise CommandLineError(
+                f"{key}={value} is invalid: one of {choices} (conf/{key}/){_close(value, choices)}"
+            )
+
+
+def set_or_add(overrides: list[str]) -> list[str]:
+    """A plain `key=value` whose key the schema does not have as `++key=value` (set or add), so that
+    the job composes and `validate` refuses the key with the one check of unknown keys, naming the
+    closest key, instead of Hydra refusing it in its own words. Every other override is as given
+    (a job's folder is named by its overrides)."""
+    keys = set(field_docs())
+    out = []
+    for override in overrides:
+        key = override.split("=", 1)[0]
+        plain = "=" in override and not override.startswith(("+", "~", "-"))
+        known = key in keys or key.startswith(tuple(f"{p}." for p in FREE_FORM))
+        other = key.startswith("hydra") or "/" in key or "@" in key or key in groups()  # Hydra's part
+        out.append(f"++{override}" if plain and not known and not other else override)
+    return out
 
 
 def _close(word: str, choices) -> str:
@@ -160,10 +181,14 @@ def _compose(overrides: list[str], where: str) -> DictConfig:
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
+    composed = set_or_add(list(overrides))
     try:
-        return compose(config_name="train", overrides=list(overrides), return_hydra_config=True)
+        return compose(config_name="train", overrides=composed, return_hydra_config=True)
     except (HydraException, OmegaConfBaseException) as error:
-        raise CommandLineError(_one_line(error) + where) from error
+        line = _one_line(error)
+        for given, used in zip(overrides, composed):  # the message names what the user typed
+            line = line.replace(used, given) if used != given else line
+        raise CommandLineError(line + where) from error
 
 
 def _one_line(error: Exception) -> str:
@@ -175,8 +200,6 @@ def _one_line(error: Exception) -> str:
     lines = [line for line in lines if not line.startswith("full_key:")] or [type(error).__name__]
     if lines[0].startswith("Error merging override") and len(lines) > 1:
         return f"{lines[0].removeprefix('Error merging override').strip()} is invalid: {lines[1]}"
-    if lines[0].startswith("Could not override") and len(lines) > 1 and lines[1].startswith("To append"):
-        return f"{lines[0].rstrip('.')}: it is not in the config ({lines[1][0].lower()}{lines[1][1:]})"
     return f"{full_key}: {lines[0]}" if full_key and full_key not in lines[0] else lines[0]
 
 
@@ -252,9 +275,9 @@ def _check_pair(cfg: DictConfig, job: list[str]) -> None:
         )
 
 
-def _check_job(cfg: DictConfig, job: list[str], run_dir: Path, where: str) -> None:
+def _check_job(cfg: DictConfig, job: list[str], run_dir: Path, where: str) -> str:
     """The job's configuration validates (on resume: the checkpoint's, with the job's overrides),
-    and its folder is its own."""
+    and its folder is its own. Returns the fingerprint of what was validated."""
     _check_pair(cfg, job)
     with open_dict(cfg):
         del cfg["hydra"]
@@ -265,7 +288,7 @@ def _check_job(cfg: DictConfig, job: list[str], run_dir: Path, where: str) -> No
             resumed, saved = config_to_resume(run_dir, job)
             validate(resumed)
             check_resume(resumed, saved.path, saved.done, saved.config)
-            return
+            return checked_fingerprint(resumed, run_dir)
         validate(cfg)
     except ConfigError as error:
         raise CommandLineError(f"{error}{where}") from error
@@ -273,7 +296,7 @@ def _check_job(cfg: DictConfig, job: list[str], run_dir: Path, where: str) -> No
         str(p.relative_to(run_dir)) for p in sorted(run_dir.glob("seed_*/metrics.json"))[:1]
     ]
     if not taken:
-        return
+        return checked_fingerprint(cfg, run_dir)
     elsewhere = f"write elsewhere (hydra.run.dir=... or hydra.sweep.dir=...) or remove it first{where}"
     if (run_dir / "checkpoint.pt").is_file():
         raise CommandLineError(

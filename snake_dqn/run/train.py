@@ -25,6 +25,7 @@ from .checkpoint import CHECKPOINT, latency_of, seed_dirs  # noqa: F401  (CHECKP
 from .config import (
     AgentConfig,
     backend_kwargs,
+    checked_by_preflight,
     env_kwargs,
     perturbed,
     run_seeds,
@@ -63,7 +64,8 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
 
 
 def _train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
-    validate(cfg)
+    if not checked_by_preflight(cfg, run_dir):  # the command line validated its jobs already
+        validate(cfg)
     agent_cfg: AgentConfig = OmegaConf.to_object(cfg.agent)  # plain attributes: no lookups in the loop
     seeds = run_seeds(cfg)
     torch.set_num_threads(cfg.torch_threads)
