@@ -8,6 +8,17 @@ from pathlib import Path
 # torch are imported.
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+# The yardstick's solves are stored on disk once computed (snake_dqn.common.disk_cache): the suite
+# uses a cache of its own, new each session, shared by its workers and the commands they start (they
+# inherit this), never the user's. The controller makes it; the workers find it set.
+if "SNAKE_DQN_CACHE" not in os.environ:
+    import tempfile
+
+    os.environ["SNAKE_DQN_CACHE"] = tempfile.mkdtemp(prefix="snake_dqn_test_cache_")
+    _OWN_CACHE = os.environ["SNAKE_DQN_CACHE"]
+else:
+    _OWN_CACHE = None
+
 import numpy as np
 import pytest
 from filelock import FileLock
@@ -75,3 +86,9 @@ def pytest_sessionstart(session):
     subprocess.run(
         [sys.executable, "-c", warm], cwd=Path(__file__).parents[1], check=False, capture_output=True
     )
+
+
+def pytest_unconfigure(config):
+    """The session's own yardstick cache goes with the session (only the folder this conftest made)."""
+    if _OWN_CACHE and not hasattr(config, "workerinput"):
+        shutil.rmtree(_OWN_CACHE, ignore_errors=True)

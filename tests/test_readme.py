@@ -26,6 +26,7 @@ def test_the_readme_quickstart_runs_as_written_in_a_fresh_shell(tmp_path):
     (tmp_path / ".venv").symlink_to(venv)
     path = ":".join(p for p in os.environ["PATH"].split(":") if not p.startswith(str(venv)))
     env = {"PATH": path, "HOME": os.environ.get("HOME", "/root"), "MPLBACKEND": "Agg"}
+    env["SNAKE_DQN_CACHE"] = os.environ["SNAKE_DQN_CACHE"]  # the session's (conftest), not the user's
     script = "set -euo pipefail\n" + "\n".join(lines) + "\n"
     done = subprocess.run(
         ["bash", "-c", script], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600

@@ -25,6 +25,7 @@ import numpy as np
 from scipy import sparse
 from scipy.sparse.linalg import spsolve
 
+from ..common.disk_cache import cache_key, cached_arrays, source_digest
 from ..envs import RewardConfig, SnakeEnv, SnakeVectorEnv, sample_alpha
 from ..envs.delay import HOLD, DelayedVectorEnv
 from ..envs.rollout import rollout
@@ -147,6 +148,22 @@ def solve(next_state, motion, reward: RewardConfig, gamma: float, n_theta: int =
     raise RuntimeError("policy iteration did not settle in 200 iterations")
 
 
+def solved(next_state, motion, reward: RewardConfig, gamma: float, n_theta: int = THETA_BINS):
+    """`solve`'s (thetas, Q*), stored on disk once computed (snake_dqn.common.disk_cache): under a
+    key of its inputs and of the source of the package's analysis, envs and robots code, so a stored
+    result is the one `solve` returns now, to the bit. A sweep's jobs on one task solve it once."""
+    key = cache_key(
+        source_digest(("analysis", "envs", "robots")),
+        np.asarray(next_state),
+        np.asarray(motion, dtype=float),
+        repr(reward),
+        float(gamma),
+        int(n_theta),
+    )
+    thetas, q = cached_arrays("yardstick", key, lambda: solve(next_state, motion, reward, gamma, n_theta))
+    return thetas, q
+
+
 def _key(env_kwargs: dict) -> str:
     return json.dumps(env_kwargs, sort_keys=True, default=str)
 
@@ -156,7 +173,7 @@ def _optimal_q(key: str, gamma: float, n_theta: int) -> OptimalQ:
     env = SnakeEnv(**json.loads(key))
     start = env.robot.start_shape()
     states, next_state, motion = lattice(env.robot, env.action_values, env.t_interval, start)
-    thetas, q = solve(next_state, motion, env.reward_fn, gamma, n_theta)
+    thetas, q = solved(next_state, motion, env.reward_fn, gamma, n_theta)
     return OptimalQ(states, next_state, motion, thetas, q, float(gamma), env.reward_fn, 0)
 
 
@@ -183,12 +200,24 @@ def _optimal_q_from(key: str, gamma: float, n_theta: int, start: tuple) -> Optim
     """Q* on the lattice reachable from joint angles `start` (off the start shape's lattice)."""
     env = SnakeEnv(**json.loads(key))
     states, next_state, motion = lattice(env.robot, env.action_values, env.t_interval, np.array(start))
-    thetas, q = solve(next_state, motion, env.reward_fn, gamma, n_theta)
+    thetas, q = solved(next_state, motion, env.reward_fn, gamma, n_theta)
     return OptimalQ(states, next_state, motion, thetas, q, float(gamma), env.reward_fn, 0)
 
 
 @lru_cache(maxsize=1024)
 def _optimal_rollout(key: str, duration: float, gamma: float, start) -> dict[str, np.ndarray]:
+    """The rollout, stored on disk once computed (as `solved`: the key covers the task, the
+    rollout's arguments and the source of the code that computes it)."""
+    def compute():
+        arrays = _rollout_optimal(key, duration, gamma, start)
+        return [np.asarray(sorted(arrays), dtype=str)] + [arrays[name] for name in sorted(arrays)]
+
+    digest = cache_key(source_digest(("analysis", "envs", "robots")), key, duration, gamma, start)
+    stored = cached_arrays("optimal_rollout", digest, compute)
+    return {str(name): array for name, array in zip(stored[0], stored[1:])}
+
+
+def _rollout_optimal(key: str, duration: float, gamma: float, start) -> dict[str, np.ndarray]:
     env_kwargs = json.loads(key)
     oracle = optimal_q(env_kwargs, gamma)
     if start is not None:
