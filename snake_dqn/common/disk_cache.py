@@ -17,7 +17,7 @@ import hashlib
 import os
 import zipfile
 from collections.abc import Callable, Sequence
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -41,7 +41,7 @@ def cache_dir() -> Path | None:
     return Path(base) / "snake_dqn"
 
 
-@lru_cache(maxsize=None)
+@cache
 def source_digest(folders: tuple[str, ...]) -> str:
     """A hash of every module in these folders of the package (e.g. ("analysis", "envs"))."""
     digest = hashlib.sha256()
