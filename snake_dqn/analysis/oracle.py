@@ -208,6 +208,7 @@ def _optimal_q_from(key: str, gamma: float, n_theta: int, start: tuple) -> Optim
 def _optimal_rollout(key: str, duration: float, gamma: float, start) -> dict[str, np.ndarray]:
     """The rollout, stored on disk once computed (as `solved`: the key covers the task, the
     rollout's arguments and the source of the code that computes it)."""
+
     def compute():
         arrays = _rollout_optimal(key, duration, gamma, start)
         return [np.asarray(sorted(arrays), dtype=str)] + [arrays[name] for name in sorted(arrays)]
