@@ -6,6 +6,11 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
+# A study's sweep continues what an earlier run of its target left in its folder (resume=true):
+# finished jobs are kept, stopped ones continue from their checkpoints, the others start. Nothing is
+# deleted; remove the folder yourself to start afresh.
+continue = $$(if [ -e $(1) ]; then echo "continuing $(1) (remove it to start afresh)" >&2; echo resume=true; fi)
+
 .PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines algorithms test-cluster navigate physics nlink robustness swimmer-v5 goal-nav latency sample-efficient robot-ready authors-runner clean
 
 help:  ## list the targets
@@ -40,8 +45,8 @@ test-slow: install  ## run only the slow tests
 	$(BIN)/python -m pytest -m slow
 
 navigate: install  ## navigation from learned primitives: reliable forward/rotate_left/rotate_right (8 held-out seeds), 50 random courses per robot, on the kinematic robots and on their MuJoCo stand-ins: results/navigate/
-	@start=$$(date +%s); rm -rf results/navigate/runs; \
-	$(BIN)/python -m snake_dqn.train -m +experiment=reliable n_seeds=8 hydra.sweep.dir=results/navigate/runs \
+	@start=$$(date +%s); \
+	$(BIN)/python -m snake_dqn.train -m +experiment=reliable n_seeds=8 hydra.sweep.dir=results/navigate/runs $(call continue,results/navigate/runs) \
 		+pair=wheeled-forward,wheeled-rotate_left,wheeled-rotate_right,swimmer-forward,swimmer-rotate_left,swimmer-rotate_right \
 		|| echo "!! some primitive trainings failed"; \
 	for robot in wheeled swimmer; do \
@@ -55,18 +60,18 @@ navigate: install  ## navigation from learned primitives: reliable forward/rotat
 	echo "done in $$(( $$(date +%s) - start )) s: results/navigate/{wheeled,swimmer,mujoco_wheeled,mujoco_swimmer}/navigate.md, navigate_courses.png"
 
 physics: install  ## MuJoCo as the physical robot (both robots): validation, the reliable config (10 held-out seeds) trained kinematic and in MuJoCo, transfer: results/physics/
-	@start=$$(date +%s); rm -rf results/physics/runs; \
+	@start=$$(date +%s); \
 	$(BIN)/python -m snake_dqn.apps.physics_validation out=results/physics || exit 1; \
-	$(BIN)/python -m snake_dqn.train +experiment=physics || echo "!! some physics jobs failed"; \
+	$(BIN)/python -m snake_dqn.train +experiment=physics $(call continue,results/physics/runs) || echo "!! some physics jobs failed"; \
 	$(BIN)/python -m snake_dqn.apps.transfer kinematic=results/physics/runs/kinematic \
 		mujoco=results/physics/runs/mujoco out=results/physics || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/physics/validation.md, transfer.md"
 
 robustness: install  ## robustness curves of the reliable gaits (after make reproduce-reliable; robot_ready's too after make robot-ready) beside domain-randomised training (+experiment=randomized, randomized_ready): results/robustness/
 	@test -d results/reliable/runs/swimmer-forward || { echo "run make reproduce-reliable first"; exit 1; }
-	@start=$$(date +%s); rm -rf results/robustness/randomized results/robustness/randomized_ready; \
-	$(BIN)/python -m snake_dqn.train +experiment=randomized || echo "!! some randomized jobs failed"; \
-	$(BIN)/python -m snake_dqn.train +experiment=randomized_ready || echo "!! some randomized_ready jobs failed"; \
+	@start=$$(date +%s); \
+	$(BIN)/python -m snake_dqn.train +experiment=randomized $(call continue,results/robustness/randomized) || echo "!! some randomized jobs failed"; \
+	$(BIN)/python -m snake_dqn.train +experiment=randomized_ready $(call continue,results/robustness/randomized_ready) || echo "!! some randomized_ready jobs failed"; \
 	runs=""; for p in swimmer-forward swimmer-rotate_left wheeled-forward; do \
 		for d in results/reliable/runs/$$p results/robot_ready/runs/robot_ready/$$p results/robustness/randomized/$$p results/robustness/randomized_ready/$$p; do \
 			test -d $$d && runs="$$runs,$$d"; \
@@ -76,24 +81,24 @@ robustness: install  ## robustness curves of the reliable gaits (after make repr
 	echo "done in $$(( $$(date +%s) - start )) s: results/robustness/robustness.md, robustness.png"
 
 latency: install  ## latency as a task: reliable's eight jobs at k = 1 and 2 actions, delay-aware and -unaware, aware at 10,000 iterations, held-out seeds 100-131, beside the delay MDP's optimum: results/latency/
-	@start=$$(date +%s); rm -rf results/latency/runs; \
-	$(BIN)/python -m snake_dqn.train +experiment=latency || echo "!! some latency jobs failed; the report lists them"; \
+	@start=$$(date +%s); \
+	$(BIN)/python -m snake_dqn.train +experiment=latency $(call continue,results/latency/runs) || echo "!! some latency jobs failed; the report lists them"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/latency/runs --out results/latency \
 		--title "Latency of k actions: the reliable config delay-aware and -unaware, and delay-aware trained 10,000 iterations, held-out seeds 100-131" || exit 1; \
 	$(BIN)/python experiments/latency_oracle.py --out results/latency/oracle.md || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/latency/study.md, oracle.md"
 
 sample-efficient: install  ## robot time: iterations to 0.9 per seed, shares at 500-5,000 iterations, the baseline and the chosen change (conf/efficiency/), held-out seeds 100-131: results/sample_efficient/
-	@start=$$(date +%s); rm -rf results/sample_efficient/runs; \
-	$(BIN)/python -m snake_dqn.train +experiment=sample_efficient || echo "!! some jobs failed; the report lists them"; \
+	@start=$$(date +%s); \
+	$(BIN)/python -m snake_dqn.train +experiment=sample_efficient $(call continue,results/sample_efficient/runs) || echo "!! some jobs failed; the report lists them"; \
 	$(BIN)/python -m snake_dqn.report efficiency --runs results/sample_efficient/runs --out results/sample_efficient || exit 1; \
 	$(BIN)/python -m snake_dqn.report study --runs results/sample_efficient/runs --out results/sample_efficient \
 		--title "Sample efficiency: the reliable config and its chosen change, held-out seeds 100-131" || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/sample_efficient/efficiency.md, study.md"
 
 robot-ready: install  ## the configuration for a robot (conf/ready/: reliable + the sample-efficient change + the null-action mask) on held-out seeds 100-131: start shape, every start on and off the lattice, shares within 1,000 iterations: results/robot_ready/
-	@start=$$(date +%s); rm -rf results/robot_ready/runs; \
-	$(BIN)/python -m snake_dqn.train +experiment=robot_ready || echo "!! some robot_ready jobs failed; the report lists them"; \
+	@start=$$(date +%s); \
+	$(BIN)/python -m snake_dqn.train +experiment=robot_ready $(call continue,results/robot_ready/runs) || echo "!! some robot_ready jobs failed; the report lists them"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/robot_ready/runs --out results/robot_ready \
 		--title "Gaits a robot can use: robot_ready on held-out seeds 100-131, 5,000 iterations" || exit 1; \
 	$(BIN)/python -m snake_dqn.report efficiency --runs results/robot_ready/runs --out results/robot_ready || exit 1; \
@@ -115,8 +120,8 @@ swimmer-v5: install  ## Gymnasium's own Swimmer-v5: the learned gait (after make
 	echo "done in $$(( $$(date +%s) - start )) s: results/swimmer_v5/swimmer_v5.md, swimmer_v5.json"
 
 nlink: install  ## 4- and 5-link swimmers, forward and rotate_left, the nlink variant on 10 held-out seeds: results/nlink/
-	@start=$$(date +%s); rm -rf results/nlink/runs; \
-	$(BIN)/python -m snake_dqn.train +experiment=nlink || echo "!! some nlink jobs failed"; \
+	@start=$$(date +%s); \
+	$(BIN)/python -m snake_dqn.train +experiment=nlink $(call continue,results/nlink/runs) || echo "!! some nlink jobs failed"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/nlink/runs --out results/nlink \
 		--title "More joints: the nlink variant on held-out seeds 100-109" || exit 1; \
 	$(BIN)/python -m snake_dqn.report gaits --runs results/nlink/runs --out results/nlink || exit 1; \
@@ -140,12 +145,12 @@ bench-step: install  ## time the exact reconstruction step against odeint and so
 	$(BIN)/python experiments/bench_step.py
 
 reproduce-table1: install  ## the paper's Table 1, Figs. 3-5 and the t_interval study into results/ (SEEDS=5)
-	@start=$$(date +%s); rm -rf results/table1/runs results/tinterval/runs; \
+	@start=$$(date +%s); \
 	echo "== 1/4 eight robot x task trainings, $(SEEDS) seeds each (Hydra multirun, joblib)"; \
-	$(BIN)/python -m snake_dqn.train +experiment=table1 n_seeds=$(SEEDS) \
+	$(BIN)/python -m snake_dqn.train +experiment=table1 n_seeds=$(SEEDS) $(call continue,results/table1/runs) \
 		|| echo "!! some table1 jobs failed; the table reports them as failed"; \
 	echo "== 2/4 t_interval study: swimmer forward, t_interval 1, 2, 4, 8"; \
-	$(BIN)/python -m snake_dqn.train +experiment=tinterval n_seeds=$(SEEDS) \
+	$(BIN)/python -m snake_dqn.train +experiment=tinterval n_seeds=$(SEEDS) $(call continue,results/tinterval/runs) \
 		|| echo "!! some t_interval jobs failed; the table reports them"; \
 	echo "== 3/4 t_interval table and learning curves"; \
 	$(BIN)/python -m snake_dqn.report tinterval --runs results/tinterval/runs --out results/tinterval; \
@@ -158,29 +163,26 @@ reproduce-table1: install  ## the paper's Table 1, Figs. 3-5 and the t_interval 
 	echo "  TensorBoard: $(BIN)/tensorboard --logdir results/table1/runs"
 
 reproduce-tuned: install  ## Table 1 with the tuned config (lr 1e-3, C_update 100): results/table1_tuned/
-	rm -rf results/table1_tuned/runs
-	$(BIN)/python -m snake_dqn.train +experiment=table1_tuned n_seeds=$(SEEDS) || echo "!! some jobs failed"
+	$(BIN)/python -m snake_dqn.train +experiment=table1_tuned n_seeds=$(SEEDS) $(call continue,results/table1_tuned/runs) || echo "!! some jobs failed"
 	$(BIN)/python -m snake_dqn.report table1 --runs results/table1_tuned/runs --out results/table1_tuned
 
 reproduce-fig5: install  ## the t_interval study alone: results/tinterval/ (SEEDS=5)
-	rm -rf results/tinterval/runs
-	$(BIN)/python -m snake_dqn.train +experiment=tinterval n_seeds=$(SEEDS) || echo "!! some jobs failed"
+	$(BIN)/python -m snake_dqn.train +experiment=tinterval n_seeds=$(SEEDS) $(call continue,results/tinterval/runs) || echo "!! some jobs failed"
 	$(BIN)/python -m snake_dqn.report tinterval --runs results/tinterval/runs --out results/tinterval
 
 grid-search: install  ## §4.4's hyperparameter grid on the wheeled robot: results/grid/grid.md
-	rm -rf results/grid/runs
-	$(BIN)/python -m snake_dqn.train +experiment=grid_search || echo "!! some jobs failed"
+	$(BIN)/python -m snake_dqn.train +experiment=grid_search $(call continue,results/grid/runs) || echo "!! some jobs failed"
 	$(BIN)/python -m snake_dqn.report grid --runs results/grid/runs --out results/grid
 
 long-run: install  ## the paper's 2M-iteration t_interval = 1 run (not part of CI): results/long_run/
-	$(BIN)/python -m snake_dqn.train +experiment=long_tinterval1
+	$(BIN)/python -m snake_dqn.train +experiment=long_tinterval1 $(call continue,results/long_run/checkpoint.pt)
 
 ablation: install  ## the study of DQN's parts: every conf/variant on all eight tasks, 32 seeds (0-31): results/ablation/
-	@start=$$(date +%s); rm -rf results/ablation/runs; \
-	$(BIN)/python -m snake_dqn.train +experiment=ablation || echo "!! some ablation jobs failed; the report lists them"; \
-	$(BIN)/python -m snake_dqn.train +experiment=ablation +variant=mirror robot=swimmer || echo "!! some mirror jobs failed"; \
+	@start=$$(date +%s); \
+	$(BIN)/python -m snake_dqn.train +experiment=ablation $(call continue,results/ablation/runs) || echo "!! some ablation jobs failed; the report lists them"; \
+	$(BIN)/python -m snake_dqn.train +experiment=ablation +variant=mirror robot=swimmer $(call continue,results/ablation/runs/mirror) || echo "!! some mirror jobs failed"; \
 	n=0; for d in results/released_code/runs/released_code results/released_code/runs/*/released_code; do \
-		if [ -d "$$d" ]; then n=$$((n + 1)); cp -r "$$d" results/ablation/runs/released_code_$$n; fi; \
+		if [ -d "$$d" ]; then n=$$((n + 1)); [ -d results/ablation/runs/released_code_$$n ] || cp -r "$$d" results/ablation/runs/released_code_$$n; fi; \
 	done; [ $$n -gt 0 ] && echo "the released code's row: $$n run folder(s) of make released-code copied in" \
 		|| echo "no released code's row: run make released-code SEEDS=32 first to have it"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/ablation/runs --out results/ablation \
@@ -188,8 +190,8 @@ ablation: install  ## the study of DQN's parts: every conf/variant on all eight 
 	echo "ablation done in $$(( $$(date +%s) - start )) s: results/ablation/study.md"
 
 reproduce-reliable: install  ## the reliable config on held-out seeds 100-131, all eight tasks: results/reliable/
-	@start=$$(date +%s); rm -rf results/reliable/runs; \
-	$(BIN)/python -m snake_dqn.train +experiment=reliable || echo "!! some reliable jobs failed; the report lists them"; \
+	@start=$$(date +%s); \
+	$(BIN)/python -m snake_dqn.train +experiment=reliable $(call continue,results/reliable/runs) || echo "!! some reliable jobs failed; the report lists them"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/reliable/runs --out results/reliable \
 		--title "The reliable config on held-out seeds 100-131, 5,000 iterations" || exit 1; \
 	$(BIN)/python experiments/every_start_ceiling.py --out results/reliable/every_start_ceiling.md || exit 1; \
@@ -197,7 +199,7 @@ reproduce-reliable: install  ## the reliable config on held-out seeds 100-131, a
 
 algorithms: install  ## the algorithm plugins QR-DQN and Munchausen-DQN beside the reliable config's DQN, all eight tasks, seeds 0-31, Fisher's test per cell: results/algorithms/
 	@start=$$(date +%s); \
-	$(BIN)/python -m snake_dqn.train +experiment=algorithms || echo "!! some algorithms jobs failed or stopped; the report lists them"; \
+	$(BIN)/python -m snake_dqn.train +experiment=algorithms $(call continue,results/algorithms/runs) || echo "!! some algorithms jobs failed or stopped; the report lists them"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/algorithms/runs --out results/algorithms \
 		--title "The algorithm plugins beside DQN: the reliable config, seeds 0-31, 5,000 iterations"; \
 	for algorithm in qr_dqn munchausen; do \
@@ -207,8 +209,8 @@ algorithms: install  ## the algorithm plugins QR-DQN and Munchausen-DQN beside t
 	echo "done in $$(( $$(date +%s) - start )) s: results/algorithms/study.md, compare_qr_dqn.md, compare_munchausen.md"
 
 engines: install  ## the reliable config on the fast and the torch engine, and two networks of your own (LayerNorm; per-action head), all eight tasks, seeds 0-31: results/engines/
-	@start=$$(date +%s); rm -rf results/engines/runs; \
-	$(BIN)/python -m snake_dqn.train +experiment=engines || echo "!! some engines jobs failed; the report lists them"; \
+	@start=$$(date +%s); \
+	$(BIN)/python -m snake_dqn.train +experiment=engines $(call continue,results/engines/runs) || echo "!! some engines jobs failed; the report lists them"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/engines/runs --out results/engines \
 		--title "The engines study: the reliable config's learner and networks, seeds 0-31, 5,000 iterations"; \
 	$(BIN)/python -m snake_dqn.report compare --runs results/engines/runs --out results/engines \
@@ -220,9 +222,9 @@ engines: install  ## the reliable config on the fast and the torch engine, and t
 	echo "done in $$(( $$(date +%s) - start )) s: results/engines/study.md, compare.md, compare_layernorm.md, compare_per_action.md"
 
 released-code: install  ## the authors' runner settings (+variant=released_code), SEEDS seeds (the README's table: SEEDS=32), all eight tasks, and its own-task table: results/released_code/
-	@start=$$(date +%s); rm -rf results/released_code/runs; \
-	$(BIN)/python -m snake_dqn.train +experiment=released_code n_seeds=$(SEEDS) || echo "!! some jobs failed"; \
-	$(BIN)/python -m snake_dqn.train +experiment=released_code_parts n_seeds=$(SEEDS) || echo "!! some jobs failed"; \
+	@start=$$(date +%s); \
+	$(BIN)/python -m snake_dqn.train +experiment=released_code n_seeds=$(SEEDS) $(call continue,results/released_code/runs/released_code) || echo "!! some jobs failed"; \
+	$(BIN)/python -m snake_dqn.train +experiment=released_code_parts n_seeds=$(SEEDS) $(call continue,results/released_code/runs/released_narrow) || echo "!! some jobs failed"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/released_code/runs --out results/released_code \
 		--title "The released code's settings, $(SEEDS) seeds, 5,000 iterations"; \
 	$(BIN)/python -m snake_dqn.report own --runs results/released_code/runs --out results/released_code || exit 1; \

@@ -108,3 +108,40 @@ def test_an_unknown_key_is_refused_by_the_schema_in_one_wording_however_it_is_gi
     for args in (["agent.lrr=1"], ["+agent.lrr=1"], ["-m", "agent.lrr=1,2"]):
         code, _, err = train_in_process(monkeypatch, capsys, *args, cwd=tmp_path)
         assert code == 1 and err.startswith(f"error: {str(from_python.value)}"), err
+
+
+def test_a_sweep_continued_starts_the_jobs_that_never_wrote_a_checkpoint(tmp_path, monkeypatch):
+    """resume=true on a sweep: a finished job is kept, a job that never started or failed before
+    its first checkpoint starts from the beginning in its folder, and ends as it would have."""
+    import json
+    import shutil
+    import sys
+
+    from snake_dqn.apps.train import main
+    from snake_dqn.run.config import CHECKED_ENV
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv(CHECKED_ENV, "")
+    sweep = [
+        "-m",
+        "hydra/launcher=basic",
+        "seed=0,1,2",
+        "hydra.sweep.dir=sweep",
+        "hydra.sweep.subdir=s${seed}",
+    ]
+    monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *sweep, *QUICK])
+    main()
+    runs = tmp_path / "sweep"
+    first = {s: json.loads((runs / f"s{s}" / "metrics.json").read_text()) for s in range(3)}
+    kept = (runs / "s0" / "metrics.json").read_bytes()
+    shutil.rmtree(runs / "s2")  # never started
+    for name in ("checkpoint.pt", "metrics.json"):  # failed before its first checkpoint
+        (runs / "s1" / name).unlink()
+    (runs / "s1" / "error.txt").write_text("a failure of the earlier attempt\n")
+    monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *sweep, *QUICK, "resume=true"])
+    main()
+    assert (runs / "s0" / "metrics.json").read_bytes() == kept  # finished: not run again
+    assert not (runs / "s1" / "error.txt").exists()
+    for s in (1, 2):
+        again = json.loads((runs / f"s{s}" / "metrics.json").read_text())
+        assert again["eval"] == first[s]["eval"]

@@ -30,7 +30,7 @@ from ..common.files import atomic_write
 from ..run.checkpoint import CHECKPOINT
 from ..run.config import CHECKED_ENV, CONFIG_DIR, ConfigError, free_form_as_adds, register_configs
 from ..run.interrupt import RunInterrupted, requested, stop_on_signals
-from ..run.preflight import CommandLineError, check
+from ..run.preflight import CommandLineError, check, starts_over
 from ..run.resume import config_to_resume
 from ..run.train import train
 
@@ -114,7 +114,13 @@ def hydra_app(cfg: DictConfig) -> None:
             if cfg.resume and multirun and _finished(run_dir):  # a sweep continued: done already
                 log.info("job %d finished already: %s", hydra_cfg.job.num, run_dir)
                 return
-            if cfg.resume:
+            if starts_over(cfg.resume, run_dir, multirun):  # no checkpoint to continue: from the start
+                log.info(
+                    "job %d has no checkpoint to continue: it starts from the beginning", hydra_cfg.job.num
+                )
+                (run_dir / "error.txt").unlink(missing_ok=True)  # a failure it had before is not this run's
+                cfg.resume = False
+            elif cfg.resume:
                 cfg = _resume_config(run_dir, list(hydra_cfg.overrides.task))
             metrics = train(cfg, run_dir)  # validates before it writes anything
     except RunInterrupted as stop:

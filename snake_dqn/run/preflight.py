@@ -80,7 +80,8 @@ def check(argv: list[str]) -> Checked:
         top = Path(str(configs[0].hydra.sweep.dir if multirun else configs[0].hydra.run.dir))
         _check_folders(dirs, jobs, base, overrides)
         validated = [
-            _check_job(cfg, job, run_dir, w) for cfg, job, run_dir, w in zip(configs, jobs, dirs, where)
+            _check_job(cfg, job, run_dir, w, starts_over(cfg.resume, run_dir, multirun))
+            for cfg, job, run_dir, w in zip(configs, jobs, dirs, where)
         ]
     return Checked(dirs if multirun else [], _pins(base, multirun, top), validated)
 
@@ -275,12 +276,22 @@ def _check_pair(cfg: DictConfig, job: list[str]) -> None:
         )
 
 
-def _check_job(cfg: DictConfig, job: list[str], run_dir: Path, where: str) -> str:
+def starts_over(resume: bool, run_dir: Path, multirun: bool) -> bool:
+    """A job of a sweep continued with resume=true that never wrote a checkpoint (it had not
+    started, or failed before its first) starts from the beginning in its folder: what was left of
+    it there is its own (a train.log, an error.txt), written over."""
+    return bool(resume) and multirun and not (Path(run_dir) / "checkpoint.pt").is_file()
+
+
+def _check_job(cfg: DictConfig, job: list[str], run_dir: Path, where: str, again: bool = False) -> str:
     """The job's configuration validates (on resume: the checkpoint's, with the job's overrides),
-    and its folder is its own. Returns the fingerprint of what was validated."""
+    and its folder is its own (`again`: a sweep's job that starts over in its folder,
+    `starts_over`). Returns the fingerprint of what was validated."""
     _check_pair(cfg, job)
     with open_dict(cfg):
         del cfg["hydra"]
+    if again:
+        cfg.resume = False
     try:
         if cfg.resume:
             from .resume import check_resume, config_to_resume
@@ -292,6 +303,8 @@ def _check_job(cfg: DictConfig, job: list[str], run_dir: Path, where: str) -> st
         validate(cfg)
     except ConfigError as error:
         raise CommandLineError(f"{error}{where}") from error
+    if again:
+        return checked_fingerprint(cfg, run_dir)
     taken = [name for name in RUN_FILES if (run_dir / name).exists()] + [
         str(p.relative_to(run_dir)) for p in sorted(run_dir.glob("seed_*/metrics.json"))[:1]
     ]
