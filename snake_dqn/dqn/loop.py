@@ -7,16 +7,18 @@ from __future__ import annotations
 import numpy as np
 
 
-def algorithm1(agent, env, seeds: list[int], start_options: dict | None = None, harness=None):
+def algorithm1(agent, env, seeds: list[int], start_options=None, harness=None):
     """agent.cfg.episodes (M) x agent.cfg.iterations_per_episode (T) iterations of Algorithm 1 for
-    K seeds in lockstep. With a harness: it says where to start (a resume), sees every loss and
-    iteration, and its `finish()` is returned; without one, None."""
+    K seeds in lockstep; `start_options`: the reset options of every episode, or a function of the
+    episode giving them (agent.start=weakest). With a harness: it says where to start (a resume),
+    sees every loss and iteration, and its `finish()` is returned; without one, None."""
     a = agent.cfg
     M, T = a.episodes, a.iterations_per_episode
     start, obs, episode_return = harness.begin() if harness else (0, None, np.zeros(len(seeds)))
     for episode in range(start // T, M):
         if episode * T >= start:  # a new episode: initialise s_1 (randomly, unless agent.start=fixed)
-            obs, _ = env.reset(seed=seeds if episode == 0 else None, options=start_options)
+            options = start_options(episode) if callable(start_options) else start_options
+            obs, _ = env.reset(seed=seeds if episode == 0 else None, options=options)
             episode_return = np.zeros(len(seeds))
         for i in range(max(0, start - episode * T), T):
             t = episode * T + i

@@ -176,10 +176,23 @@ class SnakeVectorEnv(VectorEnv):
 
     def _reset_envs(self, mask: np.ndarray, options: dict[str, Any] | None) -> None:
         options = options or {}
+        alpha = np.asarray(options["alpha"], dtype=float) if "alpha" in options else None
+        per_copy = alpha is not None and alpha.ndim == 2  # one start per copy: (K, n_joints)
+        if per_copy and alpha.shape != (self.num_envs, self.robot.n_joints):
+            raise ValueError(
+                f"reset option alpha must be ({self.robot.n_joints},) or ({self.num_envs}, "
+                f"{self.robot.n_joints}), got shape {alpha.shape}"
+            )
         for i in np.flatnonzero(mask):
             # The same draws, in the same order, as SnakeEnv.reset on this copy's generator.
             self.template._np_random = self._generators[i]
-            self.template.reset(options=options)
+            if per_copy:  # a row of NaN: this copy draws its start as without the option
+                copy = {k: v for k, v in options.items() if k != "alpha"}
+                if not np.isnan(alpha[i]).all():
+                    copy["alpha"] = alpha[i]
+                self.template.reset(options=copy)
+            else:
+                self.template.reset(options=options)
             self.alpha[i] = self.template.alpha
             self.pose[i] = self.template.pose
             self.theta_unwrapped[i] = self.template.theta_unwrapped

@@ -62,6 +62,7 @@ class EpsilonSchedule(Choice):
 class Start(Choice):
     random = "random"
     fixed = "fixed"
+    weakest = "weakest"
 
 
 class Init(Choice):
@@ -276,7 +277,16 @@ class AgentConfig:
     start: Start = setting(
         Start.random,
         '"random": each episode from joint angles uniform over the box (Algorithm 1\'s random s_1); '
-        '"fixed": from the start shape and theta 0, as the released code',
+        '"fixed": from the start shape and theta 0, as the released code; "weakest": after the first '
+        "episode, a share (agent.weakest_start_share) of each seed's episodes from the lattice joint "
+        "state where its current greedy policy scores worst against the optimum, the rest random "
+        "(snake_dqn.run.starts)",
+    )
+    weakest_start_share: float = setting(
+        0.5,
+        "agent.start=weakest: the chance that a seed's episode starts at its weakest start (the rest "
+        "start as agent.start=random)",
+        check=interval(0.0, 1.0, "both"),
     )
     init: Init = setting(Init.torch, 'initial weights: "torch" (torch.nn.Linear) or "glorot" (Keras\' Dense)')
     mask_null_actions: bool = setting(
@@ -586,6 +596,7 @@ def validate(cfg: DictConfig | TrainConfig) -> None:
     check_fields(cfg)
     _validate_agent(cfg.agent)
     _validate_latency(cfg.task, cfg.agent)
+    _validate_start(cfg)
     _validate_run(cfg)
     _validate_with_env(cfg)
 
@@ -615,6 +626,24 @@ def _choice_check(kind) -> Check | None:
         return None
     values = [m.value for m in choice]
     return Check(lambda v: str(v) in values, f"one of {values}")
+
+
+def _validate_start(cfg) -> None:
+    """agent.start=weakest scores the greedy policy from every lattice start: on the kinematic robot,
+    without latency (the evaluation from every start is that one)."""
+    if cfg.agent.start != "weakest":
+        return
+    for key, value, plain in (
+        ("robot.backend", cfg.robot.backend, "kinematic"),
+        ("task.latency", cfg.task.latency, 0),
+    ):
+        _require(
+            str(value) == str(plain),
+            "agent.start",
+            "weakest",
+            f"scores the policy from every start of the kinematic robot without latency, "
+            f"not with {key}={value}",
+        )
 
 
 def _validate_latency(t, a) -> None:

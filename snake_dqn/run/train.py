@@ -34,6 +34,7 @@ from .config import (
 from .harness import Harness
 from .interrupt import stop_on_signals
 from .learner import build_agent
+from .starts import WeakestStarts
 
 
 def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
@@ -71,13 +72,21 @@ def _train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     torch.set_num_threads(cfg.torch_threads)
     kwargs = env_kwargs(cfg)
     env = training_env(cfg, seeds, kwargs)
-    start_options = {"alpha": env.robot.start_shape(), "theta": 0.0} if agent_cfg.start == "fixed" else None
-
     # Initialise replay memory D to capacity N_memory; Q and Q-hat with random weights, theta- = theta.
     agent = build_agent(agent_cfg, env, seeds)  # agent.engine: fast (compiled kernels) or torch (autograd)
     harness = Harness(cfg, Path(run_dir), seeds, agent, env)
+    start_options = episode_starts(agent_cfg, env, harness, seeds)
     # M episodes of T iterations (snake_dqn/dqn/loop.py): act, store, learn, copy the target.
     return algorithm1(agent, env, seeds, start_options, harness)
+
+
+def episode_starts(agent_cfg: AgentConfig, env, harness: Harness, seeds: list[int]):
+    """Where episodes start (agent.start): reset options, or a function of the episode giving them."""
+    if agent_cfg.start == "fixed":
+        return {"alpha": env.robot.start_shape(), "theta": 0.0}
+    if agent_cfg.start == "weakest":  # where the current greedy policy scores worst
+        return WeakestStarts(harness, seeds, agent_cfg.weakest_start_share)
+    return None
 
 
 def training_env(cfg, seeds: list[int], kwargs: dict):

@@ -1,0 +1,54 @@
+"""Where each episode starts when agent.start=weakest: where the policy fails.
+
+A seed that learns a gait optimal from the start shape but poor from other joint states sits in a
+local optimum that uniform random starts rarely correct. The evaluation from every lattice start is
+exact and cheap (8-9 greedy rollouts per seed, no learning), so before each episode after the first
+every seed's current greedy policy is scored from each lattice start against the optimum from that
+start (the yardstick's `every_start`, as the final evaluation scores it), and with probability
+agent.weakest_start_share the seed's episode starts at its worst one; otherwise it starts as
+agent.start=random does. Prioritized Level Replay (Jiang et al. 2021) and Reverse Curriculum
+Generation (Florensa et al. 2017) choose starts by the learner's progress in the same spirit.
+
+The draw of each seed's branch uses a generator of (seed, episode) alone, so seed k of a K-seed
+run is its one-seed run, and a resumed run starts its episodes where an uninterrupted one does.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: the third word of the generator's seed: (seed, episode, WEAKEST_STREAM)
+WEAKEST_STREAM = 2017
+
+
+class WeakestStarts:
+    """`starts(episode)`: the reset options of an episode (None in the first, or when no seed
+    takes its weakest start this episode)."""
+
+    def __init__(self, harness, seeds: list[int], share: float):
+        self.harness, self.seeds, self.share = harness, [int(s) for s in seeds], float(share)
+        #: per episode, what was chosen: {"episode", "weakest": (K,) bool, "fractions": (K, S)}
+        self.last: dict | None = None
+
+    def __call__(self, episode: int) -> dict | None:
+        if episode == 0:  # an untrained policy has no weakness worth following
+            return None
+        takes = np.array(
+            [np.random.default_rng([s, episode, WEAKEST_STREAM]).random() < self.share for s in self.seeds]
+        )
+        if not takes.any():
+            self.last = {"episode": episode, "weakest": takes, "fractions": None}
+            return None
+        every = self.harness.every_start()
+        alpha = np.full((len(self.seeds), every["starts"].shape[1]), np.nan)  # NaN: a random start
+        for k in np.flatnonzero(takes):
+            alpha[k] = every["starts"][weakest_start(every["fractions"][k])]
+        self.last = {"episode": episode, "weakest": takes, "fractions": every["fractions"]}
+        return {"alpha": alpha}
+
+
+def weakest_start(fractions: np.ndarray) -> int:
+    """The index of the start with the smallest fraction of the optimum (a start from which the
+    optimum makes no progress has none, NaN, and is never chosen); ties: the first."""
+    fractions = np.asarray(fractions, dtype=float)
+    return int(np.argmin(np.where(np.isnan(fractions), np.inf, fractions)))
