@@ -253,3 +253,207 @@ def test_the_vector_env_with_a_velocity_hook_steps_through_advance():
         env.velocity_hook = lambda alpha_dot: 0.5 * alpha_dot
     assert_same_vector_steps(fast, reference, 60, seed=5)
     assert len(fast._joint_states) == 0  # the hook's velocities are not action_values: not remembered
+
+
+# ------------------------------------------------------------- the vector env's compiled step
+
+
+def compiled_pair(k: int, max_episode_steps=20, **kwargs):
+    """The vector env's compiled step (snake_dqn.envs.kernels) beside its numpy step, same settings."""
+    fast = SnakeVectorEnv(k, max_episode_steps=max_episode_steps, compiled=True, **kwargs)
+    reference = SnakeVectorEnv(k, max_episode_steps=max_episode_steps, compiled=False, **kwargs)
+    assert fast._kernels() is not None and reference._kernels() is None
+    return fast, reference
+
+
+def assert_same_types(got, expected):
+    """Every output of the compiled step has the numpy step's dtype and shape."""
+    for a, b in zip(got[:4], expected[:4]):
+        assert np.asarray(a).dtype == np.asarray(b).dtype and np.shape(a) == np.shape(b)
+    for key in expected[4]:
+        a, b = np.asarray(got[4][key]), np.asarray(expected[4][key])
+        assert a.dtype == b.dtype and a.shape == b.shape, key
+
+
+@pytest.mark.parametrize("k", [1, 8])
+@pytest.mark.parametrize(
+    "robot,task,kwargs",
+    [
+        ("swimmer", "forward", {}),
+        ("wheeled", "rotate_left", {"t_interval": 2.0}),
+        ("swimmer", "backward", {"randomize_theta": True}),
+        ("wheeled", "rotate_right", {"t_interval": 2.0, "observe_theta": False}),
+    ],
+)
+def test_the_compiled_step_equals_the_numpy_step_to_the_bit(k, robot, task, kwargs):
+    """Episodes of 20 steps wrap around (next-step autoreset from random starts), joint angles are
+    set from outside now and then, and each output has the numpy step's type."""
+    fast, reference = compiled_pair(k, robot=robot, task=task, **kwargs)
+    assert_same_vector_steps(fast, reference, 300, seed=k, mutate=True)
+    # every step counted once, as the memo counts it
+    assert (fast.step_memo.hits, fast.step_memo.misses) == (
+        reference.step_memo.hits,
+        reference.step_memo.misses,
+    )
+    assert fast.step_memo.hits + fast.step_memo.misses == 300 * k
+    actions = np.zeros(k, dtype=np.int64)
+    assert_same_types(fast.step(actions), reference.step(actions))
+    assert fast._kernel_parameters is not None and reference._kernel_parameters is None
+
+
+def test_the_compiled_step_wraps_theta_and_resets_where_numpy_does():
+    """Long turning walks (theta crosses pi many times) and episodes of one step (every other step
+    resets: reward 0, no motion, not truncated) on both robots."""
+    for robot, t_interval in (("wheeled", 2.0), ("swimmer", 4.0)):
+        fast, reference = compiled_pair(3, max_episode_steps=400, robot=robot, task="rotate_left",
+                                        t_interval=t_interval, randomize_theta=True)  # fmt: skip
+        for env in (fast, reference):
+            env.reset(seed=1)
+        rng = np.random.default_rng(1)
+        gait = [6, 4, 1, 3]  # a loop in the joint plane: the robot turns a little every cycle
+        for i in range(400):
+            actions = np.full(3, gait[i % 4]) if i < 300 else rng.integers(8, size=3)
+            got, expected = fast.step(actions), reference.step(actions)
+            for key in expected[4]:
+                np.testing.assert_array_equal(got[4][key], expected[4][key], err_msg=key)
+            np.testing.assert_array_equal(got[1], expected[1])
+        assert np.abs(fast.theta_unwrapped - fast.pose[:, 2]).max() > np.pi  # it did go round
+        one, one_reference = compiled_pair(2, max_episode_steps=1, robot=robot, t_interval=t_interval)
+        steps = assert_same_vector_steps(one, one_reference, 40, seed=2)
+        assert steps >= 0
+        obs, rewards, terminated, truncated, info = one.step(np.array([1, 2]))
+        assert not terminated.any() and (truncated.all() or (rewards == 0).all())
+
+
+def test_states_not_in_the_table_take_the_exact_step():
+    """A joint state never seen (set from outside) is computed alone by the memo (a miss), equal to
+    the robot's own exact step, and the table has it afterwards (the next step from it is a hit)."""
+    fast, reference = compiled_pair(2, max_episode_steps=None, robot="swimmer")
+    for env in (fast, reference):
+        env.reset(seed=0)
+    alpha = np.array([[0.123, -0.456], [0.7, 0.01]])
+    for env in (fast, reference):
+        env.alpha = alpha
+    pose = fast.pose.copy()
+    misses = fast.step_memo.misses
+    actions = np.array([3, 5])
+    got, expected = fast.step(actions), reference.step(actions)
+    assert fast.step_memo.misses == misses + 2
+    exact = fast.robot.step(pose, alpha, fast.action_values[actions], np.full(2, fast.t_interval))
+    for k in range(2):  # computed alone: the robot's exact step for that row by itself
+        alone = fast.robot.step(
+            pose[k : k + 1], alpha[k : k + 1], fast.action_values[actions[k : k + 1]], np.array([4.0])
+        )
+        np.testing.assert_array_equal(fast.pose[k], alone.pose[0])
+        np.testing.assert_array_equal(fast.alpha[k], alone.alpha[0])
+    np.testing.assert_allclose(fast.pose, exact.pose, rtol=0, atol=ATOL)
+    np.testing.assert_array_equal(got[0], expected[0])
+    for env in (fast, reference):
+        env.alpha = alpha
+        env.pose = pose
+    hits = fast.step_memo.hits
+    got, expected = fast.step(actions), reference.step(actions)
+    assert fast.step_memo.hits == hits + 2  # from the table now
+    np.testing.assert_array_equal(fast.pose, reference.pose)
+
+
+def test_the_compiled_step_with_rejections_a_full_table_set_state_and_a_new_table():
+    fast, reference = compiled_pair(3, robot=WheeledSnake(singularity_margin=0.3), t_interval=2.0)
+    fast._joint_states = JointStateTable(StepMemo(fast.robot, max_entries=80), fast.action_values, 2.0)
+    assert assert_same_vector_steps(fast, reference, 200, seed=3) > 0
+    assert len(fast._joint_states) <= 10  # max_entries // 8 actions
+    state = reference.get_state()
+    fast.set_state(state)
+    reference.set_state(state)
+    assert_same_vector_steps(fast, reference, 50, seed=4)
+    fast._joint_states = JointStateTable(fast.step_memo, fast.action_values, 2.0)  # the ids go stale
+    for env in (fast, reference):
+        env.set_state(state)
+    assert_same_vector_steps(fast, reference, 50, seed=4)
+
+
+def test_the_compiled_step_checks_actions_as_the_numpy_step():
+    fast, reference = compiled_pair(2, robot="swimmer")
+    for env in (fast, reference):
+        env.reset(seed=0)
+    for good in ([1, 2], np.array([1, 2], dtype=np.uint8), np.array([0, 7], dtype=np.int32)):
+        np.testing.assert_array_equal(fast.step(good)[1], reference.step(good)[1])
+    for bad in ([1, 8], [-1, 0], [1.0, 2.0], [True, False], [1], [[1, 2]], np.array([1, 2, 3])):
+        for env in (fast, reference):
+            before = env.get_state()
+            with pytest.raises(ValueError, match="actions must be 2 integers"):
+                env.step(bad)
+            after = env.get_state()  # nothing moved
+            np.testing.assert_array_equal(before["pose"], after["pose"])
+            np.testing.assert_array_equal(before["elapsed"], after["elapsed"])
+
+
+def test_the_compiled_step_leaves_what_it_cannot_do_to_numpy():
+    """A reward of one's own, a velocity hook, a subclass with its own observation: the numpy step,
+    with the same numbers; pose and alpha set whole are the env's own copies."""
+
+    class Doubled(RewardConfig):
+        def __call__(self, dx, dtheta, theta_new):
+            return 2 * super().__call__(dx, dtheta, theta_new)
+
+    fast, reference = compiled_pair(2, robot="swimmer")
+    for env in (fast, reference):
+        env.reward_fn = Doubled("forward")
+    assert_same_vector_steps(fast, reference, 40, seed=6)
+    assert fast._kernel_parameters is None
+    for env in (fast, reference):
+        env.reward_fn = RewardConfig("rotate_right")  # back to the package's reward: compiled again
+    assert_same_vector_steps(fast, reference, 40, seed=7)
+    assert fast._kernel_parameters[0] is fast.reward_fn
+
+    class Own(SnakeVectorEnv):
+        def _observation(self):
+            return super()._observation() * 2
+
+    assert not Own(2, compiled=True)._compiles
+    with pytest.raises(ValueError, match="compiled must be"):
+        SnakeVectorEnv(2, compiled="yes")
+    alpha = np.zeros((2, 2))
+    fast.alpha = alpha
+    fast.step(np.array([1, 1]))
+    assert (alpha == 0).all()  # not written through
+    with pytest.raises(ValueError, match="alpha must have shape"):
+        fast.alpha = np.zeros(2)
+
+
+@pytest.mark.parametrize("wrap", ["perturbed", "delayed", "both"])
+def test_perturbation_and_latency_wrappers_on_the_compiled_env(wrap):
+    """The wrappers set the env's velocity hook: the compiled env steps in numpy under them, and
+    they give the same numbers on either."""
+    from snake_dqn.envs.delay import DelayedVectorEnv
+    from snake_dqn.envs.perturb import Perturbation, PerturbedVectorEnv
+
+    def wrapped(env):
+        if wrap in ("perturbed", "both"):
+            perturbation = Perturbation(velocity_scale=0.8, velocity_noise=0.1, pose_noise=0.01)
+            env = PerturbedVectorEnv(env, perturbation, seed=3)
+        if wrap in ("delayed", "both"):
+            env = DelayedVectorEnv(env, 1)
+        return env
+
+    fast, reference = (wrapped(env) for env in compiled_pair(3, robot="wheeled", t_interval=2.0))
+    for env in (fast, reference):
+        env.reset(seed=5)
+    rng = np.random.default_rng(5)
+    for _ in range(60):
+        actions = rng.integers(8, size=3)
+        got, expected = fast.step(actions), reference.step(actions)
+        for a, b in zip(got[:4], expected[:4]):
+            np.testing.assert_array_equal(a, b)
+        for key in expected[4]:
+            np.testing.assert_array_equal(got[4][key], expected[4][key], err_msg=key)
+    np.testing.assert_array_equal(fast.pose, reference.pose)
+
+
+def test_the_goal_env_on_the_compiled_step():
+    from snake_dqn.envs.goal import GoalVectorEnv
+
+    fast = GoalVectorEnv(2, max_episode_steps=30, compiled=True, robot="swimmer", task="forward")
+    reference = GoalVectorEnv(2, max_episode_steps=30, compiled=False, robot="swimmer", task="forward")
+    assert fast._compiles
+    assert_same_vector_steps(fast, reference, 80, seed=8)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from typing import Any
 
 import gymnasium as gym
@@ -12,7 +13,7 @@ from gymnasium.vector.utils import batch_space
 
 from ..robots.base import RelativeStep
 from ..robots.memo import StepMemo
-from .snake_env import SnakeEnv, sample_alpha
+from .snake_env import ZERO_DISPLACEMENT, RewardConfig, SnakeEnv, sample_alpha
 
 
 def observation_scale(robot, n_observed: int) -> np.ndarray:
@@ -33,9 +34,17 @@ class SnakeVectorEnv(VectorEnv):
     truncated after `max_episode_steps`, and the step after a truncation resets that copy (its
     action is ignored, its reward is 0), as Gymnasium's NEXT_STEP autoreset does.
 
+    The exact kinematic step of all copies is one compiled call (snake_dqn.envs.kernels: the table
+    lookup, the SE(2) composition, the reward, the observation and the episode bookkeeping) where
+    nothing replaces a part of it: no velocity hook, the package's own reward (RewardConfig), motion
+    and observation. Everywhere else, and with `compiled=False`, the same step in numpy.
+
     Args:
         num_envs: Copies stepped together (one per seed in training).
         max_episode_steps: Steps before a copy is truncated; None never truncates.
+        compiled: Step through the compiled kernel (True), never (False), or (None, the default)
+            once numba is loaded in the process (the fast engine loads it; a torch-engine run,
+            which never does, keeps its memory without numba's).
         **env_kwargs: The arguments of `SnakeEnv` (robot, task, t_interval, ...), shared by every copy.
 
     Raises:
@@ -45,9 +54,13 @@ class SnakeVectorEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
-    def __init__(self, num_envs: int, max_episode_steps: int | None = 500, **env_kwargs):
+    def __init__(
+        self, num_envs: int, max_episode_steps: int | None = 500, compiled: bool | None = None, **env_kwargs
+    ):
         if int(num_envs) != num_envs or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if compiled not in (None, True, False):
+            raise ValueError(f"compiled must be True, False or None, got {compiled!r}")
         if max_episode_steps is not None and (
             int(max_episode_steps) != max_episode_steps or max_episode_steps < 1
         ):
@@ -73,7 +86,9 @@ class SnakeVectorEnv(VectorEnv):
         self.pose = np.zeros((n, 3))
         self.alpha = np.tile(self.robot.start_shape(), (n, 1))
         self.theta_unwrapped = np.zeros(n)
-        self.elapsed = np.zeros(n, dtype=int)
+        #: each copy's joint state in the table (-1: look it up), a hint the compiled step checks
+        self._state_ids = np.full(n, -1, dtype=np.int64)
+        self.elapsed = np.zeros(n, dtype=np.int64)
         self._autoreset = np.zeros(n, dtype=bool)
         self._all_envs = np.ones(n, dtype=bool)
         self._all_envs.flags.writeable = False
@@ -84,6 +99,54 @@ class SnakeVectorEnv(VectorEnv):
         #: the step below is the exact kinematic one only where `_advance` is (not for a simulator)
         self._remembers = type(self)._advance is SnakeVectorEnv._advance
         self._joint_states = JointStateTable(self.step_memo, self.action_values, self.t_interval)
+        #: the compiled step can stand for this class's: motion, observation and info are the base's
+        self._compiles = compiled is not False and all(
+            getattr(type(self), name) is getattr(SnakeVectorEnv, name)
+            for name in ("_advance", "_observation", "_info", "_placed")
+        )
+        self.compiled = compiled
+        self._kernel_parameters: tuple | None = None  # (reward_fn, its parameter vector)
+        self._kernel_module = None
+        self._n_observed = self.single_observation_space.shape[0]
+        self._never = np.zeros(n, dtype=bool)  # terminated: episodes never terminate
+        self._never.flags.writeable = False
+
+    # The state arrays are the env's own (set whole: copied to float64; read: the array itself, which
+    # the step advances in place).
+
+    @property
+    def pose(self) -> np.ndarray:
+        """(num_envs, 3) world (x, y, theta) of every copy's reference frame, theta wrapped."""
+        return self._pose
+
+    @pose.setter
+    def pose(self, value) -> None:
+        self._pose = self._own(value, (self.num_envs, 3), "pose")
+
+    @property
+    def alpha(self) -> np.ndarray:
+        """(num_envs, n_joints) every copy's joint angles."""
+        return self._alpha
+
+    @alpha.setter
+    def alpha(self, value) -> None:
+        self._alpha = self._own(value, (self.num_envs, self.robot.n_joints), "alpha")
+
+    @property
+    def theta_unwrapped(self) -> np.ndarray:
+        """(num_envs,) every copy's heading, not wrapped."""
+        return self._theta_unwrapped
+
+    @theta_unwrapped.setter
+    def theta_unwrapped(self, value) -> None:
+        self._theta_unwrapped = self._own(value, (self.num_envs,), "theta_unwrapped")
+
+    @staticmethod
+    def _own(value, shape: tuple, name: str) -> np.ndarray:
+        array = np.array(value, dtype=float)
+        if array.shape != shape:
+            raise ValueError(f"{name} must have shape {shape}, got {array.shape}")
+        return array
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         if seed is None or isinstance(seed, (int, np.integer)):
@@ -104,6 +167,10 @@ class SnakeVectorEnv(VectorEnv):
         )
 
     def step(self, actions):
+        if self._compiles and self.velocity_hook is None and type(self.reward_fn) is RewardConfig:
+            kernels = self._kernels()
+            if kernels is not None:
+                return self._step_compiled(kernels, np.asarray(actions))
         actions = np.asarray(actions)
         valid = np.issubdtype(actions.dtype, np.integer) and np.all(
             (actions >= 0) & (actions < len(self.action_values))
@@ -143,6 +210,79 @@ class SnakeVectorEnv(VectorEnv):
         info["_dy"] = self._all_envs
         return self._observation(), rewards, np.zeros(self.num_envs, dtype=bool), truncated, info
 
+    def _kernels(self):
+        """snake_dqn.envs.kernels, or None where this env steps in numpy (compiled=False, or None
+        and numba not loaded)."""
+        kernels = self._kernel_module
+        if kernels is None:
+            if self.compiled is False or (self.compiled is None and "numba" not in sys.modules):
+                return None
+            from . import kernels  # numba: only where it runs
+
+            self._kernel_module = kernels
+        return kernels
+
+    def _step_compiled(self, kernels, actions: np.ndarray):
+        """`step` as one call of kernels.vector_step: the same numbers, to the bit."""
+        n, n_joints = self.num_envs, self.robot.n_joints
+        if actions.shape != (n,) or actions.dtype.kind not in "iu":
+            raise ValueError(
+                f"actions must be {n} integers in [0, {len(self.action_values)}), got {actions!r}"
+            )
+        parameters = self._kernel_parameters
+        if parameters is None or parameters[0] is not self.reward_fn:
+            parameters = self._kernel_parameters = (
+                self.reward_fn,
+                kernels.reward_parameters(
+                    self.reward_fn, self.t_interval, self.max_episode_steps, self.template.observe_theta,
+                    ZERO_DISPLACEMENT,
+                ),
+            )  # fmt: skip
+        table = self._joint_states
+        table.make_room(n)
+        obs = np.empty((n, self._n_observed), dtype=np.float32)
+        floats, flags = np.empty((9, n)), np.empty((3 + n_joints, n), dtype=bool)
+        state = (self._pose, self._alpha, self._theta_unwrapped, self.elapsed, self._autoreset)
+        outputs = (parameters[1], obs, floats, flags)
+        resets = kernels.vector_step(
+            actions, *state, self._state_ids, table._alpha, len(table), table._steps, *outputs
+        )
+        if resets == kernels.NOT_IN_TABLE:  # a state or step not seen before: the exact one, remembered
+            self._state_ids[:] = table.resolve(self._alpha, actions)  # (the table may have grown)
+            resets = kernels.vector_step(
+                actions, *state, self._state_ids, table._alpha, len(table), table._steps, *outputs
+            )
+        elif resets >= 0:
+            self.step_memo.hits += n
+        if resets == kernels.BAD_ACTION:
+            raise ValueError(
+                f"actions must be {n} integers in [0, {len(self.action_values)}), got {actions!r}"
+            )
+        if resets:  # the copies truncated at the last step start again
+            self._reset_envs(flags[kernels.RESETTING].copy(), None)
+            obs = self._observation()
+            floats[kernels.X], floats[kernels.Y] = self._pose[:, 0], self._pose[:, 1]
+            floats[kernels.THETA], floats[kernels.THETA_UNWRAPPED] = self._pose[:, 2], self._theta_unwrapped
+            floats[kernels.TIME] = self.elapsed * self.t_interval
+        everywhere = self._all_envs
+        info = {
+            "x": floats[kernels.X],
+            "y": floats[kernels.Y],
+            "theta": floats[kernels.THETA],
+            "theta_unwrapped": floats[kernels.THETA_UNWRAPPED],
+            "dx": floats[kernels.DX],
+            "dtheta": floats[kernels.DTHETA],
+            "rejected": flags[kernels.REJECTED],
+            "at_limit": flags[kernels.AT_LIMIT :].T,
+            "time": floats[kernels.TIME],
+            "_x": everywhere, "_y": everywhere, "_theta": everywhere, "_theta_unwrapped": everywhere,
+            "_dx": everywhere, "_dtheta": everywhere, "_rejected": everywhere, "_at_limit": everywhere,
+            "_time": everywhere,
+            "dy": floats[kernels.DY],
+            "_dy": everywhere,
+        }  # fmt: skip
+        return obs, floats[kernels.REWARD], self._never, flags[kernels.TRUNCATED], info
+
     def action_masks(self, observations: np.ndarray | None = None) -> np.ndarray:
         """(num_envs, n_actions) bool: SnakeEnv.action_masks for every env; with `observations`
         (..., n_obs), the same mask at their joint angles (the observation's first n_joints)
@@ -168,9 +308,11 @@ class SnakeVectorEnv(VectorEnv):
             raise ValueError(
                 f"state holds {len(state['generators'])} envs, this vector env has {self.num_envs}"
             )
-        self.pose, self.alpha = state["pose"].copy(), state["alpha"].copy()
-        self.theta_unwrapped, self.elapsed = state["theta_unwrapped"].copy(), state["elapsed"].copy()
-        self._autoreset = state["autoreset"].copy()
+        self.pose, self.alpha = state["pose"], state["alpha"]  # copied by their setters
+        self.theta_unwrapped = state["theta_unwrapped"]
+        self.elapsed = np.array(state["elapsed"], dtype=np.int64)
+        self._autoreset = np.array(state["autoreset"], dtype=bool)
+        self._state_ids[:] = -1
         for g, s in zip(self._generators, state["generators"]):
             g.bit_generator.state = s
 
@@ -185,6 +327,7 @@ class SnakeVectorEnv(VectorEnv):
             self.theta_unwrapped[i] = self.template.theta_unwrapped
         self.elapsed[mask] = 0
         self._autoreset[mask] = False
+        self._state_ids[mask] = -1
         self._placed(mask)
 
     def _advance(self, alpha_dot: np.ndarray):
@@ -223,7 +366,12 @@ class JointStateTable:
     angles' bytes) and array indexing instead of a key per (joint state, action, duration). The
     values are the memo's own, computed from the same prepared arguments, so a step composed from
     them is the memo's step to the bit. Bounded like the memo (when full it starts again empty): at
-    most `memo.max_entries // n_actions` states, or the 2K one step can need where that is more."""
+    most `memo.max_entries // n_actions` states, or the 2K one step can need where that is more.
+
+    Its two arrays are what the compiled step reads (snake_dqn.envs.kernels.vector_step): `_alpha`
+    (S, n_joints) the states' angles and `_steps` (S, n_actions, 5 + n_joints): the state each action
+    ends in (-1: not taken yet; a float, exact for any table's size), the relative motion x, y,
+    theta, rejected (0 or 1) and at_limit per joint (0 or 1)."""
 
     def __init__(self, memo: StepMemo, action_values: np.ndarray, t_interval: float):
         self.memo, self.action_values, self.t_interval = memo, np.asarray(action_values), float(t_interval)
@@ -233,15 +381,10 @@ class JointStateTable:
         self._grow(64)
 
     def _grow(self, capacity: int) -> None:
-        old = getattr(self, "_next", None)
+        old = getattr(self, "_steps", None)
         a, n = self.n_actions, self.n_joints
-        tables = {
-            "_alpha": np.zeros((capacity, n)),
-            "_next": np.full((capacity, a), -1, dtype=np.int64),
-            "_motion": np.zeros((capacity, a, 3)),
-            "_rejected": np.zeros((capacity, a), dtype=bool),
-            "_at_limit": np.zeros((capacity, a, n), dtype=bool),
-        }
+        tables = {"_alpha": np.zeros((capacity, n)), "_steps": np.zeros((capacity, a, 5 + n))}
+        tables["_steps"][..., 0] = -1
         for name, table in tables.items():
             if old is not None:
                 table[: len(old)] = getattr(self, name)
@@ -249,6 +392,12 @@ class JointStateTable:
 
     def __len__(self) -> int:
         return len(self._index)
+
+    def make_room(self, n_copies: int) -> None:
+        """Starts again empty unless there is room for the 2 n_copies states one step can add."""
+        if len(self._index) + 2 * n_copies > self.max_states:
+            self._index.clear()
+            self._steps[..., 0] = -1
 
     def _ids(self, alpha: np.ndarray) -> np.ndarray:
         """(K,) the state ids of the rows of alpha (K, n_joints), new states added."""
@@ -267,28 +416,28 @@ class JointStateTable:
                 ids[i] = found
         return np.array(ids, dtype=np.int64)
 
+    def resolve(self, alpha, actions: np.ndarray) -> np.ndarray:
+        """(K,) the state ids of the rows of alpha (K, n_joints), with the step of `actions[k]` from
+        each in the table afterwards (computed by the memo where not taken before). Counts one memo
+        hit or miss per row, as `StepMemo.step` would."""
+        alpha = np.ascontiguousarray(alpha, dtype=float)
+        self.make_room(len(alpha))
+        ids = self._ids(alpha)
+        after = self._steps[..., 0].reshape(-1).take(ids * self.n_actions + actions)
+        missing = np.flatnonzero(after < 0)
+        self.memo.hits += len(ids) - len(missing)
+        if len(missing):
+            self._remember(ids[missing], actions[missing])
+        return ids
+
     def relative(self, alpha, actions: np.ndarray) -> RelativeStep:
         """The relative step of action `actions[k]` from joint angles `alpha[k]` for every copy."""
-        alpha = np.ascontiguousarray(alpha, dtype=float)
-        if len(self._index) + 2 * len(alpha) > self.max_states:  # room for this step's states
-            self._index.clear()
-            self._next[:] = -1
-        ids = self._ids(alpha)
-        flat = ids * self.n_actions + actions  # (state, action) as one index into the tables
-        after = self._next.reshape(-1).take(flat)
-        if after.min() < 0:
-            missing = np.flatnonzero(after < 0)
-            self.memo.hits += len(ids) - len(missing)
-            self._remember(ids[missing], actions[missing])
-            after = self._next.reshape(-1).take(flat)
-        else:
-            self.memo.hits += len(ids)
+        flat = self.resolve(alpha, actions) * self.n_actions + actions  # (state, action) as one index
+        steps = self._steps.reshape(-1, 5 + self.n_joints).take(flat, axis=0)
         return RelativeStep(
-            motion=self._motion.reshape(-1, 3).take(flat, axis=0),
-            alpha=self._alpha.take(after, axis=0),
-            rejected=self._rejected.reshape(-1).take(flat),
-            at_limit=self._at_limit.reshape(-1, self.n_joints).take(flat, axis=0),
-        )
+            motion=steps[:, 1:4], alpha=self._alpha.take(steps[:, 0].astype(np.int64), axis=0),
+            rejected=steps[:, 4] != 0, at_limit=steps[:, 5:] != 0,
+        )  # fmt: skip
 
     def _remember(self, ids: np.ndarray, actions: np.ndarray) -> None:
         """The memo's relative steps for (state, action) pairs not taken before, with the arguments
@@ -302,10 +451,10 @@ class JointStateTable:
         )
         fresh = self.memo.relative(alpha, alpha_dot, duration)  # counts its own hits and misses
         ends = self._ids(np.ascontiguousarray(fresh.alpha))
-        self._motion[ids, actions] = fresh.motion
-        self._rejected[ids, actions] = fresh.rejected
-        self._at_limit[ids, actions] = fresh.at_limit
-        self._next[ids, actions] = ends
+        self._steps[ids, actions, 1:4] = fresh.motion
+        self._steps[ids, actions, 4] = fresh.rejected
+        self._steps[ids, actions, 5:] = fresh.at_limit
+        self._steps[ids, actions, 0] = ends
 
 
 def make_vector_env(num_envs: int, env_id: str = "snake_dqn/Swimmer-v0", **kwargs) -> SnakeVectorEnv:
