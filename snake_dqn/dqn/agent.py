@@ -110,6 +110,9 @@ class DQNAgent:
         #: the maps of agent.symmetry (snake_dqn.envs.symmetry.Augmenter, made by the run layer's
         #: build_agent): each stored transition's images are stored too
         self.augmenter = augmenter
+        #: the last observations masked and their mask: s' of a transition is the next s acted on
+        self._masked: tuple = (None, None)
+        self._ready = False  # D holds replay_start transitions of every seed (it never shrinks)
         if agent.symmetry and augmenter is None:
             raise ValueError(f"agent.symmetry={list(agent.symmetry)} needs an augmenter (run.learner)")
 
@@ -137,22 +140,25 @@ class DQNAgent:
         when every action is allowed (mask_null_actions off)."""
         if not self.cfg.mask_null_actions:
             return None
-        return self._env.action_masks(obs)
+        if self._masked[0] is obs:  # the s' stored last is the s acted on now: its mask once
+            return self._masked[1]
+        masks = self._env.action_masks(obs)
+        self._masked = (obs, masks)
+        return masks
 
     def act(self, obs: np.ndarray, epsilon: float) -> np.ndarray:
         """Epsilon-greedy per seed: each seed draws from its own generator, in the same order every time."""
         allowed = self.allowed(obs)
-        greedy = self.q.greedy(obs, allowed)
+        actions = np.array(self.q.greedy(obs, allowed), dtype=np.int64)
         n = len(self.q.action_values)
-        explore = np.array([rng.random() < epsilon for rng in self.explore_rngs])
-        if allowed is None:
-            random = [rng.integers(n) if e else -1 for rng, e in zip(self.explore_rngs, explore)]
-        else:  # uniform over the allowed actions
-            choices = [np.flatnonzero(row) for row in allowed]
-            random = [
-                c[rng.integers(len(c))] if e else -1 for rng, e, c in zip(self.explore_rngs, explore, choices)
-            ]
-        return np.where(explore, np.array(random), greedy)
+        for k, rng in enumerate(self.explore_rngs):  # seed k: its uniform, then its random action
+            if rng.random() < epsilon:
+                if allowed is None:
+                    actions[k] = rng.integers(n)
+                else:  # uniform over the allowed actions
+                    choices = np.flatnonzero(allowed[k])
+                    actions[k] = choices[rng.integers(len(choices))]
+        return actions
 
     # --------------------------------------------------------------------------- observing
 
@@ -182,7 +188,9 @@ class DQNAgent:
     # ---------------------------------------------------------------------------- learning
 
     def ready(self) -> bool:
-        return len(self.memory) >= self.cfg.replay_start
+        if not self._ready:
+            self._ready = len(self.memory) >= self.cfg.replay_start
+        return self._ready
 
     def learning_rate(self) -> float:
         """lr, decayed linearly to lr * lr_final_fraction over the run's gradient steps."""
@@ -230,6 +238,7 @@ class DQNAgent:
             )
         self.learner.load_state_dict(learner_state(state))
         self.memory.load_state_dict(state["memory"])
+        self._ready, self._masked = False, (None, None)
         for rng, s in zip(self.explore_rngs, state["explore_rngs"]):
             rng.bit_generator.state = s
         if self.n_step is not None:

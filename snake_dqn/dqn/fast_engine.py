@@ -13,6 +13,19 @@ import torch
 
 from .network import QNetwork
 
+_kernels = None
+
+
+def _compiled():
+    """snake_dqn.dqn.kernels, imported at the first call: numba (and its 110 MB of LLVM) only where
+    the fast engine runs; the module kept here, so a call costs no import machinery afterwards."""
+    global _kernels
+    if _kernels is None:
+        from . import kernels
+
+        _kernels = kernels
+    return _kernels
+
 
 class FastQ:
     """The training hot path's view of a QNetwork: numpy arrays sharing the parameters' memory, with a
@@ -195,7 +208,7 @@ class FastQ:
             )
         n = len(self.action_values)
         if self.fused:
-            from . import kernels  # numba (and its 110 MB of LLVM) only for the fast engine
+            kernels = _compiled()  # numba (and its 110 MB of LLVM) only for the fast engine
 
             out = np.empty((k, b, n), dtype=np.float32)
             obs = np.ascontiguousarray(obs, dtype=np.float32)
@@ -282,7 +295,7 @@ class FastLearner:
 
     def targets(self, memory, index: np.ndarray) -> np.ndarray:
         """(K, B) the TD targets of the minibatch `index` (K, B) of `memory` (kernels.td_targets)."""
-        from . import kernels  # numba only where the fast engine runs
+        kernels = _compiled()  # numba only where the fast engine runs
 
         q, target = self.q, self.target
         y = np.empty(index.shape, np.float32)
@@ -297,7 +310,7 @@ class FastLearner:
         step on its mean loss, or (agent.update=per_sample, the released code) one step per
         transition towards the targets of Q-hat before the first. Returns (y - Q, Q), (K, B) each,
         with Q before the step (minibatch) or after the last (per_sample)."""
-        from . import kernels
+        kernels = _compiled()
 
         cfg, q, target = self.cfg, self.q, self.target
         self.optimizer.lr = lr
@@ -354,7 +367,7 @@ class RMSprop:
         self.square_avg = np.zeros_like(parameters)
 
     def step(self, grad: np.ndarray) -> None:
-        from . import kernels
+        kernels = _compiled()
 
         kernels.rmsprop_step(self.parameters, grad, self.square_avg, self.lr, self.alpha, self.eps)
 
@@ -382,7 +395,7 @@ class Adam:
         self.steps += 1
         step_size = self.lr / (1.0 - self.beta1**self.steps)
         bias2_sqrt = math.sqrt(1.0 - self.beta2**self.steps)
-        from . import kernels
+        kernels = _compiled()
 
         kernels.adam_step(
             self.parameters,

@@ -52,6 +52,7 @@ class ReplayMemory:
         self.rewards = self.tensors["rewards"].numpy()
         self.discounts = self.tensors["discounts"].numpy()
         self._rows = np.arange(k)[:, None]
+        self._all_rows = np.arange(k)
         self.position = np.zeros(k, dtype=np.int64)
         self.size = np.zeros(k, dtype=np.int64)
         self.generators = [np.random.default_rng([int(s), 0x5EED]) for s in seeds]
@@ -70,7 +71,10 @@ class ReplayMemory:
         """Store one transition per seed: obs (K, obs_dim), actions (K,), rewards (K,), discounts (K,)
         or a scalar; with `mask` (K,) only for the seeds where it is True; `next_masks` (K, n_actions)
         the actions allowed at s' (a memory made with n_actions needs them)."""
-        rows = np.arange(len(self.generators)) if mask is None else np.flatnonzero(mask)
+        if mask is None:  # every seed: the arrays as they come, no row taken out of them
+            self._add_all(obs, actions, rewards, next_obs, discounts, next_masks)
+            return
+        rows = np.flatnonzero(mask)
         p = self.position[rows]
         self.observations[rows, p] = np.asarray(obs)[rows]
         self.next_observations[rows, p] = np.asarray(next_obs)[rows]
@@ -81,6 +85,21 @@ class ReplayMemory:
             self.next_masks[rows, p] = np.asarray(next_masks)[rows]
         self.position[rows] = (p + 1) % self.capacity
         self.size[rows] = np.minimum(self.size[rows] + 1, self.capacity)
+
+    def _add_all(self, obs, actions, rewards, next_obs, discounts, next_masks) -> None:
+        """`add` for every seed: the same values written, one row per seed."""
+        rows, p = self._all_rows, self.position
+        self.observations[rows, p] = obs
+        self.next_observations[rows, p] = next_obs
+        self.actions[rows, p] = actions
+        self.rewards[rows, p] = rewards
+        self.discounts[rows, p] = discounts
+        if self.next_masks is not None:
+            if next_masks is None:
+                raise ValueError("this replay memory stores the allowed actions at s': give next_masks")
+            self.next_masks[rows, p] = next_masks
+        np.remainder(p + 1, self.capacity, out=p)
+        np.minimum(self.size + 1, self.capacity, out=self.size)
 
     def sample(self, batch_size: int, replacement: bool = True) -> Transitions:
         """A uniform minibatch per seed from its stored transitions, with replacement (or without, as

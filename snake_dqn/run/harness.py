@@ -145,7 +145,8 @@ class Harness:
     # ----------------------------------------------------------------------- each step
 
     def log_losses(self, t: int, td_error: np.ndarray, q_values: np.ndarray) -> None:
-        if not (np.isfinite(q_values).all() and np.abs(q_values).max() < self.q_limit):
+        # |Q| < q_limit (finite) is False for NaN and inf too: one reduction checks both
+        if not np.abs(q_values).max() < self.q_limit:
             bad = [
                 s
                 for s, q in zip(self.seeds, q_values)
