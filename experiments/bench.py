@@ -494,6 +494,84 @@ def engine_goals(engines: dict, sb3: float, odeint_us: dict) -> list[tuple]:
     ]
 
 
+#: the goals of issue 34 (the one-seed path without Python per step) that a training run measures
+ISSUE34_TARGETS = {"default": 0.05, "k32": 1 / 60, "reliable": 1 / 20, "long": 120.0}
+
+
+def issue34_measure(iterations: int, repeats: int, long_iterations: int) -> dict[str, float]:
+    """The runs issue 34's goals are read from, side by side, the fastest of `repeats` each where a
+    run is short (the same turn for each, so load on the machine falls on all alike): SB3's
+    iteration, a one-seed iteration, a default run's iteration by its metrics.json (a fresh process),
+    K = 32 and a reliable job (K = 32) per seed-iteration, and the 2M-iteration t_interval = 1 run
+    estimated from `long_iterations` of its iterations (seconds each)."""
+    reliable = ("+variant=reliable", "robot=wheeled", "task=forward")
+    long_overrides = ("robot=swimmer", "task=forward", "robot.t_interval=1.0")
+    runs = {
+        "sb3": lambda: sb3_iteration(iterations),
+        "one": lambda: snake_dqn_iteration(iterations),
+        "default": lambda: default_run()[1],
+        "k32": lambda: snake_dqn_iteration(1000, 32),
+        "reliable": lambda: snake_dqn_iteration(1000, 32, reliable),
+        "long": lambda: snake_dqn_iteration(long_iterations, overrides=long_overrides) * 2_000_000,
+    }
+    best = dict.fromkeys(runs, float("inf"))
+    for turn in range(repeats):
+        for name, run in runs.items():
+            if turn == 0 or name in ("sb3", "one", "k32", "reliable"):
+                best[name] = min(best[name], run())
+    return best
+
+
+def issue34_goals(m: dict[str, float]) -> list[tuple]:
+    """Issue 34's goals (fast engine) as goals_section's rows, from issue34_measure's figures."""
+    sb3, t = m["sb3"], ISSUE34_TARGETS
+    ratio = {name: m[name] / sb3 for name in ("one", "default", "k32", "reliable")}
+    return [
+        ("fast engine, one seed, per iteration (issue 34)", "reported", ratio["one"], None, "x"),
+        (
+            "fast engine, one seed, a default run by its metrics.json (issue 34)",
+            f"<= {t['default']}x SB3",
+            ratio["default"],
+            ratio["default"] <= t["default"],
+            "x",
+        ),
+        (
+            "fast engine, K = 32, per seed-iteration (issue 34)",
+            "<= 1/60 of SB3",
+            ratio["k32"],
+            ratio["k32"] <= t["k32"],
+            "x",
+        ),
+        (
+            "fast engine, a reliable job (K = 32), per seed-iteration (issue 34)",
+            "<= 1/20 of SB3",
+            ratio["reliable"],
+            ratio["reliable"] <= t["reliable"],
+            "x",
+        ),
+        (
+            "the 2M-iteration t_interval = 1 run (issue 34)",
+            "<= 120 s",
+            m["long"],
+            m["long"] <= t["long"],
+            "s",
+        ),
+    ]
+
+
+def issue34_section(quick: bool) -> None:
+    """`--only issue34`: the figures of issue 34's training goals alone, side by side in one run."""
+    m = issue34_measure(1000 if quick else 5000, 1 if quick else 3, 2000 if quick else 20000)
+    print("| run | time (us per iteration or seed-iteration; s for the 2M run) | ratio to SB3 |")
+    print("|---|---:|---:|")
+    for name, label in (("sb3", "Stable-Baselines3 DQN, one iteration"), ("one", "one seed"),
+                        ("default", "a default run, by its metrics.json"), ("k32", "K = 32"),
+                        ("reliable", "a reliable job (K = 32)")):  # fmt: skip
+        print(f"| {label} | {m[name] * 1e6:.1f} | {m[name] / m['sb3']:.4f}x (1/{m['sb3'] / m[name]:.0f}) |")
+    print(f"| the 2M-iteration t_interval = 1 run (estimated) | {m['long']:.0f} s | |")
+    goals_section(issue34_goals(m))
+
+
 def goals_section(rows: list[tuple]) -> None:
     print("\n### 6. The performance goals, measured in this run\n")
     print("| goal | target | this run | met |")
@@ -514,9 +592,9 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="fewer repetitions (a smoke run)")
     parser.add_argument(
         "--only",
-        choices=("gym", "memory"),
+        choices=("gym", "memory", "issue34"),
         help="one measurement alone: the registered envs' step beside CartPole's, or a default run's "
-        "peak memory on either engine",
+        "peak memory on either engine, or issue 34's training goals",
     )
     args = parser.parse_args()
     torch.set_num_threads(1)
@@ -532,6 +610,9 @@ def main() -> None:
     if args.only == "memory":
         memory_section()
         return
+    if args.only == "issue34":
+        issue34_section(args.quick)
+        return
     step_rows = step_section(rng, 5 if args.quick else 20)
     repeats = 1 if args.quick else 3
     ours, sb3 = iteration_section(1000 if args.quick else args.iterations, repeats)
@@ -541,7 +622,10 @@ def main() -> None:
     engines = engines_section(1000 if args.quick else args.iterations, repeats, sb3, odeint_us)
     long_iterations = 2000 if args.quick else 20000
     rows = goals(step_rows, sb3, per_seed, default_iteration, peak, long_iterations)
-    goals_section(rows + engine_goals(engines, sb3, odeint_us))
+    issue34 = {"sb3": sb3, "one": ours, "default": default_iteration, "k32": per_seed[32],
+               "reliable": engines["a reliable job (K = 32, 4 updates of 32), per seed-iteration"]["fast"],
+               "long": next(row[2] for row in rows if row[0].startswith("2M-iteration"))}  # fmt: skip
+    goals_section(rows + engine_goals(engines, sb3, odeint_us) + issue34_goals(issue34))
     compile_section()
     json.dump({"ours_us": ours * 1e6, "sb3_us": sb3 * 1e6}, sys.stderr)
 
