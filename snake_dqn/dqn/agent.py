@@ -110,7 +110,7 @@ class DQNAgent:
         #: the maps of agent.symmetry (snake_dqn.envs.symmetry.Augmenter, made by the run layer's
         #: build_agent): each stored transition's images are stored too
         self.augmenter = augmenter
-        #: the last observations masked and their mask: s' of a transition is the next s acted on
+        #: the last observations masked (a copy) and their mask: s' of a transition is the next s acted on
         self._masked: tuple = (None, None)
         self._ready = False  # D holds replay_start transitions of every seed (it never shrinks)
         if agent.symmetry and augmenter is None:
@@ -140,10 +140,11 @@ class DQNAgent:
         when every action is allowed (mask_null_actions off)."""
         if not self.cfg.mask_null_actions:
             return None
-        if self._masked[0] is obs:  # the s' stored last is the s acted on now: its mask once
-            return self._masked[1]
+        seen, masks = self._masked
+        if seen is not None and seen.shape == np.shape(obs) and np.array_equal(seen, obs):
+            return masks  # the s' stored last is the s acted on now: its mask computed once
         masks = self._env.action_masks(obs)
-        self._masked = (obs, masks)
+        self._masked = (np.array(obs, copy=True), masks)
         return masks
 
     def act(self, obs: np.ndarray, epsilon: float) -> np.ndarray:
