@@ -42,7 +42,11 @@ def fig3_wheeled_exterior_derivative(robot, loops, path_stem: Path, c: float = 1
     for ax, component in zip(axes, (0, 2)):
         values = np.arctan(c * dA[..., component]) / c
         bound = np.nanmax(np.abs(values))
-        mesh = ax.pcolormesh(a1, a2, values, cmap="RdBu_r", vmin=-bound, vmax=bound, shading="auto")
+        # rasterized: in the PDF the 201 x 201 cells are one image (the axes, contours and gaits stay
+        # vector), not 40 000 paths that take seconds to write and to open
+        mesh = ax.pcolormesh(
+            a1, a2, values, cmap="RdBu_r", vmin=-bound, vmax=bound, shading="auto", rasterized=True
+        )
         ax.contour(a1, a2, values, levels=9, colors="k", linewidths=0.4)
         label = rf"$\arctan(c\, dA_{COMPONENTS[component]})/c$ (c = {c:g})"
         fig.colorbar(mesh, ax=ax, label=label)
