@@ -51,27 +51,136 @@ def shared_folder(tmp_path_factory, request):
     return get
 
 
+WARM_UP = (
+    "from snake_dqn.run.config import compose_train_config as c\n"
+    "from snake_dqn.train import train\n"
+    "import sys, tempfile\n"
+    "from pathlib import Path\n"
+    "quick = ['agent.episodes=1', 'agent.iterations_per_episode=60', 'agent.replay_start=20',\n"
+    "         'eval_every=0', 'checkpoint_every=0', 'progress=false', 'write_gait_figure=false',\n"
+    "         'task.eval_duration=8']\n"
+    "try:\n"
+    "    for extra in ([], ['agent.optimizer=adam', 'agent.double=true', 'agent.loss=huber'],\n"
+    "                  ['agent.update=per_sample', 'agent.mask_null_actions=true', 'robot=wheeled']):\n"
+    "        with tempfile.TemporaryDirectory() as d:\n"
+    "            train(c(quick + extra), d)\n"
+    "finally:\n"
+    "    if len(sys.argv) > 1:\n"
+    "        Path(sys.argv[1]).touch()\n"
+)
+
+#: the environment variable that hands the warm-up's "done" file to the pytest-xdist workers
+WARM_UP_DONE = "SNAKE_DQN_TESTS_KERNELS_WARM"
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_sessionstart(session):
-    """Compile the fast engine's kernels once, before pytest-xdist starts its workers: on a fresh
-    clone every process that trains would otherwise compile them itself (about 13 s each) until one
-    had written numba's cache. The workers and the commands the tests start then load the cache."""
+    """Compile the fast engine's kernels once per session, in a process of its own: on a fresh clone
+    every process that trains would otherwise compile them itself (about 30 s of CPU each) until one
+    had written numba's cache. With pytest-xdist the warm-up runs beside the workers' start and
+    collection, and a worker waits for it only before the first thing that needs the kernels: an
+    import of snake_dqn.dqn.kernels, or a child process (a command may train). Without xdist the
+    session waits for it here."""
     if hasattr(session.config, "workerinput"):
+        done = os.environ.get(WARM_UP_DONE)
+        if done:
+            _wait_for_the_warm_up_before_kernels_or_children(Path(done))
         return
     import subprocess
 
-    warm = (
-        "from snake_dqn.run.config import compose_train_config as c\n"
-        "from snake_dqn.train import train\n"
-        "import tempfile\n"
-        "quick = ['agent.episodes=1', 'agent.iterations_per_episode=60', 'agent.replay_start=20',\n"
-        "         'eval_every=0', 'checkpoint_every=0', 'progress=false', 'write_gait_figure=false',\n"
-        "         'task.eval_duration=8']\n"
-        "for extra in ([], ['agent.optimizer=adam', 'agent.double=true', 'agent.loss=huber'],\n"
-        "              ['agent.update=per_sample', 'agent.mask_null_actions=true', 'robot=wheeled']):\n"
-        "    with tempfile.TemporaryDirectory() as d:\n"
-        "        train(c(quick + extra), d)\n"
+    root = Path(__file__).parents[1]
+    if session.config.pluginmanager.getplugin("dsession") is None:  # no xdist: wait here
+        subprocess.run([sys.executable, "-c", WARM_UP], cwd=root, check=False, capture_output=True)
+        return
+    import tempfile
+
+    done = Path(tempfile.mkdtemp(prefix="snake_dqn_warm_")) / "done"
+    session.config._snake_dqn_warm_up = subprocess.Popen(
+        [sys.executable, "-c", WARM_UP, str(done)],
+        cwd=root,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
     )
-    subprocess.run(
-        [sys.executable, "-c", warm], cwd=Path(__file__).parents[1], check=False, capture_output=True
-    )
+    os.environ[WARM_UP_DONE] = str(done)  # the workers start after this hook, with this environment
+
+
+def pytest_sessionfinish(session):
+    warm_up = getattr(session.config, "_snake_dqn_warm_up", None)
+    if warm_up is not None:
+        warm_up.wait()
+        shutil.rmtree(Path(os.environ.pop(WARM_UP_DONE)).parent, ignore_errors=True)
+
+
+def _wait_for_the_warm_up_before_kernels_or_children(done: Path, seconds: float = 900) -> None:
+    """In a pytest-xdist worker: block the first import of snake_dqn.dqn.kernels and the first child
+    process until the warm-up has written numba's cache (or given up), then get out of the way."""
+    import importlib.abc
+    import subprocess
+    import time
+
+    popen_init = subprocess.Popen.__init__
+
+    def wait():
+        deadline = time.monotonic() + seconds
+        while not done.exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        subprocess.Popen.__init__ = popen_init
+        if finder in sys.meta_path:
+            sys.meta_path.remove(finder)
+
+    class KernelsWait(importlib.abc.MetaPathFinder):
+        def find_spec(self, name, path=None, target=None):
+            if name == "snake_dqn.dqn.kernels":
+                wait()
+            return None  # the ordinary finders import it
+
+    def popen_after_the_warm_up(self, *args, **kwargs):
+        wait()
+        popen_init(self, *args, **kwargs)
+
+    finder = KernelsWait()
+    sys.meta_path.insert(0, finder)
+    subprocess.Popen.__init__ = popen_after_the_warm_up
+
+
+#: the slowest tests (node id or its start, seconds on this 2-core machine, from `--durations`):
+#: started first, so that with pytest-xdist neither worker is left with a long test at the end
+SLOW = {
+    "tests/test_readme.py::test_the_readme_quickstart_runs_as_written_in_a_fresh_shell": 45,
+    "tests/test_interrupt.py::test_a_sweep_on_sigterm_stops_every_job": 35,
+    "tests/test_sweeps.py::test_table1_sweep_through_joblib_and_its_report": 30,
+    "tests/test_cluster.py::test_a_two_job_sweep_runs_through_a_real_slurm": 29,
+    "tests/test_sweeps.py::test_robot_ready_is_each_pair": 23,
+    "tests/test_oracle.py::test_off_lattice_starts_are_scored": 19,
+    "tests/test_train.py::test_resume_takes_the_runs_config": 18,
+    "tests/test_sweeps.py::test_tinterval_sweep_through_submitit_local": 17,
+    "tests/test_sweeps.py::test_a_failed_job_loses_none_of_the_others": 14,
+    "tests/test_interrupt.py::test_sigint_writes_a_checkpoint": 13,
+    "tests/test_train.py::test_sigkill_and_resume": 13,
+    "tests/test_step.py::test_step_matches_dop853_reference[swimmer]": 12,
+    "tests/test_command_line.py::test_one_job_of_the_reliable_experiment": 11,
+    "tests/test_perturb.py::test_the_robustness_study_measures_every_perturbation": 11,
+}
+
+
+@pytest.hookimpl(trylast=True)  # after -m and -k have deselected theirs: the halves are of what runs
+def pytest_collection_modifyitems(session, config, items):
+    """The SLOW tests first, split between two halves of the collection, longest first, each half
+    about as long as the other: pytest-xdist's worksteal hands each of two workers one half and
+    steals from the end of a queue, so the long tests start at once on both workers and the short
+    ones fill in. With one process (-n 0) they simply run first."""
+
+    def seconds(item):
+        return next((s for name, s in SLOW.items() if item.nodeid.startswith(name)), 0)
+
+    slow = sorted((item for item in items if seconds(item)), key=seconds, reverse=True)
+    if not slow:
+        return
+    rest = [item for item in items if not seconds(item)]
+    halves, load = ([], []), [0, 0]
+    for item in slow:  # longest first, each to the half with less so far
+        k = load.index(min(load))
+        halves[k].append(item)
+        load[k] += seconds(item)
+    fill = max(0, len(items) // 2 - len(halves[0]))
+    items[:] = halves[0] + rest[:fill] + halves[1] + rest[fill:]
