@@ -75,40 +75,51 @@ WARM_UP_DONE = "SNAKE_DQN_TESTS_KERNELS_WARM"
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_sessionstart(session):
-    """Compile the fast engine's kernels once per session, in a process of its own: on a fresh clone
-    every process that trains would otherwise compile them itself (about 30 s of CPU each) until one
-    had written numba's cache. With pytest-xdist the warm-up runs beside the workers' start and
-    collection, and a worker waits for it only before the first thing that needs the kernels: an
-    import of snake_dqn.dqn.kernels, or a child process (a command may train). Without xdist the
-    session waits for it here."""
+    """Two things for the whole session, before pytest-xdist starts its workers (they and every
+    command the tests start inherit the environment set here):
+
+    - a folder for the yardstick's exact solves (snake_dqn.analysis.oracle.SOLVES_FOLDER): each
+      training command would otherwise solve the same MDPs again, about 1 s of its 5;
+    - the fast engine's kernels compiled once, in a process of its own: on a fresh clone every
+      process that trains would otherwise compile them itself (about 30 s of CPU each) until one
+      had written numba's cache. With pytest-xdist the warm-up runs beside the workers' start and
+      collection, and a worker waits for it only before the first thing that needs the kernels: an
+      import of snake_dqn.dqn.kernels, or a child process (a command may train). Without xdist the
+      session waits for it here."""
     if hasattr(session.config, "workerinput"):
         done = os.environ.get(WARM_UP_DONE)
         if done:
             _wait_for_the_warm_up_before_kernels_or_children(Path(done))
         return
     import subprocess
+    import tempfile
 
+    from snake_dqn.analysis.oracle import SOLVES_FOLDER
+
+    folder = Path(tempfile.mkdtemp(prefix="snake_dqn_tests_"))
+    session.config._snake_dqn_folder = folder
+    os.environ[SOLVES_FOLDER] = str(folder / "solves")
     root = Path(__file__).parents[1]
     if session.config.pluginmanager.getplugin("dsession") is None:  # no xdist: wait here
         subprocess.run([sys.executable, "-c", WARM_UP], cwd=root, check=False, capture_output=True)
         return
-    import tempfile
-
-    done = Path(tempfile.mkdtemp(prefix="snake_dqn_warm_")) / "done"
+    done = folder / "kernels_warm"
     session.config._snake_dqn_warm_up = subprocess.Popen(
         [sys.executable, "-c", WARM_UP, str(done)],
         cwd=root,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
-    os.environ[WARM_UP_DONE] = str(done)  # the workers start after this hook, with this environment
+    os.environ[WARM_UP_DONE] = str(done)
 
 
 def pytest_sessionfinish(session):
     warm_up = getattr(session.config, "_snake_dqn_warm_up", None)
     if warm_up is not None:
         warm_up.wait()
-        shutil.rmtree(Path(os.environ.pop(WARM_UP_DONE)).parent, ignore_errors=True)
+    folder = getattr(session.config, "_snake_dqn_folder", None)
+    if folder is not None:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 def _wait_for_the_warm_up_before_kernels_or_children(done: Path, seconds: float = 900) -> None:

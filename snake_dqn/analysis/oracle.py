@@ -16,7 +16,10 @@ learner with this reward and gamma can do, up to the grid's interpolation error.
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
+import pickle
 import warnings
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
@@ -34,6 +37,11 @@ from .gaits import lattice
 THETA_BINS = 2048
 #: joint angles within this distance (rad) of a lattice point are that point.
 ON_LATTICE = 1e-6
+#: a folder in this environment variable keeps every exact solve across processes, besides the cache
+#: within each process: the test suite sets one per session, since each command it starts would
+#: otherwise solve the same MDPs again (about 1 s each). For one version of the code only: nothing
+#: in the folder says which code solved it.
+SOLVES_FOLDER = "SNAKE_DQN_ORACLE_SOLVES"
 
 
 @dataclass(frozen=True)
@@ -151,7 +159,35 @@ def _key(env_kwargs: dict) -> str:
     return json.dumps(env_kwargs, sort_keys=True, default=str)
 
 
+def _kept(compute):
+    """compute(*args), kept in the SOLVES_FOLDER folder (when set) under a digest of its name and
+    arguments: read back if another process solved it, else solved and written atomically."""
+
+    def kept(*args):
+        folder = os.environ.get(SOLVES_FOLDER)
+        if not folder:
+            return compute(*args)
+        digest = hashlib.sha256(repr((compute.__name__, args)).encode()).hexdigest()[:32]
+        path = os.path.join(folder, f"{compute.__name__}-{digest}.pickle")
+        try:
+            with open(path, "rb") as f:
+                return pickle.load(f)
+        except (OSError, EOFError, pickle.UnpicklingError):
+            pass
+        value = compute(*args)
+        os.makedirs(folder, exist_ok=True)
+        partial = f"{path}.{os.getpid()}.partial"
+        with open(partial, "wb") as f:
+            pickle.dump(value, f)
+        os.replace(partial, path)
+        return value
+
+    kept.__name__, kept.__doc__ = compute.__name__, compute.__doc__
+    return kept
+
+
 @lru_cache(maxsize=64)
+@_kept
 def _optimal_q(key: str, gamma: float, n_theta: int) -> OptimalQ:
     env = SnakeEnv(**json.loads(key))
     start = env.robot.start_shape()
@@ -179,6 +215,7 @@ def optimal_rollout(
 
 
 @lru_cache(maxsize=256)
+@_kept
 def _optimal_q_from(key: str, gamma: float, n_theta: int, start: tuple) -> OptimalQ:
     """Q* on the lattice reachable from joint angles `start` (off the start shape's lattice)."""
     env = SnakeEnv(**json.loads(key))
