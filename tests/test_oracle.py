@@ -156,16 +156,9 @@ def test_off_lattice_starts_are_scored_against_the_lattice_reachable_from_them(t
     from hydra_utils import QUICK, compose_train
 
     from snake_dqn.analysis.oracle import PAPER_GAMMA, Yardstick, optimal_rollout
+    from snake_dqn.run.config import env_kwargs
     from snake_dqn.train import train
 
-    kwargs = {"robot": "wheeled", "robot_kwargs": {"link_length": 2.0}, "task": "forward", "t_interval": 2.0}
-    stick = Yardstick(kwargs, 0.99, 200.0)
-    starts = stick.off_lattice_starts(2)
-    assert starts.shape == (2, 2)
-    assert np.abs(stick.starts()[:, None] - starts[None]).max(axis=-1).min() > 1e-3  # off the lattice
-    np.testing.assert_array_equal(starts, stick.off_lattice_starts(2))  # the same for every run
-    best = stick.every_start(lambda s: optimal_rollout(stick.reference, 200.0, PAPER_GAMMA, s), starts)
-    np.testing.assert_allclose(best["fractions"], 1.0)  # the optimum from an off-lattice start is 1 of itself
     overrides = [
         *QUICK,
         "robot=wheeled",
@@ -173,9 +166,20 @@ def test_off_lattice_starts_are_scored_against_the_lattice_reachable_from_them(t
         "task.eval_duration=200",
         "eval_off_lattice_starts=2",
     ]
-    (metrics,) = train(compose_train(overrides), tmp_path)
+    cfg = compose_train(overrides)
+    (metrics,) = train(cfg, tmp_path)
     e = metrics["eval"]
     assert e["fraction_off_lattice_min"] <= e["fraction_off_lattice_mean"]
+    # the run's own yardstick (its settings, so the exact solve from each off-lattice start that the
+    # run made is not made a second time here)
+    stick = Yardstick(env_kwargs(cfg), cfg.agent.gamma, 200.0)
+    assert stick.reference["robot_kwargs"]["link_length"] == 2.0 and stick.reference["t_interval"] == 2.0
+    starts = stick.off_lattice_starts(2)
+    assert starts.shape == (2, 2)
+    assert np.abs(stick.starts()[:, None] - starts[None]).max(axis=-1).min() > 1e-3  # off the lattice
+    np.testing.assert_array_equal(starts, stick.off_lattice_starts(2))  # the same for every run
+    best = stick.every_start(lambda s: optimal_rollout(stick.reference, 200.0, PAPER_GAMMA, s), starts)
+    np.testing.assert_allclose(best["fractions"], 1.0)  # the optimum from an off-lattice start is 1 of itself
 
 
 @pytest.mark.parametrize(("robot", "task"), [("swimmer", "forward"), ("wheeled", "rotate_left")])
