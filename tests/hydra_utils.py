@@ -1,5 +1,8 @@
 """Composing the real Hydra configs of conf/ in tests."""
 
+import logging
+from contextlib import contextmanager
+
 from snake_dqn.run.config import compose_train_config as compose_train  # noqa: F401
 
 QUICK = [
@@ -18,10 +21,10 @@ def train_in_process(monkeypatch, capsys, *args: str, cwd=None) -> tuple[int, st
     """`python -m snake_dqn.train ARGS` as snake_dqn.apps.train.main() in this process (from `cwd`
     when given): the exit status, stdout and stderr. The same code as the command's (main over
     sys.argv), without a new interpreter's seconds of imports; tests keep one real command per
-    behaviour beside it."""
+    behaviour beside it. A run or a sweep that Hydra starts configures logging for its job (handlers
+    on the root logger, onto this test's captured streams and the run's train.log): put back as it
+    was afterwards, so that the next test logs as before."""
     import sys
-
-    import pytest
 
     from snake_dqn.apps.train import main
 
@@ -30,7 +33,39 @@ def train_in_process(monkeypatch, capsys, *args: str, cwd=None) -> tuple[int, st
     monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
     monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *args])
     capsys.readouterr()
-    with pytest.raises(SystemExit) as stopped:
-        main()
+    with _logging_put_back():
+        try:
+            main()
+            code = 0
+        except SystemExit as stopped:
+            code = stopped.code
     out = capsys.readouterr()
-    return stopped.value.code, out.out, out.err
+    return code, out.out, out.err
+
+
+@contextmanager
+def _logging_put_back():
+    """Every logger's handlers, level, propagate and disabled flag as they were; the handlers added
+    meanwhile closed."""
+    loggers = [
+        logging.getLogger(),
+        *(logging.getLogger(name) for name in list(logging.Logger.manager.loggerDict)),
+    ]
+    saved = {id(lg): (lg, list(lg.handlers), lg.level, lg.propagate, lg.disabled) for lg in loggers}
+    try:
+        yield
+    finally:
+        for lg in [
+            logging.getLogger(),
+            *(logging.getLogger(n) for n in list(logging.Logger.manager.loggerDict)),
+        ]:
+            if id(lg) in saved:
+                _, handlers, level, propagate, disabled = saved[id(lg)]
+            else:
+                handlers, level, propagate, disabled = [], logging.NOTSET, True, False
+            for handler in lg.handlers:
+                if handler not in handlers:
+                    handler.close()
+            lg.handlers[:] = handlers
+            lg.setLevel(level)
+            lg.propagate, lg.disabled = propagate, disabled

@@ -325,15 +325,17 @@ def test_resume_takes_the_runs_config_and_refuses_what_would_mix_runs(tmp_path, 
         "write_gait_figure=false",
         "progress=false",
     ]
-    first = subprocess.run(
-        train_command(run_dir, "robot=wheeled", *short), cwd=REPO, capture_output=True, text=True, timeout=300
+    # the run and its resume through main() in this process (the real command resumes in
+    # test_sigkill_and_resume_... and in tests/test_interrupt.py)
+    code, _, stderr = train_in_process(
+        monkeypatch, capsys, *train_command(run_dir, "robot=wheeled", *short)[3:]
     )
-    assert first.returncode == 0, first.stderr
+    assert code == 0, stderr
     # No robot= on the command line: the run continues as the wheeled run it was, with a larger budget.
-    grown = subprocess.run(
-        train_command(run_dir, "resume=true", "agent.episodes=2"), cwd=REPO, capture_output=True, text=True
+    code, _, stderr = train_in_process(
+        monkeypatch, capsys, *train_command(run_dir, "resume=true", "agent.episodes=2")[3:]
     )
-    assert grown.returncode == 0, grown.stderr
+    assert code == 0, stderr
     metrics = json.loads((run_dir / "metrics.json").read_text())
     assert metrics["robot"] == "wheeled" and metrics["iterations"] == 400
     assert "robot=wheeled" in (run_dir / ".hydra" / "overrides.yaml").read_text()
@@ -358,17 +360,19 @@ def test_resume_takes_the_runs_config_and_refuses_what_would_mix_runs(tmp_path, 
     assert json.loads((run_dir / "metrics.json").read_text())["iterations"] == 400  # untouched
 
 
-def test_resume_without_a_checkpoint_deletes_nothing(tmp_path):
+def test_resume_without_a_checkpoint_deletes_nothing(tmp_path, monkeypatch, capsys):
+    """Through main() in this process: the refusal comes before Hydra runs (the real command's
+    refusals: tests/test_command_line.py)."""
     mine = tmp_path / "mine"
     (mine / ".hydra").mkdir(parents=True)
     (mine / "notes.log").write_text("my notes")
     time.sleep(1.1)  # older than the run
-    refused = subprocess.run(train_command(mine, "resume=true"), cwd=REPO, capture_output=True, text=True)
-    assert refused.returncode == 1 and "no " in refused.stderr and "checkpoint.pt" in refused.stderr
+    code, _, stderr = train_in_process(monkeypatch, capsys, *train_command(mine, "resume=true")[3:])
+    assert code == 1 and "no " in stderr and "checkpoint.pt" in stderr
     assert (mine / "notes.log").read_text() == "my notes"
 
 
-def test_help_documents_every_key_of_the_schema():
+def test_help_documents_every_key_of_the_schema(monkeypatch, capsys):
     import dataclasses
 
     from snake_dqn.run.config import AgentConfig, RobotConfig, TaskConfig, TrainConfig, field_docs
@@ -383,13 +387,11 @@ def test_help_documents_every_key_of_the_schema():
     assert expected <= set(docs) and all(docs[k] for k in expected), sorted(
         k for k in expected if not docs.get(k)
     )
-    shown = subprocess.run(
-        [sys.executable, "-m", "snake_dqn.train", "--help"], cwd=REPO, capture_output=True, text=True
-    )
-    assert shown.returncode == 0
+    code, stdout, _ = train_in_process(monkeypatch, capsys, "--help")  # the command's main() here
+    assert code == 0
     for key in ("agent.double", "agent.symmetry", "robot.t_interval", "n_seeds"):
-        assert f"  {key} " in shown.stdout and docs[key] in shown.stdout
-    assert "agent.episodes x agent.iterations_per_episode" in shown.stdout
+        assert f"  {key} " in stdout and docs[key] in stdout
+    assert "agent.episodes x agent.iterations_per_episode" in stdout
 
 
 def test_peak_memory_is_the_process_own_not_a_large_parents():
