@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from hydra_utils import QUICK, compose_train
+from hydra_utils import QUICK, compose_train, train_in_process
 from tensorboard.backend.event_processing.event_multiplexer import EventMultiplexer
 
 from snake_dqn.report import grid_report, table1_report, tinterval_report
@@ -15,7 +15,20 @@ from snake_dqn.report import main as report_main
 REPO = Path(__file__).resolve().parents[1]
 
 
+def multirun_here(monkeypatch, capsys, sweep_dir, *overrides) -> tuple[str, str]:
+    """The same sweep through the command's main() in this process: Hydra's real multirun, its real
+    launcher (joblib's loky workers, submitit's job processes), without the seconds of a new
+    interpreter for the sweep's own process. stdout and stderr of this process (a launcher's job
+    processes write elsewhere: the tests of the console run the real command)."""
+    code, out, err = train_in_process(
+        monkeypatch, capsys, "-m", f"hydra.sweep.dir={sweep_dir}", *QUICK, *overrides
+    )
+    assert code == 0, err[-3000:]
+    return out, err
+
+
 def multirun(sweep_dir, *overrides, expect_ok=True):
+    """The real command: `python -m snake_dqn.train -m ...` in a process of its own."""
     command = [
         sys.executable,
         "-m",
@@ -31,9 +44,11 @@ def multirun(sweep_dir, *overrides, expect_ok=True):
     return result
 
 
-def test_table1_sweep_through_joblib_and_its_report(tmp_path):
+def test_table1_sweep_through_joblib_and_its_report(tmp_path, monkeypatch, capsys):
     runs = tmp_path / "runs"
-    multirun(
+    multirun_here(
+        monkeypatch,
+        capsys,
         runs,
         "+experiment=table1",
         "robot=wheeled,swimmer",
@@ -119,10 +134,16 @@ def test_a_failed_job_loses_none_of_the_others(tmp_path):
     )
 
 
-def test_tinterval_sweep_through_submitit_local_and_its_report(tmp_path):
+def test_tinterval_sweep_through_submitit_local_and_its_report(tmp_path, monkeypatch, capsys):
     runs = tmp_path / "runs"
-    multirun(
-        runs, "+experiment=tinterval", "hydra/launcher=cluster_local", "robot.t_interval=2,4", "n_seeds=2"
+    multirun_here(
+        monkeypatch,
+        capsys,
+        runs,
+        "+experiment=tinterval",
+        "hydra/launcher=cluster_local",
+        "robot.t_interval=2,4",
+        "n_seeds=2",
     )
     assert sorted(p.name for p in runs.iterdir() if p.name.startswith("t_interval")) == [
         "t_interval=2.0",
@@ -136,14 +157,14 @@ def test_tinterval_sweep_through_submitit_local_and_its_report(tmp_path):
     assert (tmp_path / "out" / "tinterval_curves.png").is_file()
 
 
-def test_a_sweep_prints_one_line_per_job_and_each_job_logs_its_evaluations(tmp_path):
+def test_a_sweep_prints_one_line_per_job_and_each_job_logs_its_evaluations(tmp_path, monkeypatch, capsys):
+    """Hydra's default launcher runs the jobs in the sweep's process: main() here prints all the
+    console shows (the real command's console: test_a_failed_job_loses_none_of_the_others)."""
     runs = tmp_path / "runs"
-    result = multirun(runs, "robot=wheeled,swimmer")
-    finished = [
-        line for line in result.stderr.splitlines() + result.stdout.splitlines() if "seeds >= 0.9" in line
-    ]
-    assert len(finished) == 2 and not [line for line in result.stdout.splitlines() if line.startswith("[{")]
-    assert "iteration 50:" not in result.stdout + result.stderr  # the evaluations go to train.log only
+    stdout, stderr = multirun_here(monkeypatch, capsys, runs, "robot=wheeled,swimmer")
+    finished = [line for line in stderr.splitlines() + stdout.splitlines() if "seeds >= 0.9" in line]
+    assert len(finished) == 2 and not [line for line in stdout.splitlines() if line.startswith("[{")]
+    assert "iteration 50:" not in stdout + stderr  # the evaluations go to train.log only
     for job in (p for p in runs.iterdir() if p.is_dir()):
         log = (job / "train.log").read_text()
         assert "run directory" in log and "iteration 50: fraction of the optimal policy" in log
@@ -184,7 +205,9 @@ def test_the_reliable_experiment_is_one_job_per_pair_with_its_documented_discoun
         assert (cfg.task.c2, cfg.task.c3) == (base.task.c2, base.task.c3)
 
 
-def test_robot_ready_is_each_pair_with_its_switches_and_its_sweep_reports_every_start(tmp_path):
+def test_robot_ready_is_each_pair_with_its_switches_and_its_sweep_reports_every_start(
+    tmp_path, monkeypatch, capsys
+):
     """+experiment=robot_ready: each conf/ready job is its conf/pair job with the sample-efficient
     change, the null-action mask and (the swimmer's turns) gamma 0.99; one job through the real sweep,
     with the report's every-start tables on and off the lattice and the efficiency report."""
@@ -202,8 +225,14 @@ def test_robot_ready_is_each_pair_with_its_switches_and_its_sweep_reports_every_
         for key in ("heading_relabels", "symmetry", "updates_per_iteration", "memory_size", "scale_inputs"):
             assert ready.agent[key] == base.agent[key], key
     runs = tmp_path / "runs"
-    multirun(
-        runs, "+experiment=robot_ready", "+ready=wheeled-forward", "n_seeds=2", "eval_off_lattice_starts=2"
+    multirun_here(
+        monkeypatch,
+        capsys,
+        runs,
+        "+experiment=robot_ready",
+        "+ready=wheeled-forward",
+        "n_seeds=2",
+        "eval_off_lattice_starts=2",
     )
     metrics = json.loads((runs / "robot_ready" / "wheeled-forward" / "seed_101" / "metrics.json").read_text())
     assert {"fraction_all_starts_min", "fraction_off_lattice_min"} <= set(metrics["eval"])
