@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 import torch
-from hydra_utils import compose_train
+from hydra_utils import compose_train, train_in_process
 
 from snake_dqn.run.preflight import CommandLineError, check
 from snake_dqn.train import train
@@ -82,7 +82,9 @@ def test_sigint_writes_a_checkpoint_and_its_command_resumes_to_the_uninterrupted
     assert comparable(after) == comparable(json.loads(json.dumps(straight)))
 
 
-def test_a_sweep_on_sigterm_stops_every_job_with_a_checkpoint_and_names_the_command_to_continue(tmp_path):
+def test_a_sweep_on_sigterm_stops_every_job_with_a_checkpoint_and_names_the_command_to_continue(
+    tmp_path, monkeypatch, capsys
+):
     sweep = tmp_path / "sweep"
     short = [o if not o.startswith("agent.episodes=") else "agent.episodes=2" for o in RUN]
     # a named configuration, as the experiments' jobs are: the continue command repeats its +variant
@@ -109,8 +111,10 @@ def test_a_sweep_on_sigterm_stops_every_job_with_a_checkpoint_and_names_the_comm
     assert unfinished and all((d / "checkpoint.pt").is_file() for d in unfinished)
     assert f"{len(unfinished)} of 2 jobs can be continued" in err.strip().splitlines()[-1], err
 
-    resumed = subprocess.run(_continue_command(err), cwd=REPO, capture_output=True, text=True, timeout=600)
-    assert resumed.returncode == 0, resumed.stderr
+    # the command it names, through its main() in this process (a real command continues a stopped
+    # run in test_sigint_writes_a_checkpoint_...): the same multirun, the same loky workers
+    code, _, stderr = train_in_process(monkeypatch, capsys, *_continue_command(err)[3:], cwd=REPO)
+    assert code == 0, stderr
     for job in jobs:
         assert json.loads((job / "metrics.json").read_text())["iterations"] == 800
     # each stopped job ends where it would have without the signal
