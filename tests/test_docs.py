@@ -87,15 +87,16 @@ def test_every_page_shows_its_snapshots_tables():
     ("script", "snapshot", "page"),
     [("ablation_tables", "ablation", "learning.md"), ("robustness_tables", "robustness", "robustness.md")],
 )
-def test_a_pages_generated_tables_are_its_snapshots(script, snapshot, page):
-    # the tables a script builds from a snapshot's CSVs appear on the page line for line
-    done = subprocess.run(
-        [sys.executable, str(ROOT / "experiments" / f"{script}.py"), str(DOCS / "results" / snapshot)],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
-    lines = [line for line in done.stdout.splitlines() if line.strip()]
+def test_a_pages_generated_tables_are_its_snapshots(script, snapshot, page, monkeypatch, capsys):
+    # the tables a script builds from a snapshot's CSVs appear on the page line for line; the script
+    # run as its command line would run it (as __main__, on sys.argv), in this process
+    import runpy
+
+    path = ROOT / "experiments" / f"{script}.py"
+    monkeypatch.setattr(sys, "argv", [str(path), str(DOCS / "results" / snapshot)])
+    capsys.readouterr()
+    runpy.run_path(str(path), run_name="__main__")
+    lines = [line for line in capsys.readouterr().out.splitlines() if line.strip()]
     text = (DOCS / page).read_text()
     missing = [line for line in lines if line not in text]
     assert lines and not missing, f"{page} lacks ({script}.py): {missing[:2]}"
