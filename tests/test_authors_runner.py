@@ -118,22 +118,29 @@ def test_a_real_released_code_run_is_scored_beside_the_runner(tmp_path):
     assert 0.0 < summary["fisher_p"] <= 1.0 and any("| runner | 0 | 30 |" in line for line in lines)
 
 
-def test_the_runner_side_refreshed_beside_the_committed_released_code_side(tmp_path):
+def test_the_runner_side_refreshed_beside_the_committed_released_code_side(tmp_path, monkeypatch, capsys):
     """--released-from takes released_code's seeds and optimum from a table written before: on the
-    committed snapshot's own runner seeds it writes that snapshot again, byte for byte."""
+    committed snapshot's own runner seeds it writes that snapshot again, byte for byte. The script
+    runs as its command line runs it (as __main__ on sys.argv), in this process."""
+    import runpy
+
     snapshot = REPO / "docs" / "results" / "authors_runner"
     script = REPO / "experiments" / "authors_runner_table.py"
     args = ["--runner", str(snapshot / "runner"), "--out", str(tmp_path)]
-    subprocess.run(
-        [sys.executable, str(script), *args, "--released-from", str(snapshot / "authors_runner.json")],
-        check=True,
-        capture_output=True,
-    )
+
+    def run_script(*more):
+        monkeypatch.setattr(sys, "argv", [str(script), *args, *more])
+        capsys.readouterr()
+        try:
+            runpy.run_path(str(script), run_name="__main__")
+            code = 0
+        except SystemExit as stopped:
+            code = stopped.code
+        return code, capsys.readouterr().err
+
+    code, err = run_script("--released-from", str(snapshot / "authors_runner.json"))
+    assert code in (0, None), err
     for name in ("authors_runner.md", "authors_runner.json"):
         assert (tmp_path / name).read_text() == (snapshot / name).read_text()
-    missing = subprocess.run(
-        [sys.executable, str(script), *args, "--released-from", str(tmp_path / "nope.json")],
-        capture_output=True,
-        text=True,
-    )
-    assert missing.returncode == 2 and "--released-from: no file" in missing.stderr
+    code, err = run_script("--released-from", str(tmp_path / "nope.json"))
+    assert code == 2 and "--released-from: no file" in err

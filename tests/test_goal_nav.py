@@ -62,23 +62,28 @@ def test_bad_input_names_key_and_value(capsys):
     )
 
 
-@pytest.mark.parametrize("robot", ["wheeled", "swimmer"])
-def test_the_command_runs_in_a_fresh_process(tmp_path, robot):
-    # make goal-nav's command line end to end on a tiny budget, in its own interpreter (the config
-    # schema must be registered by the command itself, not by an earlier import of a test)
+@pytest.mark.parametrize("fresh", [True, False], ids=["wheeled-fresh_process", "swimmer-in_process"])
+def test_the_command_runs_end_to_end(tmp_path, fresh):
+    """make goal-nav's command line end to end on a tiny budget. The wheeled robot in its own
+    interpreter (the config schema must be registered by the command itself, not by an earlier
+    import of a test); the swimmer through the same main() in this process."""
     import json
     import subprocess
     import sys
 
+    robot = "wheeled" if fresh else "swimmer"
     out = tmp_path / "goal"
     args = [f"robot={robot}", "variant=goal_nav", f"out={out}", "seeds=2", "iterations=600", "courses=2"]
-    done = subprocess.run(
-        [sys.executable, "-m", "snake_dqn.apps.goal_nav", *args, "max_steps=20"],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert done.returncode == 0, done.stderr[-2000:]
+    if fresh:
+        done = subprocess.run(
+            [sys.executable, "-m", "snake_dqn.apps.goal_nav", *args, "max_steps=20"],
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+        assert done.returncode == 0, done.stderr[-2000:]
+    else:
+        main([*args, "max_steps=20"])
     summary = json.loads((out / "goal_nav.json").read_text())
     assert summary["robot"] == robot and summary["variant"] == "goal_nav" and len(summary["per_seed"]) == 2
     assert "`+variant=goal_nav`" in (out / "goal_nav.md").read_text()

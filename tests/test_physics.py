@@ -378,17 +378,18 @@ def test_swimmer_v5_torque_dqn_trains_and_its_score_is_swimmer_v5_return_of_its_
         swimmer_v5.train_torque_dqn("nope", [0], [0])
 
 
-def test_swimmer_v5_script_refuses_an_unknown_part_before_any_work(tmp_path):
-    import subprocess
+def test_swimmer_v5_script_refuses_an_unknown_part_before_any_work(tmp_path, monkeypatch):
+    # the script as its command line runs it (as __main__ on sys.argv), in this process
+    import runpy
     import sys
 
     script = Path(__file__).resolve().parents[1] / "experiments" / "swimmer_v5.py"
-    out = subprocess.run(
-        [sys.executable, str(script), "--parts", "gait,nope", "--out", str(tmp_path / "out")],
-        capture_output=True,
-        text=True,
-    )
-    assert out.returncode != 0 and "--parts: unknown part 'nope'" in out.stderr
+    monkeypatch.setattr(sys, "argv", [str(script), "--parts", "gait,nope", "--out", str(tmp_path / "out")])
+    with pytest.raises(SystemExit) as stopped:
+        runpy.run_path(str(script), run_name="__main__")
+    # SystemExit(message): the interpreter prints the message on stderr and exits with status 1
+    message = stopped.value.code
+    assert isinstance(message, str) and "--parts: unknown part 'nope'" in message
     assert not (tmp_path / "out").exists()
 
 
