@@ -16,7 +16,7 @@ continue = $$(if [ -e $(1) ]; then echo "continuing $(1) (remove it to start afr
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
 
-install: $(STAMP)  ## create .venv/ and install snake_dqn with its dev tools (no-op when up to date)
+install: $(STAMP)  ## create .venv/, install snake_dqn with its dev tools and compile its kernels (no-op when up to date)
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -24,6 +24,8 @@ $(STAMP): pyproject.toml
 	# The CPU wheel first: a looser torch requirement would pull a multi-GB CUDA build.
 	$(BIN)/python -m pip install --quiet torch==2.13.0
 	$(BIN)/python -m pip install --quiet -e '.[dev,physics]'
+	# numba compiles the fast engine's kernels once into its cache (as pip compiles .pyc files)
+	$(BIN)/python -m snake_dqn.apps.warm
 	touch $(STAMP)
 
 test: install  ## the layers (import-linter, no import cycle), the docs build, then the fast test suite on every core, its 15 slowest tests listed

@@ -62,19 +62,13 @@ def shared_folder(tmp_path_factory, request):
     return get
 
 
+#: the fast engine's kernels compiled into numba's cache, as `make install` does (snake_dqn.apps.warm:
+#: one list of what compiles), then the "done" file touched
 WARM_UP = (
-    "from snake_dqn.run.config import compose_train_config as c\n"
-    "from snake_dqn.train import train\n"
-    "import sys, tempfile\n"
+    "import runpy, sys\n"
     "from pathlib import Path\n"
-    "quick = ['agent.episodes=1', 'agent.iterations_per_episode=60', 'agent.replay_start=20',\n"
-    "         'eval_every=0', 'checkpoint_every=0', 'progress=false', 'write_gait_figure=false',\n"
-    "         'task.eval_duration=8']\n"
     "try:\n"
-    "    for extra in ([], ['agent.optimizer=adam', 'agent.double=true', 'agent.loss=huber'],\n"
-    "                  ['agent.update=per_sample', 'agent.mask_null_actions=true', 'robot=wheeled']):\n"
-    "        with tempfile.TemporaryDirectory() as d:\n"
-    "            train(c(quick + extra), d)\n"
+    "    runpy.run_module('snake_dqn.apps.warm', run_name='__main__')\n"
     "finally:\n"
     "    if len(sys.argv) > 1:\n"
     "        Path(sys.argv[1]).touch()\n"
@@ -149,7 +143,7 @@ def _wait_for_the_warm_up_before_kernels_or_children(done: Path, seconds: float 
 
     class KernelsWait(importlib.abc.MetaPathFinder):
         def find_spec(self, name, path=None, target=None):
-            if name == "snake_dqn.dqn.kernels":
+            if name in ("snake_dqn.dqn.kernels", "snake_dqn.envs.kernels"):
                 wait()
             return None  # the ordinary finders import it
 

@@ -151,6 +151,22 @@ def in_table(actions, alpha, ids, table_alpha, n_states, table_steps):
 
 
 @nb.njit(**_JIT)
+def table_motion(actions, ids, table_steps, flags):
+    """Each copy's step from the table: its body-frame motion (K, 3) and the joint state it ends in
+    (K,); rejected and at_limit written into flags."""
+    n_copies, n_joints = actions.shape[0], flags.shape[0] - AT_LIMIT
+    motion, after = np.empty((n_copies, 3)), np.empty(n_copies, np.int64)
+    for k in range(n_copies):
+        step = table_steps[ids[k], actions[k]]
+        motion[k, 0], motion[k, 1], motion[k, 2] = step[MOTION_X], step[MOTION_Y], step[MOTION_THETA]
+        flags[REJECTED, k] = step[STEP_REJECTED] != 0.0
+        for j in range(n_joints):
+            flags[AT_LIMIT + j, k] = step[STEP_AT_LIMIT + j] != 0.0
+        after[k] = np.int64(step[NEXT])
+    return motion, after
+
+
+@nb.njit(**_JIT)
 def vector_step(
     actions, pose, alpha, theta_unwrapped, elapsed, autoreset, ids,
     table_alpha, n_states, table_steps, params, obs, floats, flags,
@@ -169,16 +185,8 @@ def vector_step(
     status = in_table(actions, alpha, ids, table_alpha, n_states, table_steps)
     if status != 0:
         return status
-    motion, after = np.empty((n_copies, 3)), np.empty(n_copies, np.int64)
+    motion, after = table_motion(actions, ids, table_steps, flags)
     rejected, end_pose, dtheta = flags[REJECTED], np.empty((n_copies, 3)), floats[DTHETA]
-    for k in range(n_copies):
-        s, a = ids[k], actions[k]
-        step = table_steps[s, a]
-        motion[k, 0], motion[k, 1], motion[k, 2] = step[MOTION_X], step[MOTION_Y], step[MOTION_THETA]
-        rejected[k] = step[STEP_REJECTED] != 0.0
-        for j in range(n_joints):
-            flags[AT_LIMIT + j, k] = step[STEP_AT_LIMIT + j] != 0.0
-        after[k] = np.int64(step[NEXT])
     compose_step(pose, motion, rejected, end_pose, dtheta)
     dx, dy = floats[DX], floats[DY]
     for k in range(n_copies):
