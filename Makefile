@@ -184,7 +184,7 @@ ablation: install  ## the study of DQN's parts: every conf/variant on all eight 
 	$(BIN)/python -m snake_dqn.train +experiment=ablation $(call continue,results/ablation/runs) || echo "!! some ablation jobs failed; the report lists them"; \
 	$(BIN)/python -m snake_dqn.train +experiment=ablation +variant=mirror robot=swimmer $(call continue,results/ablation/runs/mirror) || echo "!! some mirror jobs failed"; \
 	n=0; for d in results/released_code/runs/released_code results/released_code/runs/*/released_code; do \
-		if [ -d "$$d" ]; then n=$$((n + 1)); [ -d results/ablation/runs/released_code_$$n ] || cp -r "$$d" results/ablation/runs/released_code_$$n; fi; \
+		if [ -d "$$d" ]; then n=$$((n + 1)); mkdir -p results/ablation/runs/released_code_$$n; cp -rT "$$d" results/ablation/runs/released_code_$$n; fi; \
 	done; [ $$n -gt 0 ] && echo "the released code's row: $$n run folder(s) of make released-code copied in" \
 		|| echo "no released code's row: run make released-code SEEDS=32 first to have it"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/ablation/runs --out results/ablation \

@@ -35,12 +35,25 @@ def train_in_process(monkeypatch, capsys, *args: str, cwd=None) -> tuple[int, st
     monkeypatch.setenv(CHECKED_ENV, "")  # main() sets it for this process; undone after the test
     monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *args])
     capsys.readouterr()
+    import signal
+
+    from snake_dqn.run import interrupt
+
+    # main() leaves its stop handler installed for the rest of a command's process: put back the
+    # test process's own handlers and the stop state afterwards, so Ctrl-C stops pytest as before
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    state = dict(interrupt._state)
     with _logging_put_back():
         try:
             main()
             code = 0
         except SystemExit as stopped:
             code = stopped.code
+        finally:
+            for s, handler in handlers.items():
+                signal.signal(s, handler)
+            interrupt._state.clear()
+            interrupt._state.update(state)
     out = capsys.readouterr()
     return code, out.out, out.err
 

@@ -31,9 +31,11 @@ def test_a_vector_env_takes_one_start_per_copy_and_draws_where_a_row_is_nan():
         env.reset(options={"alpha": np.zeros((2, 2))})
 
 
-def test_the_weakest_start_never_is_one_without_a_fraction():
+def test_the_weakest_start_never_is_one_without_a_fraction_nor_rounding_noise():
     assert weakest_start(np.array([0.9, np.nan, 0.4, 0.4])) == 2
     assert weakest_start(np.array([np.nan, 1.0])) == 1
+    assert weakest_start(np.array([0.3, 0.0, -1e-15])) == 1  # -1e-15 is 0 here: the first zero
+    assert weakest_start(np.array([np.nan, np.nan])) is None
 
 
 def exact_fractions(network, seed_index: int, starts, kwargs: dict, duration: float) -> np.ndarray:
@@ -76,7 +78,7 @@ def test_each_seed_starts_where_its_greedy_policy_is_worst_in_the_exact_env(tmp_
     for k in range(3):
         fractions = exact_fractions(agent.online, k, lattice, kwargs, float(cfg.task.eval_duration))
         np.testing.assert_allclose(starts.last["fractions"][k], fractions, rtol=1e-9, atol=1e-12)
-        assert np.array_equal(options["alpha"][k], lattice[int(np.argmin(fractions))])
+        assert np.array_equal(options["alpha"][k], lattice[int(np.argmin(np.round(fractions, 9)))])
 
 
 def test_a_share_of_zero_is_the_random_start():
@@ -109,5 +111,7 @@ def test_weakest_starts_train_seed_k_as_its_single_run_and_resume_exactly(tmp_pa
 def test_weakest_needs_the_kinematic_robot_without_latency():
     from snake_dqn.run.config import ConfigError, validate
 
-    with pytest.raises(ConfigError, match="agent.start='weakest' is invalid: .* not with task.latency=1"):
+    with pytest.raises(
+        ConfigError, match="agent.start='weakest' is invalid: .* with task.latency=1 use agent.start=random"
+    ):
         validate(compose_train_config(["agent.start=weakest", "task.latency=1"]))

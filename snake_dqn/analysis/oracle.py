@@ -35,6 +35,9 @@ from .gaits import lattice
 THETA_BINS = 2048
 #: joint angles within this distance (rad) of a lattice point are that point.
 ON_LATTICE = 1e-6
+#: the source of the code a solve and a rollout run, read as this module is imported: the disk
+#: cache's entries are keyed by it (snake_dqn.common.disk_cache)
+_SOURCE = source_digest(("analysis", "envs", "robots"))
 
 
 @dataclass(frozen=True)
@@ -152,8 +155,10 @@ def solved(next_state, motion, reward: RewardConfig, gamma: float, n_theta: int 
     """`solve`'s (thetas, Q*), stored on disk once computed (snake_dqn.common.disk_cache): under a
     key of its inputs and of the source of the package's analysis, envs and robots code, so a stored
     result is the one `solve` returns now, to the bit. A sweep's jobs on one task solve it once."""
+    if type(reward) is not RewardConfig:  # a reward of one's own: its code is not in the key
+        return solve(next_state, motion, reward, gamma, n_theta)
     key = cache_key(
-        source_digest(("analysis", "envs", "robots")),
+        _SOURCE,
         np.asarray(next_state),
         np.asarray(motion, dtype=float),
         repr(reward),
@@ -213,7 +218,7 @@ def _optimal_rollout(key: str, duration: float, gamma: float, start) -> dict[str
         arrays = _rollout_optimal(key, duration, gamma, start)
         return [np.asarray(sorted(arrays), dtype=str)] + [arrays[name] for name in sorted(arrays)]
 
-    digest = cache_key(source_digest(("analysis", "envs", "robots")), key, duration, gamma, start)
+    digest = cache_key(_SOURCE, key, duration, gamma, start)
     stored = cached_arrays("optimal_rollout", digest, compute)
     return {str(name): array for name, array in zip(stored[0], stored[1:])}
 

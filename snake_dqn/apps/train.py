@@ -123,6 +123,8 @@ def hydra_app(cfg: DictConfig) -> None:
             elif cfg.resume:
                 cfg = _resume_config(run_dir, list(hydra_cfg.overrides.task))
             metrics = train(cfg, run_dir)  # validates before it writes anything
+            if multirun:  # a failure an earlier attempt of this job recorded is not this run's
+                (run_dir / "error.txt").unlink(missing_ok=True)
     except RunInterrupted as stop:
         _after_interrupt(stop, multirun)
         return
@@ -186,7 +188,8 @@ def main() -> None:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(1)
     sys.argv += pins  # a folder named by the clock is the one the check looked at
-    os.environ[CHECKED_ENV] = ",".join(validated)  # each job is validated once: train() skips these
+    listed = ",".join(validated)  # each job is validated once: train() skips these (a list too long
+    os.environ[CHECKED_ENV] = listed if len(listed) < 32_000 else ""  # for an environment: validate again)
     try:
         # sweep_job: the handler stays for the rest of the process, so that a signal while the
         # launcher shuts its workers down is a request too, not a traceback

@@ -52,11 +52,25 @@ def source_digest(folders: tuple[str, ...]) -> str:
     return digest.hexdigest()
 
 
-def cache_key(*parts) -> str:
-    """A hash of arrays (dtype, shape, bytes) and other values (their repr), in order."""
+@cache
+def _platform() -> str:
+    """What else a computation's bits may depend on: the machine's architecture and the versions of
+    the numerical libraries (numba's read from its metadata, without importing it)."""
+    import platform
+    from importlib import metadata
+
     import scipy
 
-    digest = hashlib.sha256(f"numpy {np.__version__} scipy {scipy.__version__}".encode())
+    try:
+        numba = metadata.version("numba")
+    except metadata.PackageNotFoundError:
+        numba = "none"
+    return f"{platform.machine()} numpy {np.__version__} scipy {scipy.__version__} numba {numba}"
+
+
+def cache_key(*parts) -> str:
+    """A hash of arrays (dtype, shape, bytes) and other values (their repr), in order."""
+    digest = hashlib.sha256(_platform().encode())
     for part in parts:
         if isinstance(part, np.ndarray):
             array = np.ascontiguousarray(part)

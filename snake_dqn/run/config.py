@@ -561,10 +561,14 @@ CHECKED_ENV = "SNAKE_DQN_CHECKED"
 
 
 def checked_fingerprint(cfg: DictConfig, run_dir: str | Path) -> str:
-    """The fingerprint of a job as validated: its config (without Hydra's node) and its folder."""
+    """The fingerprint of a job as validated: its config (without Hydra's node), its folder and
+    the machine (validate also checks what the machine has: a GPU, MuJoCo)."""
     import hashlib
+    import socket
 
-    text = OmegaConf.to_yaml(cfg, sort_keys=True) + "\0" + str(Path(run_dir).resolve())
+    text = "\0".join(
+        (OmegaConf.to_yaml(cfg, sort_keys=True), str(Path(run_dir).resolve()), socket.gethostname())
+    )
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
@@ -641,8 +645,8 @@ def _validate_start(cfg) -> None:
             str(value) == str(plain),
             "agent.start",
             "weakest",
-            f"scores the policy from every start of the kinematic robot without latency, "
-            f"not with {key}={value}",
+            f"it scores the policy from every lattice start of the kinematic robot without latency; "
+            f"with {key}={value} use agent.start=random",
         )
 
 

@@ -321,9 +321,10 @@ class Harness:
             if result.get(key) is not None:
                 writer.add_scalar(f"eval/{key}", result[key], iteration)
 
-    def every_start(self) -> dict | None:
+    def every_start(self, off_lattice: bool = True) -> dict | None:
         """The final evaluation from every joint state of the lattice (Yardstick.every_start), on the
-        kinematic robot without latency (None otherwise)."""
+        kinematic robot without latency (None otherwise); with `off_lattice`, also from the
+        eval_off_lattice_starts random starts."""
         if self.backend.get("backend", "kinematic") != "kinematic" or self.latency[0]:
             return None
 
@@ -334,7 +335,7 @@ class Harness:
             )
 
         every = self.yardstick.every_start(rollout_from)
-        n = int(self.cfg.get("eval_off_lattice_starts", 0) or 0)
+        n = int(self.cfg.get("eval_off_lattice_starts", 0) or 0) if off_lattice else 0
         if n:  # the same measure from random starts off the lattice
             off = self.yardstick.every_start(rollout_from, self.yardstick.off_lattice_starts(n))
             every.update({f"off_lattice_{key}": value for key, value in off.items()})

@@ -79,6 +79,11 @@ def check(argv: list[str]) -> Checked:
         dirs = [_run_dir(cfg, number, multirun) for number, cfg in enumerate(configs)]
         top = Path(str(configs[0].hydra.sweep.dir if multirun else configs[0].hydra.run.dir))
         _check_folders(dirs, jobs, base, overrides)
+        if multirun and base.resume and not (top / "multirun.yaml").is_file():
+            raise CommandLineError(
+                f"resume=true but {top} holds no earlier sweep (no multirun.yaml): check "
+                "hydra.sweep.dir, or leave resume=true out to start the sweep"
+            )
         validated = [
             _check_job(cfg, job, run_dir, w, starts_over(cfg.resume, run_dir, multirun))
             for cfg, job, run_dir, w in zip(configs, jobs, dirs, where)
@@ -162,7 +167,12 @@ def set_or_add(overrides: list[str]) -> list[str]:
     for override in overrides:
         key = override.split("=", 1)[0]
         plain = "=" in override and not override.startswith(("+", "~", "-"))
-        known = key in keys or key.startswith(tuple(f"{p}." for p in FREE_FORM))
+        parents = [".".join(key.split(".")[:n]) for n in range(1, key.count(".") + 1)]
+        known = (
+            key in keys
+            or key.startswith(tuple(f"{p}." for p in FREE_FORM))
+            or any(p in keys for p in parents)
+        )
         other = key.startswith("hydra") or "/" in key or "@" in key or key in groups()  # Hydra's part
         out.append(f"++{override}" if plain and not known and not other else override)
     return out
@@ -199,6 +209,8 @@ def _one_line(error: Exception) -> str:
     lines = [line for line in lines if not line.startswith(("reference_type", "object_type"))]
     full_key = next((line.split(":", 1)[1].strip() for line in lines if line.startswith("full_key:")), None)
     lines = [line for line in lines if not line.startswith("full_key:")] or [type(error).__name__]
+    if lines[0].startswith("Could not override") and len(lines) > 1 and lines[1].startswith("To append"):
+        return f"{lines[0].rstrip('.')}: it is not in the config ({lines[1][0].lower()}{lines[1][1:]})"
     if lines[0].startswith("Error merging override") and len(lines) > 1:
         return f"{lines[0].removeprefix('Error merging override').strip()} is invalid: {lines[1]}"
     return f"{full_key}: {lines[0]}" if full_key and full_key not in lines[0] else lines[0]

@@ -15,7 +15,11 @@ run is its one-seed run, and a resumed run starts its episodes where an uninterr
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
+
+log = logging.getLogger("snake_dqn.harness")
 
 #: the third word of the generator's seed: (seed, episode, WEAKEST_STREAM)
 WEAKEST_STREAM = 2017
@@ -39,16 +43,25 @@ class WeakestStarts:
         if not takes.any():
             self.last = {"episode": episode, "weakest": takes, "fractions": None}
             return None
-        every = self.harness.every_start()
+        every = self.harness.every_start(off_lattice=False)
         alpha = np.full((len(self.seeds), every["starts"].shape[1]), np.nan)  # NaN: a random start
+        chosen = []
         for k in np.flatnonzero(takes):
-            alpha[k] = every["starts"][weakest_start(every["fractions"][k])]
+            index = weakest_start(every["fractions"][k])
+            if index is not None:
+                alpha[k] = every["starts"][index]
+                chosen.append(f"seed {self.seeds[k]}: start {index} ({every['fractions'][k][index]:.2f})")
         self.last = {"episode": episode, "weakest": takes, "fractions": every["fractions"]}
+        log.info("episode %d starts at the weakest start: %s", episode, "; ".join(chosen) or "none")
         return {"alpha": alpha}
 
 
-def weakest_start(fractions: np.ndarray) -> int:
-    """The index of the start with the smallest fraction of the optimum (a start from which the
-    optimum makes no progress has none, NaN, and is never chosen); ties: the first."""
-    fractions = np.asarray(fractions, dtype=float)
+def weakest_start(fractions: np.ndarray, decimals: int = 9) -> int | None:
+    """The index of the start with the smallest fraction of the optimum, the fractions rounded to
+    `decimals` so that rounding noise (-1e-15 against 0) does not decide; ties: the first. A start
+    from which the optimum makes no progress has no fraction (NaN) and is never chosen; None when
+    no start has one."""
+    fractions = np.round(np.asarray(fractions, dtype=float), decimals)
+    if np.isnan(fractions).all():
+        return None
     return int(np.argmin(np.where(np.isnan(fractions), np.inf, fractions)))
