@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 SEEDS ?= 5
 
-.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines algorithms test-cluster navigate physics nlink robustness swimmer-v5 goal-nav latency sample-efficient robot-ready authors-runner clean
+.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines algorithms test-cluster navigate physics nlink robustness swimmer-v5 goal-nav latency sample-efficient robot-ready authors-runner baselines clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -135,6 +135,11 @@ $(VENV)/.bench-installed: $(STAMP)
 
 bench: $(VENV)/.bench-installed  ## the benchmark suite: env step, Algorithm 1 vs Stable-Baselines3, seed batch, memory
 	$(BIN)/python experiments/bench.py
+
+baselines: $(VENV)/.bench-installed  ## Stable-Baselines3's DQN, PPO, A2C and sb3-contrib's QRDQN (rl-baselines3-zoo's CartPole-v1 settings) on the eight tasks at 5,000 and 50,000 env steps, seeds 100-115, scored by the yardstick beside reliable and robot_ready; resumable; JOBS=n in parallel, ARGS=--tune then ARGS=--tuned for the sweep on seeds 0-15 and its best held out: results/baselines/
+	@start=$$(date +%s); \
+	$(BIN)/python experiments/baselines.py --out results/baselines --jobs $(or $(JOBS),1) $(ARGS) || exit 1; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/baselines/baselines.md, seeds.csv, cells.csv"
 
 bench-step: install  ## time the exact reconstruction step against odeint and solve_ivp
 	$(BIN)/python experiments/bench_step.py

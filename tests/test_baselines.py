@@ -1,0 +1,103 @@
+"""experiments/baselines.py (`make baselines`): Stable-Baselines3 on the eight tasks, scored by the
+package's yardstick. Needs the `bench` extra (`make bench` installs it); skipped without it."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "experiments"))
+import baselines  # noqa: E402
+
+from snake_dqn.analysis.oracle import Yardstick  # noqa: E402
+from snake_dqn.common.paper import EVAL_DURATION  # noqa: E402
+from snake_dqn.envs import SnakeEnv  # noqa: E402
+
+
+def independent_fraction(model, robot: str, task: str) -> float:
+    """The saved policy's greedy rollout in one SnakeEnv, stepped here (not through the package's
+    vector env and rollout), from the start shape at theta 0 for the task's eval_duration; its task
+    displacement over the optimal policy's, as the yardstick has it."""
+    import gymnasium as gym
+
+    kwargs = {**gym.spec(baselines.ENV_IDS[robot]).kwargs, "task": task}
+    env = SnakeEnv(**kwargs)
+    obs, info = env.reset(options={"alpha": env.robot.start_shape(), "theta": 0.0})
+    start = info
+    for _ in range(round(EVAL_DURATION[task] / env.t_interval)):
+        action, _ = model.predict(obs, deterministic=True)
+        obs, _, _, _, info = env.step(int(action))
+    dx, dtheta = info["x"] - start["x"], info["theta_unwrapped"] - start["theta_unwrapped"]
+    progress = {"forward": dx, "backward": -dx, "rotate_left": dtheta, "rotate_right": -dtheta}[task]
+    optimum = Yardstick(kwargs, 0.99, EVAL_DURATION[task]).optimal_progress
+    return progress / optimum
+
+
+@pytest.mark.parametrize(
+    ("algo", "robot", "task"), [("a2c", "swimmer", "forward"), ("dqn", "wheeled", "rotate_left")]
+)
+def test_the_score_written_is_the_yardsticks_score_of_the_saved_policy(tmp_path, capsys, algo, robot, task):
+    if algo == "qrdqn":
+        pytest.importorskip("sb3_contrib")
+    args = [
+        "--out",
+        str(tmp_path),
+        "--algos",
+        algo,
+        "--budgets",
+        "300",
+        "--seeds",
+        "0-1",
+        "--tasks",
+        f"{robot}-{task}",
+        "--save-model",
+    ]
+    assert baselines.main(args) == 0
+    rows = sorted((tmp_path / "runs" / algo / "300" / f"{robot}-{task}").glob("seed_*.json"))
+    assert [p.name for p in rows] == ["seed_0.json", "seed_1.json"]
+    fractions = []
+    for path in rows:
+        row = json.loads(path.read_text())
+        fractions.append(row["fraction_of_optimal"])
+        assert row["env_steps"] >= 300 and row["budget"] == 300
+        model = baselines.algorithm_class(algo).load(path.with_suffix(".zip"), device="cpu")
+        assert math.isclose(
+            row["fraction_of_optimal"], independent_fraction(model, robot, task), abs_tol=1e-9
+        )
+    assert any(abs(f) > 1e-3 for f in fractions)  # a policy that moves: the comparison is not 0 == 0
+    table = (tmp_path / "baselines.md").read_text()
+    assert f"{algo} @ 300" in table and "## Provenance" in table
+    assert "wall time" in table and "done in" in capsys.readouterr().out
+    # a re-run finds every row written and trains nothing
+    before = [p.stat().st_mtime_ns for p in rows]
+    assert baselines.main(args) == 0
+    assert "0 runs to do" in capsys.readouterr().out
+    assert [p.stat().st_mtime_ns for p in rows] == before
+
+
+def test_the_zoo_schedule_is_scaled_to_the_budget():
+    spec, n_envs = baselines.hyperparameters("dqn", 5_000)
+    assert (n_envs, spec["learning_starts"], spec["exploration_fraction"]) == (1, 100, 0.16)
+    assert baselines.hyperparameters("dqn", 50_000)[0]["learning_starts"] == 1000  # the zoo's own
+    spec, n_envs = baselines.hyperparameters("ppo", 5_000)
+    assert (
+        n_envs == 8 and spec["learning_rate"](1.0) == pytest.approx(1e-3) and spec["learning_rate"](0.0) == 0
+    )
+    spec, _ = baselines.hyperparameters("dqn", 50_000, {"net_arch": [64, 64], "learning_rate": 7e-4})
+    assert spec["policy_kwargs"]["net_arch"] == [64, 64] and spec["learning_rate"] == 7e-4
+
+
+def test_the_package_rows_are_its_committed_snapshots():
+    rows = baselines.package_rows()
+    for tag in ("reliable", "robot_ready"):
+        mine = [r for r in rows if r["config"] == tag]
+        assert len(mine) == 8 * 32 and {r["seed"] for r in mine} == set(range(100, 132))
+    assert np.isfinite([r["fraction_of_optimal"] for r in rows]).all()
