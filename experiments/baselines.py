@@ -32,6 +32,7 @@ import platform
 import subprocess
 import sys
 import time
+import warnings
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
@@ -228,6 +229,8 @@ def train(algo: str, robot: str, task: str, seed: int, budget: int, changes: dic
     from stable_baselines3.common.env_util import make_vec_env
 
     torch.set_num_threads(1)
+    # Gymnasium's passive checker on the registered env's shared info dict: the log's noise, not a fault
+    warnings.filterwarnings("ignore", message=".*infos returned by `step`")
     spec, n_envs = hyperparameters(algo, budget, changes)
     env = make_vec_env(ENV_IDS[robot], n_envs=n_envs, seed=seed, env_kwargs={"task": task})
     model = algorithm_class(algo)("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **spec)
@@ -288,7 +291,7 @@ def jobs_of(out: Path, configs: list[tuple[str, str, dict]], budgets, seeds, sav
 
 
 def run_jobs(jobs: list[dict], n_jobs: int, report=None, report_every: int = 16) -> None:
-    """Run the jobs (in `n_jobs` processes), `report()` after every `report_every` of them."""
+    """Run the jobs (in `n_jobs` processes), `report(i)` after every `report_every` of them."""
     started = time.perf_counter()
     print(f"{len(jobs)} runs to do", flush=True)
 
@@ -301,7 +304,7 @@ def run_jobs(jobs: list[dict], n_jobs: int, report=None, report_every: int = 16)
             flush=True,
         )
         if report is not None and i % report_every == 0:
-            report()
+            report(i)
 
     if n_jobs <= 1:
         for i, job in enumerate(jobs, 1):
@@ -405,65 +408,55 @@ def _groups(rows: list[dict]) -> dict[tuple[str, int], list[dict]]:
 def tables(
     rows: list[dict], expected_seeds: dict[str, int], rng_seed: int = 0
 ) -> tuple[list[str], list, list]:
-    """The markdown of the tables, the per-cell rows and the per-config aggregates."""
+    """The markdown of the tables, the per-cell rows and the per-config aggregates (the study report's
+    cell_row and aggregate_row: IQM, stratified-bootstrap 95% CI, share of seeds at >= 0.9)."""
     from snake_dqn.report.study import aggregate_row, cell_row
 
     rng = np.random.default_rng(rng_seed)
     groups = _groups(rows)
     order = sorted(groups, key=lambda k: (k[1], k[0] not in dict(PACKAGE_ROWS), k[0]))
-    aggregates, cells_out, per_task = [], [], []
+    aggregates, cells_out, iqm_rows, share_rows = [], [], [], []
     for config, budget in order:
         label = f"{config} @ {budget:,}"
         cells = _cells(groups[(config, budget)], label)
         agg = aggregate_row(label, cells, rng)
-        seeds_expected = expected_seeds.get(config, len(SEEDS))
-        n_runs = sum(len(c.scores) for c in cells)
-        agg["partial"] = n_runs < seeds_expected * len(TASK_ORDER)
+        steps = [int(r["env_steps"]) for r in groups[(config, budget)]]
+        agg["env_steps"] = f"{min(steps):,}" if min(steps) == max(steps) else f"{min(steps):,}-{max(steps):,}"
+        agg["partial"] = agg["runs"] < expected_seeds.get(config, len(SEEDS)) * len(TASK_ORDER)
         aggregates.append(agg)
         by_task = {(c.robot, c.task): cell_row(c, rng) for c in cells}
         cells_out += [{**r, "budget": budget, "config": config} for r in by_task.values()]
-        per_task.append([label, *[_task_cell(by_task.get(t), seeds_expected) for t in TASK_ORDER]])
-    header = [
-        "config @ env steps",
-        "tasks",
-        "runs",
-        "IQM",
-        "CI low",
-        "CI high",
-        "share >= 0.9",
-        "worst task's share",
-    ]
-    body = [
-        [
-            a["tag"] + (" (partial)" if a["partial"] else ""),
-            a["tasks"],
-            a["runs"],
-            a["iqm"],
-            a["ci_low"],
-            a["ci_high"],
-            a["share_success"],
-            a["worst_task_share"],
-        ]
-        for a in aggregates
-    ]
+        mark = " (partial)" if agg["partial"] else ""
+        iqm_rows.append([label + mark, *[_iqm_cell(by_task.get(t)) for t in TASK_ORDER]])
+        share_rows.append([label + mark, *[_share_cell(by_task.get(t)) for t in TASK_ORDER]])
+    header = ["config @ budget", "env steps", "tasks", "runs", "IQM", "CI low", "CI high", "share >= 0.9",
+              "worst task's share"]  # fmt: skip
+    keys = ["env_steps", "tasks", "runs", "iqm", "ci_low", "ci_high", "share_success", "worst_task_share"]
+    body = [[a["tag"] + (" (partial)" if a["partial"] else ""), *[a[k] for k in keys]] for a in aggregates]
+    tasks = ["config @ budget", *[f"{r} {t}" for r, t in TASK_ORDER]]
     lines = [
         "## Over all tasks (IQM with stratified-bootstrap 95% CI)",
         "",
         markdown_table(header, body, 2, cell=fmt_fixed),
         "",
-        "## Per task: IQM [95% CI] / share of seeds >= 0.9 (n seeds when fewer than the row's)",
+        "## Per task: IQM [95% CI]",
         "",
-        markdown_table(["config @ env steps", *[f"{r} {t}" for r, t in TASK_ORDER]], per_task, 2),
+        markdown_table(tasks, iqm_rows, 2),
+        "",
+        "## Per task: seeds at >= 0.9 of the optimum",
+        "",
+        markdown_table(tasks, share_rows, 2),
         "",
     ]
     return lines + goal_lines(cells_out), cells_out, aggregates
 
 
-def _task_cell(r: dict | None, expected: int) -> str:
-    if r is None:
-        return "-"
-    cell = f"{r['iqm']:.2f} [{r['ci_low']:.2f}, {r['ci_high']:.2f}] / {r['share_success']:.2f}"
-    return cell + (f" (n={r['n_seeds']})" if r["n_seeds"] < expected else "")
+def _iqm_cell(r: dict | None) -> str:
+    return "-" if r is None else f"{r['iqm']:.2f} [{r['ci_low']:.2f}, {r['ci_high']:.2f}]"
+
+
+def _share_cell(r: dict | None) -> str:
+    return "-" if r is None else f"{round(r['share_success'] * r['n_seeds'])}/{r['n_seeds']}"
 
 
 def goal_lines(cells: list[dict]) -> list[str]:
@@ -513,16 +506,19 @@ def goal_lines(cells: list[dict]) -> list[str]:
 
 
 def missing_lines(rows: list[dict], configs, budgets, seeds) -> list[str]:
-    """The cells of the asked study with fewer rows than seeds."""
+    """The runs of the asked study without a row, one line per config, budget and set of seeds."""
     have = {(r["config"], int(r["budget"]), r["robot"], r["task"], int(r["seed"])) for r in rows}
     missing = []
-    for (config, _, _), budget, (robot, task) in itertools.product(configs, budgets, TASK_ORDER):
-        lacking = [s for s in seeds if (config, budget, robot, task, s) not in have]
-        if lacking:
-            missing.append(
-                f"- {config} @ {budget:,} {robot} {task}: {len(lacking)} of {len(seeds)} seeds missing"
-                f" ({_ranges(lacking)})"
-            )
+    for (config, _, _), budget in itertools.product(configs, budgets):
+        by_seeds: dict[tuple, list[str]] = {}
+        for robot, task in TASK_ORDER:
+            lacking = tuple(s for s in seeds if (config, budget, robot, task, s) not in have)
+            if lacking:
+                by_seeds.setdefault(lacking, []).append(f"{robot} {task}")
+        for lacking, tasks in by_seeds.items():
+            where = f"all {len(tasks)} tasks" if len(tasks) == len(TASK_ORDER) else ", ".join(tasks)
+            seeds_text = f"seeds {_ranges(list(lacking))} ({len(lacking)} of {len(seeds)})"
+            missing.append(f"- {config} @ {budget:,}, {where}: {seeds_text}")
     return missing
 
 
@@ -552,69 +548,70 @@ def _commit() -> str:
         return "unknown"
 
 
-def write_report(out: Path, configs, budgets, seeds, elapsed: float, argv: list[str]) -> Path:
+SEED_COLUMNS = ["config", "algo", "budget", "robot", "task", "seed", "env_steps", "fraction_of_optimal",
+                "steady_fraction", "dx", "dy", "dtheta", "wall_seconds"]  # fmt: skip
+
+INTRO = """Each SB3 run trains on the registered env (Table 1's reward, 500-step episodes) for the budget of
+environment steps; its final greedy policy (`deterministic=True`) is rolled out by the package's
+greedy rollout from the start shape at theta 0 over the task's eval_duration and scored by the
+package's yardstick: the fraction of the optimal policy's displacement, as `metrics.json`'s
+`eval.fraction_of_optimal`. Hyperparameters: rl-baselines3-zoo's for CartPole-v1, schedules over the
+budget (DQN's learning_starts 2% of it). SB3 ends a learn() call after a whole rollout, so DQN, QR-DQN
+(256 steps between updates) and PPO (8 envs x 32) take a few more steps than the budget (column env
+steps). SB3 rows: seeds {seeds}; the package's rows (`reliable`, `robot_ready`, 5,000 iterations)
+are its committed held-out snapshots, seeds 100-131."""
+
+
+def record_invocation(out: Path, invocation: dict) -> list[dict]:
+    """This invocation's command, commit and wall time so far (when it had runs to do), beside the
+    earlier ones (a resumed study is several); all of them, oldest first."""
+    if invocation["planned"]:
+        write_json(out / "invocations" / f"{invocation['started']}.json", invocation)
+    paths = sorted((out / "invocations").glob("*.json"))
+    return [json.loads(p.read_text()) for p in paths]
+
+
+def write_report(out: Path, configs, budgets, seeds, invocation: dict) -> Path:
+    """baselines.md, seeds.csv, cells.csv and aggregate.csv from every row under `out`; the runs of
+    `configs` x `budgets` x `seeds` without a row are listed as not done yet."""
     import stable_baselines3
 
-    """baselines.md, seeds.csv, cells.csv and aggregate.csv from every row under `out`; the cells of
-    `configs` x `budgets` x `seeds` without a row are listed as missing."""
     rows = load_rows(out)
     tuning = [r for r in rows if r["config"].endswith("-tune")]
     main = [r for r in rows if not r["config"].endswith("-tune")]
     expected = {c: len(seeds) for c, _, _ in configs} | {tag: 32 for tag, _ in PACKAGE_ROWS}
     lines, cells, aggregates = tables(main + package_rows(), expected)
-    seeds_csv = [
-        {
-            k: r.get(k)
-            for k in (
-                "config",
-                "algo",
-                "budget",
-                "robot",
-                "task",
-                "seed",
-                "env_steps",
-                "fraction_of_optimal",
-                "steady_fraction",
-                "dx",
-                "dy",
-                "dtheta",
-                "wall_seconds",
-            )
-        }
-        for r in sorted(main, key=lambda r: (r["budget"], r["config"], r["robot"], r["task"], r["seed"]))
-    ]
-    write_dict_csv(out / "seeds.csv", seeds_csv)
+    order = sorted(main, key=lambda r: (r["budget"], r["config"], r["robot"], r["task"], r["seed"]))
+    write_dict_csv(out / "seeds.csv", [{k: r.get(k) for k in SEED_COLUMNS} for r in order])
     write_dict_csv(out / "cells.csv", cells)
     write_dict_csv(out / "aggregate.csv", aggregates)
     missing = missing_lines(main, [c for c in configs if not c[0].endswith("-tune")], budgets, seeds)
     text = [
         "# Stable-Baselines3 on the paper's tasks, beside the package",
         "",
-        "Each SB3 run trains on the registered env (Table 1's reward, 500-step episodes) for the budget of",
-        "environment steps; its final greedy policy (`deterministic=True`) is rolled out by the package's",
-        "greedy rollout from the start shape at theta 0 over the task's eval_duration and scored by the",
-        "package's yardstick: the fraction of the optimal policy's displacement, as `metrics.json`'s",
-        "`eval.fraction_of_optimal`. Hyperparameters: rl-baselines3-zoo's for CartPole-v1 (schedules scaled",
-        f"to the budget). SB3 rows: seeds {_ranges(list(seeds))}; the package's rows (`reliable`,",
-        "`robot_ready`, 5,000 iterations) are its committed held-out snapshots, seeds 100-131.",
+        INTRO.format(seeds=_ranges(list(seeds))),
         "",
         *lines,
     ]
     if tuning:
         t_lines, _, _ = tables(tuning, {c: len(TUNE_SEEDS) for c in {r["config"] for r in tuning}})
         text += ["## The tuning sweep (seeds 0-15, 50,000 steps)", "", *t_lines[2:4], ""]
+    invocations = record_invocation(out, invocation)
     total = sum(r["wall_seconds"] for r in main + tuning)
+    versions = f"stable-baselines3 {stable_baselines3.__version__}"
+    versions += f", sb3-contrib {_contrib_version()}" if _contrib_version() else ""
+    text += ["## Provenance", "", f"- packages: {versions}"]
     text += [
-        "## Provenance",
-        "",
-        f"- command: `{' '.join(argv)}`",
-        f"- commit: {_commit()}; stable-baselines3 {stable_baselines3.__version__}"
-        + (f", sb3-contrib {_contrib_version()}" if _contrib_version() else ""),
-        f"- machine: {platform.node()}, {platform.processor() or platform.machine()}, {os.cpu_count()} cores,"
-        f" Python {platform.python_version()}",
-        f"- wall time: {total:,.0f} s summed over the {len(main) + len(tuning)} runs' rows;"
-        f" this invocation {elapsed:,.0f} s",
-        "- complete: every cell at every seed" if not missing else "- partial; missing cells:",
+        f"- `{' '.join(i['command'])}` at commit {i['commit']}, started {i['started']}: {i['runs']} runs,"
+        f" wall time {i['elapsed']:,.0f} s"
+        for i in invocations
+    ]
+    text += [
+        f"- machine: {platform.node()}, {platform.processor() or platform.machine()}, {os.cpu_count()} cores"
+        f" (shared with other work), Python {platform.python_version()}",
+        f"- wall time: {sum(i['elapsed'] for i in invocations):,.0f} s over {len(invocations)} invocation(s);"
+        f" the {len(main) + len(tuning)} runs' own wall times sum to {total:,.0f} s",
+        "- complete: every cell at every seed" if not missing else "- partial; the runs not done yet:",
         *missing,
     ]
     return write_markdown(out / "baselines.md", text)
@@ -669,16 +666,21 @@ def main(argv: list[str] | None = None) -> int:
         configs = [(algo, algo, {}) for algo in algos]
     # the report: every row on disk; "missing" against the asked study (the main table's for a sweep)
     asked_budgets, asked_seeds = (BUDGETS, SEEDS) if args.tune or args.tuned else (budgets, seeds)
-    command = ["python", "experiments/baselines.py", *(argv if argv is not None else sys.argv[1:])]
+    invocation = {
+        "command": ["python", "experiments/baselines.py", *(argv if argv is not None else sys.argv[1:])],
+        "commit": _commit(),
+        "started": time.strftime("%Y-%m-%dT%H-%M-%S"),
+    }
 
-    def report() -> Path:
+    def report(runs: int) -> Path:
         configs = [(a, a, {}) for a in algos] + best_tuned(load_rows(args.out), algos)
-        elapsed = time.perf_counter() - started
-        return write_report(args.out, configs, asked_budgets, asked_seeds, elapsed, command)
+        invocation.update(runs=runs, elapsed=time.perf_counter() - started)
+        return write_report(args.out, configs, asked_budgets, asked_seeds, invocation)
 
-    if not args.report_only:
-        run_jobs(jobs_of(args.out, configs, budgets, seeds, args.save_model), args.jobs, report)
-    path = report()
+    jobs = [] if args.report_only else jobs_of(args.out, configs, budgets, seeds, args.save_model)
+    invocation["planned"] = len(jobs)
+    run_jobs(jobs, args.jobs, report)
+    path = report(len(jobs))
     print(f"done in {time.perf_counter() - started:.0f} s: {path}, {args.out / 'seeds.csv'}")
     return 0
 
