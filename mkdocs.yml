@@ -55,6 +55,7 @@ nav:
           - The released code: released_code.md
           - Two engines and your own networks: engines.md
           - Benchmarks: benchmarks.md
+          - Against Stable-Baselines3: baselines.md
       - Past the paper:
           - Navigation: navigation.md
           - More joints: nlink.md
