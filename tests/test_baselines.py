@@ -101,3 +101,21 @@ def test_the_package_rows_are_its_committed_snapshots():
         mine = [r for r in rows if r["config"] == tag]
         assert len(mine) == 8 * 32 and {r["seed"] for r in mine} == set(range(100, 132))
     assert np.isfinite([r["fraction_of_optimal"] for r in rows]).all()
+
+
+@pytest.mark.parametrize(
+    "pair", ["wheeled-forward", "wheeled-rotate_right", "swimmer-forward", "swimmer-rotate_left"]
+)
+def test_the_yardstick_is_the_one_a_reliable_run_is_scored_by(pair):
+    # the registered env's task and a reliable job's (reshaped reward, own robot kwargs) share the
+    # optimum and the evaluation: the SB3 scores and the package's rows are the same measure
+    from snake_dqn.run.config import compose_train_config, env_kwargs
+
+    cfg = compose_train_config([f"+pair={pair}"])
+    theirs = Yardstick(
+        env_kwargs(cfg), cfg.agent.gamma, float(cfg.task.eval_duration), cfg.agent.reward_scale
+    )
+    ours = baselines.yardstick(*pair.split("-", 1))
+    assert ours.duration == theirs.duration
+    assert ours.optimal_progress == pytest.approx(theirs.optimal_progress, rel=1e-12)
+    assert ours.optimal_steady == pytest.approx(theirs.optimal_steady, rel=1e-12)
