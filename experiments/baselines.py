@@ -398,6 +398,20 @@ def package_rows(docs: Path = ROOT / "docs" / "results") -> list[dict]:
     return rows
 
 
+def committed_cells(tag: str, computed: dict, docs: Path = ROOT / "docs" / "results") -> dict:
+    """A package row's per-task cells from its snapshot's cells.csv, over the recomputed ones."""
+    import csv
+
+    out = {}
+    with (docs / dict(PACKAGE_ROWS)[tag] / "cells.csv").open() as f:
+        for r in csv.DictReader(f):
+            key = (r["robot"], r["task"])
+            if r["tag"] == tag and key in computed:
+                numbers = {k: float(r[k]) for k in ("iqm", "ci_low", "ci_high", "median", "share_success")}
+                out[key] = {**computed[key], **numbers, "n_seeds": int(r["n_seeds"])}
+    return out
+
+
 def _groups(rows: list[dict]) -> dict[tuple[str, int], list[dict]]:
     groups: dict[tuple[str, int], list[dict]] = {}
     for r in rows:
@@ -425,6 +439,8 @@ def tables(
         agg["partial"] = agg["runs"] < expected_seeds.get(config, len(SEEDS)) * len(TASK_ORDER)
         aggregates.append(agg)
         by_task = {(c.robot, c.task): cell_row(c, rng) for c in cells}
+        if config in dict(PACKAGE_ROWS):  # its per-task cells as committed (the same bootstrap, its draw)
+            by_task.update(committed_cells(config, by_task))
         cells_out += [{**r, "budget": budget, "config": config} for r in by_task.values()]
         mark = " (partial)" if agg["partial"] else ""
         iqm_rows.append([label + mark, *[_iqm_cell(by_task.get(t)) for t in TASK_ORDER]])
@@ -559,7 +575,8 @@ package's yardstick: the fraction of the optimal policy's displacement, as `metr
 budget (DQN's learning_starts 2% of it). SB3 ends a learn() call after a whole rollout, so DQN, QR-DQN
 (256 steps between updates) and PPO (8 envs x 32) take a few more steps than the budget (column env
 steps). SB3 rows: seeds {seeds}; the package's rows (`reliable`, `robot_ready`, 5,000 iterations)
-are its committed held-out snapshots, seeds 100-131."""
+are its committed held-out snapshots, seeds 100-131 (per task their cells.csv; over all tasks from
+their seeds.csv by the same functions)."""
 
 
 def record_invocation(out: Path, invocation: dict) -> list[dict]:
