@@ -620,7 +620,7 @@ def write_report(out: Path, configs, budgets, seeds, invocation: dict) -> Path:
     text += ["## Provenance", "", f"- packages: {versions}"]
     text += [
         f"- `{' '.join(i['command'])}` at commit {i['commit']}, started {i['started']}: {i['runs']} runs,"
-        f" wall time {i['elapsed']:,.0f} s"
+        f" wall time {i['elapsed']:,.0f} s" + (f" ({i['note']})" if i.get("note") else "")
         for i in invocations
     ]
     text += [
