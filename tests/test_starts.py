@@ -115,3 +115,15 @@ def test_weakest_needs_the_kinematic_robot_without_latency():
         ConfigError, match="agent.start='weakest' is invalid: .* with task.latency=1 use agent.start=random"
     ):
         validate(compose_train_config(["agent.start=weakest", "task.latency=1"]))
+
+
+def test_a_weakest_share_without_the_weakest_start_is_refused():
+    from snake_dqn.run.config import ConfigError, validate
+
+    with pytest.raises(
+        ConfigError, match="agent.weakest_start_share=0.3 is invalid: applies to agent.start=weakest"
+    ):
+        validate(compose_train_config(["agent.weakest_start_share=0.3"]))
+    validate(compose_train_config(["agent.start=weakest", "agent.weakest_start_share=0.3"]))
+    with pytest.raises(ConfigError, match=r"agent.weakest_start_share=1.5 is invalid: must lie in \[0, 1\]"):
+        validate(compose_train_config(["agent.start=weakest", "agent.weakest_start_share=1.5"]))

@@ -13,7 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
-from typing import Any
+from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
@@ -282,11 +282,11 @@ class AgentConfig:
         "state where its current greedy policy scores worst against the optimum, the rest random "
         "(snake_dqn.run.starts)",
     )
-    weakest_start_share: float = setting(
-        0.5,
-        "agent.start=weakest: the chance that a seed's episode starts at its weakest start (the rest "
-        "start as agent.start=random)",
-        check=interval(0.0, 1.0, "both"),
+    weakest_start_share: Optional[float] = setting(  # noqa: UP045 (OmegaConf reads typing's Optional)
+        None,
+        "agent.start=weakest: the chance that a seed's episode starts at its weakest start, the rest "
+        "as agent.start=random (unset: 0.5; set with another agent.start: refused)",
+        check=Check(lambda v: v is None or (_finite(v) and 0 <= v <= 1), "must lie in [0, 1]"),
     )
     init: Init = setting(Init.torch, 'initial weights: "torch" (torch.nn.Linear) or "glorot" (Keras\' Dense)')
     mask_null_actions: bool = setting(
@@ -636,6 +636,8 @@ def _validate_start(cfg) -> None:
     """agent.start=weakest scores the greedy policy from every lattice start: on the kinematic robot,
     without latency (the evaluation from every start is that one)."""
     if cfg.agent.start != "weakest":
+        share = cfg.agent.weakest_start_share
+        _require(share is None, "agent.weakest_start_share", share, "applies to agent.start=weakest only")
         return
     for key, value, plain in (
         ("robot.backend", cfg.robot.backend, "kinematic"),

@@ -85,7 +85,8 @@ def episode_starts(agent_cfg: AgentConfig, env, harness: Harness, seeds: list[in
     if agent_cfg.start == "fixed":
         return {"alpha": env.robot.start_shape(), "theta": 0.0}
     if agent_cfg.start == "weakest":  # where the current greedy policy scores worst
-        return WeakestStarts(harness, seeds, agent_cfg.weakest_start_share)
+        share = agent_cfg.weakest_start_share
+        return WeakestStarts(harness, seeds, 0.5 if share is None else share)
     return None
 
 
