@@ -75,20 +75,6 @@ ZOO = {
         "exploration_final_eps": 0.04,
         "policy_kwargs": {"net_arch": [256, 256]},
     },
-    "qrdqn": {
-        "n_timesteps": 50_000,
-        "learning_rate": 2.3e-3,
-        "batch_size": 64,
-        "buffer_size": 100_000,
-        "learning_starts": 1000,
-        "gamma": 0.99,
-        "target_update_interval": 10,
-        "train_freq": 256,
-        "gradient_steps": 128,
-        "exploration_fraction": 0.16,
-        "exploration_final_eps": 0.04,
-        "policy_kwargs": {"net_arch": [256, 256], "n_quantiles": 10},
-    },
     "ppo": {
         "n_timesteps": 100_000,
         "n_envs": 8,
@@ -103,6 +89,8 @@ ZOO = {
     },
     "a2c": {"n_timesteps": 500_000, "n_envs": 8, "ent_coef": 0.0},
 }
+#: QR-DQN: the zoo's DQN settings with its 10 quantiles
+ZOO["qrdqn"] = {**ZOO["dqn"], "policy_kwargs": {"net_arch": [256, 256], "n_quantiles": 10}}
 
 #: The tuning sweep (--tune): learning rate x network size (DQN, QR-DQN) or n_steps (PPO, A2C), on the
 #: tuning seeds at 50,000 steps; the zoo's setting is one point of each grid.

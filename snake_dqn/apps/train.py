@@ -118,7 +118,6 @@ def hydra_app(cfg: DictConfig) -> None:
                 log.info(
                     "job %d has no checkpoint to continue: it starts from the beginning", hydra_cfg.job.num
                 )
-                (run_dir / "error.txt").unlink(missing_ok=True)  # a failure it had before is not this run's
                 cfg.resume = False
             elif cfg.resume:
                 cfg = _resume_config(run_dir, list(hydra_cfg.overrides.task))
