@@ -1,6 +1,6 @@
 """Rollout animations: the links moving, the trail of the reference frame, time and displacement in
-the corner. matplotlib.animation with its Pillow writer (Pillow comes with matplotlib); an MP4 beside
-the GIF where ffmpeg is on the PATH."""
+the corner. The frames are blitted on matplotlib's Agg canvas and written by Pillow (it comes with
+matplotlib); an MP4 beside the GIF (matplotlib.animation) where ffmpeg is on the PATH."""
 
 from __future__ import annotations
 
@@ -67,24 +67,59 @@ def animation_figure(robot, rollout: dict, seed_index: int, title: str, marks=No
     return fig, ax, label, draw
 
 
+def rollout_frames(fig, draw, count: int):
+    """The frames of an animation figure as RGB arrays, drawn by blitting: the still parts (axes,
+    ticks, labels, title) are drawn once, and each frame restores them and draws only what draw(i)
+    returns. One full draw for the whole animation instead of two or three a frame, so a 50-frame
+    GIF takes a fraction of a second rather than seconds."""
+    canvas = fig.canvas
+    moving = draw(0)
+    for artist in moving:
+        artist.set_animated(True)  # left out of the full draw: the background is what stays still
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    for i in range(count):
+        canvas.restore_region(background)
+        for artist in draw(i):
+            fig.draw_artist(artist)
+        yield np.asarray(canvas.buffer_rgba())[..., :3].copy()
+
+
+def write_gif(path: Path, frames: list[np.ndarray], fps: int) -> None:
+    """An animated GIF of RGB frames, looping, with Pillow. One palette for every frame, taken from
+    the first, middle and last frames together: the figure has few colours, and mapping each frame
+    onto a shared palette is ten times faster than choosing a palette per frame."""
+    from PIL import Image
+
+    sample = np.concatenate([frames[0], frames[len(frames) // 2], frames[-1]], axis=0)
+    palette = Image.fromarray(sample).quantize(colors=255, method=Image.Quantize.MEDIANCUT)
+    images = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
+    images[0].save(
+        path, format="GIF", save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0
+    )
+
+
 def write_rollout_animation(
     path: Path, robot, rollout: dict, seed_index: int, title: str, fps: int = 8, marks=None
 ) -> list[Path]:
     """rollout.gif (and rollout.mp4 with ffmpeg) of one seed of a rollout (evaluation.rollout's arrays);
     `marks` (M, 2): points drawn on the plane (navigation's waypoints), kept in view."""
-    from matplotlib import animation
+    import matplotlib.pyplot as plt
 
     fig, _, _, draw = animation_figure(robot, rollout, seed_index, title, marks)
     poses_count = len(rollout["x"][seed_index])
-    movie = animation.FuncAnimation(fig, draw, frames=poses_count, blit=False)
+    frames = list(rollout_frames(fig, draw, poses_count))
     written = []
-    atomic_write(path, lambda tmp: movie.save(str(tmp), writer=animation.PillowWriter(fps=fps)))
+    atomic_write(path, lambda tmp: write_gif(tmp, frames, fps))
     written.append(path)
     if shutil.which("ffmpeg"):
+        from matplotlib import animation
+
+        for artist in draw(0):
+            artist.set_animated(False)
+        movie = animation.FuncAnimation(fig, draw, frames=poses_count, blit=False)
         mp4 = path.with_suffix(".mp4")
         atomic_write(mp4, lambda tmp: movie.save(str(tmp), writer=animation.FFMpegWriter(fps=fps)))
         written.append(mp4)
-    import matplotlib.pyplot as plt
-
     plt.close(fig)
     return written
