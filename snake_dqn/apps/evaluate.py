@@ -11,7 +11,6 @@ from __future__ import annotations
 import sys
 
 from ..common.errors import UsageError
-from ..run.evaluation import evaluate_run
 from .cli import parse_key_values, run_command
 
 USAGE = """usage: python -m snake_dqn.evaluate run_dir=PATH [duration=SECONDS] [gait_figure=BOOL] [video=BOOL]
@@ -35,6 +34,8 @@ def _evaluate_command(argv: list[str]):
         if not isinstance(value, bool):
             raise UsageError(f"{key}={value!r} is invalid: must be true or false")
     backend = args.get("backend")
+    from ..run.evaluation import evaluate_run  # torch and the rollout load once the input is right
+
     results = evaluate_run(
         str(args["run_dir"]), args.get("duration"), flags["gait_figure"], flags["video"], backend
     )

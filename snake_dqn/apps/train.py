@@ -26,13 +26,11 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-from ..common.files import atomic_write
-from ..run.checkpoint import CHECKPOINT
+from ..common.files import CHECKPOINT, atomic_write
 from ..run.config import CHECKED_ENV, CONFIG_DIR, ConfigError, free_form_as_adds, register_configs
 from ..run.interrupt import RunInterrupted, requested, stop_on_signals
 from ..run.preflight import CommandLineError, check, starts_over
 from ..run.resume import config_to_resume
-from ..run.train import train
 
 register_configs()
 
@@ -108,6 +106,8 @@ def hydra_app(cfg: DictConfig) -> None:
             if not isinstance(handler, logging.FileHandler):
                 handler.addFilter(lambda record: record.name != "snake_dqn.harness")
         log.info("job %d started: %s", hydra_cfg.job.num, " ".join(hydra_cfg.overrides.task))
+    from ..run.train import train  # torch and the kernels load once a job runs, not for an error line
+
     try:
         # a sweep's jobs in one process: once asked to stop, each later job stops at its start
         with stop_on_signals(sweep_job=multirun):

@@ -10,6 +10,8 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
+CHECKPOINT = "checkpoint.pt"  #: the file a run saves itself in, in its folder
+
 
 def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
     """Call `write(tmp_path)`, then rename tmp_path to `path`: readers never see a partial file."""

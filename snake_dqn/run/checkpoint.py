@@ -12,6 +12,7 @@ import torch
 from omegaconf import OmegaConf
 
 from ..common.errors import UsageError
+from ..common.files import CHECKPOINT
 from ..dqn import QNetwork
 from ..dqn.agent import input_scale
 from ..dqn.fast_engine import q_function
@@ -20,8 +21,6 @@ from ..dqn.torch_engine import NetworkError, build_q
 from ..envs import SnakeEnv
 from .backends import make_backend_env
 from .config import env_kwargs
-
-CHECKPOINT = "checkpoint.pt"  #: the file a run saves itself in, in its folder
 
 
 def seed_dirs(run_dir: Path, seeds: list[int]) -> list[Path]:

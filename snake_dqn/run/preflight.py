@@ -19,6 +19,7 @@ from typing import NamedTuple
 
 from omegaconf import DictConfig, OmegaConf, open_dict
 
+from ..common.files import CHECKPOINT
 from .config import (
     CONFIG_DIR,
     FREE_FORM,
@@ -30,7 +31,7 @@ from .config import (
 )
 
 #: What a run directory of another run holds: a folder with any of these is never written into.
-RUN_FILES = ("checkpoint.pt", "metrics.json", "error.txt", "train.log", ".hydra")
+RUN_FILES = (CHECKPOINT, "metrics.json", "error.txt", "train.log", ".hydra")
 
 
 class CommandLineError(ConfigError):
@@ -292,7 +293,7 @@ def starts_over(resume: bool, run_dir: Path, multirun: bool) -> bool:
     """A job of a sweep continued with resume=true that never wrote a checkpoint (it had not
     started, or failed before its first) starts from the beginning in its folder: what was left of
     it there is its own (a train.log, an error.txt), written over."""
-    return bool(resume) and multirun and not (Path(run_dir) / "checkpoint.pt").is_file()
+    return bool(resume) and multirun and not (Path(run_dir) / CHECKPOINT).is_file()
 
 
 def _check_job(cfg: DictConfig, job: list[str], run_dir: Path, where: str, again: bool = False) -> str:
@@ -323,7 +324,7 @@ def _check_job(cfg: DictConfig, job: list[str], run_dir: Path, where: str, again
     if not taken:
         return checked_fingerprint(cfg, run_dir)
     elsewhere = f"write elsewhere (hydra.run.dir=... or hydra.sweep.dir=...) or remove it first{where}"
-    if (run_dir / "checkpoint.pt").is_file():
+    if (run_dir / CHECKPOINT).is_file():
         raise CommandLineError(
             f"{run_dir} already holds a run ({taken[0]}): continue it with resume=true, {elsewhere}"
         )

@@ -9,7 +9,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import NamedTuple
 
-import torch
 from omegaconf import DictConfig, OmegaConf
 
 from .config import ConfigError, run_seeds
@@ -60,6 +59,8 @@ class SavedRun(NamedTuple):
 
 def read_saved_run(checkpoint_path: Path) -> SavedRun:
     try:
+        import torch
+
         state = torch.load(checkpoint_path, weights_only=False)
         return SavedRun(
             Path(checkpoint_path),
