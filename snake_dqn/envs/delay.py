@@ -5,6 +5,12 @@ first), which makes the delayed task a Markov decision process again: the consta
 Katsikopoulos & Engelbrecht (2003), whose state is the robot's and the actions already chosen. With
 `aware=False` the policy sees the robot alone (a delay-unaware learner, the comparison).
 
+With `max_latency` (task.latency_choices: a delay drawn per episode), each copy has a latency of its
+own, set at a reset (`options={"latency": ks}`), and one observation serves every latency up to
+`max_latency`: `max_latency` slots of pending actions, slot j the action that runs j steps after the
+next one (slots past the copy's latency hold zeros), then the copy's latency itself, without which
+the same pending actions under two latencies would look alike.
+
 At every episode start the pending actions hold the joints still, so the first k actions of an
 episode move nothing. The wrapper works on either backend and beside a perturbation wrapper (it
 composes with the env's velocity hook).
@@ -17,16 +23,41 @@ from gymnasium import spaces
 
 #: a pending slot that holds the joints still (no action chosen yet this episode)
 HOLD = -1
+#: a slot past the copy's latency (with max_latency): no action goes there
+UNUSED = -2
+
+
+def _whole(value, key: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise ValueError(f"{key}={value!r} is invalid: a whole number of actions >= 0")
+    return int(value)
 
 
 class DelayedVectorEnv:
-    """`env` (a SnakeVectorEnv, or a wrapper of one) whose actions run `latency` steps late."""
+    """`env` (a SnakeVectorEnv, or a wrapper of one) whose actions run `latency` steps late.
 
-    def __init__(self, env, latency: int, aware: bool = True):
-        if isinstance(latency, bool) or not isinstance(latency, (int, np.integer)) or latency < 0:
-            raise ValueError(f"task.latency={latency!r} is invalid: a whole number of actions >= 0")
-        self.env, self.latency, self.aware = env, int(latency), bool(aware)
-        self.pending = np.full((env.num_envs, self.latency), HOLD, dtype=np.int64)
+    `max_latency` (None: the latency is fixed, the observation carries `latency` pending actions):
+    every copy's latency may be set at a reset to any whole number up to it (reset's option
+    "latency", one for all copies or one per copy), and the observation carries `max_latency`
+    pending slots and the copy's latency."""
+
+    def __init__(self, env, latency: int, aware: bool = True, max_latency: int | None = None):
+        latency = _whole(latency, "task.latency")
+        self.varied = max_latency is not None
+        if self.varied:
+            max_latency = _whole(max_latency, "max_latency")
+            if latency > max_latency:
+                raise ValueError(
+                    f"task.latency={latency!r} is invalid: must not exceed max_latency={max_latency}"
+                )
+        self.env, self.latency, self.aware = env, latency, bool(aware)
+        #: the observation's pending slots: the largest latency a copy can have
+        self.slots = max_latency if self.varied else latency
+        #: (K,) each copy's latency
+        self.latencies = np.full(env.num_envs, latency, dtype=np.int64)
+        self.pending = self._held(
+            np.ones(env.num_envs, dtype=bool), np.empty((env.num_envs, self.slots), np.int64)
+        )
         self._hold = np.zeros(env.num_envs, dtype=bool)
         base = env
         while hasattr(base, "env"):  # the hook is the innermost env's (a perturbation may wrap it)
@@ -36,54 +67,105 @@ class DelayedVectorEnv:
         n = env.robot.n_joints
         a_max = float(np.abs(env.action_values).max())
         base = env.single_observation_space
-        extra = self.latency * n if self.aware else 0
-        low = np.concatenate([base.low, np.full(extra, -a_max, dtype=np.float32)])
-        high = np.concatenate([base.high, np.full(extra, a_max, dtype=np.float32)])
+        extra = self.slots * n if self.aware else 0
+        shown = self.aware and self.varied  # the copy's latency, after the pending actions
+        low = np.concatenate([base.low, np.full(extra, -a_max), np.zeros(int(shown))]).astype(np.float32)
+        high = np.concatenate([base.high, np.full(extra, a_max), np.full(int(shown), self.slots)])
+        high = high.astype(np.float32)
         self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
         self.observation_space = spaces.Box(
             np.tile(low, (env.num_envs, 1)), np.tile(high, (env.num_envs, 1)), dtype=np.float32
         )
-        #: what input scaling divides the observation by: the robot's, then a_max for the pending ones
-        self.observation_scale = np.concatenate([env.observation_scale, np.full(extra, 1.0 / a_max)])
+        #: what input scaling divides the observation by: the robot's, then a_max for the pending
+        #: ones, then the largest latency for the copy's own
+        self.observation_scale = np.concatenate(
+            [
+                env.observation_scale,
+                np.full(extra, 1.0 / a_max),
+                np.full(int(shown), 1.0 / max(self.slots, 1)),
+            ]
+        )
 
     def __getattr__(self, name):
         return getattr(self.env, name)
+
+    def _held(self, copies: np.ndarray, pending: np.ndarray) -> np.ndarray:
+        """`pending` with the copies `copies` as at an episode's start: their latency's slots HOLD,
+        the rest UNUSED."""
+        layout = np.where(np.arange(self.slots)[None, :] < self.latencies[:, None], HOLD, UNUSED)
+        return np.where(copies[:, None], layout, pending)
 
     def _executed(self, commanded: np.ndarray) -> np.ndarray:
         executed = np.where(self._hold[:, None], 0.0, commanded)
         return executed if self._inner_hook is None else self._inner_hook(executed)
 
     def _observe(self, obs: np.ndarray) -> np.ndarray:
-        if not self.aware or self.latency == 0:
+        if not self.aware or (self.slots == 0 and not self.varied):
             return np.asarray(obs, dtype=np.float32)
         values = np.where(
-            (self.pending == HOLD)[..., None], 0.0, self.env.action_values[np.maximum(self.pending, 0)]
+            (self.pending < 0)[..., None], 0.0, self.env.action_values[np.maximum(self.pending, 0)]
         )
-        return np.concatenate([obs, values.reshape(len(obs), -1)], axis=1).astype(np.float32)
+        parts = [obs, values.reshape(len(obs), -1)]
+        if self.varied:
+            parts.append(self.latencies[:, None])
+        return np.concatenate(parts, axis=1).astype(np.float32)
 
-    def reset(self, **kwargs):
-        self.pending[:] = HOLD
-        obs, info = self.env.reset(**kwargs)
+    def reset(self, *, options=None, **kwargs):
+        if options is not None and "latency" in options:
+            options = dict(options)
+            self.latencies = self._latencies(options.pop("latency"))
+        self.pending = self._held(np.ones(self.num_envs, dtype=bool), self.pending)
+        obs, info = self.env.reset(options=options, **kwargs)
         return self._observe(obs), info
+
+    def _latencies(self, value) -> np.ndarray:
+        if not self.varied:
+            raise ValueError("the reset option latency needs a DelayedVectorEnv with max_latency")
+        ks = np.broadcast_to(np.asarray(value), (self.num_envs,))
+        if not np.issubdtype(ks.dtype, np.integer) or ks.min() < 0 or ks.max() > self.slots:
+            raise ValueError(
+                f"latency={np.asarray(value).tolist()!r} is invalid: whole numbers in [0, {self.slots}]"
+            )
+        return ks.astype(np.int64)
 
     def step(self, actions):
         actions = np.asarray(actions)
-        if self.latency == 0:
+        if self.slots == 0:
             obs, rewards, terminated, truncated, info = self.env.step(actions)
             return self._observe(obs), rewards, terminated, truncated, info
-        executed = self.pending[:, 0].copy()
+        delayed = self.latencies > 0
+        executed = np.where(delayed, self.pending[:, 0], actions)
         self._hold = executed == HOLD
-        self.pending = np.concatenate([self.pending[:, 1:], actions[:, None]], axis=1)
+        shifted = np.concatenate([self.pending[:, 1:], np.full((self.num_envs, 1), UNUSED)], axis=1)
+        rows = np.flatnonzero(delayed)
+        shifted[rows, self.latencies[rows] - 1] = actions[rows]  # the choice joins its copy's queue
+        self.pending = shifted
         obs, rewards, terminated, truncated, info = self.env.step(np.where(self._hold, 0, executed))
         self._hold[:] = False
         restarted = np.asarray(info["time"]) == 0  # the copies the env reset this step (autoreset)
-        self.pending[restarted] = HOLD
+        self.pending = self._held(restarted, self.pending)
         info = {**info, "executed": np.where(restarted, HOLD, executed)}
         return self._observe(obs), rewards, terminated, truncated, info
 
     def get_state(self) -> dict:
-        return {"env": self.env.get_state(), "pending": self.pending.copy()}
+        return {
+            "env": self.env.get_state(),
+            "pending": self.pending.copy(),
+            "latencies": self.latencies.copy(),
+        }
 
     def set_state(self, state: dict) -> None:
         self.env.set_state(state["env"])
         self.pending = np.asarray(state["pending"]).copy()
+        if "latencies" in state:  # a checkpoint from before per-copy latencies: the fixed one
+            self.latencies = np.asarray(state["latencies"]).copy()
+
+
+def wrap_latency(env, latency):
+    """`env` delayed as `latency` says, (actions, aware) or (actions, aware, max_latency), a run's
+    `latency_of`; `env` itself when nothing is delayed and the observation has no pending slots."""
+    latency = tuple(latency)
+    most = latency[2] if len(latency) > 2 else None
+    if not latency[0] and most is None:
+        return env
+    return DelayedVectorEnv(env, latency[0], latency[1] if len(latency) > 1 else True, most)

@@ -6,6 +6,7 @@ From Python, `snake_dqn.load_policy(run_dir)` gives the trained greedy policy as
 from __future__ import annotations
 
 from pathlib import Path
+from typing import NamedTuple, Optional
 
 import numpy as np
 import torch
@@ -46,17 +47,39 @@ def load_checkpoint(run_dir: str | Path) -> dict:
     return checkpoint
 
 
-def latency_of(cfg) -> tuple[int, bool]:
-    """(task.latency, task.latency_aware) of a run's config (a run from before the option: none)."""
+class Latency(NamedTuple):
+    """A run's latency as snake_dqn.envs.delay.wrap_latency takes it: its evaluations' actions of
+    latency, whether the observation carries the pending actions, and with task.latency_choices the
+    largest choice (the observation's slots; None: the latency is fixed)."""
+
+    actions: int
+    aware: bool = True
+    max_latency: Optional[int] = None  # noqa: UP045
+
+
+def latency_of(cfg) -> Latency:
+    """The Latency of a run's config (a run from before the options: none, fixed)."""
     latency = int(OmegaConf.select(cfg, "task.latency", default=0) or 0)
-    return latency, bool(OmegaConf.select(cfg, "task.latency_aware", default=True))
+    choices = list(OmegaConf.select(cfg, "task.latency_choices", default=None) or [])
+    aware = bool(OmegaConf.select(cfg, "task.latency_aware", default=True))
+    return Latency(latency, aware, max(int(k) for k in choices) if choices else None)
+
+
+def latency_choices(cfg) -> list[int]:
+    """task.latency_choices of a run's config ([]: the latency is fixed)."""
+    return [int(k) for k in (OmegaConf.select(cfg, "task.latency_choices", default=None) or [])]
 
 
 def observation_size(cfg, env) -> int:
     """What the network of a run sees: the env's observation, and with an aware latency the
-    pending actions' joint velocities."""
-    latency, aware = latency_of(cfg)
-    return env.observation_space.shape[0] + (latency * env.robot.n_joints if aware else 0)
+    pending actions' joint velocities (with task.latency_choices: the largest choice's slots and the
+    episode's latency)."""
+    latency, aware, most = latency_of(cfg)
+    if not aware:
+        return env.observation_space.shape[0]
+    if most is None:
+        return env.observation_space.shape[0] + latency * env.robot.n_joints
+    return env.observation_space.shape[0] + most * env.robot.n_joints + 1
 
 
 def load_network(checkpoint: dict):

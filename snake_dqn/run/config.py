@@ -182,6 +182,21 @@ class TaskConfig:
     latency_aware: bool = setting(
         True, "the observation carries the pending actions (the delay MDP); false: the robot's state alone"
     )
+    latency_choices: list[int] = setting(
+        factory=list,
+        help="a delay drawn per episode: each episode of each seed trains at a latency drawn uniformly "
+        "from these (a generator of (seed, episode)), the delay-aware observation sized for the largest "
+        "and carrying the episode's latency, so one policy serves them all; task.latency, one of them, "
+        "is then the evaluations' latency (the final one also scores each of them: "
+        "eval.fraction_by_latency). Empty: task.latency alone",
+        check=Check(
+            lambda v: (
+                all(isinstance(k, int) and not isinstance(k, bool) and k >= 0 for k in v)
+                and len(set(v)) == len(v)
+            ),
+            "distinct whole numbers of actions >= 0",
+        ),
+    )
 
 
 @dataclass
@@ -661,18 +676,33 @@ def _validate_latency(t, a) -> None:
         a.heading_relabels,
         "relabels single transitions: use it with agent.n_step=1",
     )
-    if t.latency:
+    choices = [int(k) for k in t.latency_choices]
+    if choices:
+        _require(
+            max(choices) > 0,
+            "task.latency_choices",
+            choices,
+            "needs a latency above 0 (without one, leave it empty: task.latency=0)",
+        )
+        _require(
+            int(t.latency) in choices,
+            "task.latency",
+            int(t.latency),
+            f"with task.latency_choices={choices} it is the evaluations' latency: one of them",
+        )
+    if t.latency or choices:
+        key = "task.latency_choices" if choices else "task.latency"
         _require(
             not len(a.symmetry),
             "agent.symmetry",
             list(a.symmetry),
-            "maps undelayed transitions: not with task.latency",
+            f"maps undelayed transitions: not with {key}",
         )
         _require(
             not a.mask_null_actions,
             "agent.mask_null_actions",
             True,
-            "masks the actions that move the joints now; with task.latency they run later",
+            f"masks the actions that move the joints now; with {key} they run later",
         )
 
 

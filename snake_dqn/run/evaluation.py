@@ -18,7 +18,7 @@ from ..common.files import atomic_write, write_json
 from ..dqn import FastQ, QNetwork
 from ..dqn.fast_engine import greedy_actions, q_function  # noqa: F401  (greedy_actions: public here too)
 from ..envs import SnakeEnv
-from ..envs.delay import DelayedVectorEnv
+from ..envs.delay import wrap_latency
 from ..envs.perturb import PerturbedVectorEnv, perturbed_kwargs
 from ..envs.rollout import rollout
 from .backends import make_backend_env
@@ -41,15 +41,14 @@ def policy_rollout(
 
     `backend`: make_backend_env's backend and physics (None: the exact kinematic step);
     `perturbation`: a snake_dqn.envs.perturb.Perturbation of the robot the policy runs on (None: exact);
-    `latency`: (actions, aware) of task.latency (snake_dqn.envs.delay)."""
+    `latency`: (actions, aware[, max_latency]) of task.latency (a run's `latency_of`;
+    snake_dqn.envs.delay.wrap_latency)."""
     if perturbation is not None and not perturbation.exact:
         base = make_backend_env(n_seeds, **(backend or {}), **perturbed_kwargs(env_kwargs, perturbation))
         env = PerturbedVectorEnv(base, perturbation, seed=0)
     else:
         env = make_backend_env(n_seeds, **(backend or {}), **env_kwargs)
-    if latency[0]:
-        env = DelayedVectorEnv(env, *latency)
-    return rollout(policy, env, duration, start)
+    return rollout(policy, wrap_latency(env, latency), duration, start)
 
 
 def greedy_rollout(

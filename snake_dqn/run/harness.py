@@ -17,7 +17,7 @@ from tqdm import tqdm
 
 from ..analysis.oracle import Yardstick
 from ..common.files import atomic_write, write_json
-from .checkpoint import CHECKPOINT, latency_of, seed_dirs
+from .checkpoint import CHECKPOINT, latency_choices, latency_of, seed_dirs
 from .config import ConfigError, backend_kwargs, env_kwargs
 from .evaluation import (
     displacement,
@@ -28,6 +28,7 @@ from .evaluation import (
 )
 from .interrupt import RunInterrupted, requested
 from .resume import check_resume
+from .starts import episode_latency
 
 
 def _number_or_none(value) -> float | None:
@@ -79,6 +80,7 @@ class Harness:
         self.masked = bool(cfg.agent.mask_null_actions)  # evaluate the policy as it was trained
         self.backend = backend_kwargs(cfg)  # and on the robot it was trained on
         self.latency = latency_of(cfg)  # and with its latency
+        self.choices = latency_choices(cfg)  # task.latency_choices: the latencies drawn per episode
         self.yardstick = Yardstick(self.kwargs, cfg.agent.gamma, self.eval_duration, cfg.agent.reward_scale)
         self.dirs = seed_dirs(run_dir, seeds)
         self.progress = {"iteration": 0, "wall_seconds": 0.0, "episode_returns": [], "eval_history": []}
@@ -210,10 +212,11 @@ class Harness:
         rollout = greedy_rollout(
             self.agent.online, self.kwargs, self.eval_duration, self.masked, self.backend, None, self.latency
         )
-        # |Q - Q*| over the lattice: Q* is the undelayed task's, so not with a latency
+        # |Q - Q*| over the lattice: Q* is the undelayed task's, so not with a latency (nor with the
+        # observation of task.latency_choices, which carries pending slots even at latency 0)
         q_error = (
             self.yardstick.q_error(self.agent.online)
-            if not self.latency[0]
+            if not self.latency[0] and self.latency.max_latency is None
             else np.full(len(self.seeds), np.nan)
         )
         results = []
@@ -260,6 +263,7 @@ class Harness:
             greedy_rollout(agent, self.kwargs, long, self.masked, backend, None, self.latency)
         )
         every = self.every_start()
+        by_latency = self.by_latency()
         final_epsilon = self.agent.epsilon(total - 1)
         optimal = {
             "progress": self.yardstick.optimal_progress,
@@ -275,6 +279,8 @@ class Harness:
             results[k]["steady_fraction"] = float(steady[k] / optimal["steady_rate"])
             if every is not None:  # from every lattice joint state, each against its own optimum
                 self._every_start_results(results[k], every, k, writer, total)
+            if by_latency:  # task.latency_choices: the start shape at each latency drawn
+                results[k]["fraction_by_latency"] = {str(n): f[k] for n, f in by_latency.items()}
             metrics = {
                 "robot": cfg.robot.name,
                 "task": cfg.task.name,
@@ -293,6 +299,9 @@ class Harness:
                 ],
                 "episode_returns": [r[k] for r in self.progress["episode_returns"]],
             }
+            if self.choices:  # each episode's latency, as training drew it
+                episodes = range(int(cfg.agent.episodes))
+                metrics["episode_latencies"] = [episode_latency(seed, e, self.choices) for e in episodes]
             write_json(directory / "metrics.json", metrics)
             write_rollout_csv(directory / "rollout.csv", rollout, k, self.env.action_values)
             if cfg.write_gait_figure:
@@ -320,6 +329,19 @@ class Harness:
         for key in ("fraction_all_starts_min", "fraction_all_starts_mean", "fraction_off_lattice_min"):
             if result.get(key) is not None:
                 writer.add_scalar(f"eval/{key}", result[key], iteration)
+
+    def by_latency(self) -> dict[int, list[float]]:
+        """task.latency_choices: every seed's greedy policy from the start shape at each latency of
+        the choices, its fraction of the (delay-free) optimum; {} with a fixed latency."""
+        out = {}
+        for k in self.choices:
+            latency = self.latency._replace(actions=k)
+            rollout = greedy_rollout(
+                self.agent.online, self.kwargs, self.eval_duration, self.masked, self.backend, None, latency
+            )
+            stick = self.yardstick
+            out[k] = [stick.fraction(stick.progress(rollout, j)) for j in range(len(self.seeds))]
+        return out
 
     def every_start(self, off_lattice: bool = True) -> dict | None:
         """The final evaluation from every joint state of the lattice (Yardstick.every_start), on the

@@ -65,3 +65,29 @@ def weakest_start(fractions: np.ndarray, decimals: int = 9) -> int | None:
     if np.isnan(fractions).all():
         return None
     return int(np.argmin(np.where(np.isnan(fractions), np.inf, fractions)))
+
+
+#: the third word of the per-episode latency's generator seed: (seed, episode, LATENCY_STREAM)
+LATENCY_STREAM = 2003
+
+
+def episode_latency(seed: int, episode: int, choices: list[int]) -> int:
+    """task.latency_choices: the latency of one seed's episode, drawn uniformly from `choices` by a
+    generator of (seed, episode) alone, so seed k of a batch is its one-seed run and a resumed run
+    draws what an uninterrupted one does."""
+    rng = np.random.default_rng([int(seed), int(episode), LATENCY_STREAM])
+    return int(choices[int(rng.integers(len(choices)))])
+
+
+class EpisodeLatencies:
+    """`latencies(episode)`: the reset options of an episode, `starts`' (agent.start's: options, or
+    a function of the episode giving them) with each seed's latency of that episode (the delayed
+    env's reset option "latency"; snake_dqn.envs.delay)."""
+
+    def __init__(self, choices: list[int], seeds: list[int], starts=None):
+        self.choices, self.seeds, self.starts = [int(k) for k in choices], [int(s) for s in seeds], starts
+
+    def __call__(self, episode: int) -> dict:
+        options = self.starts(episode) if callable(self.starts) else self.starts
+        latencies = np.array([episode_latency(s, episode, self.choices) for s in self.seeds])
+        return {**(options or {}), "latency": latencies}

@@ -18,10 +18,10 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from ..dqn.loop import algorithm1
-from ..envs.delay import DelayedVectorEnv
+from ..envs.delay import wrap_latency
 from ..envs.perturb import PerturbedVectorEnv, make_perturbation, perturbed_kwargs
 from .backends import make_backend_env
-from .checkpoint import CHECKPOINT, latency_of, seed_dirs  # noqa: F401  (CHECKPOINT, seed_dirs: public here)
+from .checkpoint import CHECKPOINT, latency_choices, latency_of, seed_dirs  # noqa: F401  (CHECKPOINT, seed_dirs: public here)
 from .config import (
     AgentConfig,
     backend_kwargs,
@@ -34,7 +34,7 @@ from .config import (
 from .harness import Harness
 from .interrupt import stop_on_signals
 from .learner import build_agent
-from .starts import WeakestStarts
+from .starts import EpisodeLatencies, WeakestStarts
 
 
 def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
@@ -76,6 +76,9 @@ def _train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     agent = build_agent(agent_cfg, env, seeds)  # agent.engine: fast (compiled kernels) or torch (autograd)
     harness = Harness(cfg, Path(run_dir), seeds, agent, env)
     start_options = episode_starts(agent_cfg, env, harness, seeds)
+    choices = latency_choices(cfg)
+    if choices:  # task.latency_choices: each episode's latency drawn per seed
+        start_options = EpisodeLatencies(choices, seeds, start_options)
     # M episodes of T iterations (snake_dqn/dqn/loop.py): act, store, learn, copy the target.
     return algorithm1(agent, env, seeds, start_options, harness)
 
@@ -99,5 +102,4 @@ def training_env(cfg, seeds: list[int], kwargs: dict):
         perturbation = make_perturbation(OmegaConf.to_container(cfg.robot.perturbation))
         base = make_backend_env(len(seeds), **backend_kwargs(cfg), **perturbed_kwargs(kwargs, perturbation))
         env = PerturbedVectorEnv(base, perturbation, seeds, OmegaConf.to_container(cfg.robot.randomize))
-    latency = latency_of(cfg)
-    return DelayedVectorEnv(env, *latency) if latency[0] else env
+    return wrap_latency(env, latency_of(cfg))
