@@ -3,7 +3,11 @@
 Loads run_dir/checkpoint.pt (with the config saved inside it), rolls every seed's greedy policy out
 from the documented start state (robot.start_shape(), theta = 0) for `duration` seconds (default: the
 task's eval_duration, 200 s translation and 400 s rotation), and writes, per seed, eval_<duration>s/
-rollout.csv, metrics.json and gait.png; prints the displacements as JSON.
+rollout.csv, metrics.json and gait.png; prints the displacements as JSON. In another condition than the
+run's own: `backend=mujoco`, `task.latency=K`, `robot=randomized`, and `every_start=true
+[off_lattice_starts=8]` from every lattice start (and random ones off it), e.g.
+
+    python -m snake_dqn.evaluate run_dir=RUN task.latency=2
 """
 
 from __future__ import annotations
@@ -15,15 +19,51 @@ from ..run.evaluation import evaluate_run
 from .cli import parse_key_values, run_command
 
 USAGE = """usage: python -m snake_dqn.evaluate run_dir=PATH [duration=SECONDS] [gait_figure=BOOL] [video=BOOL]
-                                    [backend=kinematic|mujoco]
+                                    [backend=kinematic|mujoco] [task.latency=K] [robot=exact|randomized]
+                                    [every_start=BOOL] [off_lattice_starts=N]
 
-  run_dir      a training run's directory (it holds checkpoint.pt)
-  duration     seconds of the greedy rollout (default: the task's eval_duration, 200 or 400)
-  gait_figure  also draw gait.png per seed (default: true)
-  video        also write rollout.gif per seed (and rollout.mp4 where ffmpeg exists; default: false)
-  backend      the robot to roll the policy out on (default: the one it trained on); another one
-               writes eval_<duration>s_<backend>/ (a kinematic-trained gait run in MuJoCo: transfer)"""
-KEYS = {"run_dir", "duration", "gait_figure", "video", "backend"}
+  run_dir             a training run's directory (it holds checkpoint.pt)
+  duration            seconds of the greedy rollout (default: the task's eval_duration, 200 or 400)
+  gait_figure         also draw gait.png per seed (default: true)
+  video               also write rollout.gif per seed (and rollout.mp4 where ffmpeg exists; default: false)
+  backend             the robot to roll the policy out on (default: the one it trained on); another one
+                      writes eval_<duration>s_<backend>/ (a kinematic-trained gait run in MuJoCo: transfer)
+  task.latency        actions of latency (default: the run's own); another one writes
+                      eval_<duration>s_latency<K>/. A run trained with task.latency_choices takes any K up
+                      to their largest; one without pending actions in its observation runs delay-unaware
+  robot               exact (default) or randomized: the run's robot.randomize ranges (those of
+                      +variant=randomized for a run trained without), writes eval_<duration>s_randomized/
+  every_start         also from every joint state of the lattice, each against the optimum from it
+                      (default: false; the kinematic robot)
+  off_lattice_starts  with every_start, also from N random starts off the lattice (robot_ready's: 8)
+
+Every fraction is of the optimal policy of the paper's task, on the exact robot, without latency, from
+the same start; with a latency, metrics.json also gives the delay MDP's optimum as such a fraction
+(delay_optimum_fraction)."""
+KEYS = {
+    "run_dir",
+    "duration",
+    "gait_figure",
+    "video",
+    "backend",
+    "task",
+    "robot",
+    "every_start",
+    "off_lattice_starts",
+}
+
+
+def _task_latency(args: dict):
+    """task.latency=K (the one task key the command takes), or None."""
+    task = args.get("task")
+    if task is None:
+        return None
+    if not isinstance(task, dict) or set(task) != {"latency"}:
+        key = next(iter(task), "") if isinstance(task, dict) else ""
+        value = task.get(key) if isinstance(task, dict) else task
+        name = f"task.{key}" if key else "task"
+        raise UsageError(f"{name}={value!r} is not a key (of task, the command takes task.latency)")
+    return task["latency"]
 
 
 def _evaluate_command(argv: list[str]):
@@ -36,7 +76,15 @@ def _evaluate_command(argv: list[str]):
             raise UsageError(f"{key}={value!r} is invalid: must be true or false")
     backend = args.get("backend")
     results = evaluate_run(
-        str(args["run_dir"]), args.get("duration"), flags["gait_figure"], flags["video"], backend
+        str(args["run_dir"]),
+        args.get("duration"),
+        flags["gait_figure"],
+        flags["video"],
+        backend,
+        latency=_task_latency(args),
+        robot=args.get("robot"),
+        every_start=args.get("every_start", False),
+        off_lattice_starts=args.get("off_lattice_starts", 0),
     )
     for result in results:  # the JSON goes to stdout; where the files went, to the console
         written = result.pop("written")  # this call's files, not those of an earlier call

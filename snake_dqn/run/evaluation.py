@@ -12,18 +12,18 @@ from pathlib import Path
 import numpy as np
 from omegaconf import OmegaConf
 
-from ..analysis.oracle import Yardstick
+from ..analysis.oracle import Yardstick, delayed_optimal_rollout
 from ..common.errors import UsageError
 from ..common.files import atomic_write, write_json
 from ..dqn import FastQ, QNetwork
 from ..dqn.fast_engine import greedy_actions, q_function  # noqa: F401  (greedy_actions: public here too)
 from ..envs import SnakeEnv
 from ..envs.delay import wrap_latency
-from ..envs.perturb import PerturbedVectorEnv, perturbed_kwargs
+from ..envs.perturb import Perturbation, PerturbedVectorEnv, check_ranges, perturbed_kwargs
 from ..envs.rollout import rollout
 from .backends import make_backend_env
-from .checkpoint import latency_of, load_checkpoint, load_network, seed_dirs, trained_with_mask
-from .config import backend_kwargs
+from .checkpoint import Latency, latency_of, load_checkpoint, load_network, seed_dirs, trained_with_mask
+from .config import CONFIG_DIR, backend_kwargs
 
 
 def policy_rollout(
@@ -35,6 +35,7 @@ def policy_rollout(
     perturbation=None,
     latency: tuple[int, bool] = (0, True),
     start=None,
+    randomized: tuple[dict, list[int]] | None = None,
 ) -> dict[str, np.ndarray]:
     """`snake_dqn.envs.rollout.rollout` of `policy` in K copies of the env of `env_kwargs` (from joint
     angles `start`, default the robot's start shape).
@@ -42,8 +43,14 @@ def policy_rollout(
     `backend`: make_backend_env's backend and physics (None: the exact kinematic step);
     `perturbation`: a snake_dqn.envs.perturb.Perturbation of the robot the policy runs on (None: exact);
     `latency`: (actions, aware[, max_latency]) of task.latency (a run's `latency_of`;
-    snake_dqn.envs.delay.wrap_latency)."""
-    if perturbation is not None and not perturbation.exact:
+    snake_dqn.envs.delay.wrap_latency);
+    `randomized`: (ranges, seeds): a randomised robot, robot.randomize's {name: [low, high]} drawn
+    for copy k from a generator of seeds[k] (None: exact)."""
+    if randomized is not None:
+        ranges, seeds = randomized
+        base = make_backend_env(n_seeds, **(backend or {}), **env_kwargs)
+        env = PerturbedVectorEnv(base, Perturbation(), list(seeds), ranges)
+    elif perturbation is not None and not perturbation.exact:
         base = make_backend_env(n_seeds, **(backend or {}), **perturbed_kwargs(env_kwargs, perturbation))
         env = PerturbedVectorEnv(base, perturbation, seed=0)
     else:
@@ -60,6 +67,7 @@ def greedy_rollout(
     perturbation=None,
     latency: tuple[int, bool] = (0, True),
     start=None,
+    randomized: tuple[dict, list[int]] | None = None,
 ) -> dict[str, np.ndarray]:
     """Every seed's greedy policy (argmax_a Q; with `masked`, over the actions that move the joints,
     as agent.mask_null_actions trains it) rolled out by `policy_rollout`."""
@@ -69,7 +77,7 @@ def greedy_rollout(
     def policy(obs, env):
         return greedy_actions(network, obs, env.action_masks() if masked else None)
 
-    return policy_rollout(policy, k, env_kwargs, duration, backend, perturbation, latency, start)
+    return policy_rollout(policy, k, env_kwargs, duration, backend, perturbation, latency, start, randomized)
 
 
 def displacement(rollout: dict, seed_index: int) -> dict[str, float]:
@@ -204,11 +212,18 @@ def evaluate_run(
     gait_figure: bool = True,
     video: bool = False,
     backend: str | None = None,
+    latency: int | None = None,
+    robot: str | None = None,
+    every_start: bool = False,
+    off_lattice_starts: int = 0,
 ) -> list[dict]:
-    """Evaluate a saved run's greedy policy, every seed, and write the results beside it.
+    """Evaluate a saved run's greedy policy, every seed, and write the results beside it: in the
+    conditions it trained in, or in another one (a latency, the randomised robot, every start).
 
-    Each seed's outputs go to `eval_<duration>s/` in its folder (`eval_<duration>s_mujoco/` on the
-    MuJoCo backend): `metrics.json`, `rollout.csv`, and `gait.png` and `rollout.gif` when asked.
+    Each seed's outputs go to `eval_<duration>s/` in its folder, with a suffix per condition other
+    than the run's own (`_mujoco`, `_latency<k>`, `_randomized`): `metrics.json`, `rollout.csv`,
+    and `gait.png` and `rollout.gif` when asked. Every fraction is of the optimal policy of the
+    paper's task on the exact robot without latency, from the same start (the yardstick's).
 
     Args:
         run_dir: A run's folder, holding its `checkpoint.pt`.
@@ -216,44 +231,164 @@ def evaluate_run(
         gait_figure: Write `gait.png`, the joint angles and the path.
         video: Write `rollout.gif`, an animation of the rollout.
         backend: `"kinematic"` or `"mujoco"`; None evaluates on the backend the run trained on.
+        latency: Actions of latency (task.latency) to evaluate at; None: the run's own. A run whose
+            observation carries no pending actions (trained without latency, or delay-unaware) runs
+            delay-unaware; one trained with task.latency_choices at any latency up to their largest;
+            one trained delay-aware at a fixed latency at that latency only.
+        robot: `"exact"` (None: the exact robot, as training's evaluations) or `"randomized"`: the
+            run's own robot.randomize ranges (conf/variant/randomized.yaml's for a run trained
+            without), drawn once per seed from a generator of its own (2**32 + seed).
+        every_start: Also score the rollout from every joint state of the task's lattice, each
+            against the optimum from that start (metrics `fraction_all_starts_min`, `..._mean`,
+            `fraction_by_start`); the kinematic robot only.
+        off_lattice_starts: With `every_start`, also from this many random starts off the lattice
+            (the training's `eval_off_lattice_starts`: the same starts), each against the optimum
+            of the lattice reachable from it (`fraction_off_lattice_min`, `..._mean`,
+            `fraction_by_off_lattice_start`).
 
     Returns:
-        One dict per seed: robot, task, seed, iteration, backend, the displacement (dx, dy,
-        dtheta), `fraction_of_optimal` and `outputs`, the folder it wrote.
+        One dict per seed: robot, task, seed, iteration, backend, latency, randomize (the ranges,
+        {} on the exact robot), the displacement (dx, dy, dtheta), `fraction_of_optimal`
+        (with a latency also `delay_optimum_fraction`, the delay MDP's optimum over the delay-free
+        one), the every-start figures when asked, and `outputs`, the folder it wrote.
 
     Raises:
-        UsageError: `run_dir` holds no readable checkpoint, or `duration` or `backend` is invalid.
+        UsageError: `run_dir` holds no readable checkpoint, or an argument is invalid or cannot
+            apply to this run (the message names it and its value), before any rollout.
     """
     run_dir = Path(run_dir)
     duration = _checked_duration(duration)
+    every_start, off_lattice_starts = _checked_starts(every_start, off_lattice_starts)
     checkpoint = load_checkpoint(run_dir)
     cfg = OmegaConf.create(checkpoint["config"])
     duration = float(cfg.task.eval_duration if duration is None else duration)
     backend_args, suffix = _backend(cfg, backend)
+    lag, lag_suffix = _latency(cfg, latency)
+    ranges, robot_suffix = _robot(cfg, robot)
+    if every_start and backend_args["backend"] != "kinematic":
+        raise UsageError(
+            f"every_start=true is invalid with backend={backend_args['backend']!r}: it scores the "
+            "kinematic robot"
+        )
     network, kwargs = load_network(checkpoint)
-    rollout = greedy_rollout(
-        network, kwargs, duration, trained_with_mask(cfg), backend_args, None, latency_of(cfg)
-    )
-    stick = Yardstick(kwargs, float(cfg.agent.gamma), duration)
     seeds = checkpoint["seeds"]
+    randomized = (ranges, [2**32 + int(s) for s in seeds]) if ranges else None
+    masked = trained_with_mask(cfg)
+
+    def rollout_from(start=None, span=duration):
+        return greedy_rollout(network, kwargs, span, masked, backend_args, None, lag, start, randomized)
+
+    rollout = rollout_from()
+    stick = Yardstick(kwargs, float(cfg.agent.gamma), duration)
+    every = None
+    if every_start:
+        every = stick.every_start(rollout_from)
+        if off_lattice_starts:
+            off = stick.every_start(rollout_from, stick.off_lattice_starts(off_lattice_starts))
+            every.update({f"off_lattice_{key}": value for key, value in off.items()})
+    delay_optimum = None
+    if lag.actions:  # what the delay costs even the best policy (experiments/latency_oracle.py's)
+        best = delayed_optimal_rollout(stick.reference, duration, lag.actions)
+        delay_optimum = stick.fraction(stick.progress(best, 0))
     results = []
     for k, (seed, directory) in enumerate(zip(seeds, seed_dirs(run_dir, seeds))):
-        out = directory / f"eval_{duration:g}s{suffix}"
+        out = directory / f"eval_{duration:g}s{suffix}{lag_suffix}{robot_suffix}"
         result = {
             "robot": cfg.robot.name,
             "task": cfg.task.name,
             "seed": seed,
             "iteration": checkpoint["progress"]["iteration"],
             "backend": backend_args["backend"],
+            "latency": lag.actions,
+            "randomize": {name: list(bounds) for name, bounds in (ranges or {}).items()},
             **displacement(rollout, k),
             "fraction_of_optimal": stick.fraction(stick.progress(rollout, k)),
         }
+        if delay_optimum is not None:
+            result["delay_optimum_fraction"] = delay_optimum
+        if every is not None:
+            result.update(_every_start_fields(every, k))
         figures = {"gait.png": gait_figure, "rollout.gif": video}
         write = partial(_write_seed, cfg, kwargs, rollout, k, seed, result, figures)
         result["written"] = _write_all_or_nothing(out, write)  # what this call wrote (not a metrics field)
         result["outputs"] = str(out)  # where it wrote (not a field of its metrics.json)
         results.append(result)
     return results
+
+
+def _number(value) -> float | None:
+    return None if np.isnan(value) else float(value)
+
+
+def _every_start_fields(every: dict, k: int) -> dict:
+    """Seed k's figures from every start (Yardstick.every_start), null where the optimum makes no
+    progress from a start; the starts themselves too."""
+    out = {
+        "fraction_all_starts_min": _number(every["min"][k]),
+        "fraction_all_starts_mean": _number(every["mean"][k]),
+        "fraction_by_start": [_number(f) for f in every["fractions"][k]],
+        "starts": every["starts"].tolist(),
+    }
+    if "off_lattice_min" in every:
+        out["fraction_off_lattice_min"] = _number(every["off_lattice_min"][k])
+        out["fraction_off_lattice_mean"] = _number(every["off_lattice_mean"][k])
+        out["fraction_by_off_lattice_start"] = [_number(f) for f in every["off_lattice_fractions"][k]]
+        out["off_lattice_starts"] = every["off_lattice_starts"].tolist()
+    return out
+
+
+def _latency(cfg, latency) -> tuple[Latency, str]:
+    """The evaluation's Latency for a run and the suffix of its output folder ('' for the run's own
+    latency); UsageError where the run's observation cannot carry it."""
+    own = latency_of(cfg)
+    if latency is None:
+        return own, ""
+    if isinstance(latency, bool) or not isinstance(latency, (int, np.integer)) or latency < 0:
+        raise UsageError(f"task.latency={latency!r} is invalid: a whole number of actions >= 0")
+    latency = int(latency)
+    suffix = "" if latency == own.actions else f"_latency{latency}"
+    if own.max_latency is not None and own.aware:  # trained with task.latency_choices
+        if latency > own.max_latency:
+            raise UsageError(
+                f"task.latency={latency} is invalid: this run's observation carries up to "
+                f"{own.max_latency} pending actions (task.latency_choices="
+                f"{[int(k) for k in cfg.task.latency_choices]})"
+            )
+        return own._replace(actions=latency), suffix
+    if own.aware and own.actions:  # its observation has exactly own.actions pending slots
+        if latency != own.actions:
+            raise UsageError(
+                f"task.latency={latency} is invalid: this run's observation carries {own.actions} "
+                f"pending action(s) (it trained with task.latency={own.actions}); a run trained with "
+                "task.latency_choices serves several latencies"
+            )
+        return own, suffix
+    return Latency(latency, False, None), suffix  # the robot's state alone, as it trained
+
+
+def _robot(cfg, robot) -> tuple[dict | None, str]:
+    """The randomisation ranges of the evaluation's robot (None: exact) and its folder's suffix."""
+    if robot is None or robot == "exact":
+        return None, ""
+    if robot != "randomized":
+        raise UsageError(f"robot={robot!r} is invalid: one of ['exact', 'randomized']")
+    own = OmegaConf.select(cfg, "robot.randomize", default=None)
+    own = OmegaConf.to_container(own) if OmegaConf.is_config(own) else (own or {})
+    if not own:  # the package's randomised robot, as +variant=randomized trains on it
+        variant = OmegaConf.load(Path(CONFIG_DIR) / "variant" / "randomized.yaml")
+        own = OmegaConf.to_container(variant.robot.randomize)
+    return check_ranges(own, float(cfg.robot.t_interval)), "_randomized"
+
+
+def _checked_starts(every_start, off_lattice_starts) -> tuple[bool, int]:
+    if not isinstance(every_start, bool):
+        raise UsageError(f"every_start={every_start!r} is invalid: must be true or false")
+    n = off_lattice_starts
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise UsageError(f"off_lattice_starts={n!r} is invalid: a whole number >= 0")
+    if n and not every_start:
+        raise UsageError(f"off_lattice_starts={n} is invalid: it applies with every_start=true")
+    return every_start, int(n)
 
 
 def _checked_duration(duration) -> float | None:
