@@ -194,3 +194,13 @@ def test_bad_latency_choices_name_key_and_value(overrides, message):
     with pytest.raises(ConfigError) as error:
         validate(compose_train(["robot=swimmer", "task=forward", *overrides]))
     assert message in str(error.value) and "\n" not in str(error.value)
+
+
+@pytest.mark.parametrize("job", ["wheeled-rotate_right", "swimmer-forward"])
+def test_the_named_configuration_composes_after_a_ready_job(job):
+    cfg = compose_train([f"+ready={job}", "+latency=aware_k012"])
+    validate(cfg)
+    assert list(cfg.task.latency_choices) == CHOICES and cfg.tag == "aware_k012"
+    assert cfg.agent.heading_relabels == 7 and not cfg.agent.symmetry and not cfg.agent.mask_null_actions
+    with pytest.raises(ConfigError, match="agent.symmetry=\\['time_reversal'\\] is invalid"):
+        validate(compose_train(["+latency=aware_k012", f"+ready={job}"]))  # before the job: its own win
