@@ -218,12 +218,11 @@ def evaluate_run(
     off_lattice_starts: int = 0,
 ) -> list[dict]:
     """Evaluate a saved run's greedy policy, every seed, and write the results beside it: in the
-    conditions it trained in, or in another one (a latency, the randomised robot, every start).
-
-    Each seed's outputs go to `eval_<duration>s/` in its folder, with a suffix per condition other
-    than the run's own (`_mujoco`, `_latency<k>`, `_randomized`): `metrics.json`, `rollout.csv`,
-    and `gait.png` and `rollout.gif` when asked. Every fraction is of the optimal policy of the
-    paper's task on the exact robot without latency, from the same start (the yardstick's).
+    conditions it trained in, or in another one. Each seed's outputs go to `eval_<duration>s/` in
+    its folder, a suffix per condition other than the run's own (`_mujoco`, `_latency<k>`,
+    `_randomized`): `metrics.json`, `rollout.csv`, and `gait.png` and `rollout.gif` when asked.
+    Every fraction is of the optimal policy of the paper's task on the exact robot without latency,
+    from the same start (docs/evaluation.md#in-another-condition).
 
     Args:
         run_dir: A run's folder, holding its `checkpoint.pt`.
@@ -231,37 +230,42 @@ def evaluate_run(
         gait_figure: Write `gait.png`, the joint angles and the path.
         video: Write `rollout.gif`, an animation of the rollout.
         backend: `"kinematic"` or `"mujoco"`; None evaluates on the backend the run trained on.
-        latency: Actions of latency (task.latency) to evaluate at; None: the run's own. A run whose
-            observation carries no pending actions (trained without latency, or delay-unaware) runs
-            delay-unaware; one trained with task.latency_choices at any latency up to their largest;
-            one trained delay-aware at a fixed latency at that latency only.
-        robot: `"exact"` (None: the exact robot, as training's evaluations) or `"randomized"`: the
-            run's own robot.randomize ranges (conf/variant/randomized.yaml's for a run trained
-            without), drawn once per seed from a generator of its own (2**32 + seed).
-        every_start: Also score the rollout from every joint state of the task's lattice, each
-            against the optimum from that start (metrics `fraction_all_starts_min`, `..._mean`,
-            `fraction_by_start`); the kinematic robot only.
-        off_lattice_starts: With `every_start`, also from this many random starts off the lattice
-            (the training's `eval_off_lattice_starts`: the same starts), each against the optimum
-            of the lattice reachable from it (`fraction_off_lattice_min`, `..._mean`,
-            `fraction_by_off_lattice_start`).
+        latency: Actions of latency (task.latency); None: the run's own. A run trained with
+            task.latency_choices takes any up to their largest, one with no pending actions in its
+            observation runs delay-unaware, one delay-aware at a fixed latency only that one.
+        robot: `"exact"` (None) or `"randomized"`: the run's robot.randomize ranges (those of
+            conf/variant/randomized.yaml for a run without), drawn per seed from (2**32 + seed).
+        every_start: Also from every joint state of the lattice, each against its own optimum.
+        off_lattice_starts: With `every_start`, also from this many random starts off the lattice.
 
     Returns:
-        One dict per seed: robot, task, seed, iteration, backend, latency, randomize (the ranges,
-        {} on the exact robot), the displacement (dx, dy, dtheta), `fraction_of_optimal`
-        (with a latency also `delay_optimum_fraction`, the delay MDP's optimum over the delay-free
-        one), the every-start figures when asked, and `outputs`, the folder it wrote.
+        One dict per seed: robot, task, seed, iteration, backend, latency, randomize (the ranges),
+        dx, dy, dtheta, `fraction_of_optimal` (at a latency also `delay_optimum_fraction`, the delay
+        MDP's optimum as the same fraction), the every-start figures when asked, and `outputs`.
 
     Raises:
         UsageError: `run_dir` holds no readable checkpoint, or an argument is invalid or cannot
             apply to this run (the message names it and its value), before any rollout.
     """
-    run_dir = Path(run_dir)
     duration = _checked_duration(duration)
     every_start, off_lattice_starts = _checked_starts(every_start, off_lattice_starts)
     checkpoint = load_checkpoint(run_dir)
     cfg = OmegaConf.create(checkpoint["config"])
     duration = float(cfg.task.eval_duration if duration is None else duration)
+    condition = _condition(cfg, duration, backend, latency, robot, every_start)
+    scores = _scores(checkpoint, cfg, condition, every_start, off_lattice_starts)
+    figures = {"gait.png": gait_figure, "rollout.gif": video}
+    return [
+        _seed_result(checkpoint, cfg, condition, scores, k, seed, directory, figures)
+        for k, (seed, directory) in enumerate(
+            zip(checkpoint["seeds"], seed_dirs(Path(run_dir), checkpoint["seeds"]))
+        )
+    ]
+
+
+def _condition(cfg, duration: float, backend, latency, robot, every_start: bool) -> dict:
+    """What the evaluation runs in: duration, backend, Latency, randomisation ranges (None: exact)
+    and the suffix of its output folder; UsageError where one cannot apply to the run."""
     backend_args, suffix = _backend(cfg, backend)
     lag, lag_suffix = _latency(cfg, latency)
     ranges, robot_suffix = _robot(cfg, robot)
@@ -270,50 +274,62 @@ def evaluate_run(
             f"every_start=true is invalid with backend={backend_args['backend']!r}: it scores the "
             "kinematic robot"
         )
+    return {
+        "duration": duration,
+        "backend": backend_args,
+        "latency": lag,
+        "ranges": ranges,
+        "folder": f"eval_{duration:g}s{suffix}{lag_suffix}{robot_suffix}",
+    }
+
+
+def _scores(checkpoint: dict, cfg, condition: dict, every_start: bool, off_lattice_starts: int) -> dict:
+    """Every seed's rollout in the condition, the yardstick, the every-start figures (or None) and
+    the delay MDP's optimum as a fraction (None without a latency)."""
     network, kwargs = load_network(checkpoint)
-    seeds = checkpoint["seeds"]
-    randomized = (ranges, [2**32 + int(s) for s in seeds]) if ranges else None
-    masked = trained_with_mask(cfg)
+    duration, lag, ranges = condition["duration"], condition["latency"], condition["ranges"]
+    randomized = (ranges, [2**32 + int(s) for s in checkpoint["seeds"]]) if ranges else None
+    masked, backend_args = trained_with_mask(cfg), condition["backend"]
 
-    def rollout_from(start=None, span=duration):
-        return greedy_rollout(network, kwargs, span, masked, backend_args, None, lag, start, randomized)
+    def rollout_from(start=None):
+        return greedy_rollout(network, kwargs, duration, masked, backend_args, None, lag, start, randomized)
 
-    rollout = rollout_from()
     stick = Yardstick(kwargs, float(cfg.agent.gamma), duration)
-    every = None
+    out = {"kwargs": kwargs, "rollout": rollout_from(), "stick": stick, "every": None, "delay": None}
     if every_start:
-        every = stick.every_start(rollout_from)
+        out["every"] = stick.every_start(rollout_from)
         if off_lattice_starts:
             off = stick.every_start(rollout_from, stick.off_lattice_starts(off_lattice_starts))
-            every.update({f"off_lattice_{key}": value for key, value in off.items()})
-    delay_optimum = None
+            out["every"].update({f"off_lattice_{key}": value for key, value in off.items()})
     if lag.actions:  # what the delay costs even the best policy (experiments/latency_oracle.py's)
         best = delayed_optimal_rollout(stick.reference, duration, lag.actions)
-        delay_optimum = stick.fraction(stick.progress(best, 0))
-    results = []
-    for k, (seed, directory) in enumerate(zip(seeds, seed_dirs(run_dir, seeds))):
-        out = directory / f"eval_{duration:g}s{suffix}{lag_suffix}{robot_suffix}"
-        result = {
-            "robot": cfg.robot.name,
-            "task": cfg.task.name,
-            "seed": seed,
-            "iteration": checkpoint["progress"]["iteration"],
-            "backend": backend_args["backend"],
-            "latency": lag.actions,
-            "randomize": {name: list(bounds) for name, bounds in (ranges or {}).items()},
-            **displacement(rollout, k),
-            "fraction_of_optimal": stick.fraction(stick.progress(rollout, k)),
-        }
-        if delay_optimum is not None:
-            result["delay_optimum_fraction"] = delay_optimum
-        if every is not None:
-            result.update(_every_start_fields(every, k))
-        figures = {"gait.png": gait_figure, "rollout.gif": video}
-        write = partial(_write_seed, cfg, kwargs, rollout, k, seed, result, figures)
-        result["written"] = _write_all_or_nothing(out, write)  # what this call wrote (not a metrics field)
-        result["outputs"] = str(out)  # where it wrote (not a field of its metrics.json)
-        results.append(result)
-    return results
+        out["delay"] = stick.fraction(stick.progress(best, 0))
+    return out
+
+
+def _seed_result(checkpoint, cfg, condition, scores, k: int, seed: int, directory: Path, figures) -> dict:
+    """Seed k's result, its files written all or nothing into the condition's folder."""
+    rollout, stick = scores["rollout"], scores["stick"]
+    out = directory / condition["folder"]
+    result = {
+        "robot": cfg.robot.name,
+        "task": cfg.task.name,
+        "seed": seed,
+        "iteration": checkpoint["progress"]["iteration"],
+        "backend": condition["backend"]["backend"],
+        "latency": condition["latency"].actions,
+        "randomize": {name: list(bounds) for name, bounds in (condition["ranges"] or {}).items()},
+        **displacement(rollout, k),
+        "fraction_of_optimal": stick.fraction(stick.progress(rollout, k)),
+    }
+    if scores["delay"] is not None:
+        result["delay_optimum_fraction"] = scores["delay"]
+    if scores["every"] is not None:
+        result.update(_every_start_fields(scores["every"], k))
+    write = partial(_write_seed, cfg, scores["kwargs"], rollout, k, seed, result, figures)
+    result["written"] = _write_all_or_nothing(out, write)  # what this call wrote (not a metrics field)
+    result["outputs"] = str(out)  # where it wrote (not a field of its metrics.json)
+    return result
 
 
 def _number(value) -> float | None:

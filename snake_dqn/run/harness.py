@@ -262,8 +262,7 @@ class Harness:
         steady = self.yardstick.steady_rate(
             greedy_rollout(agent, self.kwargs, long, self.masked, backend, None, self.latency)
         )
-        every = self.every_start()
-        by_latency = self.by_latency()
+        every, by_latency = self.every_start(), self.by_latency()
         final_epsilon = self.agent.epsilon(total - 1)
         optimal = {
             "progress": self.yardstick.optimal_progress,
@@ -279,8 +278,6 @@ class Harness:
             results[k]["steady_fraction"] = float(steady[k] / optimal["steady_rate"])
             if every is not None:  # from every lattice joint state, each against its own optimum
                 self._every_start_results(results[k], every, k, writer, total)
-            if by_latency:  # task.latency_choices: the start shape at each latency drawn
-                results[k]["fraction_by_latency"] = {str(n): f[k] for n, f in by_latency.items()}
             metrics = {
                 "robot": cfg.robot.name,
                 "task": cfg.task.name,
@@ -299,9 +296,7 @@ class Harness:
                 ],
                 "episode_returns": [r[k] for r in self.progress["episode_returns"]],
             }
-            if self.choices:  # each episode's latency, as training drew it
-                episodes = range(int(cfg.agent.episodes))
-                metrics["episode_latencies"] = [episode_latency(seed, e, self.choices) for e in episodes]
+            self._drawn_latencies(metrics, by_latency, k, seed)  # with task.latency_choices
             write_json(directory / "metrics.json", metrics)
             write_rollout_csv(directory / "rollout.csv", rollout, k, self.env.action_values)
             if cfg.write_gait_figure:
@@ -329,6 +324,14 @@ class Harness:
         for key in ("fraction_all_starts_min", "fraction_all_starts_mean", "fraction_off_lattice_min"):
             if result.get(key) is not None:
                 writer.add_scalar(f"eval/{key}", result[key], iteration)
+
+    def _drawn_latencies(self, metrics: dict, by_latency: dict, k: int, seed: int) -> None:
+        """task.latency_choices: seed k's fraction at each latency, and each episode's latency."""
+        if not self.choices:
+            return
+        metrics["eval"]["fraction_by_latency"] = {str(n): f[k] for n, f in by_latency.items()}
+        episodes = range(int(self.cfg.agent.episodes))
+        metrics["episode_latencies"] = [episode_latency(seed, e, self.choices) for e in episodes]
 
     def by_latency(self) -> dict[int, list[float]]:
         """task.latency_choices: every seed's greedy policy from the start shape at each latency of
