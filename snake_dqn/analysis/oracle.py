@@ -22,8 +22,6 @@ from dataclasses import dataclass
 from functools import cached_property, lru_cache
 
 import numpy as np
-from scipy import sparse
-from scipy.sparse.linalg import spsolve
 
 from ..common.disk_cache import cache_key, cached_arrays, source_digest
 from ..envs import RewardConfig, SnakeEnv, SnakeVectorEnv, sample_alpha
@@ -118,7 +116,12 @@ def _transition_matrix(next_state: np.ndarray, next_theta: np.ndarray, n: int):
 
 def solve(next_state, motion, reward: RewardConfig, gamma: float, n_theta: int = THETA_BINS):
     """Q* (S, N, A) of the lattice MDP on an N-point theta grid, by policy iteration (each policy
-    evaluated exactly with a sparse solve; stops when the greedy policy no longer changes)."""
+    evaluated exactly with a sparse solve; stops when the greedy policy no longer changes).
+    scipy is imported here, not with the module: a run whose yardstick comes from the disk cache
+    never loads it (about 20 MB of a training run's memory)."""
+    from scipy import sparse
+    from scipy.sparse.linalg import spsolve
+
     n_states, n_actions = next_state.shape
     thetas = -np.pi + 2 * np.pi * np.arange(n_theta) / n_theta
     rewards, next_theta = zip(*(step_rewards(motion[s], reward, thetas) for s in range(n_states)))

@@ -55,17 +55,17 @@ def source_digest(folders: tuple[str, ...]) -> str:
 @cache
 def _platform() -> str:
     """What else a computation's bits may depend on: the machine's architecture and the versions of
-    the numerical libraries (numba's read from its metadata, without importing it)."""
+    the numerical libraries (scipy's and numba's read from their metadata, without importing them:
+    a run that reads the cache loads neither for it)."""
     import platform
     from importlib import metadata
 
-    import scipy
-
+    scipy = metadata.version("scipy")  # a requirement of the package: always installed
     try:
         numba = metadata.version("numba")
     except metadata.PackageNotFoundError:
         numba = "none"
-    return f"{platform.machine()} numpy {np.__version__} scipy {scipy.__version__} numba {numba}"
+    return f"{platform.machine()} numpy {np.__version__} scipy {scipy} numba {numba}"
 
 
 def cache_key(*parts) -> str:

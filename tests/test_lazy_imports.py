@@ -1,0 +1,31 @@
+"""A training run's memory: the large libraries are imported where they are used, not with the
+package. numba only where the fast engine runs, matplotlib only where a figure is drawn, scipy's
+sparse solver only where the yardstick is solved (not when it comes from the disk cache). The
+memory itself is measured by `make bench` (experiments/bench.py), not here."""
+
+import json
+import subprocess
+import sys
+
+import scipy
+
+from snake_dqn.common import disk_cache
+
+#: what importing the training app (python -m snake_dqn.train) must leave unloaded
+LAZY = ("numba", "llvmlite", "matplotlib", "scipy.sparse", "scipy.linalg")
+
+
+def test_importing_the_training_app_loads_no_numba_matplotlib_or_scipy_solver():
+    probe = (
+        "import json, sys; import snake_dqn.train, snake_dqn.run.harness, snake_dqn.analysis.oracle; "
+        f"print(json.dumps([m for m in {list(LAZY)!r} if m in sys.modules]))"
+    )
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert json.loads(done.stdout.strip().splitlines()[-1]) == []
+
+
+def test_the_cache_key_names_scipys_version_as_before():
+    """Read from the package metadata now (no import): the same text as scipy.__version__, so the
+    entries stored before stay valid."""
+    disk_cache._platform.cache_clear()
+    assert f" scipy {scipy.__version__} " in disk_cache._platform()
