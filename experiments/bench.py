@@ -275,6 +275,11 @@ def gym_env_steps(rounds: int = 5, steps: int = 2000) -> dict[str, float]:
 def gym_section(odeint_us: dict | None = None) -> dict[str, float]:
     """The registered Gymnasium envs' `step` beside CartPole-v1's, both through gym.make."""
     per = gym_env_steps()
+    gym_table(per, odeint_us)
+    return per
+
+
+def gym_table(per: dict[str, float], odeint_us: dict | None = None) -> None:
     print(
         "\n| through `gym.make`, states seen before | `step` (us) | ratio to CartPole-v1's `step` "
         "(goal <= 2x) | speed-up vs odeint-11 |"
@@ -288,7 +293,6 @@ def gym_section(odeint_us: dict | None = None) -> dict[str, float]:
             else f"{odeint_us[name] / (per[name] * 1e6):.1f}x"
         )
         print(f"| {GYM_IDS[name]} | {per[name] * 1e6:.2f} | {ratio:.2f}x | {speedup} |")
-    return per
 
 
 def engines_section(iterations: int, repeats: int, sb3: float, odeint_us: dict) -> dict:
@@ -494,39 +498,279 @@ def engine_goals(engines: dict, sb3: float, odeint_us: dict) -> list[tuple]:
     ]
 
 
-#: the goals of issue 34 (the one-seed path without Python per step) that a training run measures
-ISSUE34_TARGETS = {"default": 0.05, "k32": 1 / 60, "reliable": 1 / 20, "long": 120.0}
+#: the goals of issue 34 (the one-seed path without Python per step): ratios to SB3's iteration,
+#: seconds for the 2M-iteration run, the Gym step's ratio to CartPole's, MB, the update's share of the
+#: matmul rate
+ISSUE34_TARGETS = {
+    "default": 0.05,
+    "k32": 1 / 60,
+    "reliable": 1 / 20,
+    "long": 120.0,
+    "torch_one": 0.5,
+    "torch_k32": 1 / 40,
+    "gym": 2.0,
+    "memory": 400.0,
+    "update_share": 0.5,
+}
+
+RELIABLE = ("+variant=reliable", "robot=wheeled", "task=forward")
 
 
-def issue34_measure(iterations: int, repeats: int, long_iterations: int) -> dict[str, float]:
+def update_flops(widths: list[int], n_actions: int, batch: int, double: bool) -> int:
+    """Floating-point operations of the matmuls in one minibatch update of one seed (a multiply-add
+    is 2), the first layer counted on the whole input (state and action) as an unfused dense layer:
+    the target's all-actions forward pass through Q-hat (and through Q too with Double DQN), Q(s, a)'s
+    forward pass, and its backward pass (every weight's gradient, every input's but the first
+    layer's). The optimizer's elementwise pass and the activations are not counted."""
+    forward = sum(2 * a * b for a, b in zip(widths[:-1], widths[1:]))
+    target = (2 if double else 1) * batch * n_actions * forward
+    backward = batch * (2 * forward - 2 * widths[0] * widths[1])
+    return target + batch * forward + backward
+
+
+def timed_updates(iterations: int, n_seeds: int, overrides) -> dict:
+    """A training run (snake_dqn_iteration's) with the fast engine's `FastLearner.update` timed: its
+    seconds per seed-iteration, the updates per iteration, and the shapes it ran on."""
+    from snake_dqn.dqn import fast_engine
+
+    original, spent, seen = fast_engine.FastLearner.update, [0.0, 0], {}
+
+    def update(self, memory, index, lr):
+        start = time.perf_counter()
+        out = original(self, memory, index, lr)
+        spent[0] += time.perf_counter() - start
+        spent[1] += 1
+        seen.update(
+            widths=[self.q.weights[0].shape[1], *(w.shape[2] for w in self.q.weights)],
+            n_actions=len(self.q.action_values),
+            batch=index.shape[1],
+            double=bool(self.cfg.double),
+        )
+        return out
+
+    fast_engine.FastLearner.update = update
+    try:
+        per_seed_iteration = snake_dqn_iteration(iterations, n_seeds, (*overrides, "agent.engine=fast"))
+    finally:
+        fast_engine.FastLearner.update = original
+    total_iterations = max(1, iterations // 500) * 500
+    return {
+        **seen,
+        "update_seconds": spent[0] / (total_iterations * n_seeds),
+        "updates_per_iteration": spent[1] / total_iterations,
+        "iteration_seconds": per_seed_iteration,
+        "n_seeds": n_seeds,
+    }
+
+
+def matmul_plan(widths: list[int], n_actions: int, batch: int, double: bool, n_seeds: int) -> list:
+    """Every matmul that `update_flops` counts, for `n_seeds` seeds at once, as (left, right, out)
+    float32 arrays (random operands, kept output buffers; the transposes are views)."""
+    rng = np.random.default_rng(0)
+
+    def rand(*shape):
+        return rng.random(shape, dtype=np.float32)
+
+    weights = [rand(n_seeds, a, b) for a, b in zip(widths[:-1], widths[1:])]
+    rows_all, rows = batch * n_actions, batch
+    plan = []
+    for _ in range(2 if double else 1):  # the target's all-actions pass
+        x = rand(n_seeds, rows_all, widths[0])
+        for w in weights:
+            out = np.empty((n_seeds, rows_all, w.shape[2]), np.float32)
+            plan.append((x, w, out))
+            x = out
+    x, activations = rand(n_seeds, rows, widths[0]), []
+    for w in weights:  # Q(s, a) forward
+        activations.append(x)
+        out = np.empty((n_seeds, rows, w.shape[2]), np.float32)
+        plan.append((x, w, out))
+        x = out
+    delta = rand(n_seeds, rows, widths[-1])
+    for i in reversed(range(len(weights))):  # backward: dW = h^T delta, then delta W^T
+        grad_w = np.empty((n_seeds, widths[i], widths[i + 1]), np.float32)
+        plan.append((activations[i].transpose(0, 2, 1), delta, grad_w))
+        if i > 0:
+            grad_in = np.empty((n_seeds, rows, widths[i]), np.float32)
+            plan.append((delta, weights[i].transpose(0, 2, 1), grad_in))
+            delta = grad_in
+    return plan
+
+
+def matmul_seconds(widths: list[int], n_actions: int, batch: int, double: bool, n_seeds: int,
+                   repeats: int = 200) -> dict[str, float]:  # fmt: skip
+    """Seconds of one update's matmuls for all `n_seeds` seeds (matmul_plan: the shapes
+    `update_flops` counts), float32, this process's threads (one: matmul_seconds_one_core), by
+    numpy's and by torch's batched matmul, the fastest of `repeats` each."""
+    plan = matmul_plan(widths, n_actions, batch, double, n_seeds)
+    libraries = {
+        "numpy": (np.matmul, plan),
+        "torch": (torch.matmul, [tuple(torch.from_numpy(a) for a in step) for step in plan]),
+    }
+    best = {}
+    for name, (matmul, steps) in libraries.items():
+        best[name] = float("inf")
+        for _ in range(repeats):
+            start = time.perf_counter()
+            for left, right, out in steps:
+                matmul(left, right, out=out)
+            best[name] = min(best[name], time.perf_counter() - start)
+    return best
+
+
+def matmul_seconds_one_core(shape: dict, n_seeds: int) -> dict[str, float]:
+    """matmul_seconds in a fresh process with one thread for every BLAS and for torch (so the rate
+    is one core's, whatever this process's libraries have set up)."""
+    import os
+
+    one = {name: "1" for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
+    done = subprocess.run(
+        [sys.executable, __file__, "--matmul-probe", json.dumps({**shape, "n_seeds": n_seeds})],
+        cwd=REPO,
+        env={**os.environ, **one},
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def update_share(iterations: int = 1000, n_seeds: int = 32) -> dict:
+    """Issue 34's last goal: a reliable job's update (the fast engine, K = 32) against this machine's
+    float32 matmul rate on the same shapes, both measured here: flops per seed-iteration, the
+    update's seconds per seed-iteration, the rates (flop/s) and the update's share of the matmul's."""
+    run = timed_updates(iterations, n_seeds, RELIABLE)
+    shape = {k: run[k] for k in ("widths", "n_actions", "batch", "double")}
+    per_update = update_flops(**shape)
+    flops = per_update * run["updates_per_iteration"]
+    matmul = matmul_seconds_one_core(shape, n_seeds)
+    rates = {f"matmul {name}": per_update * n_seeds / seconds for name, seconds in matmul.items()}
+    rates["matmul"] = max(rates.values())  # the machine's rate: the faster library on these shapes
+    rates["update"] = flops / run["update_seconds"]
+    return {**run, "flops": flops, "rates": rates, "share": rates["update"] / rates["matmul"]}
+
+
+def update_share_lines(u: dict) -> None:
+    widths = "-".join(map(str, u["widths"]))
+    print(
+        f"\nA reliable job's update (fast engine, K = {u['n_seeds']}, network {widths}, "
+        f"{u['n_actions']} actions, minibatch {u['batch']}, {u['updates_per_iteration']:.0f} updates an "
+        f"iteration, Double DQN {u['double']}): {u['flops'] / 1e6:.2f} Mflop of matmuls per "
+        f"seed-iteration in {u['update_seconds'] * 1e6:.1f} us of update "
+        f"({u['iteration_seconds'] * 1e6:.1f} us the whole seed-iteration), "
+        f"{u['rates']['update'] / 1e9:.1f} GFlop/s; float32 batched matmul on the same shapes, all "
+        f"seeds at once, {torch.get_num_threads()} thread: numpy {u['rates']['matmul numpy'] / 1e9:.1f}, "
+        f"torch {u['rates']['matmul torch'] / 1e9:.1f} GFlop/s: the update runs at {u['share']:.0%} of "
+        "the faster (goal >= 50%)."
+    )
+
+
+def config_flops(overrides) -> float:
+    """Matmul flops per seed-iteration of a config (`update_flops` times its updates per iteration,
+    plus the greedy action's all-actions forward pass), from its composed settings, and its
+    iterations."""
+    from snake_dqn.envs import SnakeEnv
+    from snake_dqn.run.config import env_kwargs
+
+    cfg = compose_train_config(list(overrides))
+    env = SnakeEnv(**env_kwargs(cfg))
+    a = cfg.agent
+    widths = [env.observation_space.shape[0] + env.robot.n_joints, *a.hidden, 1]
+    n_actions = int(env.action_space.n)
+    update = update_flops(widths, n_actions, a.minibatch_size, bool(a.double))
+    act = n_actions * sum(2 * p * q for p, q in zip(widths[:-1], widths[1:]))
+    return a.updates_per_iteration * update + act, a.episodes * a.iterations_per_episode
+
+
+def ablation_flops() -> tuple[float, int]:
+    """`make ablation`'s matmul flops (config_flops of every job of conf/experiment/ablation.yaml's
+    sweep and of its mirror sweep, times the seeds) and its number of jobs."""
+    import yaml
+
+    conf = yaml.safe_load((REPO / "conf/experiment/ablation.yaml").read_text())
+    params = conf["hydra"]["sweeper"]["params"]
+    jobs = [
+        (f"+variant={v}", f"robot={r}", f"task={t}")
+        for v in params["+variant"].split(",")
+        for r in params["robot"].split(",")
+        for t in params["task"].split(",")
+    ] + [("+variant=mirror", "robot=swimmer", f"task={t}") for t in params["task"].split(",")]
+    total = 0.0
+    for job in jobs:
+        per_seed_iteration, iterations = config_flops(job)
+        total += per_seed_iteration * iterations * conf["n_seeds"]
+    return total, len(jobs)
+
+
+#: a published FP32 rate for the scale estimate: NVIDIA A100's 19.5 TFLOP/s (non-tensor-core FP32)
+GPU_FP32 = ("NVIDIA A100 (FP32, no tensor cores)", 19.5e12)
+
+
+def scale_lines(update: dict) -> None:
+    """The flop counts behind docs/benchmarks.md's estimates: the default config's (the K = 1024
+    rows) per seed-iteration with what a GPU's published rate would make of K = 1024 and 8192, and
+    make ablation's total against this run's update rate on the 2 cores."""
+    default, _ = config_flops(("robot=wheeled", "task=forward"))
+    name, rate = GPU_FP32
+    at = {k: default * k / rate * 1e6 for k in (1024, 8192)}
+    print(
+        f"\nFlops (matmuls, update_flops): a default config's seed-iteration {default / 1e3:.0f} kflop; "
+        f"at {name}'s published {rate / 1e12:.1f} TFLOP/s that arithmetic is {at[1024]:.1f} us an "
+        f"iteration at K = 1024 and {at[8192]:.1f} us at K = 8192 (an estimate: no GPU here)."
+    )
+    total, jobs = ablation_flops()
+    seconds = total / (2 * update["rates"]["update"])
+    print(
+        f"`make ablation` ({jobs} jobs x 32 seeds): {total / 1e12:.1f} Tflop of matmuls; at this run's "
+        f"update rate ({update['rates']['update'] / 1e9:.1f} GFlop/s a core) on 2 cores, at least "
+        f"{seconds / 60:.0f} minutes of arithmetic."
+    )
+
+
+def issue34_measure(iterations: int, repeats: int, long_iterations: int) -> dict:
     """The runs issue 34's goals are read from, side by side, the fastest of `repeats` each where a
     run is short (the same turn for each, so load on the machine falls on all alike): SB3's
-    iteration, a one-seed iteration, a default run's iteration by its metrics.json (a fresh process),
-    K = 32 and a reliable job (K = 32) per seed-iteration, and the 2M-iteration t_interval = 1 run
-    estimated from `long_iterations` of its iterations (seconds each)."""
-    reliable = ("+variant=reliable", "robot=wheeled", "task=forward")
+    iteration, a one-seed iteration and K = 32 on either engine, a default run's iteration by its
+    metrics.json (a fresh process), a reliable job (K = 32) per seed-iteration, the 2M-iteration
+    t_interval = 1 run estimated from `long_iterations` of its iterations (seconds each); then the
+    Gym envs' step beside CartPole's (gym_env_steps), a default run's peak memory on either engine
+    (fresh processes) and a reliable job's update against the matmul rate (update_share)."""
     long_overrides = ("robot=swimmer", "task=forward", "robot.t_interval=1.0")
+    torch_engine = ("robot=wheeled", "task=forward", "agent.engine=torch")
+    memory = {}
+
+    def default() -> float:
+        peak, per_iteration, whole = default_run()
+        memory["fast"] = peak if whole is None else max(peak, whole)
+        return per_iteration
+
     runs = {
         "sb3": lambda: sb3_iteration(iterations),
         "one": lambda: snake_dqn_iteration(iterations),
-        "default": lambda: default_run()[1],
+        "default": default,
         "k32": lambda: snake_dqn_iteration(1000, 32),
-        "reliable": lambda: snake_dqn_iteration(1000, 32, reliable),
+        "reliable": lambda: snake_dqn_iteration(1000, 32, RELIABLE),
+        "torch_one": lambda: snake_dqn_iteration(iterations, 1, torch_engine),
+        "torch_k32": lambda: snake_dqn_iteration(1000, 32, torch_engine),
         "long": lambda: snake_dqn_iteration(long_iterations, overrides=long_overrides) * 2_000_000,
     }
     best = dict.fromkeys(runs, float("inf"))
     for turn in range(repeats):
         for name, run in runs.items():
-            if turn == 0 or name in ("sb3", "one", "k32", "reliable"):
+            if turn == 0 or name not in ("default", "long"):
                 best[name] = min(best[name], run())
-    return best
+    peak, _, whole = default_run("torch")
+    memory["torch"] = peak if whole is None else max(peak, whole)
+    return {**best, "gym": gym_env_steps(), "memory": memory, "update": update_share()}
 
 
-def issue34_goals(m: dict[str, float]) -> list[tuple]:
-    """Issue 34's goals (fast engine) as goals_section's rows, from issue34_measure's figures."""
+def issue34_goals(m: dict) -> list[tuple]:
+    """Every goal of issue 34's table as goals_section's rows, from issue34_measure's figures (or
+    the same keys gathered from the whole bench)."""
     sb3, t = m["sb3"], ISSUE34_TARGETS
-    ratio = {name: m[name] / sb3 for name in ("one", "default", "k32", "reliable")}
-    return [
+    ratio = {name: m[name] / sb3 for name in ("one", "default", "k32", "reliable", "torch_one", "torch_k32")}
+    gym = {r: m["gym"][r] / m["gym"]["CartPole"] for r in ("wheeled", "swimmer")}
+    rows = [
         ("fast engine, one seed, per iteration (issue 34)", "reported", ratio["one"], None, "x"),
         (
             "fast engine, one seed, a default run by its metrics.json (issue 34)",
@@ -535,40 +779,54 @@ def issue34_goals(m: dict[str, float]) -> list[tuple]:
             ratio["default"] <= t["default"],
             "x",
         ),
-        (
-            "fast engine, K = 32, per seed-iteration (issue 34)",
-            "<= 1/60 of SB3",
-            ratio["k32"],
-            ratio["k32"] <= t["k32"],
-            "x",
-        ),
-        (
-            "fast engine, a reliable job (K = 32), per seed-iteration (issue 34)",
-            "<= 1/20 of SB3",
-            ratio["reliable"],
-            ratio["reliable"] <= t["reliable"],
-            "x",
-        ),
-        (
-            "the 2M-iteration t_interval = 1 run (issue 34)",
-            "<= 120 s",
-            m["long"],
-            m["long"] <= t["long"],
-            "s",
-        ),
-    ]
+        ("fast engine, K = 32, per seed-iteration (issue 34)", "<= 1/60 of SB3", ratio["k32"],
+         ratio["k32"] <= t["k32"], "x"),
+        ("fast engine, a reliable job (K = 32), per seed-iteration (issue 34)", "<= 1/20 of SB3",
+         ratio["reliable"], ratio["reliable"] <= t["reliable"], "x"),
+        ("the 2M-iteration t_interval = 1 run (issue 34)", "<= 120 s", m["long"],
+         m["long"] <= t["long"], "s"),
+        ("torch engine, one seed, per iteration (issue 34)", "<= 0.5x SB3", ratio["torch_one"],
+         ratio["torch_one"] <= t["torch_one"], "x"),
+        ("torch engine, K = 32, per seed-iteration (issue 34)", "<= 1/40 of SB3", ratio["torch_k32"],
+         ratio["torch_k32"] <= t["torch_k32"], "x"),
+    ]  # fmt: skip
+    rows += [
+        (f"{GYM_IDS[r]} `step` through gym.make, states seen before (issue 34)",
+         "<= 2x CartPole-v1's, same run", gym[r], gym[r] <= t["gym"], "x")
+        for r in ("wheeled", "swimmer")
+    ]  # fmt: skip
+    rows += [
+        (f"peak memory of a default run, {engine} engine, a fresh process (issue 34)", "<= 400 MB",
+         m["memory"][engine], m["memory"][engine] <= t["memory"], "MB")
+        for engine in ("fast", "torch")
+    ]  # fmt: skip
+    share = m["update"]["share"]
+    rows.append(
+        ("a reliable job's update against the single-core float32 matmul rate, same shapes (issue 34)",
+         ">= 50%", share, share >= t["update_share"], "%")
+    )  # fmt: skip
+    return rows
 
 
 def issue34_section(quick: bool) -> None:
-    """`--only issue34`: the figures of issue 34's training goals alone, side by side in one run."""
+    """`--only issue34`: the figures of every goal of issue 34 alone, side by side in one run."""
     m = issue34_measure(1000 if quick else 5000, 1 if quick else 3, 2000 if quick else 20000)
     print("| run | time (us per iteration or seed-iteration; s for the 2M run) | ratio to SB3 |")
     print("|---|---:|---:|")
     for name, label in (("sb3", "Stable-Baselines3 DQN, one iteration"), ("one", "one seed"),
                         ("default", "a default run, by its metrics.json"), ("k32", "K = 32"),
-                        ("reliable", "a reliable job (K = 32)")):  # fmt: skip
+                        ("reliable", "a reliable job (K = 32)"), ("torch_one", "torch engine, one seed"),
+                        ("torch_k32", "torch engine, K = 32")):  # fmt: skip
         print(f"| {label} | {m[name] * 1e6:.1f} | {m[name] / m['sb3']:.4f}x (1/{m['sb3'] / m[name]:.0f}) |")
     print(f"| the 2M-iteration t_interval = 1 run (estimated) | {m['long']:.0f} s | |")
+    gym_table(m["gym"])
+    print(
+        "\nPeak resident memory of a default run (robot=wheeled task=forward, a fresh process, the larger "
+        f"of metrics.json's and `/usr/bin/time -f %M`'s): fast engine {m['memory']['fast']:.0f} MB, "
+        f"torch engine {m['memory']['torch']:.0f} MB."
+    )
+    update_share_lines(m["update"])
+    scale_lines(m["update"])
     goals_section(issue34_goals(m))
 
 
@@ -577,7 +835,8 @@ def goals_section(rows: list[tuple]) -> None:
     print("| goal | target | this run | met |")
     print("|---|---|---:|---|")
     for label, target, value, met, unit in rows:
-        shown = {"x": f"{value:.4g}x", "e": f"{value:.2e}", "s": f"{value:.0f} s", "MB": f"{value:.0f} MB"}
+        shown = {"x": f"{value:.4g}x", "e": f"{value:.2e}", "s": f"{value:.0f} s", "MB": f"{value:.0f} MB",
+                 "%": f"{value:.0%}"}  # fmt: skip
         print(f"| {label} | {target} | {shown[unit]} | {'-' if met is None else ('yes' if met else 'no')} |")
     print(
         "\n(`make ablation`'s goal, 10 minutes on the 2 cores, is timed by the make target itself, not here.)"
@@ -592,12 +851,17 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="fewer repetitions (a smoke run)")
     parser.add_argument(
         "--only",
-        choices=("gym", "memory", "issue34"),
+        choices=("gym", "memory", "issue34", "update"),
         help="one measurement alone: the registered envs' step beside CartPole's, or a default run's "
-        "peak memory on either engine, or issue 34's training goals",
+        "peak memory on either engine, or every goal of issue 34 side by side, or a reliable job's "
+        "update against the matmul rate (with the flop counts of the scale estimates)",
     )
+    parser.add_argument("--matmul-probe", help=argparse.SUPPRESS)  # matmul_seconds_one_core's child
     args = parser.parse_args()
     torch.set_num_threads(1)
+    if args.matmul_probe:
+        print(json.dumps(matmul_seconds(**json.loads(args.matmul_probe))))
+        return
     rng = np.random.default_rng(0)
     cpu = platform.processor() or platform.machine()
     print(
@@ -613,6 +877,11 @@ def main() -> None:
     if args.only == "issue34":
         issue34_section(args.quick)
         return
+    if args.only == "update":
+        update = update_share()
+        update_share_lines(update)
+        scale_lines(update)
+        return
     step_rows = step_section(rng, 5 if args.quick else 20)
     repeats = 1 if args.quick else 3
     ours, sb3 = iteration_section(1000 if args.quick else args.iterations, repeats)
@@ -620,11 +889,17 @@ def main() -> None:
     peak, default_iteration = default_run_section(sb3)
     odeint_us = {row[0].split()[0]: row[1] for row in step_rows if "odeint" in row[0]}
     engines = engines_section(1000 if args.quick else args.iterations, repeats, sb3, odeint_us)
+    update = update_share()
+    update_share_lines(update)
+    scale_lines(update)
     long_iterations = 2000 if args.quick else 20000
     rows = goals(step_rows, sb3, per_seed, default_iteration, peak, long_iterations)
+    one, k32 = engines["one seed, per iteration"], engines["K = 32, per seed-iteration"]
     issue34 = {"sb3": sb3, "one": ours, "default": default_iteration, "k32": per_seed[32],
                "reliable": engines["a reliable job (K = 32, 4 updates of 32), per seed-iteration"]["fast"],
-               "long": next(row[2] for row in rows if row[0].startswith("2M-iteration"))}  # fmt: skip
+               "long": next(row[2] for row in rows if row[0].startswith("2M-iteration")),
+               "torch_one": one["torch"], "torch_k32": k32["torch"], "memory": engines["memory"],
+               "gym": {name: engines[f"gym {name}"] for name in GYM_IDS}, "update": update}  # fmt: skip
     goals_section(rows + engine_goals(engines, sb3, odeint_us) + issue34_goals(issue34))
     compile_section()
     json.dump({"ours_us": ours * 1e6, "sb3_us": sb3 * 1e6}, sys.stderr)
