@@ -839,7 +839,8 @@ def goals_section(rows: list[tuple]) -> None:
                  "%": f"{value:.0%}"}  # fmt: skip
         print(f"| {label} | {target} | {shown[unit]} | {'-' if met is None else ('yes' if met else 'no')} |")
     print(
-        "\n(`make ablation`'s goal, 10 minutes on the 2 cores, is timed by the make target itself, not here.)"
+        "\n(`make ablation`'s 10-minute goal is retired (issue 34): it is bound by arithmetic on the 2 "
+        "cores; its flop count and that bound are the scale lines above.)"
     )
 
 
