@@ -159,29 +159,38 @@ def _wait_for_the_warm_up_before_kernels_or_children(done: Path, seconds: float 
 #: the slowest tests (node id or its start, seconds on this 2-core machine, from `--durations`):
 #: started first, so that with pytest-xdist neither worker is left with a long test at the end
 SLOW = {
-    "tests/test_readme.py::test_the_readme_quickstart_runs_as_written_in_a_fresh_shell": 45,
-    "tests/test_interrupt.py::test_a_sweep_on_sigterm_stops_every_job": 35,
-    "tests/test_sweeps.py::test_table1_sweep_through_joblib_and_its_report": 30,
-    "tests/test_cluster.py::test_a_two_job_sweep_runs_through_a_real_slurm": 29,
-    "tests/test_sweeps.py::test_robot_ready_is_each_pair": 23,
-    "tests/test_oracle.py::test_off_lattice_starts_are_scored": 19,
-    "tests/test_train.py::test_resume_takes_the_runs_config": 18,
-    "tests/test_sweeps.py::test_tinterval_sweep_through_submitit_local": 17,
-    "tests/test_sweeps.py::test_a_failed_job_loses_none_of_the_others": 14,
-    "tests/test_interrupt.py::test_sigint_writes_a_checkpoint": 13,
-    "tests/test_train.py::test_sigkill_and_resume": 13,
-    "tests/test_step.py::test_step_matches_dop853_reference[swimmer]": 12,
-    "tests/test_command_line.py::test_one_job_of_the_reliable_experiment": 11,
-    "tests/test_perturb.py::test_the_robustness_study_measures_every_perturbation": 11,
+    "tests/test_readme.py::test_the_readme_quickstart_runs_as_written_in_a_fresh_shell": 38,
+    "tests/test_cluster.py::test_a_two_job_sweep_runs_through_a_real_slurm": 24,
+    "tests/test_interrupt.py::test_a_sweep_on_sigterm_stops_every_job": 22,
+    "tests/test_sweeps.py::test_tinterval_sweep_through_submitit_local": 14,
+    "tests/test_sweeps.py::test_robot_ready_is_each_pair": 13,
+    "tests/test_sweeps.py::test_table1_sweep_through_joblib_and_its_report": 12,
+    "tests/test_train.py::test_sigkill_and_resume": 10,
+    "tests/test_perturb.py::test_the_robustness_study_measures_every_perturbation": 10,
+    "tests/test_step.py::test_step_matches_dop853_reference[swimmer]": 8,
+    "tests/test_sweeps.py::test_a_failed_job_loses_none_of_the_others": 8,
+    "tests/test_interrupt.py::test_sigint_writes_a_checkpoint": 7,
+    "tests/test_algorithms.py::test_qr_dqn_trains_checkpoints_resumes_and_evaluates": 7,
+    "tests/test_newcomer.py::test_evaluate_of_a_network_that_cannot_be_built_is_one_line": 6,
+    "tests/test_newcomer.py::test_a_free_form_key_takes_the_plain_form": 6,
+    "tests/test_command_line.py::test_one_job_of_the_reliable_experiment": 6,
 }
 
 
-@pytest.hookimpl(trylast=True)  # after -m and -k have deselected theirs: the halves are of what runs
+def pytest_xdist_auto_num_workers(config):
+    """`-n auto`: a worker per core and one more. Some tests wait rather than compute (a SLURM
+    daemon's poll, a command started in a process of its own and signalled), and the extra worker
+    keeps both cores busy meanwhile."""
+    return (os.cpu_count() or 1) + 1
+
+
+@pytest.hookimpl(trylast=True)  # after -m and -k have deselected theirs: the parts are of what runs
 def pytest_collection_modifyitems(session, config, items):
-    """The SLOW tests first, split between two halves of the collection, longest first, each half
-    about as long as the other: pytest-xdist's worksteal hands each of two workers one half and
-    steals from the end of a queue, so the long tests start at once on both workers and the short
-    ones fill in. With one process (-n 0) they simply run first."""
+    """The SLOW tests first, split between as many parts of the collection as there are workers,
+    longest first, each part about as long as the others: pytest-xdist's worksteal hands each worker
+    one part and steals from the end of a queue, so the long tests start at once on every worker
+    and the short ones fill in. With one process (-n 0) they simply run first. (Every worker
+    collects, and all must order alike: the count is the session's, not the worker's own.)"""
 
     def seconds(item):
         return next((s for name, s in SLOW.items() if item.nodeid.startswith(name)), 0)
@@ -189,11 +198,16 @@ def pytest_collection_modifyitems(session, config, items):
     slow = sorted((item for item in items if seconds(item)), key=seconds, reverse=True)
     if not slow:
         return
+    workers = getattr(config, "workerinput", {}).get("workercount", 1)
     rest = [item for item in items if not seconds(item)]
-    halves, load = ([], []), [0, 0]
-    for item in slow:  # longest first, each to the half with less so far
+    parts, load = [[] for _ in range(workers)], [0] * workers
+    for item in slow:  # longest first, each to the part with the least so far
         k = load.index(min(load))
-        halves[k].append(item)
+        parts[k].append(item)
         load[k] += seconds(item)
-    fill = max(0, len(items) // 2 - len(halves[0]))
-    items[:] = halves[0] + rest[:fill] + halves[1] + rest[fill:]
+    size, ordered = len(items) // workers, []
+    for k, part in enumerate(parts):  # each part filled up to its share of the collection
+        fill = len(rest) if k == workers - 1 else max(0, size - len(part))
+        ordered += part + rest[:fill]
+        rest = rest[fill:]
+    items[:] = ordered
