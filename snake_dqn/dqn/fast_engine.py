@@ -326,13 +326,16 @@ class FastLearner:
             return td_error, q_values
         y = self.targets(memory, index)
         observations, actions = memory.observations, memory.actions
+        # contiguous (K, 1) columns: the kernel's argument types are the same for every K (numba
+        # compiles one kernel per layout, and a column of a (1, B) array is contiguous, of (K, B) not)
+        td_column, q_column = np.empty((k, 1), np.float32), np.empty((k, 1), np.float32)
         for j in range(b):  # the released code: one step per transition
             column = np.ascontiguousarray(index[:, j : j + 1])
             kernels.target_update(
                 *q.kernel_args, *q.grad_args, observations, actions, column, q.state_scale,
-                q.actions_scaled, np.ascontiguousarray(y[:, j : j + 1]), huber,
-                td_error[:, j : j + 1], q_values[:, j : j + 1],
+                q.actions_scaled, np.ascontiguousarray(y[:, j : j + 1]), huber, td_column, q_column,
             )  # fmt: skip
+            td_error[:, j], q_values[:, j] = td_column[:, 0], q_column[:, 0]
             self.optimizer.step(q.grad)
         kernels.q_taken(
             *q.kernel_args, observations, actions, index, q.state_scale, q.actions_scaled, q_values

@@ -229,6 +229,7 @@ class SnakeVectorEnv(VectorEnv):
             raise ValueError(
                 f"actions must be {n} integers in [0, {len(self.action_values)}), got {actions!r}"
             )
+        actions = actions.astype(np.int64, copy=False)  # one compiled kernel for every integer type
         parameters = self._kernel_parameters
         if parameters is None or parameters[0] is not self.reward_fn:
             parameters = self._kernel_parameters = (
