@@ -222,13 +222,16 @@ class SnakeVectorEnv(VectorEnv):
             self._kernel_module = kernels
         return kernels
 
+    def _bad_actions(self, actions) -> ValueError:
+        return ValueError(
+            f"actions must be {self.num_envs} integers in [0, {len(self.action_values)}), got {actions!r}"
+        )
+
     def _step_compiled(self, kernels, actions: np.ndarray):
         """`step` as one call of kernels.vector_step: the same numbers, to the bit."""
         n, n_joints = self.num_envs, self.robot.n_joints
         if actions.shape != (n,) or actions.dtype.kind not in "iu":
-            raise ValueError(
-                f"actions must be {n} integers in [0, {len(self.action_values)}), got {actions!r}"
-            )
+            raise self._bad_actions(actions)
         actions = actions.astype(np.int64, copy=False)  # one compiled kernel for every integer type
         parameters = self._kernel_parameters
         if parameters is None or parameters[0] is not self.reward_fn:
@@ -256,9 +259,7 @@ class SnakeVectorEnv(VectorEnv):
         elif resets >= 0:
             self.step_memo.hits += n
         if resets == kernels.BAD_ACTION:
-            raise ValueError(
-                f"actions must be {n} integers in [0, {len(self.action_values)}), got {actions!r}"
-            )
+            raise self._bad_actions(actions)
         if resets:  # the copies truncated at the last step start again
             self._reset_envs(flags[kernels.RESETTING].copy(), None)
             obs = self._observation()
