@@ -494,3 +494,25 @@ def test_heading_relabels_fill_the_memory_and_bad_values_are_named():
     ]:
         with pytest.raises(ConfigError, match=re.escape(message)):
             validate(compose_train(["robot=swimmer", "task=forward", "agent.heading_relabels=2", override]))
+
+
+def test_the_per_sample_update_is_one_compiled_kernel_for_every_seed_count(rng):
+    """numba compiles a kernel per argument layout: the per-sample update's columns reach the same
+    compiled target_update for one seed and for several (a second one costs 20-30 s on first use)."""
+    from snake_dqn.dqn import kernels
+
+    compiled = None
+    for k in (1, 3):
+        agent, _ = agent_for(["agent.update=per_sample"], n_seeds=k)
+        batch = random_batch(rng, k=k)
+        for i in range(agent.memory.capacity):
+            j = i % 8
+            agent.memory.add(
+                batch.observations[:, j],
+                batch.actions[:, j],
+                batch.rewards[:, j],
+                batch.next_observations[:, j],
+            )
+        agent.update()
+        compiled = compiled or set(kernels.target_update.signatures)
+        assert set(kernels.target_update.signatures) == compiled, k

@@ -457,3 +457,16 @@ def test_the_goal_env_on_the_compiled_step():
     reference = GoalVectorEnv(2, max_episode_steps=30, compiled=False, robot="swimmer", task="forward")
     assert fast._compiles
     assert_same_vector_steps(fast, reference, 80, seed=8)
+
+
+def test_one_compiled_step_for_every_integer_type_and_layout_of_the_actions():
+    """numba compiles a kernel per argument type: actions of any integer type or memory layout reach
+    the one compiled for contiguous int64 (a second one costs a user 20-30 s on first use)."""
+    from snake_dqn.envs import kernels
+
+    fast, _ = compiled_pair(4, robot="swimmer", task="forward")
+    fast.step(np.zeros(4, dtype=np.int64))
+    compiled = set(kernels.vector_step.signatures)
+    for actions in (np.ones(4, np.int32), np.full(4, 2, np.uint8), np.zeros(8, np.int64)[::2]):
+        fast.step(actions)
+    assert set(kernels.vector_step.signatures) == compiled

@@ -15,6 +15,7 @@ from __future__ import annotations
 import sys
 
 from ..common.errors import UsageError
+from ..run.evaluate_args import checked_duration, checked_run_dir, checked_starts
 from .cli import parse_key_values, run_command
 
 USAGE = """usage: python -m snake_dqn.evaluate run_dir=PATH [duration=SECONDS] [gait_figure=BOOL] [video=BOOL]
@@ -58,9 +59,8 @@ def _task_latency(args: dict):
     if task is None:
         return None
     if not isinstance(task, dict) or set(task) != {"latency"}:
-        key = next(iter(task), "") if isinstance(task, dict) else ""
-        value = task.get(key) if isinstance(task, dict) else task
-        name = f"task.{key}" if key else "task"
+        others = [key for key in task if key != "latency"] if isinstance(task, dict) else []
+        name, value = (f"task.{others[0]}", task[others[0]]) if others else ("task", task)
         raise UsageError(f"{name}={value!r} is not a key (of task, the command takes task.latency)")
     return task["latency"]
 
@@ -73,7 +73,10 @@ def _evaluate_command(argv: list[str]):
     for key, value in flags.items():
         if not isinstance(value, bool):
             raise UsageError(f"{key}={value!r} is invalid: must be true or false")
-    backend = args.get("backend")
+    backend, latency = args.get("backend"), _task_latency(args)
+    checked_run_dir(args["run_dir"])
+    checked_duration(args.get("duration"))
+    checked_starts(args.get("every_start", False), args.get("off_lattice_starts", 0))
     from ..run.evaluation import evaluate_run  # torch and the rollout load once the input is right
 
     results = evaluate_run(
@@ -82,7 +85,7 @@ def _evaluate_command(argv: list[str]):
         flags["gait_figure"],
         flags["video"],
         backend,
-        latency=_task_latency(args),
+        latency=latency,
         robot=args.get("robot"),
         every_start=args.get("every_start", False),
         off_lattice_starts=args.get("off_lattice_starts", 0),

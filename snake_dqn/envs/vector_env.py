@@ -232,7 +232,7 @@ class SnakeVectorEnv(VectorEnv):
         n, n_joints = self.num_envs, self.robot.n_joints
         if actions.shape != (n,) or actions.dtype.kind not in "iu":
             raise self._bad_actions(actions)
-        actions = actions.astype(np.int64, copy=False)  # one compiled kernel for every integer type
+        actions = np.ascontiguousarray(actions, dtype=np.int64)  # one kernel for every integer type
         parameters = self._kernel_parameters
         if parameters is None or parameters[0] is not self.reward_fn:
             parameters = self._kernel_parameters = (

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import csv
-import math
 import os
 from functools import partial
 from pathlib import Path
@@ -24,6 +23,7 @@ from ..envs.rollout import rollout
 from .backends import make_backend_env
 from .checkpoint import Latency, latency_of, load_checkpoint, load_network, seed_dirs, trained_with_mask
 from .config import CONFIG_DIR, backend_kwargs
+from .evaluate_args import checked_duration, checked_starts
 
 
 def policy_rollout(
@@ -247,8 +247,8 @@ def evaluate_run(
         UsageError: `run_dir` holds no readable checkpoint, or an argument is invalid or cannot
             apply to this run (the message names it and its value), before any rollout.
     """
-    duration = _checked_duration(duration)
-    every_start, off_lattice_starts = _checked_starts(every_start, off_lattice_starts)
+    duration = checked_duration(duration)
+    every_start, off_lattice_starts = checked_starts(every_start, off_lattice_starts)
     checkpoint = load_checkpoint(run_dir)
     cfg = OmegaConf.create(checkpoint["config"])
     duration = float(cfg.task.eval_duration if duration is None else duration)
@@ -394,29 +394,6 @@ def _robot(cfg, robot) -> tuple[dict | None, str]:
         variant = OmegaConf.load(Path(CONFIG_DIR) / "variant" / "randomized.yaml")
         own = OmegaConf.to_container(variant.robot.randomize)
     return check_ranges(own, float(cfg.robot.t_interval)), "_randomized"
-
-
-def _checked_starts(every_start, off_lattice_starts) -> tuple[bool, int]:
-    if not isinstance(every_start, bool):
-        raise UsageError(f"every_start={every_start!r} is invalid: must be true or false")
-    n = off_lattice_starts
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
-        raise UsageError(f"off_lattice_starts={n!r} is invalid: a whole number >= 0")
-    if n and not every_start:
-        raise UsageError(f"off_lattice_starts={n} is invalid: it applies with every_start=true")
-    return every_start, int(n)
-
-
-def _checked_duration(duration) -> float | None:
-    if duration is None:
-        return None
-    try:
-        duration = float(duration)
-    except (TypeError, ValueError):
-        raise UsageError(f"duration={duration!r} is invalid: must be a positive number") from None
-    if not math.isfinite(duration) or duration <= 0:
-        raise UsageError(f"duration={duration!r} is invalid: must be a positive number")
-    return duration
 
 
 def _write_seed(cfg, kwargs, rollout, k: int, seed: int, result: dict, figures: dict, folder: Path) -> None:

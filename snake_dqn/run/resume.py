@@ -58,9 +58,9 @@ class SavedRun(NamedTuple):
 
 
 def read_saved_run(checkpoint_path: Path) -> SavedRun:
-    try:
-        import torch
+    import torch  # here, not with the command line (a broken torch is not a damaged checkpoint)
 
+    try:
         state = torch.load(checkpoint_path, weights_only=False)
         return SavedRun(
             Path(checkpoint_path),

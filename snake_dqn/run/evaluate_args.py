@@ -1,0 +1,45 @@
+"""The evaluate command's own arguments, checked without torch or the rollout: the command line
+answers a bad one before they load (snake_dqn.apps.evaluate), and evaluate_run checks them too."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..common.errors import UsageError
+from ..common.files import CHECKPOINT
+
+
+def checked_run_dir(run_dir) -> Path:
+    """The run's folder, or an UsageError naming run_dir when it is no folder or holds no checkpoint."""
+    path = Path(run_dir)
+    if not path.is_dir():
+        raise UsageError(f"run_dir={str(run_dir)!r} is not a directory")
+    if not (path / CHECKPOINT).is_file():
+        raise UsageError(f"run_dir={str(run_dir)!r} holds no {CHECKPOINT}")
+    return path
+
+
+def checked_starts(every_start, off_lattice_starts) -> tuple[bool, int]:
+    if not isinstance(every_start, bool):
+        raise UsageError(f"every_start={every_start!r} is invalid: must be true or false")
+    n = off_lattice_starts
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise UsageError(f"off_lattice_starts={n!r} is invalid: a whole number >= 0")
+    if n and not every_start:
+        raise UsageError(f"off_lattice_starts={n} is invalid: it applies with every_start=true")
+    return every_start, int(n)
+
+
+def checked_duration(duration) -> float | None:
+    if duration is None:
+        return None
+    try:
+        duration = float(duration)
+    except (TypeError, ValueError):
+        raise UsageError(f"duration={duration!r} is invalid: must be a positive number") from None
+    if not math.isfinite(duration) or duration <= 0:
+        raise UsageError(f"duration={duration!r} is invalid: must be a positive number")
+    return duration
