@@ -180,8 +180,12 @@ SLOW = {
 def pytest_xdist_auto_num_workers(config):
     """`-n auto`: a worker per core and one more. Some tests wait rather than compute (a SLURM
     daemon's poll, a command started in a process of its own and signalled), and the extra worker
-    keeps both cores busy meanwhile."""
-    return (os.cpu_count() or 1) + 1
+    keeps both cores busy meanwhile. PYTEST_XDIST_AUTO_NUM_WORKERS, as in pytest-xdist, sets the
+    count; the cores are those this process may run on (its affinity), as xdist counts them."""
+    if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS"):
+        return int(os.environ["PYTEST_XDIST_AUTO_NUM_WORKERS"])
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    return cores + 1
 
 
 @pytest.hookimpl(trylast=True)  # after -m and -k have deselected theirs: the parts are of what runs
@@ -205,9 +209,10 @@ def pytest_collection_modifyitems(session, config, items):
         k = load.index(min(load))
         parts[k].append(item)
         load[k] += seconds(item)
-    size, ordered = len(items) // workers, []
-    for k, part in enumerate(parts):  # each part filled up to its share of the collection
-        fill = len(rest) if k == workers - 1 else max(0, size - len(part))
+    ordered = []
+    for k, part in enumerate(parts):  # worker k's share as worksteal cuts it: 1/(n - k) of what is left
+        share = (len(items) - len(ordered)) // (workers - k)
+        fill = len(rest) if k == workers - 1 else max(0, share - len(part))
         ordered += part + rest[:fill]
         rest = rest[fill:]
     items[:] = ordered

@@ -46,8 +46,7 @@ def animation_figure(robot, rollout: dict, seed_index: int, title: str, marks=No
     ax.set_ylabel("y (length)")
     panel.axis("off")
     (trail,) = ax.plot([], [], color="0.6", lw=1)
-    if marks is not None:
-        ax.plot(marks[:, 0], marks[:, 1], "x", color="tab:red", ms=8, mew=2)
+    marked = [] if marks is None else ax.plot(marks[:, 0], marks[:, 1], "x", color="tab:red", ms=8, mew=2)
     segments = [
         ax.plot([], [], color="tab:blue", lw=5, solid_capstyle="round")[0] for _ in range(robot.n_links)
     ]
@@ -62,7 +61,7 @@ def animation_figure(robot, rollout: dict, seed_index: int, title: str, marks=No
         label.set_text(
             f"t = {rollout['t'][i]:6.1f} s   dx = {d[0]:7.2f}  dy = {d[1]:7.2f}  dtheta = {d[2]:6.2f} rad"
         )
-        return [trail, *segments, label]
+        return [trail, *marked, *segments, label]  # blitted in this order: the marks over the trail
 
     return fig, ax, label, draw
 
