@@ -277,6 +277,7 @@ def test_evaluate_cli_errors_are_one_line_naming_key_and_value(tmp_path, swimmer
         f"run_dir={damaged}": "is not a checkpoint of this package, or is damaged",
         f"run_dir={swimmer_run} duration=-5": "duration=-5.0 is invalid",
         f"run_dir={swimmer_run} speed=3": "speed=3 is not a key",
+        f"run_dir={swimmer_run} vidio=true": "vidio=true is not a key (did you mean video?",
     }
     monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
     before = sorted(p.name for p in swimmer_run.iterdir())

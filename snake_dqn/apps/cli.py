@@ -3,6 +3,7 @@ line on stderr and exit status 1."""
 
 from __future__ import annotations
 
+import difflib
 import json
 import os
 import signal
@@ -23,7 +24,12 @@ def parse_key_values(argv: list[str], keys: set[str], usage: str) -> dict:
     args = OmegaConf.to_container(OmegaConf.from_dotlist(argv))
     unknown = sorted(set(args) - keys)
     if unknown:
-        raise UsageError(f"{unknown[0]}={args[unknown[0]]!r} is not a key (keys: {sorted(keys)})")
+        key = unknown[0]
+        typed = next((a.split("=", 1)[1] for a in argv if a.split("=", 1)[0] == key), None)
+        value = typed if typed is not None else repr(args[key])  # as typed, not as parsed
+        close = difflib.get_close_matches(key, sorted(keys), n=1)
+        hint = f"did you mean {close[0]}? " if close else ""
+        raise UsageError(f"{key}={value} is not a key ({hint}keys: {sorted(keys)})")
     return args
 
 
