@@ -158,11 +158,13 @@ def _finished(job_dir: Path) -> bool:
     return (job_dir / "metrics.json").is_file()
 
 
-def _report_stopped_sweep(job_dirs: list[Path], signum: int) -> None:
-    """A sweep stopped by a signal: which jobs can be continued, and the command that does it."""
+def _report_stopped_sweep(job_dirs: list[Path], signum: int, pinned: list[str]) -> None:
+    """A sweep stopped by a signal: which jobs can be continued, and the command that does it (the
+    check's own worker count left out: the continued sweep gets its own)."""
     stopped = [d for d in job_dirs if (d / CHECKPOINT).is_file() and not _finished(d)]
     done = sum(_finished(d) for d in job_dirs)
-    args = [a for a in sys.argv[1:] if not a.startswith("resume=")]
+    workers = [p for p in pinned if p.startswith("hydra.launcher.n_jobs=")]
+    args = [a for a in sys.argv[1:] if not a.startswith("resume=") and a not in workers]
     top = Path(os.path.commonpath(job_dirs)) if len(job_dirs) > 1 else job_dirs[0].parent
     names = ", ".join(str(d.relative_to(top)) for d in stopped[:4]) + (", ..." if len(stopped) > 4 else "")
     print(
@@ -198,7 +200,7 @@ def main() -> None:
         print("stopped at once by a second signal: runs keep their last checkpoint", file=sys.stderr)
         sys.exit(130)
     if job_dirs and requested():
-        _report_stopped_sweep(job_dirs, requested())
+        _report_stopped_sweep(job_dirs, requested(), pins)
     failed = [d for d in job_dirs if (d / "error.txt").is_file()]
     if failed:
         print(

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import difflib
+import os
 from pathlib import Path
 from typing import NamedTuple
 
@@ -89,7 +90,8 @@ def check(argv: list[str]) -> Checked:
             _check_job(cfg, job, run_dir, w, starts_over(cfg.resume, run_dir, multirun))
             for cfg, job, run_dir, w in zip(configs, jobs, dirs, where)
         ]
-    return Checked(dirs if multirun else [], _pins(base, multirun, top), validated)
+    pins = _pins(base, multirun, top) + (_worker_pin(base, len(jobs)) if multirun else [])
+    return Checked(dirs if multirun else [], pins, validated)
 
 
 def _check_folders(dirs: list[Path], jobs: list[list[str]], base: DictConfig, overrides) -> None:
@@ -109,6 +111,19 @@ def _pins(base: DictConfig, multirun: bool, top: Path) -> list[str]:
     if "now:" not in str(raw) or "'" in str(top):
         return []
     return [f"hydra.{key}.dir='{top}'"]
+
+
+def _worker_pin(base: DictConfig, n_jobs: int) -> list[str]:
+    """`hydra.launcher.n_jobs=N` for joblib's launcher when the sweep has fewer jobs than it would
+    start workers: the same jobs run at once, and no worker waits idle, where a Ctrl-C (sent to the
+    whole process group) would break joblib's pool with a traceback instead of the sweep stopping."""
+    launcher = base.hydra.launcher
+    if not str(launcher.get("_target_", "")).endswith("JoblibLauncher"):
+        return []
+    asked = int(launcher.get("n_jobs") or 1)
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    workers = asked if asked > 0 else max(1, cores + 1 + asked)  # joblib's -1: every core, -2: one less
+    return [f"hydra.launcher.n_jobs={n_jobs}"] if n_jobs < workers else []
 
 
 def _parse(overrides: list[str]):
