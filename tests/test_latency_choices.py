@@ -5,6 +5,7 @@ single run; resume exact; bad input named."""
 import json
 from pathlib import Path
 
+import hydra_utils
 import numpy as np
 import pytest
 from hydra_utils import compose_train
@@ -113,6 +114,7 @@ def test_the_draw_is_a_function_of_seed_and_episode_alone():
     ]
 
 
+#: hydra_utils.QUICK on the reliable swimmer with a delay drawn per episode (the callers set the episodes)
 QUICK = [
     "robot=swimmer",
     "task=forward",
@@ -120,12 +122,7 @@ QUICK = [
     "task.latency_choices=[0,1,2]",
     "agent.iterations_per_episode=50",
     "agent.replay_start=20",
-    "eval_every=50",
-    "checkpoint_every=50",
-    "log_every=10",
-    "progress=false",
-    "write_gait_figure=false",
-    "task.eval_duration=40",
+    *(o for o in hydra_utils.QUICK if not o.startswith(("agent.episodes=", "agent.iterations_per_episode="))),
 ]
 
 
