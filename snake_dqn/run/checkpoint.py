@@ -22,6 +22,7 @@ from ..dqn.torch_engine import NetworkError, build_q
 from ..envs import SnakeEnv
 from .backends import make_backend_env
 from .config import env_kwargs
+from .evaluate_args import checked_run_dir
 
 
 def seed_dirs(run_dir: Path, seeds: list[int]) -> list[Path]:
@@ -30,12 +31,7 @@ def seed_dirs(run_dir: Path, seeds: list[int]) -> list[Path]:
 
 
 def load_checkpoint(run_dir: str | Path) -> dict:
-    run_dir = Path(run_dir)
-    if not run_dir.is_dir():
-        raise UsageError(f"run_dir={str(run_dir)!r} is not a directory")
-    path = run_dir / CHECKPOINT
-    if not path.is_file():
-        raise UsageError(f"run_dir={str(run_dir)!r} holds no {CHECKPOINT}")
+    path = checked_run_dir(run_dir) / CHECKPOINT
     try:
         checkpoint = torch.load(path, weights_only=False)
         checkpoint["agent"]["memory"], checkpoint["config"], checkpoint["seeds"]
