@@ -194,16 +194,17 @@ def test_huber_and_mse_gradients_match_autograd(rng):
 
 
 def test_adam_matches_torch_optim(rng):
-    p = rng.normal(size=50)
+    """In float32, the parameters' type in every run (the kernel the package compiles)."""
+    p = rng.normal(size=50).astype(np.float32)
     ours, theirs = p.copy(), torch.tensor(p, requires_grad=True)
     adam = Adam(ours, lr=1e-2, eps=1e-8)
     reference = torch.optim.Adam([theirs], lr=1e-2, eps=1e-8)
     for _ in range(20):
-        g = rng.normal(size=50)
+        g = rng.normal(size=50).astype(np.float32)
         adam.step(g)
         theirs.grad = torch.tensor(g)
         reference.step()
-    np.testing.assert_allclose(ours, theirs.detach().numpy(), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(ours, theirs.detach().numpy(), rtol=1e-6, atol=1e-7)
 
 
 def test_per_sample_update_is_one_torch_step_per_transition(rng):
@@ -423,10 +424,10 @@ def test_fixed_start_begins_every_episode_at_the_start_shape(tmp_path):
 
 
 def test_rmsprop_state_round_trip():
-    p = np.zeros(3)
+    p = np.zeros(3, np.float32)
     opt = RMSprop(p, 0.1, 0.9, 1e-7)
-    opt.step(np.ones(3))
-    other = RMSprop(np.zeros(3), 0.1, 0.9, 1e-7)
+    opt.step(np.ones(3, np.float32))
+    other = RMSprop(np.zeros(3, np.float32), 0.1, 0.9, 1e-7)
     other.load_state_dict(opt.state_dict())
     np.testing.assert_array_equal(other.square_avg, opt.square_avg)
 
