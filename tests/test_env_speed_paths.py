@@ -236,8 +236,9 @@ def test_the_vector_envs_fast_step_equals_its_step_through_the_memo(k, robot, ta
     )
 
 
-def test_the_vector_envs_fast_step_with_rejections_a_full_table_and_set_state():
-    fast, reference = vector_pair(3, robot=WheeledSnake(singularity_margin=0.3), t_interval=2.0)
+def assert_same_with_rejections_a_full_table_and_set_state(fast, reference):
+    """Rejected steps near the singular corner, a table too small for every state, and a state set
+    from the reference: the fast env steps as the reference does throughout. Returns that state."""
     fast._joint_states = JointStateTable(StepMemo(fast.robot, max_entries=80), fast.action_values, 2.0)
     assert assert_same_vector_steps(fast, reference, 200, seed=3) > 0
     assert len(fast._joint_states) <= 10  # max_entries // 8 actions
@@ -245,6 +246,12 @@ def test_the_vector_envs_fast_step_with_rejections_a_full_table_and_set_state():
     fast.set_state(state)
     reference.set_state(state)
     assert_same_vector_steps(fast, reference, 50, seed=4)
+    return state
+
+
+def test_the_vector_envs_fast_step_with_rejections_a_full_table_and_set_state():
+    fast, reference = vector_pair(3, robot=WheeledSnake(singularity_margin=0.3), t_interval=2.0)
+    assert_same_with_rejections_a_full_table_and_set_state(fast, reference)
 
 
 def test_the_vector_env_with_a_velocity_hook_steps_through_advance():
@@ -359,13 +366,7 @@ def test_states_not_in_the_table_take_the_exact_step():
 
 def test_the_compiled_step_with_rejections_a_full_table_set_state_and_a_new_table():
     fast, reference = compiled_pair(3, robot=WheeledSnake(singularity_margin=0.3), t_interval=2.0)
-    fast._joint_states = JointStateTable(StepMemo(fast.robot, max_entries=80), fast.action_values, 2.0)
-    assert assert_same_vector_steps(fast, reference, 200, seed=3) > 0
-    assert len(fast._joint_states) <= 10  # max_entries // 8 actions
-    state = reference.get_state()
-    fast.set_state(state)
-    reference.set_state(state)
-    assert_same_vector_steps(fast, reference, 50, seed=4)
+    state = assert_same_with_rejections_a_full_table_and_set_state(fast, reference)
     fast._joint_states = JointStateTable(fast.step_memo, fast.action_values, 2.0)  # the ids go stale
     for env in (fast, reference):
         env.set_state(state)
