@@ -150,7 +150,7 @@ def test_a_sweep_continued_starts_the_jobs_that_never_wrote_a_checkpoint(tmp_pat
 def test_a_joblib_sweep_of_fewer_jobs_than_workers_starts_a_worker_per_job(tmp_path):
     """No idle joblib worker: a Ctrl-C reaches every process of the group, and an idle loky worker
     would break the pool with a traceback instead of the sweep stopping with its continue line."""
-    import os
+    import joblib
 
     from snake_dqn.run.preflight import check
 
@@ -158,6 +158,6 @@ def test_a_joblib_sweep_of_fewer_jobs_than_workers_starts_a_worker_per_job(tmp_p
     one = check(["+experiment=reliable", "+pair=wheeled-forward", *sweep])
     assert "hydra.launcher.n_jobs=1" in one.pins
     assert not [p for p in check(["-m", "task=forward,backward", *sweep]).pins if "n_jobs" in p]  # basic
-    cores = len(os.sched_getaffinity(0))
+    cores = joblib.cpu_count()  # what the launcher starts with n_jobs=-1
     many = check(["-m", "hydra/launcher=local", "robot=wheeled,swimmer", "task=forward,backward", *sweep])
     assert ("hydra.launcher.n_jobs=4" in many.pins) == (4 < cores)

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import copy
 import difflib
-import os
 from pathlib import Path
 from typing import NamedTuple
 
@@ -120,9 +119,10 @@ def _worker_pin(base: DictConfig, n_jobs: int) -> list[str]:
     launcher = base.hydra.launcher
     if not str(launcher.get("_target_", "")).endswith("JoblibLauncher"):
         return []
+    from joblib import cpu_count  # the cores joblib itself counts (affinity and cgroup limits)
+
     asked = int(launcher.get("n_jobs") or 1)
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    workers = asked if asked > 0 else max(1, cores + 1 + asked)  # joblib's -1: every core, -2: one less
+    workers = asked if asked > 0 else max(1, cpu_count() + 1 + asked)  # -1: every core, -2: one less
     return [f"hydra.launcher.n_jobs={n_jobs}"] if n_jobs < workers else []
 
 
