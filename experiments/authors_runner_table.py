@@ -21,7 +21,6 @@ from pathlib import Path
 
 import numpy as np
 from omegaconf import OmegaConf
-from scipy.stats import fisher_exact
 
 from snake_dqn.analysis.gaits import find_cycle
 from snake_dqn.analysis.oracle import optimal_rollout
@@ -90,6 +89,8 @@ def share(seeds: list[dict], optimum: float, level: float) -> int:
 
 def fisher(runner: list[dict], package: list[dict], optimum: float, level: float) -> float:
     """Fisher's exact test (two-sided) of the two sides' shares of seeds at `level` of the optimum."""
+    from scipy.stats import fisher_exact  # scipy.stats takes a second to import: only where it tests
+
     if not (runner and package):
         return float("nan")
     a, b = share(runner, optimum, level), share(package, optimum, level)

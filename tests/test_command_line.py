@@ -107,11 +107,11 @@ def test_a_run_never_writes_into_another_runs_folder(tmp_path, monkeypatch, caps
         "task.eval_duration=8",
         "write_gait_figure=false",
     ]
-    first = train_cli(tmp_path, *quick)
-    assert first.returncode == 0, first.stderr
+    # both commands as main() in this process: the command's own code (test_a_bad_input_to_the_real_
+    # command_... runs refusals through the real one); the second is refused before Hydra runs
+    code, _, stderr = train_in_process(monkeypatch, capsys, *quick, cwd=tmp_path)
+    assert code == 0, stderr
     before = {p: p.read_bytes() for p in (tmp_path / "run").rglob("*") if p.is_file()}
-    # the second command is refused before Hydra runs: main() in this process is the command's own
-    # code (test_a_bad_input_to_the_real_command_... runs refusals through the real one)
     code, stdout, stderr = train_in_process(monkeypatch, capsys, *quick, "seed=1", cwd=tmp_path)
     lines = stderr.strip().splitlines()
     assert code == 1 and len(lines) == 1 and stdout == ""
@@ -120,10 +120,12 @@ def test_a_run_never_writes_into_another_runs_folder(tmp_path, monkeypatch, caps
     assert after == before  # not a byte of the first run changed, .hydra/ included
 
 
-def test_one_job_of_the_reliable_experiment_runs_in_its_own_folder(tmp_path):
-    """The recommended form for one task: +experiment=reliable +pair=<robot>-<task>."""
-    result = train_cli(
-        tmp_path,
+def test_one_job_of_the_reliable_experiment_runs_in_its_own_folder(tmp_path, monkeypatch, capsys):
+    """The recommended form for one task: +experiment=reliable +pair=<robot>-<task> (the command's
+    main() in this process; the README's quickstart runs it as a real command)."""
+    code, _, stderr = train_in_process(
+        monkeypatch,
+        capsys,
         "+experiment=reliable",
         "+pair=wheeled-forward",
         "n_seeds=2",
@@ -131,8 +133,9 @@ def test_one_job_of_the_reliable_experiment_runs_in_its_own_folder(tmp_path):
         "agent.iterations_per_episode=100",
         "eval_every=0",
         "task.eval_duration=8",
+        cwd=tmp_path,
     )
-    assert result.returncode == 0, result.stderr[-2000:]
+    assert code == 0, stderr[-2000:]
     runs = tmp_path / "results" / "reliable" / "runs"
     assert sorted(p.name for p in runs.iterdir() if p.is_dir()) == ["wheeled-forward"]
     assert "+pair=wheeled-forward" in (runs / "wheeled-forward" / ".hydra" / "overrides.yaml").read_text()
@@ -188,11 +191,13 @@ def test_the_cluster_check_gives_up_after_its_timeout(scontrol):
     assert done.returncode == 1 and "still COMPLETING after 2 s" in done.stderr
 
 
-def test_a_sweep_folder_named_by_the_clock_is_the_one_checked_and_scanned(tmp_path):
+def test_a_sweep_folder_named_by_the_clock_is_the_one_checked_and_scanned(tmp_path, monkeypatch, capsys):
     """With hydra.sweep.dir read off the clock and a two-level subdir, the folder the check looked at
-    is the one Hydra writes (pinned), so a job that fails in training is found there: exit 1."""
-    result = train_cli(
-        tmp_path,
+    is the one Hydra writes (pinned), so a job that fails in training is found there: exit 1 (the
+    command's main() in this process)."""
+    code, _, stderr = train_in_process(
+        monkeypatch,
+        capsys,
         "-m",
         "hydra.sweep.dir=runs/${now:%H-%M-%S}",
         "hydra.sweep.subdir=${robot.name}/${task.name}",
@@ -202,11 +207,12 @@ def test_a_sweep_folder_named_by_the_clock_is_the_one_checked_and_scanned(tmp_pa
         "agent.iterations_per_episode=100",
         "eval_every=0",
         "task.eval_duration=8",
+        cwd=tmp_path,
     )
-    assert result.returncode == 1, result.stderr[-2000:]
+    assert code == 1, stderr[-2000:]
     (error,) = (tmp_path / "runs").glob("*/wheeled/forward/error.txt")
     assert "agent.lr=1000000000.0 is likely too large" in error.read_text()
     assert (
-        result.stderr.strip().splitlines()[-1]
+        stderr.strip().splitlines()[-1]
         == f"error: 1 of 1 jobs failed, see {error.relative_to(tmp_path)}"
     )

@@ -62,14 +62,29 @@ def test_the_extending_page_has_its_five_examples():
 
 
 @pytest.mark.parametrize("index", range(5), ids=["robot", "task", "dqn_option", "algorithm", "network"])
-def test_each_extending_example_runs_as_written(index, tmp_path):
+def test_each_extending_example_runs_as_written(index, tmp_path, monkeypatch, capsys):
+    """Each example as a script, `python example.py` from an empty folder: run as __main__ (so its
+    `__main__.Name` targets resolve to it), in a namespace of its own, so that anything it uses and
+    does not import fails, but in this process, without a new interpreter's seconds of imports. The
+    loggers and signal handlers a training sets are put back afterwards."""
+    import runpy
+    import signal
+
+    from hydra_utils import _logging_put_back
+
     script = tmp_path / "example.py"
     script.write_text(examples()[index])
-    done = subprocess.run(
-        [sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=300
-    )
-    assert done.returncode == 0, done.stderr[-3000:]
-    assert done.stdout.strip(), "an example prints what it did"
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "argv", [str(script)])
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    capsys.readouterr()
+    with _logging_put_back():
+        try:
+            runpy.run_path(str(script), run_name="__main__")
+        finally:
+            for s, handler in handlers.items():
+                signal.signal(s, handler)
+    assert capsys.readouterr().out.strip(), "an example prints what it did"
 
 
 def test_every_page_shows_its_snapshots_tables():

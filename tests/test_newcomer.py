@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hydra_utils import QUICK, compose_train
+from hydra_utils import QUICK, compose_train, train_in_process
 
 import snake_dqn
 from snake_dqn.run.config import ConfigError, free_form_as_adds, validate
@@ -134,7 +134,7 @@ def test_the_experiments_n_seeds_and_a_seed_list_conflict_before_anything_is_mad
     assert not sweep.exists()
 
 
-def test_a_free_form_key_takes_the_plain_form(tmp_path):
+def test_a_free_form_key_takes_the_plain_form(tmp_path, monkeypatch, capsys):
     argv = ["agent.engine=torch", "agent.network._target_=snake_dqn.networks.layernorm.layernorm_mlp"]
     assert free_form_as_adds(argv)[1] == f"++{argv[1]}"
     assert free_form_as_adds(["+agent.network.width=3", "agent.lr=0.1"]) == [
@@ -142,15 +142,9 @@ def test_a_free_form_key_takes_the_plain_form(tmp_path):
         "agent.lr=0.1",
     ]
     check([*free_form_as_adds(argv), f"hydra.run.dir={tmp_path / 'run'}"])  # composes and validates
-    run_dir = tmp_path / "cli"
-    done = subprocess.run(
-        [sys.executable, "-m", "snake_dqn.train", *argv, *SHORT, f"hydra.run.dir={run_dir}"],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert done.returncode == 0, done.stderr
+    run_dir = tmp_path / "cli"  # the command's main() over these arguments, in this process
+    code, _, stderr = train_in_process(monkeypatch, capsys, *argv, *SHORT, f"hydra.run.dir={run_dir}")
+    assert code == 0, stderr
     assert (run_dir / "metrics.json").is_file()
 
 
