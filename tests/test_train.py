@@ -165,7 +165,7 @@ LONG = [
 ]
 
 
-def test_sigkill_and_resume_ends_identical_to_an_uninterrupted_run(tmp_path):
+def test_sigkill_and_resume_ends_identical_to_an_uninterrupted_run(tmp_path, monkeypatch, capsys):
     killed = tmp_path / "killed"
     env = {**os.environ, "PYTHONHASHSEED": "0"}
     process = subprocess.Popen(
@@ -181,15 +181,9 @@ def test_sigkill_and_resume_ends_identical_to_an_uninterrupted_run(tmp_path):
     saved_at = torch.load(checkpoint, weights_only=False)["progress"]["iteration"]
     assert 0 < saved_at < 600 and not (killed / "metrics.json").exists()
 
-    resumed = subprocess.run(
-        train_command(killed, *LONG, "resume=true"),
-        cwd=REPO,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert resumed.returncode == 0, resumed.stderr
+    # resumed by the command's main() in this process (the killed run was a process of its own)
+    code, _, stderr = train_in_process(monkeypatch, capsys, *train_command(killed, *LONG, "resume=true")[3:])
+    assert code == 0, stderr
     straight = train(compose_train(LONG), tmp_path / "straight")[0]
     after = json.loads((killed / "metrics.json").read_text())
     assert comparable(after) == comparable(json.loads(json.dumps(straight)))
