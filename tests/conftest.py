@@ -33,6 +33,17 @@ settings.register_profile("snake_dqn", derandomize=True, database=None, deadline
 settings.load_profile("snake_dqn")
 
 
+@pytest.fixture(autouse=True)
+def _no_hydra_job_left_set():
+    """After each test, Hydra's job config is unset again: a job run in a test's process (the basic
+    launcher, joblib with one worker) sets it globally, and a later run in the same worker would
+    read that job's overrides as its own (tests/hydra_utils.train_in_process puts it back)."""
+    yield
+    from hydra.core.hydra_config import HydraConfig
+
+    assert not HydraConfig.initialized(), "this test left Hydra's job config set"
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
@@ -85,9 +96,9 @@ def pytest_sessionstart(session):
 
     - the fast engine's kernels compiled once, in a process of its own: on a fresh clone every
       process that trains would otherwise compile them itself (about 30 s of CPU each) until one
-      had written numba's cache. Left out when the cache already holds every kernel
-      (`_kernels_cached`: after `make install`, or an earlier session). With pytest-xdist the warm-up runs beside the workers' start and
-      collection, and a worker waits for it only before the first thing that needs the kernels: an
+      had written numba's cache. Left out when a warm-up already finished for these kernel
+      sources and versions (its stamp: `snake_dqn.apps.warm.is_warm`). With pytest-xdist the
+      warm-up runs beside the workers' start and collection, and a worker waits for it only before the first thing that needs the kernels: an
       import of snake_dqn.dqn.kernels, or a child process (a command may train). Without xdist the
       session waits for it here."""
     if hasattr(session.config, "workerinput"):
@@ -101,7 +112,9 @@ def pytest_sessionstart(session):
     folder = Path(tempfile.mkdtemp(prefix="snake_dqn_tests_"))
     session.config._snake_dqn_folder = folder
     root = Path(__file__).parents[1]
-    if _kernels_cached(root):  # make install's warm-up, or an earlier session's, still holds
+    from snake_dqn.apps.warm import is_warm
+
+    if is_warm():  # make install's warm-up, or an earlier session's, finished for these sources
         return
     if session.config.pluginmanager.getplugin("dsession") is None:  # no xdist: wait here
         subprocess.run([sys.executable, "-c", WARM_UP], cwd=root, check=False, capture_output=True)
@@ -114,35 +127,6 @@ def pytest_sessionstart(session):
         stderr=subprocess.DEVNULL,
     )
     os.environ[WARM_UP_DONE] = str(done)
-
-
-#: the modules whose kernels numba caches beside them (`@nb.njit(**_JIT)`, `_JIT` with cache=True)
-KERNEL_MODULES = ("snake_dqn/dqn/kernels.py", "snake_dqn/envs/kernels.py")
-
-
-def _kernels_cached(root: Path) -> bool:
-    """Whether numba's cache holds an index for every kernel of KERNEL_MODULES, written after its
-    source last changed: numba names the index `<module>.<function>-<line of the decorator>.pyXY.nbi`
-    in the module's __pycache__. Then the warm-up would only load them (about 6 s of CPU), so it
-    is left out. A kind of network not yet compiled still compiles where it is first used."""
-    import re
-
-    tag = f"py{sys.version_info.major}{sys.version_info.minor}"
-    for name in KERNEL_MODULES:
-        source = root / name
-        lines = source.read_text().splitlines()
-        kernels = [
-            (number, re.match(r"def (\w+)", lines[number]).group(1))
-            for number, line in enumerate(lines, start=1)
-            if line.startswith("@nb.njit(**_JIT)")
-        ]
-        if not kernels:
-            return False
-        for line, function in kernels:
-            index = source.parent / "__pycache__" / f"{source.stem}.{function}-{line}.{tag}.nbi"
-            if not index.exists() or index.stat().st_mtime < source.stat().st_mtime:
-                return False
-    return True
 
 
 def pytest_sessionfinish(session):

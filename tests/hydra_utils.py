@@ -23,10 +23,16 @@ def train_in_process(monkeypatch, capsys, *args: str, cwd=None) -> tuple[int, st
     sys.argv), without a new interpreter's seconds of imports; tests keep one real command per
     behaviour beside it. A run or a sweep that Hydra starts configures logging for its job (handlers
     on the root logger, onto this test's captured streams and the run's train.log): put back as it
-    was afterwards, so that the next test logs as before."""
+    was afterwards, so that the next test logs as before. So is Hydra's global state (a job run in
+    this process, by the basic launcher or by joblib with one worker, leaves its HydraConfig set,
+    which a later run would read as its own), and the command's start time is this call's, as a new
+    process's would be."""
     import sys
+    import time
 
-    from snake_dqn.apps.train import main
+    from hydra.core.singleton import Singleton
+
+    import snake_dqn.apps.train as app
     from snake_dqn.run.config import CHECKED_ENV
 
     if cwd is not None:
@@ -34,6 +40,7 @@ def train_in_process(monkeypatch, capsys, *args: str, cwd=None) -> tuple[int, st
     monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
     monkeypatch.setenv(CHECKED_ENV, "")  # main() sets it for this process; undone after the test
     monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *args])
+    monkeypatch.setattr(app, "_STARTED", time.time())
     capsys.readouterr()
     import signal
 
@@ -43,9 +50,10 @@ def train_in_process(monkeypatch, capsys, *args: str, cwd=None) -> tuple[int, st
     # test process's own handlers and the stop state afterwards, so Ctrl-C stops pytest as before
     handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     state = dict(interrupt._state)
+    hydra_state = Singleton.get_state()
     with _logging_put_back():
         try:
-            main()
+            app.main()
             code = 0
         except SystemExit as stopped:
             code = stopped.code
@@ -54,6 +62,7 @@ def train_in_process(monkeypatch, capsys, *args: str, cwd=None) -> tuple[int, st
                 signal.signal(s, handler)
             interrupt._state.clear()
             interrupt._state.update(state)
+            Singleton.set_state(hydra_state)
     out = capsys.readouterr()
     return code, out.out, out.err
 

@@ -1,4 +1,5 @@
-"""What a new user types: the real `python -m snake_dqn.train` in a subprocess. A bad input is one
+"""What a new user types: `python -m snake_dqn.train`, as the real command in a subprocess or as the
+command's main() in this process where the process itself is not the subject. A bad input is one
 line naming the key and the value, exit status 1, and no folder left behind; a sweep never writes
 two jobs into one folder; a run never writes into another run's folder."""
 

@@ -72,19 +72,38 @@ def test_each_extending_example_runs_as_written(index, tmp_path, monkeypatch, ca
 
     from hydra_utils import _logging_put_back
 
+    import faulthandler
+
     script = tmp_path / "example.py"
     script.write_text(examples()[index])
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(sys, "argv", [str(script)])
     handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     capsys.readouterr()
+    # a hung example prints its stack and ends its worker, as the subprocess's timeout did
+    faulthandler.dump_traceback_later(300, exit=True, file=sys.__stderr__)
     with _logging_put_back():
         try:
             runpy.run_path(str(script), run_name="__main__")
         finally:
+            faulthandler.cancel_dump_traceback_later()
             for s, handler in handlers.items():
                 signal.signal(s, handler)
     assert capsys.readouterr().out.strip(), "an example prints what it did"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("index", range(5), ids=["robot", "task", "dqn_option", "algorithm", "network"])
+def test_each_extending_example_runs_in_a_fresh_interpreter(index, tmp_path):
+    """The same scripts as `python example.py` in a process of their own (`make test-slow`): an
+    example that leans on a module the test process happens to have loaded fails here."""
+    script = tmp_path / "example.py"
+    script.write_text(examples()[index])
+    done = subprocess.run(
+        [sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert done.stdout.strip(), "an example prints what it did"
 
 
 def test_every_page_shows_its_snapshots_tables():

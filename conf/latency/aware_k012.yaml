@@ -1,5 +1,6 @@
 # @package _global_
-# NOT YET MEASURED (no study behind it; robot_ready's defaults are unchanged). A delay drawn per
+# PROBED, NOT ADOPTED (docs/robot_ready.md: on wheeled forward, seeds 0-31, it loses the start
+# shape and every start against robot_ready; robot_ready's defaults are unchanged). A delay drawn per
 # episode: every episode of every seed trains at a latency drawn from {0, 1, 2} (task.latency_choices),
 # delay-aware, the observation carrying 2 pending slots and the episode's latency, so one policy serves
 # all three; the evaluations during training at task.latency 0 (from every start too), the final one
