@@ -232,7 +232,7 @@ def test_robot_ready_is_each_pair_with_its_switches_and_its_sweep_reports_every_
         "+experiment=robot_ready",
         "+ready=wheeled-forward",
         "n_seeds=2",
-        "eval_off_lattice_starts=2",
+        "eval_off_lattice_starts=1",  # one: the path and the report (a lattice solve per start)
     )
     metrics = json.loads((runs / "robot_ready" / "wheeled-forward" / "seed_101" / "metrics.json").read_text())
     assert {"fraction_all_starts_min", "fraction_off_lattice_min"} <= set(metrics["eval"])
