@@ -15,19 +15,26 @@ import statistics
 from pathlib import Path
 
 
-def job_rows(runs: Path, level: float) -> list[list[str]]:
-    rows = []
+def job_rows(runs: Path, level: float) -> tuple[list[str], list[list[str]]]:
+    """The latencies scored in any job, and a row per job: its name, a cell per latency ("-" where
+    the job did not score it) and the share at iteration 1,000."""
+    jobs = {}
     for job in sorted({p.parent.parent for p in runs.rglob("seed_*/metrics.json")}):
-        seeds = [json.loads(p.read_text()) for p in sorted(job.glob("seed_*/metrics.json"))]
-        latencies = sorted({k for m in seeds for k in m["eval"].get("fraction_by_latency", {})}, key=int)
+        jobs[job] = [json.loads(p.read_text()) for p in sorted(job.glob("seed_*/metrics.json"))]
+    scored = {k for seeds in jobs.values() for m in seeds for k in m["eval"].get("fraction_by_latency", {})}
+    latencies = sorted(scored, key=int)
+    rows = []
+    for job, seeds in jobs.items():
         cells = []
         for k in latencies:
-            values = [m["eval"]["fraction_by_latency"][k] for m in seeds]
-            cells.append(f"{sum(v >= level for v in values)}/{len(values)} ({statistics.median(values):.2f})")
+            values = [m["eval"].get("fraction_by_latency", {}).get(k) for m in seeds]
+            values = [v for v in values if v is not None]
+            ok = sum(v >= level for v in values)
+            cells.append(f"{ok}/{len(values)} ({statistics.median(values):.2f})" if values else "-")
         early = [e["fraction_of_optimal"] for m in seeds for e in m["eval_history"] if e["iteration"] == 1000]
         cells.append(f"{sum(v >= level for v in early)}/{len(early)}" if early else "-")
-        rows.append([str(job.relative_to(runs)), ", ".join(latencies), *cells])
-    return rows
+        rows.append([str(job.relative_to(runs)), *cells])
+    return latencies, rows
 
 
 def main() -> None:
@@ -35,9 +42,8 @@ def main() -> None:
     parser.add_argument("runs", type=Path)
     parser.add_argument("--level", type=float, default=0.9)
     args = parser.parse_args()
-    rows = job_rows(args.runs, args.level)
-    width = max(len(r) for r in rows)
-    header = ["job", "latencies", *[f"latency {i}" for i in range(width - 3)], "at iteration 1,000"]
+    latencies, rows = job_rows(args.runs, args.level)
+    header = ["job", *[f"latency {k}" for k in latencies], "at iteration 1,000"]
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
     for r in rows:

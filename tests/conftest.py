@@ -98,9 +98,9 @@ def pytest_sessionstart(session):
       process that trains would otherwise compile them itself (about 30 s of CPU each) until one
       had written numba's cache. Left out when a warm-up already finished for these kernel
       sources and versions (its stamp: `snake_dqn.apps.warm.is_warm`). With pytest-xdist the
-      warm-up runs beside the workers' start and collection, and a worker waits for it only before the first thing that needs the kernels: an
-      import of snake_dqn.dqn.kernels, or a child process (a command may train). Without xdist the
-      session waits for it here."""
+      warm-up runs beside the workers' start and collection, and a worker waits for it only before
+      the first thing that needs the kernels: an import of snake_dqn.dqn.kernels, or a child
+      process (a command may train). Without xdist the session waits for it here."""
     if hasattr(session.config, "workerinput"):
         done = os.environ.get(WARM_UP_DONE)
         if done:
@@ -109,13 +109,13 @@ def pytest_sessionstart(session):
     import subprocess
     import tempfile
 
-    folder = Path(tempfile.mkdtemp(prefix="snake_dqn_tests_"))
-    session.config._snake_dqn_folder = folder
-    root = Path(__file__).parents[1]
     from snake_dqn.apps.warm import is_warm
 
     if is_warm():  # make install's warm-up, or an earlier session's, finished for these sources
         return
+    folder = Path(tempfile.mkdtemp(prefix="snake_dqn_tests_"))
+    session.config._snake_dqn_folder = folder
+    root = Path(__file__).parents[1]
     if session.config.pluginmanager.getplugin("dsession") is None:  # no xdist: wait here
         subprocess.run([sys.executable, "-c", WARM_UP], cwd=root, check=False, capture_output=True)
         return
