@@ -85,7 +85,10 @@ def test_a_latency_run_trains_evaluates_and_keeps_seed_k_equal_to_its_one_seed_r
     [
         (["task.latency=-1"], "task.latency=-1 is invalid: a whole number of actions >= 0"),
         (["task.latency=1", "agent.symmetry=[time_reversal]"], "agent.symmetry=['time_reversal'] is invalid"),
-        (["task.latency=2", "agent.mask_null_actions=true"], "agent.mask_null_actions=True is invalid"),
+        (
+            ["task.latency=2", "task.latency_aware=false", "agent.mask_null_actions=true"],
+            "agent.mask_null_actions=True is invalid: with task.latency it needs task.latency_aware=true",
+        ),
     ],
 )
 def test_bad_latency_settings_name_key_and_value(overrides, message):
@@ -130,3 +133,56 @@ def test_a_heading_relabel_under_latency_is_the_delayed_envs_own_step_from_the_r
             np.testing.assert_allclose(r, expected_r, atol=1e-9)
             assert mask.all() and (a == actions).all()
         obs = next_obs
+
+
+def _moves_when_it_runs(delayed, k_of_copy) -> np.ndarray:
+    """(K, n_actions): for every action, a copy of `delayed` (its state) steps it and then holds
+    nothing back: whether the joints move on the step where that action runs (k steps later for a
+    copy of latency k), found by stepping the exact delayed env itself."""
+    state, n_actions = delayed.get_state(), len(delayed.action_values)
+    moved = np.zeros((delayed.num_envs, n_actions), dtype=bool)
+    for a in range(n_actions):
+        delayed.set_state(state)
+        before = {}
+        for t in range(int(k_of_copy.max()) + 1):
+            for c in np.flatnonzero(k_of_copy == t):
+                before[c] = delayed.alpha[c].copy()
+            delayed.step(np.full(delayed.num_envs, a if t == 0 else 0))
+            for c in np.flatnonzero(k_of_copy == t):
+                moved[c, a] = np.abs(delayed.alpha[c] - before[c]).max() > 1e-9
+    delayed.set_state(state)
+    return moved
+
+
+@pytest.mark.parametrize("robot", ["swimmer", "wheeled"])
+@pytest.mark.parametrize("latency", [1, 2, "varied"])
+def test_the_mask_under_latency_is_of_the_joint_state_where_the_action_runs(robot, latency, rng):
+    """`DelayedVectorEnv.action_masks`, from the env's own pending actions and from the observation
+    alone, against the delayed env stepped forward: on a random walk that pins joints at their
+    limits (and, for the wheeled robot, meets the singularity guard)."""
+    kwargs = {**KWARGS, "robot": robot} if robot == "swimmer" else {"robot": robot, "task": "forward"}
+    n = 6
+    if latency == "varied":
+        ks = np.array([0, 1, 2, 2, 1, 0])
+        delayed = DelayedVectorEnv(SnakeVectorEnv(n, max_episode_steps=None, **kwargs), 0, True, 2)
+        obs, _ = delayed.reset(seed=1, options={"latency": ks})
+    else:
+        ks = np.full(n, latency)
+        delayed = DelayedVectorEnv(SnakeVectorEnv(n, max_episode_steps=None, **kwargs), latency)
+        obs, _ = delayed.reset(seed=1)
+    pinned = 0
+    for _ in range(25):
+        truth = _moves_when_it_runs(delayed, ks)
+        np.testing.assert_array_equal(delayed.action_masks(), truth)
+        np.testing.assert_array_equal(delayed.action_masks(obs), truth)
+        pinned += int((~truth).sum())
+        obs, *_ = delayed.step(rng.integers(len(delayed.action_values), size=n))
+    assert pinned > 0  # the walk met actions that would not move: the mask is not all True
+
+
+def test_a_mask_from_an_unaware_observation_under_latency_is_refused():
+    _, unaware = pair(1, aware=False)
+    obs, _ = unaware.reset(seed=0)
+    assert unaware.action_masks().shape == (3, len(unaware.action_values))  # its own pending: known
+    with pytest.raises(ValueError, match="needs a delay-aware observation"):
+        unaware.action_masks(obs)

@@ -176,9 +176,9 @@ def test_a_run_over_drawn_latencies_keeps_seed_k_equal_to_its_single_run_and_res
             "task.latency=0 is invalid: with task.latency_choices=[1, 2] it is the evaluations' latency",
         ),
         (
-            ["task.latency_choices=[0,2]", "agent.mask_null_actions=true"],
-            "agent.mask_null_actions=True is invalid: masks the actions that move the joints now; with "
-            "task.latency_choices they run later",
+            ["task.latency_choices=[0,2]", "task.latency_aware=false", "agent.mask_null_actions=true"],
+            "agent.mask_null_actions=True is invalid: with task.latency_choices it needs "
+            "task.latency_aware=true",
         ),
         (
             ["task.latency_choices=[0,2]", "agent.symmetry=[time_reversal]"],

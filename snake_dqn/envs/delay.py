@@ -147,6 +147,45 @@ class DelayedVectorEnv:
         info = {**info, "executed": np.where(restarted, HOLD, executed)}
         return self._observe(obs), rewards, terminated, truncated, info
 
+    def action_masks(self, observations: np.ndarray | None = None) -> np.ndarray:
+        """(..., n_actions) bool: the actions that move the joints at the joint state where they
+        will run, after the pending ones (the undelayed env's `action_masks` at that state). Each
+        pending action is replayed on the joint state alone: its joint path, each joint stopping at
+        its limit, and the singularity guard, which keeps a rejected step where it was. Without
+        `observations`, the copies' own joint states and pending actions; with them (..., n_obs),
+        those the observations carry, which needs a delay-aware observation (`aware=True`)."""
+        robot, t_interval = self.env.robot, self.env.t_interval
+        n = robot.n_joints
+        if observations is None:
+            alpha = np.asarray(self.env.alpha, dtype=float)
+            values = np.where(
+                (self.pending < 0)[..., None], 0.0, self.env.action_values[np.maximum(self.pending, 0)]
+            )
+        else:
+            if not self.aware and self.slots:
+                raise ValueError(
+                    "action_masks(observations) under latency needs a delay-aware observation "
+                    "(task.latency_aware=true): the observation does not carry the pending actions"
+                )
+            observations = np.asarray(observations, dtype=float)
+            alpha = observations[..., :n]
+            start = self.env.single_observation_space.shape[0]
+            width = self.slots * n if self.aware else 0
+            values = observations[..., start : start + width].reshape(*observations.shape[:-1], -1, n)
+        return robot.moving_actions(self.execution_alpha(alpha, values), self.env.action_values, t_interval)
+
+    def execution_alpha(self, alpha: np.ndarray, pending_velocities: np.ndarray) -> np.ndarray:
+        """(..., n_joints): the joint state `alpha` after the pending joint velocities (..., slots,
+        n_joints), oldest first, each held for one action's t_interval (zeros: held still)."""
+        robot = self.env.robot
+        lower, upper = robot.joint_limits[:, 0], robot.joint_limits[:, 1]
+        alpha = np.minimum(np.maximum(np.asarray(alpha, dtype=float), lower), upper)
+        for j in range(pending_velocities.shape[-2]):
+            path = robot.joint_path(alpha, pending_velocities[..., j, :], float(self.env.t_interval))
+            end = path.end[..., -1, :]
+            alpha = np.where(robot.path_rejected(path)[..., None], alpha, end)
+        return alpha
+
     def get_state(self) -> dict:
         return {
             "env": self.env.get_state(),

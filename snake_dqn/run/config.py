@@ -699,10 +699,11 @@ def _validate_latency(t, a) -> None:
             f"maps undelayed transitions: not with {key}",
         )
         _require(
-            not a.mask_null_actions,
+            not a.mask_null_actions or t.latency_aware,
             "agent.mask_null_actions",
             True,
-            f"masks the actions that move the joints now; with {key} they run later",
+            f"with {key} it needs task.latency_aware=true: the mask is of the joint state where the"
+            " action runs, after the pending actions the observation carries",
         )
 
 
