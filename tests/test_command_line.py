@@ -213,7 +213,4 @@ def test_a_sweep_folder_named_by_the_clock_is_the_one_checked_and_scanned(tmp_pa
     assert code == 1, stderr[-2000:]
     (error,) = (tmp_path / "runs").glob("*/wheeled/forward/error.txt")
     assert "agent.lr=1000000000.0 is likely too large" in error.read_text()
-    assert (
-        stderr.strip().splitlines()[-1]
-        == f"error: 1 of 1 jobs failed, see {error.relative_to(tmp_path)}"
-    )
+    assert stderr.strip().splitlines()[-1] == f"error: 1 of 1 jobs failed, see {error.relative_to(tmp_path)}"

@@ -67,12 +67,11 @@ def test_each_extending_example_runs_as_written(index, tmp_path, monkeypatch, ca
     `__main__.Name` targets resolve to it), in a namespace of its own, so that anything it uses and
     does not import fails, but in this process, without a new interpreter's seconds of imports. The
     loggers and signal handlers a training sets are put back afterwards."""
+    import faulthandler
     import runpy
     import signal
 
     from hydra_utils import _logging_put_back
-
-    import faulthandler
 
     script = tmp_path / "example.py"
     script.write_text(examples()[index])

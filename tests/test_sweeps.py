@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hydra_utils import QUICK, compose_train, train_in_process
 from tensorboard.backend.event_processing.event_multiplexer import EventMultiplexer
@@ -241,3 +242,34 @@ def test_robot_ready_is_each_pair_with_its_switches_and_its_sweep_reports_every_
     assert "## From every start, on and off the lattice" in text
     report_main(["efficiency", "--runs", str(runs), "--out", str(tmp_path / "out")])
     assert "| robot_ready | wheeled | forward | 2 |" in (tmp_path / "out" / "efficiency.md").read_text()
+    # make robot-ready's table: the job scored afterwards at latency 1 and on the randomised robot
+    # (latency 2 left unscored: its column "-"), each cell the share / median / worst of the seeds
+    from snake_dqn.run.evaluation import evaluate_run
+
+    job = runs / "robot_ready" / "wheeled-forward"
+    at_1 = evaluate_run(job, gait_figure=False, latency=1)
+    randomized = evaluate_run(job, gait_figure=False, robot="randomized")
+    report_main(["conditions", "--runs", str(runs), "--short", str(runs), "--out", str(tmp_path / "out")])
+    row = next(
+        line for line in (tmp_path / "out" / "conditions.md").read_text().splitlines()
+        if line.startswith("| wheeled forward |")
+    )  # fmt: skip
+    seeds = [json.loads((job / f"seed_{s}" / "metrics.json").read_text())["eval"] for s in (100, 101)]
+
+    def cell(values):
+        share = sum(v >= 0.9 for v in values) / len(values)
+        bold = "**" if share >= 0.9 else ""
+        return f"{bold}{share:.2f}{bold} / {float(np.median(values)):.2f} / {min(values):.2f}"
+
+    every = [min(m["fraction_all_starts_min"], m["fraction_off_lattice_min"]) for m in seeds]
+    start_shape = [m["fraction_of_optimal"] for m in seeds]
+    expected = [
+        cell(start_shape),
+        cell([m["fraction_all_starts_min"] for m in seeds]),
+        cell(every),
+        cell([r["fraction_of_optimal"] for r in at_1]),
+        "-",
+        cell([r["fraction_of_optimal"] for r in randomized]),
+        cell(start_shape),  # --short: the same runs here
+    ]
+    assert row == "| wheeled forward | " + " | ".join(expected) + " |"

@@ -1,11 +1,12 @@
 """`python -m snake_dqn.report COMMAND --runs DIR --out DIR`, COMMAND one of table1, tinterval, grid, study,
-sweep, efficiency, gaits, own, compare."""
+sweep, efficiency, gaits, own, compare, conditions."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
+from .conditions import conditions_report
 from .efficiency import efficiency_report
 from .engines import compare_report
 from .gaits import gaits_report
@@ -45,6 +46,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--a", required=True, help="the first config's tag")
     p.add_argument("--b", required=True, help="the second config's tag")
     p.add_argument("--name", default="compare", help="the output files' name (default: compare.md)")
+    p = sub.add_parser("conditions", help="tasks x conditions: make robot-ready's table")
+    p.add_argument("--runs", type=Path, required=True, help="the sweep of one job per task (any depth)")
+    p.add_argument("--short", type=Path, default=None, help="the same configuration's 1,000-action runs")
+    p.add_argument("--out", type=Path, required=True, help="where to write conditions.md and conditions.csv")
+    p.add_argument("--title", default=None)
     for name in ("table1", "tinterval", "grid"):
         p = sub.add_parser(name)
         p.add_argument("--runs", type=Path, required=True, help="the multirun sweep directory")
@@ -68,6 +74,14 @@ def main(argv: list[str] | None = None) -> None:
         print(f"wrote {path}")
         if failed:
             raise SystemExit(f"some jobs failed or were skipped: see {path}")
+        return
+    if args.command == "conditions":
+        if args.short is not None and not args.short.is_dir():
+            raise SystemExit(f"--short {args.short} is not a directory")
+        path, problems = conditions_report(args.runs, args.out, args.short, args.title)
+        print(f"wrote {path}")
+        if problems:
+            raise SystemExit(f"some seeds were left out: see {path}")
         return
     if args.command == "table1":
         path = table1_report(args.runs, args.out, args.tinterval)

@@ -457,7 +457,11 @@ def help_text() -> str:
 
 
 def register_configs() -> None:
-    ConfigStore.instance().store(name="train_schema", node=TrainConfig)
+    """The schema in Hydra's ConfigStore and the help resolver, once per process (storing the schema
+    converts the whole dataclass tree: a tenth of a compose)."""
+    store = ConfigStore.instance()
+    if "train_schema.yaml" not in store.repo:
+        store.store(name="train_schema", node=TrainConfig)
     if not OmegaConf.has_resolver("snake_dqn_help"):
         OmegaConf.register_new_resolver("snake_dqn_help", help_text)
 
