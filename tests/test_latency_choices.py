@@ -198,6 +198,6 @@ def test_the_named_configuration_composes_after_a_ready_job(job):
     cfg = compose_train([f"+ready={job}", "+latency=aware_k012"])
     validate(cfg)
     assert list(cfg.task.latency_choices) == CHOICES and cfg.tag == "aware_k012"
-    assert cfg.agent.heading_relabels == 7 and not cfg.agent.symmetry and not cfg.agent.mask_null_actions
+    assert cfg.agent.heading_relabels == 7 and not cfg.agent.symmetry and cfg.agent.mask_null_actions
     with pytest.raises(ConfigError, match="agent.symmetry=\\['time_reversal'\\] is invalid"):
         validate(compose_train(["+latency=aware_k012", f"+ready={job}"]))  # before the job: its own win
