@@ -72,12 +72,27 @@ def test_a_latency_run_trains_evaluates_and_keeps_seed_k_equal_to_its_one_seed_r
     from snake_dqn.train import train
 
     options = [*QUICK, "robot=swimmer", "task=forward", "task.latency=1", "+variant=reliable"]
+    options.append("agent.mask_null_actions=true")  # the mask where the action runs (aware)
     batch = train(compose_train([*options, "seeds=[3,4]"]), tmp_path / "batch")
     single = train(compose_train([*options, "seed=4"]), tmp_path / "single")
     np.testing.assert_allclose(batch[1]["episode_returns"], single[0]["episode_returns"], rtol=1e-9)
     assert batch[1]["eval"]["dx"] == pytest.approx(single[0]["eval"]["dx"], abs=1e-9)
     again = evaluate_run(tmp_path / "single", 40.0, gait_figure=False)[0]  # the saved run, delayed again
     assert again["dx"] == pytest.approx(single[0]["eval"]["dx"], abs=1e-9)
+    # load_policy masks as the run trained: at the joint state where the action will run
+    from snake_dqn import load_policy
+
+    policy = load_policy(tmp_path / "single")
+    delayed = DelayedVectorEnv(SnakeVectorEnv(1, max_episode_steps=None, **KWARGS), 1)
+    obs, _ = delayed.reset(seed=2)
+    differs = 0
+    for action in np.random.default_rng(5).integers(len(delayed.action_values), size=40):
+        allowed = delayed.action_masks(obs)[0]
+        expected = int(np.argmax(np.where(allowed, policy.q_values(obs[0])[0], -np.inf)))
+        assert policy(obs[0]) == expected
+        differs += int(not np.array_equal(allowed, delayed.env.action_masks()[0]))
+        obs, *_ = delayed.step(np.array([action]))
+    assert differs  # the walk met states where the mask now and where the action runs differ
 
 
 @pytest.mark.parametrize(
@@ -170,19 +185,30 @@ def test_the_mask_under_latency_is_of_the_joint_state_where_the_action_runs(robo
         ks = np.full(n, latency)
         delayed = DelayedVectorEnv(SnakeVectorEnv(n, max_episode_steps=None, **kwargs), latency)
         obs, _ = delayed.reset(seed=1)
-    pinned = 0
+    pinned = guarded = 0
+    robot = delayed.env.robot
     for _ in range(25):
         truth = _moves_when_it_runs(delayed, ks)
         np.testing.assert_array_equal(delayed.action_masks(), truth)
         np.testing.assert_array_equal(delayed.action_masks(obs), truth)
         pinned += int((~truth).sum())
+        if robot.singularity_margin > 0:  # actions the guard stops where they run, not a limit
+            width = delayed.slots * robot.n_joints
+            base = delayed.env.single_observation_space.shape[0]
+            pending = np.asarray(obs[:, base : base + width], float).reshape(n, delayed.slots, -1)
+            where = delayed.execution_alpha(obs[:, : robot.n_joints], pending)
+            path = robot.joint_path(where[:, None, :], delayed.action_values[None], delayed.t_interval)
+            guarded += int(robot.path_rejected(path).sum())
         obs, *_ = delayed.step(rng.integers(len(delayed.action_values), size=n))
     assert pinned > 0  # the walk met actions that would not move: the mask is not all True
+    assert robot.singularity_margin == 0 or guarded > 0  # and, on the wheeled robot, the guard
 
 
-def test_a_mask_from_an_unaware_observation_under_latency_is_refused():
+def test_a_delay_unaware_env_masks_at_the_state_its_observation_shows(rng):
     _, unaware = pair(1, aware=False)
     obs, _ = unaware.reset(seed=0)
-    assert unaware.action_masks().shape == (3, len(unaware.action_values))  # its own pending: known
-    with pytest.raises(ValueError, match="needs a delay-aware observation"):
-        unaware.action_masks(obs)
+    for _ in range(10):
+        now = unaware.env.action_masks()
+        np.testing.assert_array_equal(unaware.action_masks(), now)
+        np.testing.assert_array_equal(unaware.action_masks(obs), now)
+        obs, *_ = unaware.step(rng.integers(len(unaware.action_values), size=3))

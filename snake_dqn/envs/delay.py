@@ -149,42 +149,34 @@ class DelayedVectorEnv:
 
     def action_masks(self, observations: np.ndarray | None = None) -> np.ndarray:
         """(..., n_actions) bool: the actions that move the joints at the joint state where they
-        will run, after the pending ones (the undelayed env's `action_masks` at that state). Each
+        will run, after the pending ones: the nominal robot's `moving_actions` at that state. Each
         pending action is replayed on the joint state alone: its joint path, each joint stopping at
-        its limit, and the singularity guard, which keeps a rejected step where it was. Without
-        `observations`, the copies' own joint states and pending actions; with them (..., n_obs),
-        those the observations carry, which needs a delay-aware observation (`aware=True`)."""
-        robot, t_interval = self.env.robot, self.env.t_interval
-        n = robot.n_joints
+        its limit, and the singularity guard, which keeps a rejected step where it was (a
+        perturbation of the joints is not replayed). Without `observations`, the copies' own joint
+        states and pending actions; with them (..., n_obs), those the observations carry.
+
+        A delay-unaware env (`aware=False`) masks at what its observation shows, the robot's
+        current state, as the policy it trains sees it."""
+        if not self.aware:
+            return self.env.action_masks(observations)
+        robot = self.env.robot
         if observations is None:
             alpha = np.asarray(self.env.alpha, dtype=float)
             values = np.where(
                 (self.pending < 0)[..., None], 0.0, self.env.action_values[np.maximum(self.pending, 0)]
             )
         else:
-            if not self.aware and self.slots:
-                raise ValueError(
-                    "action_masks(observations) under latency needs a delay-aware observation "
-                    "(task.latency_aware=true): the observation does not carry the pending actions"
-                )
-            observations = np.asarray(observations, dtype=float)
-            alpha = observations[..., :n]
-            start = self.env.single_observation_space.shape[0]
-            width = self.slots * n if self.aware else 0
-            values = observations[..., start : start + width].reshape(*observations.shape[:-1], -1, n)
-        return robot.moving_actions(self.execution_alpha(alpha, values), self.env.action_values, t_interval)
+            base = self.env.single_observation_space.shape[0]
+            return masked_at_execution(
+                robot, self.env.action_values, self.env.t_interval, observations, base, self.slots
+            )
+        return robot.moving_actions(
+            self.execution_alpha(alpha, values), self.env.action_values, self.env.t_interval
+        )
 
     def execution_alpha(self, alpha: np.ndarray, pending_velocities: np.ndarray) -> np.ndarray:
-        """(..., n_joints): the joint state `alpha` after the pending joint velocities (..., slots,
-        n_joints), oldest first, each held for one action's t_interval (zeros: held still)."""
-        robot = self.env.robot
-        lower, upper = robot.joint_limits[:, 0], robot.joint_limits[:, 1]
-        alpha = np.minimum(np.maximum(np.asarray(alpha, dtype=float), lower), upper)
-        for j in range(pending_velocities.shape[-2]):
-            path = robot.joint_path(alpha, pending_velocities[..., j, :], float(self.env.t_interval))
-            end = path.end[..., -1, :]
-            alpha = np.where(robot.path_rejected(path)[..., None], alpha, end)
-        return alpha
+        """`execution_alpha` on this env's robot and t_interval."""
+        return execution_alpha(self.env.robot, self.env.t_interval, alpha, pending_velocities)
 
     def get_state(self) -> dict:
         return {
@@ -198,6 +190,32 @@ class DelayedVectorEnv:
         self.pending = np.asarray(state["pending"]).copy()
         if "latencies" in state:  # a checkpoint from before per-copy latencies: the fixed one
             self.latencies = np.asarray(state["latencies"]).copy()
+
+
+def execution_alpha(
+    robot, t_interval: float, alpha: np.ndarray, pending_velocities: np.ndarray
+) -> np.ndarray:
+    """(..., n_joints): the joint state `alpha` after the pending joint velocities (..., slots,
+    n_joints), oldest first, each held for one action's `t_interval` (zeros: held still), on the
+    nominal robot: each joint stops at its limit, and a step the singularity guard rejects stays put."""
+    lower, upper = robot.joint_limits[:, 0], robot.joint_limits[:, 1]
+    alpha = np.minimum(np.maximum(np.asarray(alpha, dtype=float), lower), upper)
+    for j in range(np.shape(pending_velocities)[-2]):
+        path = robot.joint_path(alpha, pending_velocities[..., j, :], float(t_interval))
+        alpha = np.where(robot.path_rejected(path)[..., None], alpha, path.end[..., -1, :])
+    return alpha
+
+
+def masked_at_execution(robot, action_values, t_interval: float, observations, base: int, slots: int):
+    """(..., n_actions): the actions that move the joints where they will run, from delay-aware
+    observations (..., n_obs): joint angles first, the robot's observation `base` numbers long,
+    then `slots` pending joint velocities (`DelayedVectorEnv.action_masks` from observations;
+    `snake_dqn.load_policy` of a run trained so)."""
+    observations = np.asarray(observations, dtype=float)
+    n = robot.n_joints
+    values = observations[..., base : base + slots * n].reshape(*observations.shape[:-1], slots, n)
+    alpha = execution_alpha(robot, t_interval, observations[..., :n], values)
+    return robot.moving_actions(alpha, action_values, t_interval)
 
 
 def wrap_latency(env, latency):

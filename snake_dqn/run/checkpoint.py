@@ -20,6 +20,7 @@ from ..dqn.fast_engine import q_function
 from ..dqn.learner import learner_state, make_learner
 from ..dqn.torch_engine import NetworkError, build_q
 from ..envs import SnakeEnv
+from ..envs.delay import masked_at_execution
 from .backends import make_backend_env
 from .config import env_kwargs
 from .evaluate_args import checked_run_dir
@@ -136,6 +137,8 @@ class Policy:
         seed_index: which of the network's stacked seeds this policy is.
         seed: that seed's number.
         masked: choose only among the actions that move the joints.
+        pending_slots: the delay-aware observation's pending actions (a run trained with an aware
+            latency): the mask is then of the joint state where the action will run, after them.
 
     Attributes:
         env_kwargs: the settings it was trained with (`SnakeEnv`'s arguments).
@@ -145,13 +148,22 @@ class Policy:
             the joints.
     """
 
-    def __init__(self, network: QNetwork, env_kwargs: dict, seed_index: int, seed: int, masked: bool = False):
+    def __init__(
+        self,
+        network: QNetwork,
+        env_kwargs: dict,
+        seed_index: int,
+        seed: int,
+        masked: bool = False,
+        pending_slots: int = 0,
+    ):
         self.q = q_function(network)  # FastQ, or the torch engine's Q
         self.env_kwargs, self.seed = env_kwargs, seed
         self.n_obs = int(self.q.n_state)
         self._k = seed_index
         self.masked = bool(masked)
         self._env = SnakeEnv(**env_kwargs) if self.masked else None
+        self._slots = int(pending_slots)
 
     def __call__(self, obs):
         """The greedy action of each observation.
@@ -168,8 +180,11 @@ class Policy:
         batch = self._checked(obs)
         q = self._q(batch)
         if self.masked:
-            robot, env = self._env.robot, self._env
-            allowed = robot.moving_actions(batch[:, : robot.n_joints], env.action_values, env.t_interval)
+            env = self._env
+            base = env.observation_space.shape[0]
+            allowed = masked_at_execution(
+                env.robot, env.action_values, env.t_interval, batch, base, self._slots
+            )
             q = np.where(allowed, q, -np.inf)
         actions = q.argmax(axis=-1)
         return int(actions[0]) if np.ndim(obs) == 1 else actions
@@ -235,9 +250,10 @@ def load_policy(run_dir: str | Path, seed: int | None = None) -> Policy:
     if seed is not None and seed not in seeds:
         raise UsageError(f"seed={seed!r} is not one of this run's seeds {seeds}")
     index = 0 if seed is None else seeds.index(seed)
-    return Policy(
-        network, kwargs, index, seeds[index], trained_with_mask(OmegaConf.create(checkpoint["config"]))
-    )
+    cfg = OmegaConf.create(checkpoint["config"])
+    latency, aware, most = latency_of(cfg)
+    slots = (latency if most is None else most) if aware else 0
+    return Policy(network, kwargs, index, seeds[index], trained_with_mask(cfg), slots)
 
 
 def trained_with_mask(cfg) -> bool:
