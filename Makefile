@@ -100,20 +100,23 @@ sample-efficient: install  ## robot time: iterations to 0.9 per seed, shares at 
 	echo "done in $$(( $$(date +%s) - start )) s: results/sample_efficient/efficiency.md, study.md"
 
 robot-ready: install  ## the one configuration for a robot (+experiment=robot_ready, conf/ready/) on held-out seeds 100-131, trained once per task, scored in every condition (every start on and off the lattice, latency 1 and 2, the randomised robot) and in 1,000-action runs of its own: results/robot_ready/conditions.md
-	@start=$$(date +%s); \
+	@start=$$(date +%s); failed=""; \
 	$(BIN)/python -m snake_dqn.train +experiment=robot_ready $(call continue,results/robot_ready/runs) || echo "!! some robot_ready jobs failed; the report lists them"; \
 	$(BIN)/python -m snake_dqn.train +experiment=robot_ready agent.episodes=2 hydra.sweep.dir=results/robot_ready/runs_1000 $(call continue,results/robot_ready/runs_1000) || echo "!! some 1,000-action jobs failed; the report lists them"; \
 	for job in results/robot_ready/runs/*/*/; do \
-		test -f $$job/checkpoint.pt || continue; \
-		for k in 1 2; do $(BIN)/python -m snake_dqn.evaluate run_dir=$$job task.latency=$$k gait_figure=false > /dev/null || echo "!! $$job not scored at latency $$k"; done; \
-		$(BIN)/python -m snake_dqn.evaluate run_dir=$$job robot=randomized gait_figure=false > /dev/null || echo "!! $$job not scored on the randomised robot"; \
+		test -f "$$job/checkpoint.pt" || continue; \
+		for condition in task.latency=1 task.latency=2 robot=randomized; do \
+			$(BIN)/python -m snake_dqn.evaluate run_dir="$$job" $$condition gait_figure=false > /dev/null \
+				|| { echo "!! $$job not scored with $$condition"; failed=1; }; \
+		done; \
 	done; \
-	$(BIN)/python -m snake_dqn.report conditions --runs results/robot_ready/runs --short results/robot_ready/runs_1000 --out results/robot_ready \
-		--title "Gaits a robot can use: robot_ready on held-out seeds 100-131 in every condition" || exit 1; \
 	$(BIN)/python -m snake_dqn.report study --runs results/robot_ready/runs --out results/robot_ready \
-		--title "Gaits a robot can use: robot_ready on held-out seeds 100-131, 5,000 iterations" || exit 1; \
-	$(BIN)/python -m snake_dqn.report efficiency --runs results/robot_ready/runs --out results/robot_ready || exit 1; \
-	echo "done in $$(( $$(date +%s) - start )) s: results/robot_ready/conditions.md, study.md, efficiency.md"
+		--title "Gaits a robot can use: robot_ready on held-out seeds 100-131, 5,000 iterations" || failed=1; \
+	$(BIN)/python -m snake_dqn.report efficiency --runs results/robot_ready/runs --out results/robot_ready || failed=1; \
+	$(BIN)/python -m snake_dqn.report conditions --runs results/robot_ready/runs --short results/robot_ready/runs_1000 --out results/robot_ready \
+		--title "Gaits a robot can use: robot_ready on held-out seeds 100-131 in every condition" || failed=1; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/robot_ready/conditions.md, study.md, efficiency.md"; \
+	test -z "$$failed" || { echo "!! something above failed or was left out: see the lines with !! and the reports"; exit 1; }
 
 goal-nav: install  ## the learned alternative to navigation's rule: goal-conditioned DQN (+variant=goal_nav, seeds 100-107, 40,000 iterations), both robots, on the same 50 courses: results/navigate/goal_{wheeled,swimmer}/
 	@start=$$(date +%s); \

@@ -78,7 +78,10 @@ def main(argv: list[str] | None = None) -> None:
     if args.command == "conditions":
         if args.short is not None and not args.short.is_dir():
             raise SystemExit(f"--short {args.short} is not a directory")
-        path, problems = conditions_report(args.runs, args.out, args.short, args.title)
+        try:
+            path, problems = conditions_report(args.runs, args.out, args.short, args.title)
+        except ValueError as error:
+            raise SystemExit(f"error: {error}") from None
         print(f"wrote {path}")
         if problems:
             raise SystemExit(f"some seeds were left out: see {path}")

@@ -5,7 +5,8 @@ every fraction against the optimal policy of the exact robot without latency fro
 
 - the start shape: the final evaluation (`eval.fraction_of_optimal`);
 - every lattice start: the seed's worst start of the lattice (`eval.fraction_all_starts_min`);
-- and the random starts off it: the worse of that and `eval.fraction_off_lattice_min`;
+- every start on and off the lattice: the worse of that and `eval.fraction_off_lattice_min` (the
+  run's `eval_off_lattice_starts` random starts);
 - latency k: the final evaluation at k actions of latency (`eval.fraction_by_latency`);
 - the randomised robot: `python -m snake_dqn.evaluate run_dir=JOB robot=randomized`'s
   `eval_<duration>s_randomized/metrics.json` in each seed's folder;
@@ -37,7 +38,7 @@ GOAL_SHARE = 0.9  #: the share of seeds at 0.9 each condition asks for
 CONDITIONS = (
     ("start shape", lambda m: m.get("eval.fraction_of_optimal")),
     ("every lattice start", lambda m: m.get("eval.fraction_all_starts_min")),
-    ("and 8 off the lattice", lambda m: _on_and_off(m)),
+    ("every start, on and off the lattice", lambda m: _on_and_off(m)),
     ("latency 1", lambda m: _at_latency(m, 1)),
     ("latency 2", lambda m: _at_latency(m, 2)),
 )
@@ -50,13 +51,14 @@ COLUMNS = [name for name, _ in CONDITIONS] + [RANDOMIZED, SHORT]
 EVALUATED = {"latency 1": "_latency1", "latency 2": "_latency2", RANDOMIZED: "_randomized"}
 
 
-def _evaluated(folder: Path, suffix: str | None) -> float | None:
-    """fraction_of_optimal of the evaluation in folder/eval_<duration>s<suffix>/, None without one."""
+def _evaluated(folder: Path, duration: float, suffix: str | None) -> float | None:
+    """fraction_of_optimal of the evaluation at the task's own duration in
+    folder/eval_<duration>s<suffix>/ (evaluate's folder for that condition), None without one."""
     if suffix is None:
         return None
-    found = sorted(folder.glob(f"eval_*s{suffix}/metrics.json"))
-    metrics = _read(found[0]) if found else None
-    return None if metrics is None else float(metrics["fraction_of_optimal"])
+    metrics = _read(folder / f"eval_{duration:g}s{suffix}" / "metrics.json")
+    value = None if metrics is None else metrics.get("fraction_of_optimal")
+    return None if value is None else float(value)
 
 
 def _on_and_off(metrics: dict):
@@ -104,31 +106,38 @@ def _read(path: Path) -> dict | None:
 
 
 def seed_scores(job: Path, short_job: Path | None) -> tuple[dict[str, list], list[str]]:
-    """Each column's per-seed fractions for one task (absent: not measured), and the seeds left
-    out with the reason."""
+    """Each column's per-seed fractions for one task, and what was left out: a seed without a
+    readable metrics.json, or a condition some of the job's seeds were scored in and others not."""
     scores: dict[str, list] = {name: [] for name in COLUMNS}
     problems = []
+    duration = float(OmegaConf.load(job / ".hydra" / "config.yaml").task.eval_duration)
+    seeds = 0
     for folder in _seed_dirs(job):
         metrics = _read(folder / "metrics.json")
         if metrics is None:
             problems.append(f"{folder}: no readable metrics.json")
             continue
+        seeds += 1
         for name, read in CONDITIONS:
             value = read(metrics)
             if value is None:  # scored afterwards: python -m snake_dqn.evaluate in that condition
-                value = _evaluated(folder, EVALUATED.get(name))
+                value = _evaluated(folder, duration, EVALUATED.get(name))
             if value is not None:
                 scores[name].append(float(value))
-        value = _evaluated(folder, EVALUATED[RANDOMIZED])
+        value = _evaluated(folder, duration, EVALUATED[RANDOMIZED])
         if value is not None:
             scores[RANDOMIZED].append(value)
     if short_job is not None:
         for folder in _seed_dirs(short_job):
             metrics = _read(folder / "metrics.json")
-            if metrics is None:
-                problems.append(f"{folder}: no readable metrics.json")
+            value = None if metrics is None else metrics.get("eval.fraction_of_optimal")
+            if value is None:
+                problems.append(f"{folder}: no readable metrics.json with eval.fraction_of_optimal")
             else:
-                scores[SHORT].append(float(metrics["eval.fraction_of_optimal"]))
+                scores[SHORT].append(float(value))
+    for name in COLUMNS[:-1]:
+        if 0 < len(scores[name]) < seeds:
+            problems.append(f"{job}: {name}: {seeds - len(scores[name])} of {seeds} seeds not scored")
     return scores, problems
 
 
@@ -145,28 +154,34 @@ def cell_summary(values: list[float]) -> dict:
     }
 
 
-def _cell_text(s: dict) -> str:
+def _cell_text(s: dict, seeds: int) -> str:
+    """share / median / worst, the share in bold where it meets the goal, and the count of seeds
+    where it is not the task's (`seeds`)."""
     if not s["seeds"]:
         return "-"
     met = "**" if s["share"] >= GOAL_SHARE else ""
-    return f"{met}{s['share']:.2f}{met} / {s['median']:.2f} / {s['worst']:.2f}"
+    count = f" ({s['seeds']} seeds)" if s["seeds"] != seeds else ""
+    return f"{met}{s['share']:.2f}{met} / {s['median']:.2f} / {s['worst']:.2f}{count}"
 
 
 def conditions_report(runs: Path, out: Path, short: Path | None = None, title: str | None = None):
     """Write conditions.md and conditions.csv into `out`; returns (path, problems)."""
     jobs = _jobs(runs)
-    short_jobs = {key[1:]: job for key, job in (_jobs(short) if short is not None else {}).items()}
+    short_jobs = _jobs(short) if short is not None else {}
+    if not jobs:
+        raise ValueError(f"--runs {runs} holds no job (no .hydra/config.yaml under it)")
     rank = {key: i for i, key in enumerate(TASK_ORDER)}
     order = sorted(jobs, key=lambda key: (key[0], rank.get(key[1:], len(rank)), key[1:]))
     tags = {key[0] for key in order}
     rows, csv_rows, problems = [], [], []
     met, measured = dict.fromkeys(COLUMNS, 0), dict.fromkeys(COLUMNS, 0)
     for tag, robot, task in order:
-        scores, left_out = seed_scores(jobs[(tag, robot, task)], short_jobs.get((robot, task)))
+        scores, left_out = seed_scores(jobs[(tag, robot, task)], short_jobs.get((tag, robot, task)))
         problems += left_out
         summaries = {name: cell_summary(scores[name]) for name in COLUMNS}
         label = f"{robot} {task}" if len(tags) == 1 else f"{tag}: {robot} {task}"
-        rows.append([label, *(_cell_text(summaries[name]) for name in COLUMNS)])
+        seeds = summaries[COLUMNS[0]]["seeds"]
+        rows.append([label, *(_cell_text(summaries[name], seeds) for name in COLUMNS)])
         for name, s in summaries.items():
             measured[name] += int(s["seeds"] > 0)
             met[name] += int(s["seeds"] > 0 and s["share"] >= GOAL_SHARE)
