@@ -102,10 +102,7 @@ class DelayedVectorEnv:
     def _observe(self, obs: np.ndarray) -> np.ndarray:
         if not self.aware or (self.slots == 0 and not self.varied):
             return np.asarray(obs, dtype=np.float32)
-        values = np.where(
-            (self.pending < 0)[..., None], 0.0, self.env.action_values[np.maximum(self.pending, 0)]
-        )
-        parts = [obs, values.reshape(len(obs), -1)]
+        parts = [obs, self._pending_velocities().reshape(len(obs), -1)]
         if self.varied:
             parts.append(self.latencies[:, None])
         return np.concatenate(parts, axis=1).astype(np.float32)
@@ -160,18 +157,19 @@ class DelayedVectorEnv:
         if not self.aware:
             return self.env.action_masks(observations)
         robot = self.env.robot
-        if observations is None:
-            alpha = np.asarray(self.env.alpha, dtype=float)
-            values = np.where(
-                (self.pending < 0)[..., None], 0.0, self.env.action_values[np.maximum(self.pending, 0)]
-            )
-        else:
+        if observations is not None:
             base = self.env.single_observation_space.shape[0]
             return masked_at_execution(
                 robot, self.env.action_values, self.env.t_interval, observations, base, self.slots
             )
-        return robot.moving_actions(
-            self.execution_alpha(alpha, values), self.env.action_values, self.env.t_interval
+        alpha = self.execution_alpha(self.env.alpha, self._pending_velocities())
+        return robot.moving_actions(alpha, self.env.action_values, self.env.t_interval)
+
+    def _pending_velocities(self) -> np.ndarray:
+        """(K, slots, n_joints): the joint velocities of each copy's pending actions, oldest first
+        (zeros where a slot holds the joints still or is past the copy's latency)."""
+        return np.where(
+            (self.pending < 0)[..., None], 0.0, self.env.action_values[np.maximum(self.pending, 0)]
         )
 
     def execution_alpha(self, alpha: np.ndarray, pending_velocities: np.ndarray) -> np.ndarray:
