@@ -198,7 +198,8 @@ def conditions_report(runs: Path, out: Path, short: Path | None = None, title: s
         "Each cell: the share of seeds at 0.9 or more of the optimal policy (in bold where it meets",
         "the goal of 90%) / the median seed / the worst seed. Every fraction is against the optimal",
         "policy of the exact robot without latency, from the same start; in the every-start columns",
-        "a seed's value is its worst start.",
+        'a seed\'s value is its worst start. "-": not scored in that condition (python -m',
+        "snake_dqn.evaluate run_dir=JOB task.latency=K or robot=randomized scores a job in one).",
         "",
         markdown_table(["task", *COLUMNS], rows),
     ]
