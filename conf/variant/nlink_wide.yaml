@@ -7,7 +7,9 @@
 #   nlink_wide, 4 links:                              1.12 / 8 of 8
 #   nlink, 5 links:                                   0.80 / 1 of 8
 #   nlink_wide, 5 links:                              0.91 / 5 of 8
-# Not yet run on held-out seeds; the nlink variant itself is unchanged until it is.
+# On held-out seeds 100-109 (make nlink-wide, docs/nlink.md): 4 links forward 10/10, rotate_left 10/10,
+# 5 links forward 4/10, rotate_left 10/10 (nlink: 6, 10, 0, 9 of 10); the nlink variant stays the
+# default of +experiment=nlink until one variant meets 9 of 10 on all four.
 tag: nlink_wide
 defaults:
   - nlink
