@@ -141,7 +141,7 @@ nlink: install  ## 4- and 5-link swimmers, forward and rotate_left, the nlink va
 	$(BIN)/python -m snake_dqn.report gaits --runs results/nlink/runs --out results/nlink || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/nlink/study.md, gaits.md, gaits.png"
 
-nlink-wide: install  ## the 128/64 candidate for more joints (+variant=nlink_wide) on the nlink study's 10 held-out seeds, 4 and 5 links, forward and rotate_left: results/nlink_wide/
+nlink-wide: install  ## the 128/64 candidate for more joints (variant=nlink_wide after +experiment=nlink) on the nlink study's 10 held-out seeds, 4 and 5 links, forward and rotate_left: results/nlink_wide/
 	@start=$$(date +%s); \
 	$(BIN)/python -m snake_dqn.train +experiment=nlink variant=nlink_wide 'tag=nlink_wide_$${robot.params.n_links}' hydra.sweep.dir=results/nlink_wide/runs $(call continue,results/nlink_wide/runs) || echo "!! some nlink_wide jobs failed"; \
 	$(BIN)/python -m snake_dqn.report study --runs results/nlink_wide/runs --out results/nlink_wide \

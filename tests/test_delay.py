@@ -87,12 +87,13 @@ def test_a_latency_run_trains_evaluates_and_keeps_seed_k_equal_to_its_one_seed_r
     obs, _ = delayed.reset(seed=2)
     differs = 0
     for action in np.random.default_rng(5).integers(len(delayed.action_values), size=40):
-        allowed = delayed.action_masks(obs)[0]
-        expected = int(np.argmax(np.where(allowed, policy.q_values(obs[0])[0], -np.inf)))
+        allowed, now = delayed.action_masks(obs)[0], delayed.env.action_masks()[0]
+        q = policy.q_values(obs[0])[0]
+        expected = int(np.argmax(np.where(allowed, q, -np.inf)))
         assert policy(obs[0]) == expected
-        differs += int(not np.array_equal(allowed, delayed.env.action_masks()[0]))
+        differs += int(expected != int(np.argmax(np.where(now, q, -np.inf))))
         obs, *_ = delayed.step(np.array([action]))
-    assert differs  # the walk met states where the mask now and where the action runs differ
+    assert differs  # the walk met states where masking at the current state would choose otherwise
 
 
 @pytest.mark.parametrize(
