@@ -31,16 +31,17 @@ from omegaconf import OmegaConf
 
 from ..common.statistics import SUCCESS, TASK_ORDER
 from ..common.tables import markdown_table, write_dict_csv, write_markdown
+from .study import every_start_min
 
 GOAL_SHARE = 0.9  #: the share of seeds at 0.9 each condition asks for
 
-#: (column, what it reads from a seed's final metrics.json; None: not measured)
+#: (column, what it reads from the "eval" of a seed's final metrics.json; None: not measured)
 CONDITIONS = (
-    ("start shape", lambda m: m.get("eval.fraction_of_optimal")),
-    ("every lattice start", lambda m: m.get("eval.fraction_all_starts_min")),
-    ("every start, on and off the lattice", lambda m: _on_and_off(m)),
-    ("latency 1", lambda m: _at_latency(m, 1)),
-    ("latency 2", lambda m: _at_latency(m, 2)),
+    ("start shape", lambda e: e.get("fraction_of_optimal")),
+    ("every lattice start", lambda e: e.get("fraction_all_starts_min")),
+    ("every start, on and off the lattice", every_start_min),
+    ("latency 1", lambda e: (e.get("fraction_by_latency") or {}).get("1")),
+    ("latency 2", lambda e: (e.get("fraction_by_latency") or {}).get("2")),
 )
 RANDOMIZED, SHORT = "randomised robot", "within 1,000 actions (a 1,000-action run)"
 COLUMNS = [name for name, _ in CONDITIONS] + [RANDOMIZED, SHORT]
@@ -61,29 +62,6 @@ def _evaluated(folder: Path, duration: float, suffix: str | None) -> float | Non
     return None if value is None else float(value)
 
 
-def _on_and_off(metrics: dict):
-    """A seed's worst start of the lattice and off it."""
-    values = [metrics.get("eval.fraction_all_starts_min"), metrics.get("eval.fraction_off_lattice_min")]
-    return None if any(v is None for v in values) else min(values)
-
-
-def _at_latency(metrics: dict, k: int):
-    by = metrics.get("eval.fraction_by_latency") or {}
-    return by.get(str(k))
-
-
-def _flat(metrics: dict, prefix: str = "") -> dict:
-    """metrics.json's nested dicts as dotted keys (eval.fraction_of_optimal), the by-latency dict kept."""
-    out = {}
-    for key, value in metrics.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, dict) and key != "fraction_by_latency":
-            out.update(_flat(value, f"{name}."))
-        else:
-            out[name] = value
-    return out
-
-
 def _jobs(runs: Path) -> dict[tuple[str, str, str], Path]:
     """(tag, robot, task) -> its job's folder, for every job under `runs` (at any depth)."""
     jobs = {}
@@ -100,7 +78,7 @@ def _seed_dirs(job: Path) -> list[Path]:
 
 def _read(path: Path) -> dict | None:
     try:
-        return _flat(json.loads(path.read_text()))
+        return json.loads(path.read_text())
     except (OSError, ValueError):
         return None
 
@@ -119,7 +97,7 @@ def seed_scores(job: Path, short_job: Path | None) -> tuple[dict[str, list], lis
             continue
         seeds += 1
         for name, read in CONDITIONS:
-            value = read(metrics)
+            value = read(metrics.get("eval") or {})
             if value is None:  # scored afterwards: python -m snake_dqn.evaluate in that condition
                 value = _evaluated(folder, duration, EVALUATED.get(name))
             if value is not None:
@@ -130,7 +108,7 @@ def seed_scores(job: Path, short_job: Path | None) -> tuple[dict[str, list], lis
     if short_job is not None:
         for folder in _seed_dirs(short_job):
             metrics = _read(folder / "metrics.json")
-            value = None if metrics is None else metrics.get("eval.fraction_of_optimal")
+            value = None if metrics is None else (metrics.get("eval") or {}).get("fraction_of_optimal")
             if value is None:
                 problems.append(f"{folder}: no readable metrics.json with eval.fraction_of_optimal")
             else:

@@ -51,6 +51,13 @@ class Cell:
     every_start: list[float] = field(default_factory=list)
 
 
+def every_start_min(evaluation: dict) -> float | None:
+    """A seed's worst start on and off the lattice: the smaller of metrics.json's
+    eval.fraction_all_starts_min and eval.fraction_off_lattice_min (None when either is missing)."""
+    lows = [evaluation.get("fraction_all_starts_min"), evaluation.get("fraction_off_lattice_min")]
+    return None if None in lows else float(min(lows))
+
+
 def _read_metrics(path: Path) -> tuple[dict | None, str | None]:
     try:
         return json.loads(path.read_text()), None
@@ -88,11 +95,8 @@ def load_cells(runs: Path) -> tuple[dict[tuple, Cell], list[str]]:
                 low = metrics["eval"]["fraction_all_starts_min"]
                 cell.all_starts.append(math.nan if low is None else float(low))
             if "fraction_off_lattice_min" in metrics["eval"]:
-                lows = [
-                    metrics["eval"]["fraction_all_starts_min"],
-                    metrics["eval"]["fraction_off_lattice_min"],
-                ]
-                cell.every_start.append(math.nan if None in lows else float(min(lows)))
+                low = every_start_min(metrics["eval"])
+                cell.every_start.append(math.nan if low is None else low)
             history = metrics.get("eval_history", [])
             cell.iterations = [int(e["iteration"]) for e in history]
             cell.curves.append([float(e["fraction_of_optimal"]) for e in history])
