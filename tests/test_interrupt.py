@@ -1,6 +1,7 @@
 """Stopping a run or a sweep with a real signal, and continuing it: the CLI in a subprocess."""
 
 import json
+import os
 import shlex
 import signal
 import subprocess
@@ -180,3 +181,30 @@ def test_a_checkpoint_at_an_episode_end_holds_its_n_step_returns_stored(tmp_path
     monkeypatch.undo()
     resumed = train(compose_train([*quick, "resume=true"]), tmp_path / "stopped")[0]
     assert comparable(json.loads(json.dumps(resumed))) == comparable(json.loads(json.dumps(straight)))
+
+
+def test_an_interrupted_atomic_write_leaves_no_temporary_file_and_a_finished_one_is_ordinary(tmp_path):
+    """common.files.atomic_write, the writer of every metrics.json, table and CSV: Ctrl-C inside the
+    write (a KeyboardInterrupt) leaves the folder as it was; a finished file has the permissions an
+    ordinary new file gets (0o666 less the umask), not a temporary file's 0o600."""
+    import stat
+
+    from snake_dqn.common.files import atomic_write
+
+    (tmp_path / "old.json").write_text("{}")
+
+    def interrupted(tmp):
+        tmp.write_text('{"half')
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        atomic_write(tmp_path / "old.json", interrupted)
+    assert [p.name for p in tmp_path.iterdir()] == ["old.json"]
+    assert (tmp_path / "old.json").read_text() == "{}"
+    umask = os.umask(0o022)
+    try:
+        atomic_write(tmp_path / "new.csv", lambda tmp: tmp.write_text("a,b\n"))
+    finally:
+        os.umask(umask)
+    assert stat.S_IMODE((tmp_path / "new.csv").stat().st_mode) == 0o644
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["new.csv", "old.json"]

@@ -6,7 +6,7 @@ import csv
 import io
 import json
 import os
-import tempfile
+import uuid
 from collections.abc import Callable
 from pathlib import Path
 
@@ -14,19 +14,19 @@ CHECKPOINT = "checkpoint.pt"  #: the file a run saves itself in, in its folder
 
 
 def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
-    """Call `write(tmp_path)`, then rename tmp_path to `path`: readers never see a partial file."""
+    """Call `write(tmp_path)`, then rename tmp_path to `path`: readers never see a partial file.
+    The temporary file is made inside the `try`, under a fresh random name, so that an interrupt at
+    any point (Ctrl-C between its creation and the cleanup's start included) leaves nothing behind;
+    it gets the permissions an ordinary new file gets (0o666 less the umask)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
+    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:16]}{path.suffix}")
     try:
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual permissions
-        write(Path(tmp))
+        os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+        write(tmp)
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
     return path
 

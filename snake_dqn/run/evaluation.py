@@ -191,11 +191,13 @@ def _write_all_or_nothing(out: Path, write) -> list[str]:
     interrupted or failed call leaves `out` as it was (the temporary folder, its own, removed).
     Returns the names of the files written."""
     import shutil
-    import tempfile
+    import uuid
 
     out.parent.mkdir(parents=True, exist_ok=True)
-    partial = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    # a fresh random name, made inside the try: an interrupt just after mkdir is cleaned up too
+    partial = out.parent / f".{out.name}.partial-{uuid.uuid4().hex[:16]}"
     try:
+        partial.mkdir()
         write(partial)
         names = sorted(p.name for p in partial.iterdir())
         out.mkdir(exist_ok=True)
