@@ -36,3 +36,42 @@ def reference_step(robot, pose, alpha, alpha_dot, duration, rtol=1e-12, atol=1e-
                     state[3 + j] = upper[j] if velocity[j] > 0 else lower[j]
                     velocity[j] = 0.0
     return state[:3], state[3:]
+
+
+def reference_steps(robot, pose, alpha, alpha_dot, duration, rtol=1e-13, atol=1e-13):
+    """`reference_step` for a batch (n, ...) at once: the same full reconstruction equation through
+    DOP853, one system for every sample. A joint moves at its constant rate until it reaches its
+    limit; here those moments come in closed form (the limit's distance over the rate), not from
+    events, and cut each sample's step into segments. Round r integrates every sample's r-th
+    segment together, its time rescaled to [0, 1] (the rates times the segment's length), then pins
+    the joints that reached their limits, as `reference_step` does. DOP853's error norm is the RMS
+    over the whole system, so the tolerance is tighter than the single step's."""
+    lower, upper = robot.joint_limits[:, 0], robot.joint_limits[:, 1]
+    n, k = alpha.shape
+    velocity = np.array(alpha_dot, dtype=float)
+    state = np.concatenate([pose, alpha], axis=1).astype(float)
+    velocity[((state[:, 3:] >= upper) & (velocity > 0)) | ((state[:, 3:] <= lower) & (velocity < 0))] = 0.0
+    left = np.array(duration, dtype=float)
+    for _ in range(k + 1):
+        bound = np.where(velocity > 0, upper, lower)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            to_limit = np.where(velocity != 0, (bound - state[:, 3:]) / velocity, np.inf)
+        segment = np.minimum(to_limit.min(axis=1), left)
+        if not (segment > 0).any():
+            break
+
+        def rhs(_, flat, v=velocity, length=segment):
+            q = flat.reshape(n, 3 + k)
+            xi = robot.body_velocity(q[:, 3:], v)
+            c, s = np.cos(q[:, 2]), np.sin(q[:, 2])
+            world = np.stack([c * xi[:, 0] - s * xi[:, 1], s * xi[:, 0] + c * xi[:, 1], xi[:, 2]], axis=1)
+            return (length[:, None] * np.concatenate([world, v], axis=1)).ravel()
+
+        sol = solve_ivp(rhs, (0.0, 1.0), state.ravel(), method="DOP853", rtol=rtol, atol=atol)
+        assert sol.success, sol.message
+        state = sol.y[:, -1].reshape(n, 3 + k)
+        hit = (to_limit <= segment[:, None]) & (velocity != 0)
+        state[:, 3:] = np.where(hit, bound, state[:, 3:])
+        velocity = np.where(hit, 0.0, velocity)
+        left = left - segment
+    return state[:, :3], state[:, 3:]

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from reference import reference_step
+from reference import reference_step, reference_steps
 
 from snake_dqn.envs import action_grid
 from snake_dqn.robots import StepMemo, Swimmer, WheeledSnake, wrap_angle
@@ -34,13 +34,23 @@ def test_step_matches_dop853_reference(robot, n, rng):
         closest = robot.path_singularity_distance(alpha[accepted], result.alpha[accepted])
         assert np.min(closest) < 0.15  # and some accepted ones pass close to the margin
     assert result.at_limit[accepted].any(axis=1).sum() > len(accepted) // 4
-    worst = 0.0
-    for i in accepted:
-        ref_pose, ref_alpha = reference_step(robot, pose[i], alpha[i], alpha_dot[i], duration[i])
-        error = np.abs(result.pose[i] - ref_pose)
-        error[2] = abs(wrap_angle(result.pose[i, 2] - ref_pose[2]))
-        worst = max(worst, error.max(), np.abs(result.alpha[i] - ref_alpha).max())
-    assert worst <= 1e-9
+    # every accepted step against the batch reference (one DOP853 system for all of them)
+    ref_pose, ref_alpha = reference_steps(
+        robot, pose[accepted], alpha[accepted], alpha_dot[accepted], duration[accepted]
+    )
+    error = np.abs(result.pose[accepted] - ref_pose)
+    error[:, 2] = np.abs(wrap_angle(result.pose[accepted, 2] - ref_pose[:, 2]))  # theta: mod 2 pi
+    assert max(error.max(), np.abs(result.alpha[accepted] - ref_alpha).max()) <= 1e-9
+    # and the batch reference against the one-step reference (its joint limits found by DOP853's
+    # events) on a few steps, some of which end at a limit
+    at_limit = np.flatnonzero(result.at_limit[accepted].any(axis=1))
+    for j in [*at_limit[:4], *np.flatnonzero(~result.at_limit[accepted].any(axis=1))[:2]]:
+        i = accepted[j]
+        one_pose, one_alpha = reference_step(robot, pose[i], alpha[i], alpha_dot[i], duration[i])
+        difference = one_pose - ref_pose[j]
+        difference[2] = wrap_angle(difference[2])
+        assert np.abs(difference).max() <= 1e-10
+        assert np.abs(one_alpha - ref_alpha[j]).max() <= 1e-10
 
 
 def test_batch_equals_single(rng):
