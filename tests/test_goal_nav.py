@@ -27,6 +27,29 @@ def test_observation_and_reward_by_hand():
     assert not info["reached"].any()
 
 
+def test_the_bearing_potential_adds_gamma_phi_next_minus_phi_by_hand():
+    """bearing_potential w: the reward is the unshaped one plus c1 (gamma Phi(s') - Phi(s)), Phi = w x
+    body length x cos(bearing), the bearing from the poses by hand; Phi(s') at the goal the agent sees
+    next, a new one when the step reached the old."""
+    plain = GoalVectorEnv(2, None, goal_seed=[0, 1], **KWARGS)
+    shaped = GoalVectorEnv(2, None, goal_seed=[0, 1], bearing_potential=0.5, gamma=0.8, **KWARGS)
+    for env in (plain, shaped):
+        env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.3})
+    shaped.goal[1] = shaped.pose[1, :2] + 0.1  # within a body length: reached, a new goal drawn
+    plain.goal[1] = shaped.goal[1]
+
+    def phi(env):
+        delta = env.goal - env.pose[:, :2]
+        return 0.5 * 6.0 * np.cos(np.arctan2(delta[:, 1], delta[:, 0]) - env.pose[:, 2])
+
+    before = phi(shaped)
+    _, unshaped, _, _, _ = plain.step(np.array([0, 5]))
+    _, rewards, _, _, info = shaped.step(np.array([0, 5]))
+    assert info["reached"].tolist() == [False, True]
+    np.testing.assert_allclose(rewards, unshaped + 10.0 * (0.8 * phi(shaped) - before), rtol=1e-12)
+    assert np.abs(rewards - unshaped).min() > 1e-3  # the shaping did change both
+
+
 def test_a_goal_reached_is_replaced_by_a_new_leg():
     env = GoalVectorEnv(1, None, **KWARGS)
     env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.0})
@@ -55,6 +78,9 @@ def test_bad_input_names_key_and_value(capsys):
     with pytest.raises(SystemExit):
         main(["robot=wheeled", "out=/tmp/x", "iterations=0"])
     assert "iterations=0 is invalid: must be a positive integer" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["robot=wheeled", "out=/tmp/x", "bearing_potential=-1"])
+    assert "bearing_potential=-1 is invalid: a number >= 0" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["robot=wheeled", "out=/tmp/x", "variant=no_such_config"])
     assert (

@@ -31,16 +31,21 @@ from .cli import parse_key_values, run_command
 from .navigate import random_courses
 
 
-def train_goal_policy(robot: str, seeds: list[int], iterations: int, variant: str = "reliable"):
+def train_goal_policy(
+    robot: str, seeds: list[int], iterations: int, variant: str = "reliable", bearing_potential: float = 0.0
+):
     """A named config (`variant`, default reliable; the robot's own t_interval) on GoalVectorEnv, with
-    a memory of the whole run and epsilon reaching its floor near the end."""
+    a memory of the whole run and epsilon reaching its floor near the end; `bearing_potential` shapes
+    the reward (GoalVectorEnv) with the agent's own discount."""
     cfg = compose_train_config([f"+variant={variant}", f"robot={robot}", "task=forward"])
     a = OmegaConf.to_object(cfg.agent)
     a.episodes = max(1, iterations // a.iterations_per_episode)
     a.memory_size = max(a.memory_size, iterations)
     a.epsilon_decay = 0.1 ** (1.0 / (0.95 * iterations))  # epsilon reaches its floor near the end
     kwargs = env_kwargs(cfg)
-    env = GoalVectorEnv(len(seeds), None, goal_seed=seeds, **kwargs)
+    env = GoalVectorEnv(
+        len(seeds), None, goal_seed=seeds, bearing_potential=bearing_potential, gamma=a.gamma, **kwargs
+    )
     agent = build_agent(a, env, seeds)
     algorithm1(agent, env, seeds)
     return agent, kwargs
@@ -83,12 +88,14 @@ def run_courses(agent, seed_index: int, kwargs: dict, waypoints: np.ndarray, max
 
 USAGE = """usage: python -m snake_dqn.apps.goal_nav robot=wheeled|swimmer out=DIR [seed=100] [seeds=8]
                                    [iterations=40000] [courses=50] [max_steps=2000] [variant=reliable]
+                                   [bearing_potential=0]
 
   Train DQN on the goal-conditioned task (seeds seed..seed+seeds-1 in lockstep; variant: a named
   config of conf/variant/, the reliable one by default) and run every seed's
   greedy policy on navigation's random courses (course seed 0, the courses of make navigate), each
-  course within max_steps actions; writes goal_nav.md and goal_nav.json under out."""
-KEYS = {"robot", "out", "seed", "seeds", "iterations", "courses", "max_steps", "variant"}
+  course within max_steps actions; writes goal_nav.md and goal_nav.json under out.
+  bearing_potential: w >= 0, the training reward shaped by Phi = w x body length x cos(bearing)."""
+KEYS = {"robot", "out", "seed", "seeds", "iterations", "courses", "max_steps", "variant", "bearing_potential"}
 
 
 def _positive_int(args: dict, key: str, default: int) -> int:
@@ -116,10 +123,15 @@ def _arguments(argv: list[str]):
     variant = str(args.get("variant", "reliable"))
     if not (Path(CONFIG_DIR) / "variant" / f"{variant}.yaml").is_file():
         raise UsageError(f"variant={variant!r} is invalid: no conf/variant/{variant}.yaml")
-    return robot, Path(args["out"]), seeds, iterations, courses, max_steps, variant
+    potential = args.get("bearing_potential", 0.0)
+    if isinstance(potential, bool) or not isinstance(potential, (int, float)) or not 0 <= potential < 1e3:
+        raise UsageError(f"bearing_potential={potential!r} is invalid: a number >= 0")
+    return robot, Path(args["out"]), seeds, iterations, courses, max_steps, variant, float(potential)
 
 
-def _write_markdown(path: Path, robot, seeds, iterations, courses, max_steps, rows, variant) -> None:
+def _write_markdown(path: Path, summary: dict, rows) -> None:
+    """goal_nav.md: the settings of `summary` (goal_nav.json's) and a row per seed."""
+    seeds, potential = summary["seeds"], summary["bearing_potential"]
     header = [
         "seed",
         "courses with all 5 waypoints",
@@ -128,12 +140,13 @@ def _write_markdown(path: Path, robot, seeds, iterations, courses, max_steps, ro
         "path / course (median of successes)",
     ]
     text = [
-        f"# Goal-conditioned DQN on navigation's courses: {robot}",
+        f"# Goal-conditioned DQN on navigation's courses: {summary['robot']}",
         "",
         __doc__.split("\n\n")[1].strip(),
         "",
-        f"`+variant={variant}`, seeds {seeds[0]}-{seeds[-1]}, {iterations} iterations, {courses} courses "
-        f"(course seed 0), {max_steps} actions per course at most.",
+        f"`+variant={summary['variant']}`, seeds {seeds[0]}-{seeds[-1]}, {summary['iterations']} "
+        f"iterations, {summary['courses']} courses (course seed 0), {summary['max_steps']} actions per "
+        "course at most" + (f"; reward shaped by the bearing potential {potential:g}." if potential else "."),
         "",
         markdown_table(header, rows),
     ]
@@ -141,8 +154,8 @@ def _write_markdown(path: Path, robot, seeds, iterations, courses, max_steps, ro
 
 
 def _study(argv: list[str]) -> dict:
-    robot, out, seeds, iterations, courses, max_steps, variant = _arguments(argv)
-    agent, kwargs = train_goal_policy(robot, seeds, iterations, variant)
+    robot, out, seeds, iterations, courses, max_steps, variant, potential = _arguments(argv)
+    agent, kwargs = train_goal_policy(robot, seeds, iterations, variant, potential)
     body = GoalVectorEnv(1, None, **kwargs).body_length
     waypoints = random_courses(courses, body, seed=0)
     rows, per_seed = [], []
@@ -178,11 +191,12 @@ def _study(argv: list[str]) -> dict:
         "courses": courses,
         "max_steps": max_steps,
         "variant": variant,
+        "bearing_potential": potential,
         "body_length": body,
         "per_seed": per_seed,
     }
     write_json(out / "goal_nav.json", summary)
-    _write_markdown(out / "goal_nav.md", robot, seeds, iterations, courses, max_steps, rows, variant)
+    _write_markdown(out / "goal_nav.md", summary, rows)
     return {"out": str(out / "goal_nav.md"), "success_rates": [e["success_rate"] for e in per_seed]}
 
 

@@ -6,6 +6,10 @@ lengths) and its bearing from the reference frame's heading; the reward is c1 ti
 gained toward the goal in the step (Eq. 8's weight on progress), minus c2 when the robot did not move
 (Eq. 8's P0). Within one body length of the goal a new one is drawn, a leg of 2-4 body lengths in a
 random direction, so one episode is a course without end.
+
+With `bearing_potential` w > 0 the reward is shaped by the potential Phi = w L cos(bearing) (L the
+body length; Ng, Harada and Russell 1999): c1 (gained + gamma Phi(s') - Phi(s)) - c2 [still], which
+pays for turning toward the goal and leaves the optimal policy of the discounted task as it was.
 """
 
 from __future__ import annotations
@@ -23,8 +27,17 @@ MAX_DISTANCE = 8.0
 class GoalVectorEnv(SnakeVectorEnv):
     """SnakeVectorEnv whose task is reaching goals: observation (alpha, distance, bearing)."""
 
-    def __init__(self, num_envs: int, max_episode_steps=None, goal_seed: int | list[int] = 0, **env_kwargs):
+    def __init__(
+        self,
+        num_envs: int,
+        max_episode_steps=None,
+        goal_seed: int | list[int] = 0,
+        bearing_potential: float = 0.0,
+        gamma: float = 0.9,
+        **env_kwargs,
+    ):
         super().__init__(num_envs, max_episode_steps, **env_kwargs)
+        self.bearing_potential, self.gamma = float(bearing_potential), float(gamma)
         self.body_length = self.robot.n_links * self.robot.link_length
         seeds = (
             [goal_seed + k for k in range(self.num_envs)] if isinstance(goal_seed, int) else list(goal_seed)
@@ -50,10 +63,18 @@ class GoalVectorEnv(SnakeVectorEnv):
     def _distance(self) -> np.ndarray:
         return np.linalg.norm(self.goal - self.pose[:, :2], axis=1)
 
+    def _bearing(self) -> np.ndarray:
+        delta = self.goal - self.pose[:, :2]
+        return wrap_angle(np.arctan2(delta[:, 1], delta[:, 0]) - self.pose[:, 2])
+
+    def potential(self) -> np.ndarray:
+        """Phi = bearing_potential x body length x cos(bearing to the goal): the shaping potential."""
+        return self.bearing_potential * self.body_length * np.cos(self._bearing())
+
     def _goal_observation(self, obs: np.ndarray) -> np.ndarray:
         delta = self.goal - self.pose[:, :2]
         distance = np.minimum(np.linalg.norm(delta, axis=1) / self.body_length, MAX_DISTANCE)
-        bearing = wrap_angle(np.arctan2(delta[:, 1], delta[:, 0]) - self.pose[:, 2])
+        bearing = self._bearing()
         return np.concatenate(
             [obs[:, : self.robot.n_joints], distance[:, None], bearing[:, None]], axis=1
         ).astype(np.float32)
@@ -64,7 +85,7 @@ class GoalVectorEnv(SnakeVectorEnv):
         return self._goal_observation(obs), info
 
     def step(self, actions):
-        before = self._distance()
+        before, shaped_before = self._distance(), self.potential()
         obs, _, terminated, truncated, info = super().step(actions)
         after = self._distance()
         gained = before - after
@@ -73,4 +94,6 @@ class GoalVectorEnv(SnakeVectorEnv):
         info = {**info, "reached": reached}
         if self.fixed_goals is None:
             self._new_goals(reached)
+        if self.bearing_potential:  # Phi of the state the agent sees next (its new goal, if drawn)
+            rewards = rewards + self.reward_fn.c1 * (self.gamma * self.potential() - shaped_before)
         return self._goal_observation(obs), rewards, terminated, truncated, info
