@@ -74,4 +74,5 @@ def reference_steps(robot, pose, alpha, alpha_dot, duration, rtol=1e-13, atol=1e
         state[:, 3:] = np.where(hit, bound, state[:, 3:])
         velocity = np.where(hit, 0.0, velocity)
         left = left - segment
+    assert (left <= 0).all(), "a step has more segments than joints + 1"
     return state[:, :3], state[:, 3:]

@@ -48,6 +48,8 @@ def test_the_bearing_potential_adds_gamma_phi_next_minus_phi_by_hand():
     assert info["reached"].tolist() == [False, True]
     np.testing.assert_allclose(rewards, unshaped + 10.0 * (0.8 * phi(shaped) - before), rtol=1e-12)
     assert np.abs(rewards - unshaped).min() > 1e-3  # the shaping did change both
+    with pytest.raises(ValueError, match="needs the agent's gamma"):
+        GoalVectorEnv(1, None, bearing_potential=0.5, **KWARGS)
 
 
 def test_a_goal_reached_is_replaced_by_a_new_leg():
@@ -80,7 +82,7 @@ def test_bad_input_names_key_and_value(capsys):
     assert "iterations=0 is invalid: must be a positive integer" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["robot=wheeled", "out=/tmp/x", "bearing_potential=-1"])
-    assert "bearing_potential=-1 is invalid: a number >= 0" in capsys.readouterr().err
+    assert "bearing_potential=-1 is invalid: a number from 0 to below 1000" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["robot=wheeled", "out=/tmp/x", "variant=no_such_config"])
     assert (

@@ -183,7 +183,9 @@ def test_a_checkpoint_at_an_episode_end_holds_its_n_step_returns_stored(tmp_path
     assert comparable(json.loads(json.dumps(resumed))) == comparable(json.loads(json.dumps(straight)))
 
 
-def test_an_interrupted_atomic_write_leaves_no_temporary_file_and_a_finished_one_is_ordinary(tmp_path):
+def test_an_interrupted_atomic_write_leaves_no_temporary_file_and_a_finished_one_is_ordinary(
+    tmp_path, monkeypatch
+):
     """common.files.atomic_write, the writer of every metrics.json, table and CSV: Ctrl-C inside the
     write (a KeyboardInterrupt) leaves the folder as it was; a finished file has the permissions an
     ordinary new file gets (0o666 less the umask), not a temporary file's 0o600."""
@@ -208,3 +210,20 @@ def test_an_interrupted_atomic_write_leaves_no_temporary_file_and_a_finished_one
         os.umask(umask)
     assert stat.S_IMODE((tmp_path / "new.csv").stat().st_mode) == 0o644
     assert sorted(p.name for p in tmp_path.iterdir()) == ["new.csv", "old.json"]
+    # a temporary name that is taken (a random one: never in practice) is refused, the file there kept
+    import uuid
+
+    from snake_dqn.run.evaluation import _write_all_or_nothing
+
+    fixed = uuid.UUID(int=7)
+    monkeypatch.setattr(uuid, "uuid4", lambda: fixed)
+    taken = tmp_path / f".old.json.{fixed.hex[:16]}.json"
+    taken.write_text("someone else's")
+    (tmp_path / f".eval.partial-{fixed.hex[:16]}").mkdir()
+    (tmp_path / f".eval.partial-{fixed.hex[:16]}" / "theirs.txt").write_text("kept")
+    with pytest.raises(FileExistsError):
+        atomic_write(tmp_path / "old.json", lambda tmp: tmp.write_text("[]"))
+    with pytest.raises(FileExistsError):
+        _write_all_or_nothing(tmp_path / "eval", lambda folder: None)
+    assert taken.read_text() == "someone else's" and (tmp_path / "old.json").read_text() == "{}"
+    assert (tmp_path / f".eval.partial-{fixed.hex[:16]}" / "theirs.txt").read_text() == "kept"

@@ -33,6 +33,8 @@ def test_step_matches_dop853_reference(robot, n, rng):
         assert 500 <= len(accepted) < n  # some paths do come near the singular corner
         closest = robot.path_singularity_distance(alpha[accepted], result.alpha[accepted])
         assert np.min(closest) < 0.15  # and some accepted ones pass close to the margin
+    else:
+        assert not result.rejected.any()  # the swimmer has no singular path: every step is checked
     assert result.at_limit[accepted].any(axis=1).sum() > len(accepted) // 4
     # every accepted step against the batch reference (one DOP853 system for all of them)
     ref_pose, ref_alpha = reference_steps(
@@ -41,10 +43,17 @@ def test_step_matches_dop853_reference(robot, n, rng):
     error = np.abs(result.pose[accepted] - ref_pose)
     error[:, 2] = np.abs(wrap_angle(result.pose[accepted, 2] - ref_pose[:, 2]))  # theta: mod 2 pi
     assert max(error.max(), np.abs(result.alpha[accepted] - ref_alpha).max()) <= 1e-9
+    # the unwrapped turn (the rotation tasks' reward) and which joints ended at a limit
+    np.testing.assert_allclose(result.dtheta[accepted], ref_pose[:, 2] - pose[accepted, 2], rtol=0, atol=1e-9)
+    limits = robot.joint_limits
+    pinned = (np.abs(ref_alpha - limits[:, 0]) < 1e-12) | (np.abs(ref_alpha - limits[:, 1]) < 1e-12)
+    np.testing.assert_array_equal(result.at_limit[accepted], pinned)
     # and the batch reference against the one-step reference (its joint limits found by DOP853's
-    # events) on a few steps, some of which end at a limit
-    at_limit = np.flatnonzero(result.at_limit[accepted].any(axis=1))
-    for j in [*at_limit[:4], *np.flatnonzero(~result.at_limit[accepted].any(axis=1))[:2]]:
+    # events) on a few steps: two that end with two joints at a limit, two with one, two with none
+    count = result.at_limit[accepted].sum(axis=1)
+    picks = [np.flatnonzero(count >= 2)[:2], np.flatnonzero(count == 1)[:2], np.flatnonzero(count == 0)[:2]]
+    assert all(len(p) == 2 for p in picks)
+    for j in np.concatenate(picks):
         i = accepted[j]
         one_pose, one_alpha = reference_step(robot, pose[i], alpha[i], alpha_dot[i], duration[i])
         difference = one_pose - ref_pose[j]

@@ -94,7 +94,7 @@ USAGE = """usage: python -m snake_dqn.apps.goal_nav robot=wheeled|swimmer out=DI
   config of conf/variant/, the reliable one by default) and run every seed's
   greedy policy on navigation's random courses (course seed 0, the courses of make navigate), each
   course within max_steps actions; writes goal_nav.md and goal_nav.json under out.
-  bearing_potential: w >= 0, the training reward shaped by Phi = w x body length x cos(bearing)."""
+  bearing_potential: w in [0, 1000), the training reward shaped by Phi = w x body length x cos(bearing)."""
 KEYS = {"robot", "out", "seed", "seeds", "iterations", "courses", "max_steps", "variant", "bearing_potential"}
 
 
@@ -106,8 +106,8 @@ def _positive_int(args: dict, key: str, default: int) -> int:
 
 
 def _arguments(argv: list[str]):
-    """The study's key=value arguments, checked: robot, out, seeds, iterations, courses, max_steps and
-    variant."""
+    """The study's key=value arguments, checked: robot, out, seeds, iterations, courses, max_steps,
+    variant and bearing_potential."""
     args = parse_key_values(argv, KEYS, USAGE)
     robot = args.get("robot")
     if robot not in ("wheeled", "swimmer"):
@@ -125,7 +125,7 @@ def _arguments(argv: list[str]):
         raise UsageError(f"variant={variant!r} is invalid: no conf/variant/{variant}.yaml")
     potential = args.get("bearing_potential", 0.0)
     if isinstance(potential, bool) or not isinstance(potential, (int, float)) or not 0 <= potential < 1e3:
-        raise UsageError(f"bearing_potential={potential!r} is invalid: a number >= 0")
+        raise UsageError(f"bearing_potential={potential!r} is invalid: a number from 0 to below 1000")
     return robot, Path(args["out"]), seeds, iterations, courses, max_steps, variant, float(potential)
 
 

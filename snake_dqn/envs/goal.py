@@ -33,11 +33,14 @@ class GoalVectorEnv(SnakeVectorEnv):
         max_episode_steps=None,
         goal_seed: int | list[int] = 0,
         bearing_potential: float = 0.0,
-        gamma: float = 0.9,
+        gamma: float | None = None,
         **env_kwargs,
     ):
+        if bearing_potential and gamma is None:
+            raise ValueError("bearing_potential needs the agent's gamma (shaping: gamma Phi(s') - Phi(s))")
         super().__init__(num_envs, max_episode_steps, **env_kwargs)
-        self.bearing_potential, self.gamma = float(bearing_potential), float(gamma)
+        self.bearing_potential = float(bearing_potential)
+        self.gamma = None if gamma is None else float(gamma)
         self.body_length = self.robot.n_links * self.robot.link_length
         seeds = (
             [goal_seed + k for k in range(self.num_envs)] if isinstance(goal_seed, int) else list(goal_seed)

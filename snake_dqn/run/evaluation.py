@@ -197,7 +197,11 @@ def _write_all_or_nothing(out: Path, write) -> list[str]:
     # a fresh random name, made inside the try: an interrupt just after mkdir is cleaned up too
     partial = out.parent / f".{out.name}.partial-{uuid.uuid4().hex[:16]}"
     try:
-        partial.mkdir()
+        try:
+            partial.mkdir()
+        except FileExistsError:
+            partial = None  # not ours: left as it is
+            raise
         write(partial)
         names = sorted(p.name for p in partial.iterdir())
         out.mkdir(exist_ok=True)
@@ -205,7 +209,8 @@ def _write_all_or_nothing(out: Path, write) -> list[str]:
             os.replace(partial / name, out / name)
         return names
     finally:
-        shutil.rmtree(partial, ignore_errors=True)
+        if partial is not None:
+            shutil.rmtree(partial, ignore_errors=True)
 
 
 def evaluate_run(
