@@ -6,33 +6,49 @@ import csv
 import io
 import json
 import os
+import shutil
 import uuid
 from collections.abc import Callable
+from contextlib import contextmanager
 from pathlib import Path
 
 CHECKPOINT = "checkpoint.pt"  #: the file a run saves itself in, in its folder
 
 
-def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
-    """Call `write(tmp_path)`, then rename tmp_path to `path`: readers never see a partial file.
-    The temporary file is made inside the `try`, under a fresh random name, so that an interrupt at
-    any point (Ctrl-C between its creation and the cleanup's start included) leaves nothing behind;
-    it gets the permissions an ordinary new file gets (0o666 less the umask)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:16]}{path.suffix}")
+@contextmanager
+def scratch_beside(path: Path, infix: str = "", folder: bool = False):
+    """A new file (or folder) beside `path`, `.NAME.INFIX<random>`, yielded, and removed on leaving
+    with whatever is left in it. It is made inside the `try` under a fresh random name, so that an
+    interrupt at any moment (just after its creation included) leaves nothing behind; a name that is
+    taken is refused (FileExistsError) and left as it is. A file gets the permissions an ordinary new
+    file gets (0o666 less the umask)."""
+    suffix = "" if folder else path.suffix
+    scratch = path.with_name(f".{path.name}.{infix}{uuid.uuid4().hex[:16]}{suffix}")
     try:
         try:
-            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            if folder:
+                scratch.mkdir()
+            else:
+                os.close(os.open(scratch, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
         except FileExistsError:
-            tmp = None  # not ours: left as it is
+            scratch = None  # not ours
             raise
+        yield scratch
+    finally:
+        if scratch is not None and folder:
+            shutil.rmtree(scratch, ignore_errors=True)
+        elif scratch is not None:
+            scratch.unlink(missing_ok=True)
+
+
+def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
+    """Call `write(tmp_path)`, then rename tmp_path to `path`: readers never see a partial file, and
+    an interrupted or failed write leaves nothing (`scratch_beside`)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with scratch_beside(path) as tmp:
         write(tmp)
         os.replace(tmp, path)
-    except BaseException:
-        if tmp is not None:
-            tmp.unlink(missing_ok=True)
-        raise
     return path
 
 

@@ -88,7 +88,8 @@ class GoalVectorEnv(SnakeVectorEnv):
         return self._goal_observation(obs), info
 
     def step(self, actions):
-        before, shaped_before = self._distance(), self.potential()
+        before = self._distance()
+        shaped_before = self.potential() if self.bearing_potential else None
         obs, _, terminated, truncated, info = super().step(actions)
         after = self._distance()
         gained = before - after

@@ -13,7 +13,7 @@ from omegaconf import OmegaConf
 
 from ..analysis.oracle import Yardstick, delayed_optimal_rollout
 from ..common.errors import UsageError
-from ..common.files import atomic_write, write_json
+from ..common.files import atomic_write, scratch_beside, write_json
 from ..dqn import FastQ, QNetwork
 from ..dqn.fast_engine import greedy_actions, q_function  # noqa: F401  (greedy_actions: public here too)
 from ..envs import SnakeEnv
@@ -188,29 +188,16 @@ def _backend(cfg, backend: str | None) -> tuple[dict, str]:
 
 def _write_all_or_nothing(out: Path, write) -> list[str]:
     """`write(folder)` into a new temporary folder beside `out`, then each file moved into `out`: an
-    interrupted or failed call leaves `out` as it was (the temporary folder, its own, removed).
-    Returns the names of the files written."""
-    import shutil
-    import uuid
-
+    interrupted or failed call leaves `out` as it was (the temporary folder, its own, removed:
+    `scratch_beside`). Returns the names of the files written."""
     out.parent.mkdir(parents=True, exist_ok=True)
-    # a fresh random name, made inside the try: an interrupt just after mkdir is cleaned up too
-    partial = out.parent / f".{out.name}.partial-{uuid.uuid4().hex[:16]}"
-    try:
-        try:
-            partial.mkdir()
-        except FileExistsError:
-            partial = None  # not ours: left as it is
-            raise
+    with scratch_beside(out, "partial-", folder=True) as partial:
         write(partial)
         names = sorted(p.name for p in partial.iterdir())
         out.mkdir(exist_ok=True)
         for name in names:
             os.replace(partial / name, out / name)
-        return names
-    finally:
-        if partial is not None:
-            shutil.rmtree(partial, ignore_errors=True)
+    return names
 
 
 def evaluate_run(
