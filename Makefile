@@ -11,7 +11,7 @@ SEEDS ?= 5
 # deleted; remove the folder yourself to start afresh.
 continue = $$(if [ -e $(1) ]; then echo "continuing $(1) (remove it to start afresh)" >&2; echo resume=true; fi)
 
-.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines algorithms test-cluster navigate physics nlink nlink-wide robustness swimmer-v5 goal-nav latency sample-efficient robot-ready authors-runner baselines clean
+.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step bench-yardstick reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines algorithms test-cluster navigate physics nlink nlink-wide robustness swimmer-v5 goal-nav latency sample-efficient robot-ready authors-runner baselines clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -169,6 +169,9 @@ baselines: $(VENV)/.bench-installed  ## Stable-Baselines3's DQN, PPO, A2C and sb
 
 bench-step: install  ## time the exact reconstruction step against odeint and solve_ivp
 	$(BIN)/python experiments/bench_step.py
+
+bench-yardstick: install  ## time the yardstick's solve from coarser theta grids against the full grid alone, side by side
+	$(BIN)/python experiments/bench_yardstick.py
 
 reproduce-table1: install  ## the paper's Table 1, Figs. 3-5 and the t_interval study into results/ (SEEDS=5)
 	@start=$$(date +%s); \

@@ -3,12 +3,14 @@
 import numpy as np
 import pytest
 
+from snake_dqn.analysis.gaits import lattice
 from snake_dqn.analysis.oracle import (
     Yardstick,
     discounted_return,
     optimal_q,
     optimal_rollout,
     reference_kwargs,
+    solve,
     step_rewards,
 )
 from snake_dqn.envs import SnakeEnv
@@ -20,6 +22,21 @@ WHEELED = {"robot": "wheeled", "t_interval": 2.0, "robot_kwargs": {"link_length"
 
 def kwargs(robot, task):
     return {**(SWIMMER if robot == "swimmer" else WHEELED), "task": task}
+
+
+@pytest.mark.parametrize("robot", ["swimmer", "wheeled"])
+def test_the_solve_started_from_coarser_grids_is_the_full_grids_own_optimum(robot):
+    """The coarse-to-fine start moves only where policy iteration begins: the same Q* as the
+    iteration on the 2,048-point grid alone, and a grid the steps do not divide is solved alone."""
+    env = SnakeEnv(**kwargs(robot, "forward"))
+    _, next_state, motion = lattice(env.robot, env.action_values, env.t_interval, env.robot.start_shape())
+    thetas, q = solve(next_state, motion, env.reward_fn, 0.99)
+    thetas_alone, q_alone = solve(next_state, motion, env.reward_fn, 0.99, coarse_steps=())
+    np.testing.assert_array_equal(thetas, thetas_alone)
+    np.testing.assert_allclose(q, q_alone, rtol=0, atol=1e-10 * np.abs(q_alone).max())
+    _, q_odd = solve(next_state, motion, env.reward_fn, 0.99, n_theta=1000)  # 1000 % 16 != 0: 250 only
+    _, q_odd_alone = solve(next_state, motion, env.reward_fn, 0.99, n_theta=1000, coarse_steps=())
+    np.testing.assert_allclose(q_odd, q_odd_alone, rtol=0, atol=1e-10 * np.abs(q_odd_alone).max())
 
 
 def test_lattice_sizes_and_the_bellman_equation_holds_on_the_grid():

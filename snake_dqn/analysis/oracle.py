@@ -114,44 +114,82 @@ def _transition_matrix(next_state: np.ndarray, next_theta: np.ndarray, n: int):
     return columns, weights
 
 
-def solve(next_state, motion, reward: RewardConfig, gamma: float, n_theta: int = THETA_BINS):
-    """Q* (S, N, A) of the lattice MDP on an N-point theta grid, by policy iteration (each policy
-    evaluated exactly with a sparse solve; stops when the greedy policy no longer changes).
-    scipy is imported here, not with the module: a run whose yardstick comes from the disk cache
-    never loads it (about 20 MB of a training run's memory)."""
+def _theta_mdp(next_state, motion, reward: RewardConfig, n_theta: int):
+    """The lattice MDP on an N-point theta grid: the grid (N,), rewards (S, N, A), and each
+    transition's two interpolation columns and weights (S, N, A, 2)."""
+    thetas = -np.pi + 2 * np.pi * np.arange(n_theta) / n_theta
+    rewards, next_theta = zip(*(step_rewards(motion[s], reward, thetas) for s in range(len(motion))))
+    rewards, next_theta = np.stack(rewards), np.stack(next_theta)  # (S, N, A)
+    columns, weights = _transition_matrix(next_state, next_theta, n_theta)
+    return thetas, rewards, columns, weights
+
+
+def _policy_iteration(rewards, columns, weights, gamma: float, policy: np.ndarray) -> np.ndarray:
+    """Q* (S, N, A) by policy iteration from `policy` (S * N,): each policy evaluated exactly with a
+    sparse solve, until the greedy policy no longer changes."""
     from scipy import sparse
     from scipy.sparse.linalg import spsolve
 
-    n_states, n_actions = next_state.shape
-    thetas = -np.pi + 2 * np.pi * np.arange(n_theta) / n_theta
-    rewards, next_theta = zip(*(step_rewards(motion[s], reward, thetas) for s in range(n_states)))
-    rewards, next_theta = np.stack(rewards), np.stack(next_theta)  # (S, N, A)
-    columns, weights = _transition_matrix(next_state, next_theta, n_theta)
-    size = n_states * n_theta
+    n_actions = rewards.shape[-1]
+    size = rewards.size // n_actions
     rows = np.arange(size)
-
-    def backup(v):
-        return rewards + gamma * (v[columns] * weights).sum(axis=-1)
-
-    if gamma >= 1:
-        raise ValueError(f"the discounted MDP needs gamma < 1, got {gamma!r}")
-    policy = rewards.reshape(size, n_actions).argmax(axis=-1)
+    flat_rewards = rewards.reshape(size, n_actions)
+    flat_columns, flat_weights = columns.reshape(size, n_actions, 2), weights.reshape(size, n_actions, 2)
     for _ in range(200):
-        cols = columns.reshape(size, n_actions, 2)[rows, policy]
-        wts = weights.reshape(size, n_actions, 2)[rows, policy]
+        cols, wts = flat_columns[rows, policy], flat_weights[rows, policy]
         transition = sparse.csr_matrix((wts.ravel(), (np.repeat(rows, 2), cols.ravel())), shape=(size, size))
-        r = rewards.reshape(size, n_actions)[rows, policy]
-        v = spsolve((sparse.identity(size, format="csc") - gamma * transition).tocsc(), r)
-        q = backup(v)
-        improved = q.reshape(size, n_actions).argmax(axis=-1)
+        v = spsolve(
+            (sparse.identity(size, format="csc") - gamma * transition).tocsc(), flat_rewards[rows, policy]
+        )
+        q = rewards + gamma * (v[columns] * weights).sum(axis=-1)  # the backup of v
+        flat_q = q.reshape(size, n_actions)
+        improved = flat_q.argmax(axis=-1)
         # keep the current action on ties, so the iteration cannot cycle between equal policies
-        current = q.reshape(size, n_actions)[rows, policy]
-        best = q.reshape(size, n_actions)[rows, improved]
+        current, best = flat_q[rows, policy], flat_q[rows, improved]
         improved = np.where(best > current + 1e-10 * np.maximum(1.0, np.abs(current)), improved, policy)
         if np.array_equal(improved, policy):
-            return thetas, q
+            return q
         policy = improved
     raise RuntimeError("policy iteration did not settle in 200 iterations")
+
+
+#: the coarser theta grids, N/16 and N/4 points, whose optimal policies start the next grid's policy
+#: iteration; a step that does not divide N, or that leaves fewer than 64 points, is left out
+COARSE_STEPS = (16, 4)
+
+
+def solve(
+    next_state,
+    motion,
+    reward: RewardConfig,
+    gamma: float,
+    n_theta: int = THETA_BINS,
+    coarse_steps=COARSE_STEPS,
+):
+    """Q* (S, N, A) of the lattice MDP on an N-point theta grid, by policy iteration (each policy
+    evaluated exactly with a sparse solve; stops when the greedy policy no longer changes).
+
+    The iteration on the N-point grid starts from the optimal policy of the grid N/4 points
+    coarse, itself started from N/16's (each coarse point's action held over the finer points up to
+    the next): only the start moves, so the result is the same grid's Q*, in about a quarter of the
+    iterations on the swimmer (22 solves of the 18,432-state system become 4 there, after 23 far
+    smaller ones). The first grid starts from the greedy policy of the immediate reward;
+    `coarse_steps=()` solves the N-point grid alone (experiments/bench_yardstick.py times both).
+    scipy is imported in `_policy_iteration`, not with the module: a run whose yardstick comes from
+    the disk cache never loads it (about 20 MB of a training run's memory)."""
+    if gamma >= 1:
+        raise ValueError(f"the discounted MDP needs gamma < 1, got {gamma!r}")
+    grids = [n_theta // step for step in coarse_steps if n_theta % step == 0 and n_theta // step >= 64]
+    q = None
+    for n in [*grids, n_theta]:
+        thetas, rewards, columns, weights = _theta_mdp(next_state, motion, reward, n)
+        if q is None:
+            policy = rewards.reshape(-1, rewards.shape[-1]).argmax(axis=-1)
+        else:  # the coarser grid's greedy action at the grid point at or below each finer one
+            held = q[:, (np.arange(n) * q.shape[1]) // n, :]
+            policy = held.reshape(-1, held.shape[-1]).argmax(axis=-1)
+        q = _policy_iteration(rewards, columns, weights, gamma, policy)
+    return thetas, q
 
 
 def solved(next_state, motion, reward: RewardConfig, gamma: float, n_theta: int = THETA_BINS):
