@@ -24,9 +24,6 @@ $(STAMP): pyproject.toml
 	# The CPU wheel first: a looser torch requirement would pull a multi-GB CUDA build.
 	$(BIN)/python -m pip install --quiet torch==2.13.0
 	$(BIN)/python -m pip install --quiet -e '.[dev,physics]'
-	# the package's bytecode, as pip writes it for a regular install (an editable one leaves it to
-	# each process, and none is written where PYTHONDONTWRITEBYTECODE is set)
-	$(BIN)/python -m compileall -q snake_dqn
 	# numba compiles the fast engine's kernels once into its cache (as pip compiles .pyc files)
 	@echo "compiling the fast engine's kernels into numba's cache, once (1.5 min on an idle 2-core machine, more beside other work)"
 	$(BIN)/python -m snake_dqn.apps.warm

@@ -194,14 +194,16 @@ SLOW = {
 
 
 def pytest_xdist_auto_num_workers(config):
-    """`-n auto`: a worker per core and one more. Some tests wait rather than compute (a SLURM
-    daemon's poll, a command started in a process of its own and signalled), and the extra worker
-    keeps both cores busy meanwhile. PYTEST_XDIST_AUTO_NUM_WORKERS, as in pytest-xdist, sets the
-    count; the cores are those this process may run on (its affinity), as xdist counts them."""
+    """`-n auto`: a worker per core. A third worker on this 2-core machine kept the cores busy while
+    some tests wait (a SLURM daemon's poll, a signalled command), but cost more CPU than it filled:
+    on two fresh clones of one commit, back to back, `make test` took 186.9 s (347 s of CPU) with
+    three workers and 172.1 s (303 s) with two. PYTEST_XDIST_AUTO_NUM_WORKERS, as in pytest-xdist,
+    sets the count; the cores are those this process may run on (its affinity), as xdist counts
+    them."""
     if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS"):
         return int(os.environ["PYTEST_XDIST_AUTO_NUM_WORKERS"])
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    return cores + 1
+    return cores
 
 
 @pytest.hookimpl(trylast=True)  # after -m and -k have deselected theirs: the parts are of what runs
