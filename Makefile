@@ -29,10 +29,7 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m snake_dqn.apps.warm
 	touch $(STAMP)
 
-test: install  ## the layers (import-linter, no import cycle), the docs build, then the fast test suite on every core, its 15 slowest tests listed
-	$(BIN)/lint-imports
-	$(BIN)/python experiments/import_graph.py > /dev/null || $(BIN)/python experiments/import_graph.py
-	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir $$(mktemp -d)
+test: install  ## the fast test suite on every core, the layers (import-linter, no import cycle) and the docs build among its tests, its 15 slowest tests listed
 	$(BIN)/python -m pytest --durations=15
 
 docs: install  ## the docs site (mkdocs) into site/

@@ -128,3 +128,31 @@ def test_conf_readme_names_every_variant_in_a_family():
     named = set(re.findall(r"`([a-z0-9_.-]+)`", text))
     variants = {p.stem for p in (CONF / "variant").glob("*.yaml")}
     assert variants <= named, f"conf/README.md does not name {sorted(variants - named)}"
+
+
+def _tool(name: str) -> str:
+    """A console script of the venv this suite runs in (`make install` puts them there)."""
+    return str(Path(sys.executable).with_name(name))
+
+
+def test_the_layer_contracts_hold():
+    """import-linter's contracts of pyproject.toml ([tool.importlinter]): each layer imports only
+    those below it. Its own report is the failure message."""
+    import subprocess
+
+    done = subprocess.run([_tool("lint-imports")], cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-2000:]
+    assert "0 broken" in done.stdout, done.stdout[-4000:]
+
+
+def test_the_docs_site_builds_without_a_warning(tmp_path):
+    """`mkdocs build --strict` (what `make docs` runs), into this test's own folder: a broken link,
+    a missing page of the nav or an API page that cannot be rendered is a warning, and fails it."""
+    import os
+    import subprocess
+
+    env = {**os.environ, "NO_MKDOCS_2_WARNING": "1"}
+    command = [_tool("mkdocs"), "build", "--strict", "--site-dir", str(tmp_path / "site")]
+    done = subprocess.run(command, cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-4000:]
+    assert (tmp_path / "site" / "index.html").is_file()
