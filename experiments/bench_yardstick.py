@@ -1,8 +1,9 @@
 """Time the yardstick's solve (`snake_dqn.analysis.oracle.solve`) started from coarser theta grids
-against the same policy iteration on the full grid alone, side by side, on the eight tasks of both
-robots at the two discounts the package uses most. Every figure printed is measured in this run:
-CPU seconds per solve (the best of `--repeats`), their ratio, and the largest difference between
-the two Q* tables (the same MDP's optimum: it should be at rounding level).
+against the same policy iteration on the full grid alone, side by side, on the eight tasks the
+yardstick measures against (the paper's: §5.1's t_interval, 2 s wheeled and 4 s swimmer, and Table
+1's reward weights) at two discounts, 0.9 and 0.99: sixteen solves. Every figure printed is
+measured in this run: CPU seconds per solve (the best of `--repeats`), their ratio, and the largest
+difference between the two Q* tables (the same MDP's optimum: it should be at rounding level).
 
     python experiments/bench_yardstick.py [--repeats N]
 """
@@ -17,7 +18,7 @@ from functools import partial
 import numpy as np
 
 from snake_dqn.analysis.gaits import lattice
-from snake_dqn.analysis.oracle import solve
+from snake_dqn.analysis.oracle import reference_kwargs, solve
 from snake_dqn.envs import SnakeEnv
 
 TASKS = ("forward", "backward", "rotate_left", "rotate_right")
@@ -43,7 +44,7 @@ def main(argv=None) -> None:
     totals = np.zeros(2)
     for robot in ("wheeled", "swimmer"):
         for task in TASKS:
-            env = SnakeEnv(robot=robot, task=task)
+            env = SnakeEnv(**reference_kwargs({"robot": robot, "task": task}))
             start = env.robot.start_shape()
             _, next_state, motion = lattice(env.robot, env.action_values, env.t_interval, start)
             for gamma in (0.9, 0.99):

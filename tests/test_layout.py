@@ -131,8 +131,16 @@ def test_conf_readme_names_every_variant_in_a_family():
 
 
 def _tool(name: str) -> str:
-    """A console script of the venv this suite runs in (`make install` puts them there)."""
-    return str(Path(sys.executable).with_name(name))
+    """A console script of the environment this suite runs in (`make install` puts them in
+    .venv/bin), else the one on PATH; one line if there is none."""
+    import shutil
+    import sysconfig
+
+    found = Path(sysconfig.get_path("scripts")) / name
+    path = str(found) if found.is_file() else shutil.which(name)
+    if path is None:
+        pytest.fail(f"{name} not found beside {sys.executable} or on PATH: run make install", pytrace=False)
+    return path
 
 
 def test_the_layer_contracts_hold():

@@ -25,18 +25,41 @@ def kwargs(robot, task):
 
 
 @pytest.mark.parametrize("robot", ["swimmer", "wheeled"])
-def test_the_solve_started_from_coarser_grids_is_the_full_grids_own_optimum(robot):
+def test_the_solve_started_from_coarser_grids_is_the_full_grids_own_optimum(robot, monkeypatch):
     """The coarse-to-fine start moves only where policy iteration begins: the same Q* as the
-    iteration on the 2,048-point grid alone, and a grid the steps do not divide is solved alone."""
+    iteration on the 2,048-point grid alone, through the 128- and 512-point grids; a step that does
+    not divide the grid is left out (1,000 points: 250, then 1,000)."""
+    from snake_dqn.analysis import oracle
+
+    grids = []
+    theta_mdp = oracle._theta_mdp
+    monkeypatch.setattr(oracle, "_theta_mdp", lambda *a: grids.append(a[-1]) or theta_mdp(*a))
     env = SnakeEnv(**kwargs(robot, "forward"))
     _, next_state, motion = lattice(env.robot, env.action_values, env.t_interval, env.robot.start_shape())
     thetas, q = solve(next_state, motion, env.reward_fn, 0.99)
     thetas_alone, q_alone = solve(next_state, motion, env.reward_fn, 0.99, coarse_steps=())
+    assert grids == [128, 512, 2048, 2048]
     np.testing.assert_array_equal(thetas, thetas_alone)
     np.testing.assert_allclose(q, q_alone, rtol=0, atol=1e-10 * np.abs(q_alone).max())
-    _, q_odd = solve(next_state, motion, env.reward_fn, 0.99, n_theta=1000)  # 1000 % 16 != 0: 250 only
+    grids.clear()
+    _, q_odd = solve(next_state, motion, env.reward_fn, 0.99, n_theta=1000)
     _, q_odd_alone = solve(next_state, motion, env.reward_fn, 0.99, n_theta=1000, coarse_steps=())
+    assert grids == [250, 1000, 1000]
     np.testing.assert_allclose(q_odd, q_odd_alone, rtol=0, atol=1e-10 * np.abs(q_odd_alone).max())
+
+
+def test_the_solve_refuses_what_it_cannot_solve_before_any_work(monkeypatch):
+    from snake_dqn.analysis import oracle
+
+    monkeypatch.setattr(oracle, "_theta_mdp", lambda *a: pytest.fail("worked before refusing"))
+    oracle_kwargs = kwargs("swimmer", "forward")
+    env = SnakeEnv(**oracle_kwargs)
+    _, next_state, motion = lattice(env.robot, env.action_values, env.t_interval, env.robot.start_shape())
+    with pytest.raises(ValueError, match="gamma < 1, got 1.0"):
+        solve(next_state, motion, env.reward_fn, 1.0)
+    for steps in ((0,), (4.0,), (1, 4)):
+        with pytest.raises(ValueError, match="coarse_steps must be integers above 1"):
+            solve(next_state, motion, env.reward_fn, 0.99, coarse_steps=steps)
 
 
 def test_lattice_sizes_and_the_bellman_equation_holds_on_the_grid():

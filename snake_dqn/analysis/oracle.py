@@ -172,14 +172,17 @@ def solve(
     The iteration on the N-point grid starts from the optimal policy of the grid N/4 points
     coarse, itself started from N/16's (each coarse point's action held over the finer points up to
     the next): only the start moves, so the result is the same grid's Q*, in about a quarter of the
-    iterations on the swimmer (22 solves of the 18,432-state system become 4 there, after 23 far
-    smaller ones). The first grid starts from the greedy policy of the immediate reward;
+    iterations on swimmer forward (22 solves of the 18,432-state system become 4 there, after 19
+    and 4 far smaller ones on the coarser grids). The first grid starts from the greedy policy of the immediate reward;
     `coarse_steps=()` solves the N-point grid alone (experiments/bench_yardstick.py times both).
     scipy is imported in `_policy_iteration`, not with the module: a run whose yardstick comes from
     the disk cache never loads it (about 20 MB of a training run's memory)."""
     if gamma >= 1:
         raise ValueError(f"the discounted MDP needs gamma < 1, got {gamma!r}")
-    grids = [n_theta // step for step in coarse_steps if n_theta % step == 0 and n_theta // step >= 64]
+    if not all(isinstance(step, int) and step > 1 for step in coarse_steps):
+        raise ValueError(f"coarse_steps must be integers above 1, got {coarse_steps!r}")
+    steps = sorted(set(coarse_steps), reverse=True)  # the coarsest grid first
+    grids = [n_theta // step for step in steps if n_theta % step == 0 and n_theta // step >= 64]
     q = None
     for n in [*grids, n_theta]:
         thetas, rewards, columns, weights = _theta_mdp(next_state, motion, reward, n)
