@@ -173,8 +173,9 @@ def solve(
     coarse, itself started from N/16's (each coarse point's action held over the finer points up to
     the next): only the start moves, so the result is the same grid's Q*, in about a quarter of the
     iterations on swimmer forward (22 solves of the 18,432-state system become 4 there, after 19
-    and 4 far smaller ones on the coarser grids). The first grid starts from the greedy policy of the immediate reward;
-    `coarse_steps=()` solves the N-point grid alone (experiments/bench_yardstick.py times both).
+    and 4 far smaller ones on the coarser grids). The first grid starts from the greedy policy of
+    the immediate reward; `coarse_steps=()` solves the N-point grid alone
+    (experiments/bench_yardstick.py times both).
     scipy is imported in `_policy_iteration`, not with the module: a run whose yardstick comes from
     the disk cache never loads it (about 20 MB of a training run's memory)."""
     if gamma >= 1:
