@@ -102,6 +102,7 @@ def pytest_sessionstart(session):
       the first thing that needs the kernels: an import of snake_dqn.dqn.kernels, or a child
       process (a command may train). Without xdist the session waits for it here."""
     if hasattr(session.config, "workerinput"):
+        _spare_worker_yields(session.config.workerinput)
         done = os.environ.get(WARM_UP_DONE)
         if done:
             _wait_for_the_warm_up_before_kernels_or_children(Path(done))
@@ -194,16 +195,30 @@ SLOW = {
 
 
 def pytest_xdist_auto_num_workers(config):
-    """`-n auto`: a worker per core. A third worker on this 2-core machine kept the cores busy while
-    some tests wait (a SLURM daemon's poll, a signalled command), but cost more CPU than it filled:
-    on two fresh clones of one commit, back to back, `make test` took 186.9 s (347 s of CPU) with
-    three workers and 172.1 s (303 s) with two. PYTEST_XDIST_AUTO_NUM_WORKERS, as in pytest-xdist,
-    sets the count; the cores are those this process may run on (its affinity), as xdist counts
-    them."""
+    """`-n auto`: a worker per core and one spare. Some tests wait rather than compute (a SLURM
+    daemon's poll, a signalled command), and the spare worker runs tests meanwhile; it runs at the
+    lowest priority (`_spare_worker_yields`), so that it takes only what the others leave and does
+    not slow them. PYTEST_XDIST_AUTO_NUM_WORKERS, as in pytest-xdist, sets the count; the cores are
+    those this process may run on (its affinity), as xdist counts them."""
     if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS"):
         return int(os.environ["PYTEST_XDIST_AUTO_NUM_WORKERS"])
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    return cores
+    return _cores() + 1
+
+
+def _cores() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def _spare_worker_yields(workerinput: dict) -> None:
+    """In a pytest-xdist worker numbered at or past the core count: the lowest scheduling priority
+    (nice 19) for it and the commands it starts. A third worker at full priority cost more CPU on
+    this 2-core machine than it filled (two fresh clones of one commit, back to back: 186.9 s and
+    347 s of CPU with three equal workers, 172.1 s and 303 s with two); with the third at nice 19,
+    back to back in one folder at 5a77669, 199.0 s (368 s of CPU) against 210.3 s (388 s) with two
+    workers, the machine in a slow phase."""
+    number = int(str(workerinput.get("workerid", "gw0")).removeprefix("gw") or 0)
+    if number >= _cores() and hasattr(os, "nice"):
+        os.nice(19)
 
 
 @pytest.hookimpl(trylast=True)  # after -m and -k have deselected theirs: the parts are of what runs
