@@ -196,9 +196,9 @@ SLOW = {
 
 def pytest_xdist_auto_num_workers(config):
     """`-n auto`: a worker per core and one spare. Some tests wait rather than compute (a SLURM
-    daemon's poll, a signalled command), and the spare worker runs tests meanwhile; it runs at the
-    lowest priority (`_spare_worker_yields`), so that it takes only what the others leave and does
-    not slow them. PYTEST_XDIST_AUTO_NUM_WORKERS, as in pytest-xdist, sets the count; the cores are
+    daemon's poll, a signalled command), and the spare worker runs tests meanwhile; it runs at a low
+    priority (`_spare_worker_yields`), so that it takes mostly what the others leave and slows them
+    little. PYTEST_XDIST_AUTO_NUM_WORKERS, as in pytest-xdist, sets the count; the cores are
     those this process may run on (its affinity), as xdist counts them."""
     if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS"):
         return int(os.environ["PYTEST_XDIST_AUTO_NUM_WORKERS"])
@@ -210,15 +210,17 @@ def _cores() -> int:
 
 
 def _spare_worker_yields(workerinput: dict) -> None:
-    """In a pytest-xdist worker numbered at or past the core count: the lowest scheduling priority
-    (nice 19) for it and the commands it starts. A third worker at full priority cost more CPU on
+    """In a pytest-xdist worker numbered at or past the core count: a low scheduling priority
+    (nice 10: about a tenth of a core shared with a busy worker, so that its commands, which the tests
+    wait for with timeouts of minutes, are slowed at most tenfold, never starved) for it and the
+    commands it starts. A third worker at full priority cost more CPU on
     this 2-core machine than it filled (two fresh clones of one commit, back to back: 186.9 s and
     347 s of CPU with three equal workers, 172.1 s and 303 s with two); with the third at nice 19,
     back to back in one folder at 5a77669, 199.0 s (368 s of CPU) against 210.3 s (388 s) with two
     workers, the machine in a slow phase."""
     number = int(str(workerinput.get("workerid", "gw0")).removeprefix("gw") or 0)
     if number >= _cores() and hasattr(os, "nice"):
-        os.nice(19)
+        os.nice(10)
 
 
 @pytest.hookimpl(trylast=True)  # after -m and -k have deselected theirs: the parts are of what runs
