@@ -39,7 +39,7 @@ def main(argv=None) -> None:
     parser.add_argument("--repeats", type=int, default=3, help="calls per method and task; the best is kept")
     args = parser.parse_args(argv)
     print(f"# yardstick solve, {platform.processor() or platform.machine()}, best of {args.repeats}\n")
-    print("| robot | task | gamma | grid alone (CPU s) | from coarser grids (CPU s) | speed-up | max abs dQ* |")
+    print("| robot | task | gamma | grid alone (CPU s) | from coarser grids (CPU s) | speed-up | max dQ* |")
     print("|---|---|---:|---:|---:|---:|---:|")
     totals = np.zeros(2)
     for robot in ("wheeled", "swimmer"):
