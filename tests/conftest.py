@@ -177,20 +177,28 @@ def _wait_for_the_warm_up_before_kernels_or_children(done: Path, seconds: float 
 #: started first, so that with pytest-xdist neither worker is left with a long test at the end
 SLOW = {
     "tests/test_readme.py::test_the_readme_quickstart_runs_as_written_in_a_fresh_shell": 38,
-    "tests/test_cluster.py::test_a_two_job_sweep_runs_through_a_real_slurm": 24,
     "tests/test_interrupt.py::test_a_sweep_on_sigterm_stops_every_job": 22,
+    "tests/test_interrupt.py::test_sigint_writes_a_checkpoint": 15,
     "tests/test_sweeps.py::test_tinterval_sweep_through_submitit_local": 14,
-    "tests/test_sweeps.py::test_robot_ready_is_each_pair": 13,
+    "tests/test_sweeps.py::test_a_failed_job_loses_none_of_the_others": 12,
     "tests/test_sweeps.py::test_table1_sweep_through_joblib_and_its_report": 12,
-    "tests/test_train.py::test_sigkill_and_resume": 10,
-    "tests/test_perturb.py::test_the_robustness_study_measures_every_perturbation": 10,
-    "tests/test_step.py::test_step_matches_dop853_reference[swimmer]": 8,
-    "tests/test_sweeps.py::test_a_failed_job_loses_none_of_the_others": 8,
-    "tests/test_interrupt.py::test_sigint_writes_a_checkpoint": 7,
-    "tests/test_algorithms.py::test_qr_dqn_trains_checkpoints_resumes_and_evaluates": 7,
-    "tests/test_newcomer.py::test_evaluate_of_a_network_that_cannot_be_built_is_one_line": 6,
-    "tests/test_newcomer.py::test_a_free_form_key_takes_the_plain_form": 6,
-    "tests/test_command_line.py::test_one_job_of_the_reliable_experiment": 6,
+    "tests/test_algorithms.py::test_qr_dqn_trains_checkpoints_resumes_and_evaluates": 10,
+    "tests/test_sweeps.py::test_robot_ready_is_each_pair": 8,
+    "tests/test_newcomer.py::test_evaluate_of_a_network_that_cannot_be_built_is_one_line": 8,
+    "tests/test_physics.py::test_training_in_mujoco_seed_k_equals_the_single_run": 8,
+    "tests/test_goal_nav.py::test_the_command_runs_end_to_end[wheeled-fresh_process]": 7,
+    "tests/test_perturb.py::test_the_robustness_study_measures_every_perturbation": 7,
+    "tests/test_train.py::test_sigkill_and_resume": 6,
+    "tests/test_interrupt.py::test_evaluate_stopped_by_a_signal_leaves_its_folder_as_it_was": 6,
+    "tests/test_train.py::test_resume_takes_the_runs_config_and_refuses_what_would_mix_runs": 6,
+}
+
+#: tests that mostly wait (on a SLURM daemon's poll, on a timeout), seconds as in SLOW: with a spare
+#: worker (below) they are its first tests, so the busy workers never sit in them
+WAITS = {
+    "tests/test_cluster.py::test_a_two_job_sweep_runs_through_a_real_slurm": 30,
+    "tests/test_command_line.py::test_the_cluster_check_waits_while_a_job_is_completing": 2,
+    "tests/test_command_line.py::test_the_cluster_check_gives_up_after_its_timeout": 2,
 }
 
 
@@ -218,32 +226,59 @@ def _spare_worker_yields(workerinput: dict) -> None:
     347 s of CPU with three equal workers, 172.1 s and 303 s with two); with the third at nice 19,
     back to back in one folder at 5a77669, 199.0 s (368 s of CPU) against 210.3 s (388 s) with two
     workers, the machine in a slow phase."""
-    number = int(str(workerinput.get("workerid", "gw0")).removeprefix("gw") or 0)
-    if number >= _cores() and hasattr(os, "nice"):
+    if _number(str(workerinput.get("workerid", "gw0"))) >= _cores() and hasattr(os, "nice"):
         os.nice(10)
+
+
+def pytest_xdist_make_scheduler(config, log):
+    """pytest-xdist's worksteal, with worker k handed part k of the collection (below): worksteal
+    cuts the collection in the order the workers came up, which varies from run to run, and the
+    spare worker's part must be the one made for it."""
+    from xdist.scheduler import WorkStealingScheduling
+
+    class ByWorkerNumber(WorkStealingScheduling):
+        def add_node(self, node):
+            super().add_node(node)
+            self.node2pending = dict(
+                sorted(self.node2pending.items(), key=lambda kv: _number(kv[0].gateway.id))
+            )
+
+    return ByWorkerNumber(config, log)
+
+
+def _number(worker_id: str) -> int:
+    return int(worker_id.removeprefix("gw") or 0)
 
 
 @pytest.hookimpl(trylast=True)  # after -m and -k have deselected theirs: the parts are of what runs
 def pytest_collection_modifyitems(session, config, items):
-    """The SLOW tests first, split between as many parts of the collection as there are workers,
-    longest first, each part about as long as the others: pytest-xdist's worksteal hands each worker
-    one part and steals from the end of a queue, so the long tests start at once on every worker
-    and the short ones fill in. With one process (-n 0) they simply run first. (Every worker
-    collects, and all must order alike: the count is the session's, not the worker's own.)"""
+    """The collection cut into one part per worker, each part's long tests first. The SLOW tests go
+    to the busy workers (one per core), longest first, each to the part with the least so far; the
+    WAITS tests to the spare worker if there is one (else they count as SLOW). The short tests fill
+    each part to its share. pytest-xdist's worksteal (in worker order: pytest_xdist_make_scheduler)
+    hands worker k part k and, once a worker has run out, steals from the end of another's, so the
+    long tests start at once and the short ones fill in. With one process (-n 0) the long tests
+    simply run first. (Every worker collects, and all must order alike: the counts are the
+    session's, not the worker's own.)"""
 
-    def seconds(item):
-        return next((s for name, s in SLOW.items() if item.nodeid.startswith(name)), 0)
+    def seconds(item, table):
+        return next((s for name, s in table.items() if item.nodeid.startswith(name)), 0)
 
-    slow = sorted((item for item in items if seconds(item)), key=seconds, reverse=True)
-    if not slow:
-        return
     workers = getattr(config, "workerinput", {}).get("workercount", 1)
-    rest = [item for item in items if not seconds(item)]
+    busy = min(workers, _cores())
+    slow_table = SLOW if workers > busy else {**SLOW, **WAITS}
+    slow = sorted(
+        (i for i in items if seconds(i, slow_table)), key=lambda i: seconds(i, slow_table), reverse=True
+    )
+    waits = [i for i in items if workers > busy and seconds(i, WAITS)]
+    rest = [i for i in items if not seconds(i, slow_table) and i not in waits]
     parts, load = [[] for _ in range(workers)], [0] * workers
-    for item in slow:  # longest first, each to the part with the least so far
-        k = load.index(min(load))
+    for item in slow:  # longest first, each to the busy part with the least so far
+        k = load.index(min(load[:busy]))
         parts[k].append(item)
-        load[k] += seconds(item)
+        load[k] += seconds(item, slow_table)
+    for k, item in enumerate(waits):
+        parts[busy + k % (workers - busy)].append(item)
     ordered = []
     for k, part in enumerate(parts):  # worker k's share as worksteal cuts it: 1/(n - k) of what is left
         share = (len(items) - len(ordered)) // (workers - k)
