@@ -2,6 +2,7 @@
 seed settings, what evaluate lists, free-form keys without +, a report of an unfinished sweep."""
 
 import math
+import shutil
 import subprocess
 import sys
 import warnings
@@ -20,17 +21,20 @@ REPO = Path(__file__).resolve().parents[1]
 SHORT = ["agent.episodes=1", *QUICK[1:]]
 
 
-@pytest.fixture(scope="module")
-def runs(tmp_path_factory):
-    """One short run per engine (the torch one with the paper's network and with the null-action mask)."""
-    root = tmp_path_factory.mktemp("runs")
-    for name, overrides in {
-        "fast": [],
-        "torch": ["agent.engine=torch"],
-        "masked": ["agent.mask_null_actions=true", "robot=wheeled"],
-    }.items():
-        train(compose_train([*SHORT, *overrides]), root / name)
-    return root
+@pytest.fixture(scope="session")
+def runs(shared_folder):
+    """One short run per engine (the torch one with the paper's network and with the null-action
+    mask), trained once for the whole session; a test that writes into one copies it first."""
+
+    def make(root):
+        for name, overrides in {
+            "fast": [],
+            "torch": ["agent.engine=torch"],
+            "masked": ["agent.mask_null_actions=true", "robot=wheeled"],
+        }.items():
+            train(compose_train([*SHORT, *overrides]), root / name)
+
+    return shared_folder("newcomer_runs", make)
 
 
 BAD = [
@@ -148,10 +152,11 @@ def test_a_free_form_key_takes_the_plain_form(tmp_path, monkeypatch, capsys):
     assert (run_dir / "metrics.json").is_file()
 
 
-def test_evaluate_lists_the_files_this_call_wrote(runs):
+def test_evaluate_lists_the_files_this_call_wrote(runs, tmp_path):
     from snake_dqn.run.evaluation import evaluate_run
 
-    run_dir = runs / "fast"
+    run_dir = tmp_path / "fast"
+    shutil.copytree(runs / "fast", run_dir)
     (first,) = evaluate_run(run_dir, 20, gait_figure=True)
     assert first["written"] == ["gait.png", "metrics.json", "rollout.csv"]
     (second,) = evaluate_run(run_dir, 20, gait_figure=False)
