@@ -201,6 +201,9 @@ WAITS = {
     "tests/test_command_line.py::test_the_cluster_check_gives_up_after_its_timeout": 2,
 }
 
+#: the fixtures of a test that writes files or reads a trained run (the spare worker is given the others)
+HEAVY_FIXTURES = {"tmp_path", "tmp_path_factory", "shared_folder", "monkeypatch", "capsys"}
+
 
 def pytest_xdist_auto_num_workers(config):
     """`-n auto`: a worker per core and one spare. Some tests wait rather than compute (a SLURM
@@ -279,11 +282,23 @@ def pytest_collection_modifyitems(session, config, items):
         load[k] += seconds(item, slow_table)
     for k, item in enumerate(waits):
         parts[busy + k % (workers - busy)].append(item)
+    sizes = []  # worker k's share as worksteal cuts the collection: 1/(n - k) of what is left
+    for k in range(workers):
+        sizes.append((len(items) - sum(sizes)) // (workers - k))
+    # the spare worker's share is filled first, with the tests that look light (no folder to write,
+    # no trained run to share): it runs at a low priority, and must never be the one that builds a
+    # shared run the busy workers wait for
+    light = [i for i in rest if not HEAVY_FIXTURES & set(i.fixturenames)]
+    for k in range(busy, workers):
+        take = light[: max(0, sizes[k] - len(parts[k]))]
+        parts[k] += take
+        taken = set(map(id, take))
+        light = [i for i in light if id(i) not in taken]
+        rest = [i for i in rest if id(i) not in taken]
     ordered = []
-    for k, part in enumerate(parts):  # worker k's share as worksteal cuts it: 1/(n - k) of what is left
-        share = (len(items) - len(ordered)) // (workers - k)
-        fill = len(rest) if k == workers - 1 else max(0, share - len(part))
-        ordered += part + rest[:fill]
+    for k in range(workers):
+        fill = len(rest) if k == workers - 1 else max(0, sizes[k] - len(parts[k]))
+        ordered += parts[k] + rest[:fill]
         rest = rest[fill:]
     items[:] = ordered
 

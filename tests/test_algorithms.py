@@ -20,7 +20,7 @@ def train_checkpoint_resume_evaluate(tmp_path, variant: str, engine: str) -> Non
     from snake_dqn.run.checkpoint import load_policy
     from snake_dqn.run.evaluation import evaluate_run
 
-    # one update per iteration, not the variant's four: what is checked is the same, at a quarter of the updates
+    # one update per iteration, not the variant's four: the same checks at a quarter of the updates
     overrides = [f"+variant={variant}", "n_seeds=2", "agent.updates_per_iteration=1"]
     cfg = compose_train([*QUICK, *overrides])
     validate(cfg)
