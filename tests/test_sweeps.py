@@ -46,6 +46,9 @@ def multirun(sweep_dir, *overrides, expect_ok=True):
 
 
 def test_table1_sweep_through_joblib_and_its_report(tmp_path, monkeypatch, capsys):
+    """The experiment's own launcher (joblib) with one worker, so its jobs run in this process: the
+    sweeps of test_a_failed_job_loses_none_of_the_others and tests/test_interrupt.py run joblib's
+    worker processes, through the real command."""
     runs = tmp_path / "runs"
     multirun_here(
         monkeypatch,
@@ -55,7 +58,7 @@ def test_table1_sweep_through_joblib_and_its_report(tmp_path, monkeypatch, capsy
         "robot=wheeled,swimmer",
         "task=forward",
         "n_seeds=2",
-        "hydra.launcher.n_jobs=2",
+        "hydra.launcher.n_jobs=1",
     )
     assert sorted(p.name for p in runs.iterdir() if p.is_dir()) == ["swimmer-forward", "wheeled-forward"]
     for job in ("swimmer-forward", "wheeled-forward"):

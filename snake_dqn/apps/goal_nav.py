@@ -5,10 +5,11 @@ lengths) and its bearing from the reference frame's heading; the reward is c1 ti
 gained toward the goal in the step (Eq. 8's weight on progress), minus c2 when the robot did not move
 (Eq. 8's P0). Within one body length of the goal a new one is drawn, a leg of 2-4 body lengths in a
 random direction (the courses' own legs, `navigate.random_courses`), so one episode is a course
-without end. Trained by Algorithm 1's loop (snake_dqn.dqn.loop) with the reliable config; then run on
-navigation's random courses, the goal always the next waypoint.
+without end. Trained by Algorithm 1's loop (snake_dqn.dqn.loop) with a named config of conf/variant/
+(`variant=`, the reliable one by default; `make goal-nav` uses goal_nav); then run on navigation's
+random courses, the goal always the next waypoint.
 
-    python -m snake_dqn.apps.goal_nav robot=wheeled out=results/navigate/goal_wheeled [seeds=8]
+    python -m snake_dqn.apps.goal_nav robot=wheeled variant=goal_nav out=results/navigate/goal_wheeled
 """
 
 from __future__ import annotations
