@@ -113,8 +113,10 @@ def test_a_sweep_on_sigterm_stops_every_job_with_a_checkpoint_and_names_the_comm
     assert f"{len(unfinished)} of 2 jobs can be continued" in err.strip().splitlines()[-1], err
 
     # the command it names, through its main() in this process (a real command continues a stopped
-    # run in test_sigint_writes_a_checkpoint_...): the same multirun, the same loky workers
-    code, _, stderr = train_in_process(monkeypatch, capsys, *_continue_command(err)[3:], cwd=REPO)
+    # run in test_sigint_writes_a_checkpoint_...), with a worker count of its own as the message
+    # leaves it free: one joblib worker, so the jobs continue in this process
+    continued = [*_continue_command(err)[3:], "hydra.launcher.n_jobs=1"]
+    code, _, stderr = train_in_process(monkeypatch, capsys, *continued, cwd=REPO)
     assert code == 0, stderr
     for job in jobs:
         assert json.loads((job / "metrics.json").read_text())["iterations"] == 800
