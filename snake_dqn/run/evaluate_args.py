@@ -18,6 +18,14 @@ def checked_run_dir(run_dir) -> Path:
     if not path.is_dir():
         raise UsageError(f"run_dir={str(run_dir)!r} is not a directory")
     if not (path / CHECKPOINT).is_file():
+        # a sweep's folder: its jobs (one to three folders down, as the experiments lay them out)
+        runs = sorted(c.parent for depth in (1, 2, 3) for c in path.glob("*/" * depth + CHECKPOINT))
+        if runs:
+            more = f" (and {len(runs) - 1} more)" if len(runs) > 1 else ""
+            raise UsageError(
+                f"run_dir={str(run_dir)!r} holds no {CHECKPOINT}, but {len(runs)} run(s) below it do, "
+                f"as a sweep's jobs: evaluate one of them, e.g. run_dir={runs[0]}{more}"
+            )
         raise UsageError(f"run_dir={str(run_dir)!r} holds no {CHECKPOINT}")
     return path
 
