@@ -40,6 +40,16 @@ def _wait_for(predicate, process, seconds=180):
         time.sleep(0.02)
 
 
+def _signal_masks(pid: int) -> str:
+    """A process's blocked, ignored and caught signals (/proc/PID/status, Linux), for a message."""
+    try:
+        lines = Path(f"/proc/{pid}/status").read_text().splitlines()
+    except OSError:
+        return "unknown"
+    wanted = ("SigBlk", "SigIgn", "SigCgt")
+    return ", ".join(line.replace("\t", " ") for line in lines if line.startswith(wanted))
+
+
 def _evaluated(log: Path, times: int = 1):
     """True once the run's train.log shows `times` periodic evaluations: it is mid-training."""
     return lambda: log.is_file() and log.read_text().count(": fraction of the optimal policy median") >= times
@@ -142,9 +152,10 @@ def test_evaluate_stopped_by_a_signal_leaves_its_folder_as_it_was(tmp_path):
         text=True,
     )
     _wait_for(lambda: any(run_dir.glob(".eval_2000s.partial-*")), process)
+    masks = _signal_masks(process.pid)  # for a failure: seen once, exit 0, the SIGINT without effect
     process.send_signal(signal.SIGINT)
     out, err = process.communicate(timeout=60)
-    assert process.returncode == 130, err
+    assert process.returncode == 130, f"{err}\n(the command's signal masks before the SIGINT: {masks})"
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
     assert sorted(p.name for p in run_dir.iterdir()) == before  # no eval_2000s/, no partial folder
 
