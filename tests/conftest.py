@@ -1,5 +1,6 @@
 import os
 import shutil
+import signal
 import sys
 from pathlib import Path
 
@@ -18,6 +19,13 @@ if "SNAKE_DQN_CACHE" not in os.environ:
     _OWN_CACHE = os.environ["SNAKE_DQN_CACHE"]
 else:
     _OWN_CACHE = None
+
+# The commands the tests start get SIGINT as a terminal gives it, even when the suite runs as a
+# background job (`make test &`, nohup): a non-interactive shell starts those with SIGINT ignored,
+# which their children inherit, and evaluate's Ctrl-C test would see its signal without effect (seen
+# on two fresh clones timed as background jobs, 2026-12-21). A Python handler is reset by exec.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 import numpy as np
 import pytest

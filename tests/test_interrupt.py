@@ -152,7 +152,7 @@ def test_evaluate_stopped_by_a_signal_leaves_its_folder_as_it_was(tmp_path):
         text=True,
     )
     _wait_for(lambda: any(run_dir.glob(".eval_2000s.partial-*")), process)
-    masks = _signal_masks(process.pid)  # for a failure: seen once, exit 0, the SIGINT without effect
+    masks = _signal_masks(process.pid)  # for a failure's message (an ignored SIGINT: conftest.py)
     process.send_signal(signal.SIGINT)
     out, err = process.communicate(timeout=60)
     assert process.returncode == 130, f"{err}\n(the command's signal masks before the SIGINT: {masks})"
