@@ -20,13 +20,6 @@ if "SNAKE_DQN_CACHE" not in os.environ:
 else:
     _OWN_CACHE = None
 
-# The commands the tests start get SIGINT as a terminal gives it, even when the suite runs as a
-# background job (`make test &`, nohup): a non-interactive shell starts those with SIGINT ignored,
-# which their children inherit, and evaluate's Ctrl-C test would see its signal without effect (seen
-# on two fresh clones timed as background jobs, 2026-12-21). A Python handler is reset by exec.
-if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-
 import numpy as np
 import pytest
 from filelock import FileLock
@@ -98,6 +91,17 @@ WARM_UP_DONE = "SNAKE_DQN_TESTS_KERNELS_WARM"
 
 
 @pytest.hookimpl(tryfirst=True)
+def pytest_configure(config):
+    """In the process that runs the tests (a pytest-xdist worker, or the one process of -n 0; never
+    the controller, whose Ctrl-C stays the user's), SIGINT as a terminal gives it, for the commands
+    the tests start: a non-interactive shell starts a background job (`make test &`) with SIGINT
+    ignored, its children inherit that, and evaluate's Ctrl-C test saw its signal without effect
+    (two fresh clones timed as background jobs, 2026-12-21). A Python handler is reset by exec."""
+    runs_tests = hasattr(config, "workerinput") or not config.getoption("numprocesses", None)
+    if runs_tests and signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def pytest_sessionstart(session):
     """For the whole session, before pytest-xdist starts its workers (they and every command the
     tests start inherit the environment set here; the yardstick's cache is set at the top):
@@ -244,71 +248,83 @@ def _spare_worker_yields(workerinput: dict) -> None:
 def pytest_xdist_make_scheduler(config, log):
     """pytest-xdist's worksteal, with worker k handed part k of the collection (below): worksteal
     cuts the collection in the order the workers came up, which varies from run to run, and the
-    spare worker's part must be the one made for it."""
+    spare worker's part must be the one made for it. Another --dist keeps its own scheduler; an
+    xdist whose worksteal keeps no `node2pending` dict gets plain worksteal (pyproject pins <4)."""
+    if config.getoption("dist") != "worksteal":
+        return None
     from xdist.scheduler import WorkStealingScheduling
 
     class ByWorkerNumber(WorkStealingScheduling):
         def add_node(self, node):
             super().add_node(node)
-            self.node2pending = dict(
-                sorted(self.node2pending.items(), key=lambda kv: _number(kv[0].gateway.id))
-            )
+            if isinstance(getattr(self, "node2pending", None), dict):
+                self.node2pending = dict(
+                    sorted(self.node2pending.items(), key=lambda kv: _number(kv[0].gateway.id))
+                )
 
     return ByWorkerNumber(config, log)
 
 
 def _number(worker_id: str) -> int:
-    return int(worker_id.removeprefix("gw") or 0)
+    """A worker's number from its id, gwN (0 for an id of another form, as `--tx id=...` gives)."""
+    number = worker_id.removeprefix("gw")
+    return int(number) if number.isdigit() else 0
 
 
 @pytest.hookimpl(trylast=True)  # after -m and -k have deselected theirs: the parts are of what runs
 def pytest_collection_modifyitems(session, config, items):
-    """The collection cut into one part per worker, each part's long tests first. The SLOW tests go
-    to the busy workers (one per core), longest first, each to the part with the least so far; the
-    WAITS tests to the spare worker if there is one (else they count as SLOW). The short tests fill
-    each part to its share. pytest-xdist's worksteal (in worker order: pytest_xdist_make_scheduler)
-    hands worker k part k and, once a worker has run out, steals from the end of another's, so the
-    long tests start at once and the short ones fill in. With one process (-n 0) the long tests
-    simply run first. (Every worker collects, and all must order alike: the counts are the
-    session's, not the worker's own.)"""
-
-    def seconds(item, table):
-        return next((s for name, s in table.items() if item.nodeid.startswith(name)), 0)
-
+    """The collection cut into one part per worker, each part's long tests first (`_parts`).
+    pytest-xdist's worksteal (in worker order: pytest_xdist_make_scheduler) hands worker k part k
+    and, once a worker has run out, steals from the end of another's, so the long tests start at
+    once and the short ones fill in. With one process (-n 0) the long tests simply run first.
+    (Every worker collects, and all must order alike: the counts are the session's, not the
+    worker's own.)"""
     workers = getattr(config, "workerinput", {}).get("workercount", 1)
     busy = min(workers, _cores())
-    slow_table = SLOW if workers > busy else {**SLOW, **WAITS}
-    slow = sorted(
-        (i for i in items if seconds(i, slow_table)), key=lambda i: seconds(i, slow_table), reverse=True
-    )
-    waits = [i for i in items if workers > busy and seconds(i, WAITS)]
-    rest = [i for i in items if not seconds(i, slow_table) and i not in waits]
+    parts = _parts(items, workers, busy, spare=workers > busy)
+    ordered = [item for part in parts for item in part]
+    assert len(ordered) == len(items) and len(set(map(id, ordered))) == len(items)
+    items[:] = ordered
+
+
+def _seconds(item, table: dict) -> float:
+    return next((s for name, s in table.items() if item.nodeid.startswith(name)), 0)
+
+
+def _parts(items: list, workers: int, busy: int, spare: bool) -> list[list]:
+    """One part per worker, of the size worksteal's first cut gives it. The SLOW tests go to the busy
+    workers (one per core), longest first, each to the part with the least so far; with a `spare`
+    worker, the WAITS tests go to it and its part is filled first with the tests that look light (no
+    folder to write, no trained run to share: it runs at a low priority and must never build a
+    shared run the busy workers wait for); without, WAITS count as SLOW. The short tests fill each
+    part to its share. A selection of a few tests with more long ones than the busy parts' shares
+    (`-k`) overflows them, and worksteal's cut, by count, then hands some long tests to the spare
+    worker: each test still runs once."""
+    slow_table = SLOW if spare else {**SLOW, **WAITS}
+    slow = sorted((i for i in items if _seconds(i, slow_table)), key=lambda i: -_seconds(i, slow_table))
+    waits = [i for i in items if spare and _seconds(i, WAITS)]
+    rest = [i for i in items if not _seconds(i, slow_table) and not (spare and _seconds(i, WAITS))]
     parts, load = [[] for _ in range(workers)], [0] * workers
-    for item in slow:  # longest first, each to the busy part with the least so far
+    for item in slow:
         k = load.index(min(load[:busy]))
         parts[k].append(item)
-        load[k] += seconds(item, slow_table)
+        load[k] += _seconds(item, slow_table)
     for k, item in enumerate(waits):
         parts[busy + k % (workers - busy)].append(item)
     sizes = []  # worker k's share as worksteal cuts the collection: 1/(n - k) of what is left
     for k in range(workers):
         sizes.append((len(items) - sum(sizes)) // (workers - k))
-    # the spare worker's share is filled first, with the tests that look light (no folder to write,
-    # no trained run to share): it runs at a low priority, and must never be the one that builds a
-    # shared run the busy workers wait for
-    light = [i for i in rest if not HEAVY_FIXTURES & set(i.fixturenames)]
+    light = [i for i in rest if spare and not HEAVY_FIXTURES & set(i.fixturenames)]
     for k in range(busy, workers):
-        take = light[: max(0, sizes[k] - len(parts[k]))]
-        parts[k] += take
-        taken = set(map(id, take))
-        light = [i for i in light if id(i) not in taken]
-        rest = [i for i in rest if id(i) not in taken]
-    ordered = []
+        take = {id(i) for i in light[: max(0, sizes[k] - len(parts[k]))]}
+        parts[k] += [i for i in light if id(i) in take]
+        light = [i for i in light if id(i) not in take]
+        rest = [i for i in rest if id(i) not in take]
     for k in range(workers):
         fill = len(rest) if k == workers - 1 else max(0, sizes[k] - len(parts[k]))
-        ordered += parts[k] + rest[:fill]
+        parts[k] += rest[:fill]
         rest = rest[fill:]
-    items[:] = ordered
+    return parts
 
 
 #: tests between two full collections of what gc.freeze() set aside (below)
