@@ -20,8 +20,9 @@ def train_checkpoint_resume_evaluate(tmp_path, variant: str, engine: str) -> Non
     from snake_dqn.run.checkpoint import load_policy
     from snake_dqn.run.evaluation import evaluate_run
 
-    # one update per iteration, not the variant's four: the same checks at a quarter of the updates
-    overrides = [f"+variant={variant}", "n_seeds=2", "agent.updates_per_iteration=1"]
+    # two updates per iteration, not the variant's four: the same checks at half the updates, and a
+    # count of updates that is not the count of iterations (the target's sync counts updates)
+    overrides = [f"+variant={variant}", "n_seeds=2", "agent.updates_per_iteration=2"]
     cfg = compose_train([*QUICK, *overrides])
     validate(cfg)
     whole = train(cfg, tmp_path / "whole")

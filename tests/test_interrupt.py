@@ -122,10 +122,10 @@ def test_a_sweep_on_sigterm_stops_every_job_with_a_checkpoint_and_names_the_comm
     assert unfinished and all((d / "checkpoint.pt").is_file() for d in unfinished)
     assert f"{len(unfinished)} of 2 jobs can be continued" in err.strip().splitlines()[-1], err
 
-    # the command it names, through its main() in this process (a real command continues a stopped
-    # run in test_sigint_writes_a_checkpoint_...), with a worker count of its own as the message
-    # leaves it free: one joblib worker, so the jobs continue in this process
-    continued = [*_continue_command(err)[3:], "hydra.launcher.n_jobs=1"]
+    # the command it names, as named, through its main() in this process: its jobs continue in
+    # joblib's worker processes, as a user's would (a real command continues a stopped run in
+    # test_sigint_writes_a_checkpoint_...)
+    continued = _continue_command(err)[3:]
     code, _, stderr = train_in_process(monkeypatch, capsys, *continued, cwd=REPO)
     assert code == 0, stderr
     for job in jobs:
