@@ -46,6 +46,7 @@ BAD_INPUTS = [
     (["agent.optimizer=sgd"], ("agent.optimizer=sgd is invalid: ", "rmsprop", "adam")),
     (["robot.backend=bullet"], ("robot.backend=bullet is invalid: ", "kinematic", "mujoco")),
     (["lrr=1"], "lrr=1 is not a setting of this package"),
+    (["robt=swimmer"], "robt='swimmer' is not a setting of this package; did you mean robot?"),
     (["-m", "agent.lrr=1,2"], "agent.lrr=1 is not a setting of this package; did you mean agent.lr?"),
     (["agent.lr=1e-4,1e-3"], "is a sweep: add -m"),
     (["-m", "agent.lr=0.1,-1"], "agent.lr=-1.0 is invalid: must be positive (sweep job 2 of 2"),

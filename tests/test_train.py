@@ -271,11 +271,15 @@ def test_evaluate_cli_errors_are_one_line_naming_key_and_value(tmp_path, swimmer
         (sweep / job / "checkpoint.pt").write_bytes((swimmer_run / "checkpoint.pt").read_bytes())
     bare = sweep / "task=forward" / "tb"
     bare.mkdir()  # a folder with no run in it or below it
+    inside = sweep / "task=forward" / "seed_0"  # a checkpoint inside a run: not another run
+    inside.mkdir()
+    (inside / "checkpoint.pt").write_bytes(b"")
     scripts = Path(sys.executable).parent
     cases = {
         "run_dir=/nonexistent": "run_dir='/nonexistent' is not a directory",
-        f"run_dir={sweep}": f"holds no checkpoint.pt, but 2 run(s) below it do, as a sweep's jobs: evaluate "
-        f"one of them, e.g. run_dir={sweep / 'task=backward'} (and 1 more)",
+        "run_dir=": "run_dir= is empty: give a run's folder, e.g. run_dir=outputs/my-run\n",
+        f"run_dir={sweep}": f"holds no checkpoint.pt, but 2 runs below it do, as a sweep's jobs: evaluate "
+        f"one of them, e.g. run_dir='{sweep / 'task=backward'}'\n",
         f"run_dir={bare}": f"run_dir='{bare}' holds no checkpoint.pt\n",
         f"run_dir={damaged}": "is not a checkpoint of this package, or is damaged",
         f"run_dir={swimmer_run} duration=-5": "duration=-5.0 is invalid",

@@ -563,7 +563,9 @@ def _unknown_key_error(cfg: DictConfig, unknown: list[str]) -> ConfigError:
     first = unknown[0]
     value = OmegaConf.select(cfg, first)
     value = OmegaConf.to_container(value) if OmegaConf.is_config(value) else value
-    match = difflib.get_close_matches(first, list(field_docs()), n=1, cutoff=0.6)
+    keys = list(field_docs())
+    groups = sorted({key.split(".")[0] for key in keys if "." in key})  # robot=, task=: a group's choice
+    match = difflib.get_close_matches(first, keys + groups, n=1, cutoff=0.6)
     others = f"; unknown keys: {unknown}" if len(unknown) > 1 else ""
     return ConfigError(
         f"{first}={value!r} is not a setting of this package"

@@ -14,17 +14,20 @@ from ..common.files import CHECKPOINT
 
 def checked_run_dir(run_dir) -> Path:
     """The run's folder, or an UsageError naming run_dir when it is no folder or holds no checkpoint."""
+    if run_dir is None or not str(run_dir).strip():
+        raise UsageError("run_dir= is empty: give a run's folder, e.g. run_dir=outputs/my-run")
     path = Path(run_dir)
     if not path.is_dir():
         raise UsageError(f"run_dir={str(run_dir)!r} is not a directory")
     if not (path / CHECKPOINT).is_file():
         # a sweep's folder: its jobs (one to three folders down, as the experiments lay them out)
-        runs = sorted(c.parent for depth in (1, 2, 3) for c in path.glob("*/" * depth + CHECKPOINT))
+        found = sorted(c.parent for depth in (1, 2, 3) for c in path.glob("*/" * depth + CHECKPOINT))
+        runs = [r for r in found if not any(other in r.parents for other in found)]  # not a run's inside
         if runs:
-            more = f" (and {len(runs) - 1} more)" if len(runs) > 1 else ""
+            count = f"{len(runs)} runs below it do" if len(runs) > 1 else "1 run below it does"
             raise UsageError(
-                f"run_dir={str(run_dir)!r} holds no {CHECKPOINT}, but {len(runs)} run(s) below it do, "
-                f"as a sweep's jobs: evaluate one of them, e.g. run_dir={runs[0]}{more}"
+                f"run_dir={str(run_dir)!r} holds no {CHECKPOINT}, but {count}, as a sweep's jobs: "
+                f"evaluate one of them, e.g. run_dir={str(runs[0])!r}"
             )
         raise UsageError(f"run_dir={str(run_dir)!r} holds no {CHECKPOINT}")
     return path
