@@ -3,11 +3,13 @@ and every example of the Extending page runs as written."""
 
 from __future__ import annotations
 
+import json
 import re
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from snake_dqn.run.config import configuration_reference
@@ -89,6 +91,30 @@ def test_each_extending_example_runs_as_written(index, tmp_path, monkeypatch, ca
             for s, handler in handlers.items():
                 signal.signal(s, handler)
     assert capsys.readouterr().out.strip(), "an example prints what it did"
+
+
+def test_a_network_of_your_own_from_the_command_line_as_the_page_shows(tmp_path, monkeypatch, capsys):
+    """The network section's two commands as written, from a folder holding `mynet.py` (the
+    example's function and its import): the training through its main() in this process, from that
+    folder on sys.path as `python -m` puts it; evaluate scores the run it wrote."""
+    from hydra_utils import train_in_process
+
+    from snake_dqn.apps.evaluate import main as evaluate_main
+
+    text = (DOCS / "extending.md").read_text()
+    block = text.split("<!-- network-command-line -->", 1)[1].split("```bash\n", 1)[1].split("```", 1)[0]
+    train_line, evaluate_line = block.strip().splitlines()
+    function = re.search(r"^def wide_tanh\(.*?(?=\n\n)", examples()[4], re.S | re.M).group(0)
+    (tmp_path / "mynet.py").write_text("from torch import nn\n\n\n" + function + "\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    train_args = train_line.split()[3:]
+    assert train_line.split()[:3] == ["python", "-m", "snake_dqn.train"]
+    code, _, err = train_in_process(monkeypatch, capsys, *train_args, cwd=tmp_path)
+    assert code == 0, err
+    assert evaluate_line.split()[:3] == ["python", "-m", "snake_dqn.evaluate"]
+    evaluate_main(evaluate_line.split()[3:])
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert out["iteration"] == 100 and np.isfinite(out["fraction_of_optimal"])
 
 
 @pytest.mark.slow
