@@ -278,7 +278,7 @@ def test_evaluate_cli_errors_are_one_line_naming_key_and_value(tmp_path, swimmer
     cases = {
         "run_dir=/nonexistent": "run_dir='/nonexistent' is not a directory",
         "run_dir=": "run_dir= is empty: give a run's folder, e.g. run_dir=outputs/my-run\n",
-        f"run_dir={sweep}": f"holds no checkpoint.pt, but 2 runs below it do, as a sweep's jobs: evaluate "
+        f"run_dir={sweep}": f"holds no checkpoint.pt, but 2 runs below it do, as a sweep's jobs: take "
         f"one of them, e.g. run_dir='{sweep / 'task=backward'}'\n",
         f"run_dir={bare}": f"run_dir='{bare}' holds no checkpoint.pt\n",
         f"run_dir={damaged}": "is not a checkpoint of this package, or is damaged",

@@ -27,7 +27,7 @@ def checked_run_dir(run_dir) -> Path:
             count = f"{len(runs)} runs below it do" if len(runs) > 1 else "1 run below it does"
             raise UsageError(
                 f"run_dir={str(run_dir)!r} holds no {CHECKPOINT}, but {count}, as a sweep's jobs: "
-                f"evaluate one of them, e.g. run_dir={str(runs[0])!r}"
+                f"take one of them, e.g. run_dir={str(runs[0])!r}"
             )
         raise UsageError(f"run_dir={str(run_dir)!r} holds no {CHECKPOINT}")
     return path
