@@ -59,24 +59,20 @@ def counted_validate(monkeypatch) -> list:
     return calls
 
 
-def test_validate_runs_once_per_job(tmp_path, monkeypatch):
-    """The command line validates every job before Hydra runs; train() then does not again."""
-    import sys
-
-    from snake_dqn.apps.train import main
-    from snake_dqn.run.config import CHECKED_ENV
+def test_validate_runs_once_per_job(tmp_path, monkeypatch, capsys):
+    """The command line validates every job before Hydra runs; train() then does not again. (The
+    command's main() in this process, its signal handlers, logging and Hydra state put back after.)"""
+    from hydra_utils import train_in_process
 
     calls = counted_validate(monkeypatch)
-    monkeypatch.chdir(tmp_path)
-    monkeypatch.setenv(CHECKED_ENV, "")  # main() sets it; undone after the test
-    monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *QUICK, "hydra.run.dir=one"])
-    main()
+    code, _, err = train_in_process(monkeypatch, capsys, *QUICK, "hydra.run.dir=one", cwd=tmp_path)
+    assert code == 0, err
     assert len(calls) == 1 and (tmp_path / "one" / "metrics.json").is_file()
     calls.clear()
     # a sweep's jobs in this process (Hydra's basic launcher): one validation each
     sweep = ["-m", "hydra/launcher=basic", "seed=0,1", "hydra.sweep.dir=sweep", *QUICK]
-    monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *sweep])
-    main()
+    code, _, err = train_in_process(monkeypatch, capsys, *sweep, cwd=tmp_path)
+    assert code == 0, err
     assert len(calls) == 2 and len(list((tmp_path / "sweep").glob("*/metrics.json"))) == 2
 
 
@@ -110,18 +106,14 @@ def test_an_unknown_key_is_refused_by_the_schema_in_one_wording_however_it_is_gi
         assert code == 1 and err.startswith(f"error: {str(from_python.value)}"), err
 
 
-def test_a_sweep_continued_starts_the_jobs_that_never_wrote_a_checkpoint(tmp_path, monkeypatch):
+def test_a_sweep_continued_starts_the_jobs_that_never_wrote_a_checkpoint(tmp_path, monkeypatch, capsys):
     """resume=true on a sweep: a finished job is kept, a job that never started or failed before
     its first checkpoint starts from the beginning in its folder, and ends as it would have."""
     import json
     import shutil
-    import sys
 
-    from snake_dqn.apps.train import main
-    from snake_dqn.run.config import CHECKED_ENV
+    from hydra_utils import train_in_process
 
-    monkeypatch.chdir(tmp_path)
-    monkeypatch.setenv(CHECKED_ENV, "")
     sweep = [
         "-m",
         "hydra/launcher=basic",
@@ -129,8 +121,8 @@ def test_a_sweep_continued_starts_the_jobs_that_never_wrote_a_checkpoint(tmp_pat
         "hydra.sweep.dir=sweep",
         "hydra.sweep.subdir=s${seed}",
     ]
-    monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *sweep, *QUICK])
-    main()
+    code, _, err = train_in_process(monkeypatch, capsys, *sweep, *QUICK, cwd=tmp_path)
+    assert code == 0, err
     runs = tmp_path / "sweep"
     first = {s: json.loads((runs / f"s{s}" / "metrics.json").read_text()) for s in range(3)}
     kept = (runs / "s0" / "metrics.json").read_bytes()
@@ -138,8 +130,8 @@ def test_a_sweep_continued_starts_the_jobs_that_never_wrote_a_checkpoint(tmp_pat
     for name in ("checkpoint.pt", "metrics.json"):  # failed before its first checkpoint
         (runs / "s1" / name).unlink()
     (runs / "s1" / "error.txt").write_text("a failure of the earlier attempt\n")
-    monkeypatch.setattr(sys, "argv", ["snake_dqn.train", *sweep, *QUICK, "resume=true"])
-    main()
+    code, _, err = train_in_process(monkeypatch, capsys, *sweep, *QUICK, "resume=true", cwd=tmp_path)
+    assert code == 0, err
     assert (runs / "s0" / "metrics.json").read_bytes() == kept  # finished: not run again
     assert not (runs / "s1" / "error.txt").exists()
     for s in (1, 2):
