@@ -90,7 +90,6 @@ WARM_UP = (
 WARM_UP_DONE = "SNAKE_DQN_TESTS_KERNELS_WARM"
 
 
-@pytest.hookimpl(tryfirst=True)
 def pytest_configure(config):
     """In the process that runs the tests (a pytest-xdist worker, or the one process of -n 0; never
     the controller, whose Ctrl-C stays the user's), SIGINT as a terminal gives it, for the commands
@@ -102,6 +101,7 @@ def pytest_configure(config):
         signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
+@pytest.hookimpl(tryfirst=True)
 def pytest_sessionstart(session):
     """For the whole session, before pytest-xdist starts its workers (they and every command the
     tests start inherit the environment set here; the yardstick's cache is set at the top):
@@ -303,7 +303,7 @@ def _parts(items: list, workers: int, busy: int, spare: bool) -> list[list]:
     slow_table = SLOW if spare else {**SLOW, **WAITS}
     slow = sorted((i for i in items if _seconds(i, slow_table)), key=lambda i: -_seconds(i, slow_table))
     waits = [i for i in items if spare and _seconds(i, WAITS)]
-    rest = [i for i in items if not _seconds(i, slow_table) and not (spare and _seconds(i, WAITS))]
+    rest = [i for i in items if not _seconds(i, {**SLOW, **WAITS})]  # neither long nor waiting
     parts, load = [[] for _ in range(workers)], [0] * workers
     for item in slow:
         k = load.index(min(load[:busy]))

@@ -125,8 +125,7 @@ def test_a_sweep_on_sigterm_stops_every_job_with_a_checkpoint_and_names_the_comm
     # the command it names, as named, through its main() in this process: its jobs continue in
     # joblib's worker processes, as a user's would (a real command continues a stopped run in
     # test_sigint_writes_a_checkpoint_...)
-    continued = _continue_command(err)[3:]
-    code, _, stderr = train_in_process(monkeypatch, capsys, *continued, cwd=REPO)
+    code, _, stderr = train_in_process(monkeypatch, capsys, *_continue_command(err)[3:], cwd=REPO)
     assert code == 0, stderr
     for job in jobs:
         assert json.loads((job / "metrics.json").read_text())["iterations"] == 800
