@@ -84,34 +84,39 @@ def _network_run(tmp_path, width: int) -> tuple[Path, Path]:
     return nets, tmp_path / "run"
 
 
-def _evaluate(run_dir, pythonpath=None):
-    env = None
-    if pythonpath is not None:
-        import os
+def _evaluate(capsys, run_dir) -> tuple[int, str]:
+    """The evaluate command's main() in this process (its one line and exit status are those of the
+    real command: tests/test_train.py runs it): the exit status and what it wrote to stderr."""
+    from snake_dqn.apps.evaluate import main
 
-        env = {**os.environ, "PYTHONPATH": str(pythonpath)}
-    command = [sys.executable, "-m", "snake_dqn.evaluate", f"run_dir={run_dir}", "gait_figure=false"]
-    return subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=120, env=env)
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as stopped:
+        main([f"run_dir={run_dir}", "gait_figure=false"])
+    return stopped.value.code, capsys.readouterr().err
 
 
-def test_evaluate_of_a_network_that_cannot_be_built_is_one_line(tmp_path, monkeypatch):
+def test_evaluate_of_a_network_that_cannot_be_built_is_one_line(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(sys, "dont_write_bytecode", True)  # mynet.py is rewritten below, the same size
     nets, run_dir = _network_run(tmp_path, width=16)
-    monkeypatch.syspath_prepend(str(nets))
-    train(compose_train([*SHORT, "agent.engine=torch", "agent.network._target_=mynet.mlp"]), run_dir)
+    with monkeypatch.context() as trained_with_it:
+        trained_with_it.syspath_prepend(str(nets))
+        train(compose_train([*SHORT, "agent.engine=torch", "agent.network._target_=mynet.mlp"]), run_dir)
+        del sys.modules["mynet"]  # as a new process would start: the module neither loaded nor found
 
-    missing = _evaluate(run_dir)  # the module is not on PYTHONPATH
-    assert missing.returncode == 1
-    assert missing.stderr.count("\n") == 1 and "Traceback" not in missing.stderr, missing.stderr
-    assert "agent.network._target_='mynet.mlp' cannot be built" in missing.stderr
+    code, err = _evaluate(capsys, run_dir)
+    assert code == 1
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert "agent.network._target_='mynet.mlp' cannot be built" in err
+    assert "mynet" not in sys.modules
 
     _network_run(tmp_path, width=12)  # the module changed since training
-    changed = _evaluate(run_dir, pythonpath=nets)
-    assert changed.returncode == 1
-    assert changed.stderr.count("\n") == 1 and "Traceback" not in changed.stderr, changed.stderr
-    assert (
-        "no longer matches the weights this run trained" in changed.stderr
-        and "size mismatch" in changed.stderr
-    )
+    monkeypatch.syspath_prepend(str(nets))
+    monkeypatch.delitem(sys.modules, "mynet", raising=False)
+    code, err = _evaluate(capsys, run_dir)
+    assert code == 1
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert "no longer matches the weights this run trained" in err and "size mismatch" in err
+    monkeypatch.delitem(sys.modules, "mynet", raising=False)
 
 
 def test_seeds_and_a_different_n_seeds_are_refused_naming_both():
