@@ -106,8 +106,14 @@ def test_best_gait_symmetry_and_oscillations():
     assert mean_step_reward(robot, reward, forward.start, forward.velocities, 2.0, 200.0) > 1.0
 
 
-def test_best_gait_refuses_a_search_too_large_to_finish():
-    with pytest.raises(ValueError, match="max_length=10 on a lattice of 81 joint states"):
+def test_best_gait_refuses_a_search_too_large_to_finish(monkeypatch):
+    import snake_dqn.analysis.gaits as gaits
+
+    # a tenth of the default bound: the same refusal, after a tenth of its seconds of search
+    monkeypatch.setattr(gaits, "MAX_SEARCH_PATHS", gaits.MAX_SEARCH_PATHS // 10)
+    with pytest.raises(
+        ValueError, match="max_length=10 on a lattice of 81 joint states needs more than 200000"
+    ):
         best_gait(Swimmer(), "forward", t_interval=1.0)
     small, _ = best_gait(Swimmer(), "forward", t_interval=1.0, max_length=4)
     assert small.score > 0 and len(small.actions) <= 4

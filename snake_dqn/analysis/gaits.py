@@ -142,12 +142,14 @@ def lattice(robot: KinematicRobot, values: np.ndarray, t_interval: float, start:
 MAX_SEARCH_PATHS = 2_000_000
 
 
-def simple_cycles(next_state: np.ndarray, max_length: int, max_paths: int = MAX_SEARCH_PATHS):
+def simple_cycles(next_state: np.ndarray, max_length: int, max_paths: int | None = None):
     """Every simple cycle (no state twice) of the move graph up to `max_length` actions, as
     (start state, action list); each cycle once, from its lowest-numbered state.
 
     The count grows like n_actions^max_length: past `max_paths` partial paths it stops with a
-    ValueError rather than run for hours (a t_interval of 1 s makes an 81-state lattice)."""
+    ValueError rather than run for hours (a t_interval of 1 s makes an 81-state lattice); None is
+    MAX_SEARCH_PATHS as it is at the call."""
+    max_paths = MAX_SEARCH_PATHS if max_paths is None else max_paths
     n_states = len(next_state)
     moves = np.asarray(next_state).tolist()  # Python ints: the visited set is an unbounded bitmask
     cycles, walked = [], 0
