@@ -1,6 +1,7 @@
 """Real Hydra multiruns through the joblib and submitit launchers, and the reports built on them."""
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -93,13 +94,17 @@ def test_table1_sweep_through_joblib_and_its_report(tmp_path, monkeypatch, capsy
         in text
     )
 
-    # A damaged seed is left out by name, the rest stays, and the command says so by its exit code.
-    (runs / "swimmer-forward" / "seed_1" / "metrics.json").write_text('{"seed": 1, "ev')
+    # A damaged seed is left out by name, the rest stays, and the command says so by its exit code
+    # (on a copy of the swimmer's job alone: the table and one figure to redraw, not all of them).
+    damaged = tmp_path / "damaged"
+    shutil.copytree(runs / "swimmer-forward", damaged / "swimmer-forward")
+    (damaged / "swimmer-forward" / "seed_1" / "metrics.json").write_text('{"seed": 1, "ev')
     with pytest.raises(SystemExit, match="left out"):
-        report_main(["table1", "--runs", str(runs), "--out", str(tmp_path / "again")])
+        report_main(["table1", "--runs", str(damaged), "--out", str(tmp_path / "again")])
     again = (tmp_path / "again" / "table1.md").read_text()
     assert "swimmer-forward/seed_1: left out, JSONDecodeError" in again
-    assert len((tmp_path / "again" / "seeds.csv").read_text().splitlines()) == 1 + 3
+    assert (tmp_path / "again" / "seeds.csv").read_text().splitlines()[1].startswith("swimmer,forward,0,")
+    assert len((tmp_path / "again" / "seeds.csv").read_text().splitlines()) == 1 + 1
 
 
 def test_a_failed_job_loses_none_of_the_others(tmp_path):
