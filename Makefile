@@ -11,7 +11,7 @@ SEEDS ?= 5
 # deleted; remove the folder yourself to start afresh.
 continue = $$(if [ -e $(1) ]; then echo "continuing $(1) (remove it to start afresh)" >&2; echo resume=true; fi)
 
-.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step bench-yardstick reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines algorithms test-cluster navigate physics nlink nlink-wide robustness swimmer-v5 goal-nav latency sample-efficient robot-ready authors-runner baselines clean
+.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step bench-yardstick reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines algorithms test-cluster navigate physics nlink nlink-wide nlink-wider robustness swimmer-v5 goal-nav latency sample-efficient robot-ready authors-runner baselines clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -147,6 +147,13 @@ nlink-wide: install  ## the 128/64 candidate for more joints (variant=nlink_wide
 	$(BIN)/python -m snake_dqn.report study --runs results/nlink_wide/runs --out results/nlink_wide \
 		--title "More joints: nlink_wide on held-out seeds 100-109" || exit 1; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/nlink_wide/study.md"
+
+nlink-wider: install  ## the 256/128 candidate for five links forward (variant=nlink_wider after +experiment=nlink) on the nlink study's 10 held-out seeds, 4 and 5 links, forward and rotate_left: results/nlink_wider/
+	@start=$$(date +%s); \
+	$(BIN)/python -m snake_dqn.train +experiment=nlink variant=nlink_wider 'tag=nlink_wider_$${robot.params.n_links}' hydra.sweep.dir=results/nlink_wider/runs $(call continue,results/nlink_wider/runs) || echo "!! some nlink_wider jobs failed"; \
+	$(BIN)/python -m snake_dqn.report study --runs results/nlink_wider/runs --out results/nlink_wider \
+		--title "More joints: nlink_wider on held-out seeds 100-109" || exit 1; \
+	echo "done in $$(( $$(date +%s) - start )) s: results/nlink_wider/study.md"
 
 test-cluster: install  ## one-node SLURM here (root; installs slurm-wlm, munge if missing), a real two-job sweep through hydra/launcher=slurm, then stops its daemons
 	experiments/test_cluster.sh

@@ -1,0 +1,17 @@
+# @package _global_
+# A candidate for five links forward: nlink_wide with a 256/128 network instead of 128/64. Chosen on
+# training seeds 0-7, 5-link forward (`python -m snake_dqn.train +variant=nlink_wide robot=swimmer
+# robot.params.n_links=5 task=forward seed=0 n_seeds=8 [change]`; fraction of the optimal policy per
+# seed, median / seeds >= 0.9), one change at a time on nlink_wide (0.91 / 5 of 8 in docs/nlink.md):
+#   agent.n_step 3:                     0.71 / 0 of 8 (not kept)
+#   agent.gamma 0.95:                   0.93 / 5 of 8 (not kept: no seed more)
+#   agent.hidden [256, 128]:            0.99 / 6 of 8 (this variant; 2,501 s for the 8 seeds beside
+#                                       another run, against 676 s for gamma 0.95)
+# Seed 2 stays at 0.20-0.22 under every change. Held out: docs/nlink.md.
+tag: nlink_wider
+defaults:
+  - nlink_wide
+  - _self_
+
+agent:
+  hidden: [256, 128]
