@@ -31,8 +31,9 @@ $(STAMP): pyproject.toml
 
 test: install  ## the fast test suite on every core, the layers (import-linter, no import cycle) and the docs build among its tests, its 15 slowest tests listed
 	@# the package's bytecode once for the suite's ~60 processes, which would each compile it again where
-	@# PYTHONDONTWRITEBYTECODE is set (compileall writes it all the same, into __pycache__/, git-ignored)
-	$(BIN)/python -m compileall -q snake_dqn experiments
+	@# PYTHONDONTWRITEBYTECODE is set (compileall writes it all the same, into __pycache__/, git-ignored;
+	@# a tree it cannot write to only loses the saving, hence the leading -)
+	-$(BIN)/python -m compileall -q snake_dqn experiments
 	$(BIN)/python -m pytest --durations=15
 
 docs: install  ## the docs site (mkdocs) into site/

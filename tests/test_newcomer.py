@@ -84,39 +84,44 @@ def _network_run(tmp_path, width: int) -> tuple[Path, Path]:
     return nets, tmp_path / "run"
 
 
-def _evaluate(capsys, run_dir) -> tuple[int, str]:
-    """The evaluate command's main() in this process (its one line and exit status are those of the
-    real command: tests/test_train.py runs it): the exit status and what it wrote to stderr."""
+def _evaluate(capsys, recwarn, run_dir) -> tuple[int, str]:
+    """The evaluate command's main() in this process (the real command's one-line error:
+    tests/test_train.py): the exit status and what it wrote to stderr. A warning fails the check,
+    since the real command would print it as a line more."""
     from snake_dqn.apps.evaluate import main
 
     capsys.readouterr()
+    recwarn.clear()
     with pytest.raises(SystemExit) as stopped:
         main([f"run_dir={run_dir}", "gait_figure=false"])
+    assert not recwarn.list, [str(w.message) for w in recwarn.list]
     return stopped.value.code, capsys.readouterr().err
 
 
-def test_evaluate_of_a_network_that_cannot_be_built_is_one_line(tmp_path, monkeypatch, capsys):
-    monkeypatch.setattr(sys, "dont_write_bytecode", True)  # mynet.py is rewritten below, the same size
+def test_evaluate_of_a_network_that_cannot_be_built_is_one_line(tmp_path, monkeypatch, capsys, recwarn):
+    monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
     nets, run_dir = _network_run(tmp_path, width=16)
-    with monkeypatch.context() as trained_with_it:
-        trained_with_it.syspath_prepend(str(nets))
-        train(compose_train([*SHORT, "agent.engine=torch", "agent.network._target_=mynet.mlp"]), run_dir)
-        del sys.modules["mynet"]  # as a new process would start: the module neither loaded nor found
+    sys.modules.pop("mynet", None)
+    try:
+        with monkeypatch.context() as trained_with_it:
+            trained_with_it.syspath_prepend(str(nets))
+            train(compose_train([*SHORT, "agent.engine=torch", "agent.network._target_=mynet.mlp"]), run_dir)
+        sys.modules.pop("mynet")  # as a new process starts: the module neither loaded nor on the path
 
-    code, err = _evaluate(capsys, run_dir)
-    assert code == 1
-    assert err.count("\n") == 1 and "Traceback" not in err, err
-    assert "agent.network._target_='mynet.mlp' cannot be built" in err
-    assert "mynet" not in sys.modules
+        code, err = _evaluate(capsys, recwarn, run_dir)
+        assert code == 1
+        assert err.count("\n") == 1 and "Traceback" not in err, err
+        assert "agent.network._target_='mynet.mlp' cannot be built" in err
+        assert "mynet" not in sys.modules
 
-    _network_run(tmp_path, width=12)  # the module changed since training
-    monkeypatch.syspath_prepend(str(nets))
-    monkeypatch.delitem(sys.modules, "mynet", raising=False)
-    code, err = _evaluate(capsys, run_dir)
-    assert code == 1
-    assert err.count("\n") == 1 and "Traceback" not in err, err
-    assert "no longer matches the weights this run trained" in err and "size mismatch" in err
-    monkeypatch.delitem(sys.modules, "mynet", raising=False)
+        _network_run(tmp_path, width=8)  # the module changed since training (and its size)
+        monkeypatch.syspath_prepend(str(nets))
+        code, err = _evaluate(capsys, recwarn, run_dir)
+        assert code == 1
+        assert err.count("\n") == 1 and "Traceback" not in err, err
+        assert "no longer matches the weights this run trained" in err and "size mismatch" in err
+    finally:  # no later test of this worker finds this mynet (monkeypatch would put a popped one back)
+        sys.modules.pop("mynet", None)
 
 
 def test_seeds_and_a_different_n_seeds_are_refused_naming_both():

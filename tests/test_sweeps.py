@@ -95,7 +95,7 @@ def test_table1_sweep_through_joblib_and_its_report(tmp_path, monkeypatch, capsy
     )
 
     # A damaged seed is left out by name, the rest stays, and the command says so by its exit code
-    # (on a copy of the swimmer's job alone: the table and one figure to redraw, not all of them).
+    # (on a copy of the swimmer's job alone: its table and its two figures redrawn, not all six).
     damaged = tmp_path / "damaged"
     shutil.copytree(runs / "swimmer-forward", damaged / "swimmer-forward")
     (damaged / "swimmer-forward" / "seed_1" / "metrics.json").write_text('{"seed": 1, "ev')

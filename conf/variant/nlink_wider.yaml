@@ -5,9 +5,10 @@
 # seed, median / seeds >= 0.9), one change at a time on nlink_wide (0.91 / 5 of 8 in docs/nlink.md):
 #   agent.n_step 3:                     0.71 / 0 of 8 (not kept)
 #   agent.gamma 0.95:                   0.93 / 5 of 8 (not kept: no seed more)
-#   agent.hidden [256, 128]:            0.99 / 6 of 8 (this variant; 2,501 s for the 8 seeds beside
-#                                       another run, against 676 s for gamma 0.95)
-# Seed 2 stays at 0.20-0.22 under every change. Held out: docs/nlink.md.
+#   agent.hidden [256, 128]:            0.99 / 6 of 8 (this variant; about 3x the wall time of
+#                                       128/64: 2,170 s for the 8 seeds, against 676 s for gamma 0.95)
+# Seed 2 stays at 0.20-0.22 with the discount and with this network. Not the default of
+# +experiment=nlink; its held-out runs (make nlink-wider): docs/nlink.md.
 tag: nlink_wider
 defaults:
   - nlink_wide

@@ -16,14 +16,11 @@ plt.rcParams.update({"font.size": 9, "axes.titlesize": 9, "axes.labelsize": 9, "
 
 
 def save(fig, path_stem: Path) -> list[Path]:
-    """Save as PNG and PDF beside each other; returns both paths. A figure with a layout engine
-    (constrained layout) is saved as laid out; a tight bounding box, which draws the figure once
-    more for each file, only for one without."""
+    """Save as PNG and PDF beside each other; returns both paths."""
     paths = []
-    bbox = None if fig.get_layout_engine() is not None else "tight"
     for suffix in (".png", ".pdf"):
         path = Path(path_stem).with_suffix(suffix)
-        atomic_write(path, lambda tmp, s=suffix: fig.savefig(tmp, format=s[1:], dpi=200, bbox_inches=bbox))
+        atomic_write(path, lambda tmp, s=suffix: fig.savefig(tmp, format=s[1:], dpi=200, bbox_inches="tight"))
         paths.append(path)
     plt.close(fig)
     return paths
