@@ -7,8 +7,9 @@
 #   agent.gamma 0.95:                   0.93 / 5 of 8 (not kept: no seed more)
 #   agent.hidden [256, 128]:            0.99 / 6 of 8 (this variant; about 3x the wall time of
 #                                       128/64: 2,170 s for the 8 seeds, against 676 s for gamma 0.95)
-# Seed 2 stays at 0.20-0.22 with the discount and with this network. Not the default of
-# +experiment=nlink; its held-out runs (make nlink-wider): docs/nlink.md.
+# Seed 2 stays at 0.20-0.22 with the discount and with this network. Held out (seeds 100-109,
+# docs/nlink.md): 5 links forward 8/10 (nlink_wide 4/10), 4 links forward 8/10 (nlink_wide 10/10);
+# not the default of +experiment=nlink.
 tag: nlink_wider
 defaults:
   - nlink_wide
