@@ -50,6 +50,15 @@ def rng():
     return np.random.default_rng(12345)
 
 
+@pytest.fixture
+def forget_mynet():
+    """For a test that imports a user's `mynet` module from its own folder: none loaded before it,
+    none left for the next test of the worker after it (monkeypatch puts back only what it removed)."""
+    sys.modules.pop("mynet", None)
+    yield
+    sys.modules.pop("mynet", None)
+
+
 @pytest.fixture(scope="session")
 def shared_folder(tmp_path_factory, request):
     """shared_folder(name, make) -> a folder that make(folder) fills once for the whole session, under

@@ -93,7 +93,9 @@ def test_each_extending_example_runs_as_written(index, tmp_path, monkeypatch, ca
     assert capsys.readouterr().out.strip(), "an example prints what it did"
 
 
-def test_a_network_of_your_own_from_the_command_line_as_the_page_shows(tmp_path, monkeypatch, capsys):
+def test_a_network_of_your_own_from_the_command_line_as_the_page_shows(
+    tmp_path, monkeypatch, capsys, forget_mynet
+):
     """The network section's two commands as written, from a folder holding `mynet.py` (the
     example's function and its import): the training through its main() in this process, from that
     folder on sys.path as `python -m` puts it; evaluate scores the run it wrote."""
@@ -107,18 +109,14 @@ def test_a_network_of_your_own_from_the_command_line_as_the_page_shows(tmp_path,
     function = re.search(r"^def wide_tanh\(.*?(?=\n\n)", examples()[4], re.S | re.M).group(0)
     (tmp_path / "mynet.py").write_text("from torch import nn\n\n\n" + function + "\n")
     monkeypatch.syspath_prepend(str(tmp_path))
-    sys.modules.pop("mynet", None)
-    try:
-        train_args = train_line.split()[3:]
-        assert train_line.split()[:3] == ["python", "-m", "snake_dqn.train"]
-        code, _, err = train_in_process(monkeypatch, capsys, *train_args, cwd=tmp_path)
-        assert code == 0, err
-        assert evaluate_line.split()[:3] == ["python", "-m", "snake_dqn.evaluate"]
-        evaluate_main(evaluate_line.split()[3:])
-        out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-        assert out["iteration"] == 100 and np.isfinite(out["fraction_of_optimal"])
-    finally:  # no later test of this worker finds this mynet
-        sys.modules.pop("mynet", None)
+    train_args = train_line.split()[3:]
+    assert train_line.split()[:3] == ["python", "-m", "snake_dqn.train"]
+    code, _, err = train_in_process(monkeypatch, capsys, *train_args, cwd=tmp_path)
+    assert code == 0, err
+    assert evaluate_line.split()[:3] == ["python", "-m", "snake_dqn.evaluate"]
+    evaluate_main(evaluate_line.split()[3:])
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert out["iteration"] == 100 and np.isfinite(out["fraction_of_optimal"])
 
 
 @pytest.mark.slow

@@ -98,30 +98,28 @@ def _evaluate(capsys, recwarn, run_dir) -> tuple[int, str]:
     return stopped.value.code, capsys.readouterr().err
 
 
-def test_evaluate_of_a_network_that_cannot_be_built_is_one_line(tmp_path, monkeypatch, capsys, recwarn):
+def test_evaluate_of_a_network_that_cannot_be_built_is_one_line(
+    tmp_path, monkeypatch, capsys, recwarn, forget_mynet
+):
     monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
     nets, run_dir = _network_run(tmp_path, width=16)
-    sys.modules.pop("mynet", None)
-    try:
-        with monkeypatch.context() as trained_with_it:
-            trained_with_it.syspath_prepend(str(nets))
-            train(compose_train([*SHORT, "agent.engine=torch", "agent.network._target_=mynet.mlp"]), run_dir)
-        sys.modules.pop("mynet")  # as a new process starts: the module neither loaded nor on the path
+    with monkeypatch.context() as trained_with_it:
+        trained_with_it.syspath_prepend(str(nets))
+        train(compose_train([*SHORT, "agent.engine=torch", "agent.network._target_=mynet.mlp"]), run_dir)
+    sys.modules.pop("mynet")  # as a new process starts: the module neither loaded nor on the path
 
-        code, err = _evaluate(capsys, recwarn, run_dir)
-        assert code == 1
-        assert err.count("\n") == 1 and "Traceback" not in err, err
-        assert "agent.network._target_='mynet.mlp' cannot be built" in err
-        assert "mynet" not in sys.modules
+    code, err = _evaluate(capsys, recwarn, run_dir)
+    assert code == 1
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert "agent.network._target_='mynet.mlp' cannot be built" in err
+    assert "mynet" not in sys.modules
 
-        _network_run(tmp_path, width=8)  # the module changed since training (and its size)
-        monkeypatch.syspath_prepend(str(nets))
-        code, err = _evaluate(capsys, recwarn, run_dir)
-        assert code == 1
-        assert err.count("\n") == 1 and "Traceback" not in err, err
-        assert "no longer matches the weights this run trained" in err and "size mismatch" in err
-    finally:  # no later test of this worker finds this mynet (monkeypatch would put a popped one back)
-        sys.modules.pop("mynet", None)
+    _network_run(tmp_path, width=8)  # the module changed since training (and its size)
+    monkeypatch.syspath_prepend(str(nets))
+    code, err = _evaluate(capsys, recwarn, run_dir)
+    assert code == 1
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert "no longer matches the weights this run trained" in err and "size mismatch" in err
 
 
 def test_seeds_and_a_different_n_seeds_are_refused_naming_both():
