@@ -6,7 +6,7 @@ import pytest
 
 from snake_dqn.apps.goal_nav import main, run_courses, train_goal_policy
 from snake_dqn.apps.navigate import random_courses
-from snake_dqn.envs.goal import GoalVectorEnv
+from snake_dqn.envs.goal import GOAL_FEATURES, GoalVectorEnv
 
 KWARGS = {"robot": "wheeled", "robot_kwargs": {"link_length": 2.0}, "t_interval": 2.0, "c1": 10.0, "c2": 1.0}
 
@@ -25,6 +25,30 @@ def test_observation_and_reward_by_hand():
     after = np.linalg.norm(env.goal - env.pose[:, :2], axis=1)
     np.testing.assert_allclose(rewards, 10.0 * (before - after) - 1.0 * (np.abs(before - after) < 1e-9))
     assert not info["reached"].any()
+
+
+def test_the_goal_features_by_hand():
+    """goal_features: the same goal as distance and bearing, as distance with the bearing's cosine and
+    sine, or as its coordinates in the heading's frame (body lengths), each scaled to [-1, 1]."""
+    envs = {f: GoalVectorEnv(2, None, goal_seed=[0, 1], goal_features=f, **KWARGS) for f in GOAL_FEATURES}
+    obs = {
+        f: env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.4})[0]
+        for f, env in envs.items()
+    }
+    env = envs["xy"]
+    delta = env.goal - env.pose[:, :2]
+    c, s = np.cos(0.4), np.sin(0.4)
+    forward, left = (delta[:, 0] * c + delta[:, 1] * s) / 6.0, (-delta[:, 0] * s + delta[:, 1] * c) / 6.0
+    np.testing.assert_allclose(obs["xy"][:, 2:], np.stack([forward, left], axis=1), rtol=1e-5, atol=1e-6)
+    distance, bearing = obs["bearing"][:, 2], obs["bearing"][:, 3]
+    np.testing.assert_allclose(
+        obs["cos_sin"][:, 2:], np.stack([distance, np.cos(bearing), np.sin(bearing)], 1), rtol=1e-5
+    )
+    for f, env in envs.items():
+        assert obs[f].shape == (2, 2 + GOAL_FEATURES[f]) and env.single_observation_space.contains(obs[f][0])
+        assert (np.abs(obs[f] * env.observation_scale) <= 1 + 1e-6).all()
+    with pytest.raises(ValueError, match="goal_features='polar' is invalid"):
+        GoalVectorEnv(1, None, goal_features="polar", **KWARGS)
 
 
 def test_the_bearing_potential_adds_gamma_phi_next_minus_phi_by_hand():
@@ -88,6 +112,9 @@ def test_bad_input_names_key_and_value(capsys):
     assert (
         "variant='no_such_config' is invalid: no conf/variant/no_such_config.yaml" in capsys.readouterr().err
     )
+    with pytest.raises(SystemExit):
+        main(["robot=wheeled", "out=/tmp/x", "goal_features=polar"])
+    assert "goal_features='polar' is invalid: one of bearing, cos_sin, xy" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("fresh", [True, False], ids=["wheeled-fresh_process", "swimmer-in_process"])

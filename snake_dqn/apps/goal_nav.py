@@ -24,7 +24,7 @@ from ..common.files import write_json
 from ..common.statistics import wilson_interval
 from ..common.tables import markdown_table, write_markdown
 from ..dqn.loop import algorithm1
-from ..envs.goal import GoalVectorEnv
+from ..envs.goal import GOAL_FEATURES, GoalVectorEnv
 from ..run.checkpoint import Policy
 from ..run.config import CONFIG_DIR, compose_train_config, env_kwargs
 from ..run.learner import build_agent
@@ -33,11 +33,17 @@ from .navigate import random_courses
 
 
 def train_goal_policy(
-    robot: str, seeds: list[int], iterations: int, variant: str = "reliable", bearing_potential: float = 0.0
+    robot: str,
+    seeds: list[int],
+    iterations: int,
+    variant: str = "reliable",
+    bearing_potential: float = 0.0,
+    goal_features: str = "bearing",
 ):
     """A named config (`variant`, default reliable; the robot's own t_interval) on GoalVectorEnv, with
     a memory of the whole run and epsilon reaching its floor near the end; `bearing_potential` shapes
-    the reward (GoalVectorEnv) with the agent's own discount."""
+    the reward (GoalVectorEnv) with the agent's own discount; `goal_features` is how the goal is
+    observed (GoalVectorEnv)."""
     cfg = compose_train_config([f"+variant={variant}", f"robot={robot}", "task=forward"])
     a = OmegaConf.to_object(cfg.agent)
     a.episodes = max(1, iterations // a.iterations_per_episode)
@@ -45,17 +51,31 @@ def train_goal_policy(
     a.epsilon_decay = 0.1 ** (1.0 / (0.95 * iterations))  # epsilon reaches its floor near the end
     kwargs = env_kwargs(cfg)
     env = GoalVectorEnv(
-        len(seeds), None, goal_seed=seeds, bearing_potential=bearing_potential, gamma=a.gamma, **kwargs
+        len(seeds),
+        None,
+        goal_seed=seeds,
+        bearing_potential=bearing_potential,
+        gamma=a.gamma,
+        goal_features=goal_features,
+        **kwargs,
     )
     agent = build_agent(a, env, seeds)
     algorithm1(agent, env, seeds)
     return agent, kwargs
 
 
-def run_courses(agent, seed_index: int, kwargs: dict, waypoints: np.ndarray, max_steps: int) -> dict:
-    """One seed's greedy policy on every course at once (C copies), the goal the next waypoint."""
+def run_courses(
+    agent,
+    seed_index: int,
+    kwargs: dict,
+    waypoints: np.ndarray,
+    max_steps: int,
+    goal_features: str = "bearing",
+) -> dict:
+    """One seed's greedy policy on every course at once (C copies), the goal the next waypoint, seen
+    as in its training (`goal_features`)."""
     courses, n_wp = waypoints.shape[:2]
-    env = GoalVectorEnv(courses, None, **kwargs)
+    env = GoalVectorEnv(courses, None, goal_features=goal_features, **kwargs)
     env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.0})
     target = np.zeros(courses, dtype=int)
     env.fixed_goals = waypoints
@@ -89,14 +109,27 @@ def run_courses(agent, seed_index: int, kwargs: dict, waypoints: np.ndarray, max
 
 USAGE = """usage: python -m snake_dqn.apps.goal_nav robot=wheeled|swimmer out=DIR [seed=100] [seeds=8]
                                    [iterations=40000] [courses=50] [max_steps=2000] [variant=reliable]
-                                   [bearing_potential=0]
+                                   [bearing_potential=0] [goal_features=bearing]
 
   Train DQN on the goal-conditioned task (seeds seed..seed+seeds-1 in lockstep; variant: a named
   config of conf/variant/, the reliable one by default) and run every seed's
   greedy policy on navigation's random courses (course seed 0, the courses of make navigate), each
   course within max_steps actions; writes goal_nav.md and goal_nav.json under out.
-  bearing_potential: w in [0, 1000), the training reward shaped by Phi = w x body length x cos(bearing)."""
-KEYS = {"robot", "out", "seed", "seeds", "iterations", "courses", "max_steps", "variant", "bearing_potential"}
+  bearing_potential: w in [0, 1000), the training reward shaped by Phi = w x body length x cos(bearing).
+  goal_features: how the policy sees the goal: bearing (distance and bearing angle), cos_sin (distance,
+  the bearing's cosine and sine) or xy (the goal in the heading's frame)."""
+KEYS = {
+    "robot",
+    "out",
+    "seed",
+    "seeds",
+    "iterations",
+    "courses",
+    "max_steps",
+    "variant",
+    "bearing_potential",
+    "goal_features",
+}
 
 
 def _positive_int(args: dict, key: str, default: int) -> int:
@@ -108,7 +141,7 @@ def _positive_int(args: dict, key: str, default: int) -> int:
 
 def _arguments(argv: list[str]):
     """The study's key=value arguments, checked: robot, out, seeds, iterations, courses, max_steps,
-    variant and bearing_potential."""
+    variant, bearing_potential and goal_features."""
     args = parse_key_values(argv, KEYS, USAGE)
     robot = args.get("robot")
     if robot not in ("wheeled", "swimmer"):
@@ -127,12 +160,25 @@ def _arguments(argv: list[str]):
     potential = args.get("bearing_potential", 0.0)
     if isinstance(potential, bool) or not isinstance(potential, (int, float)) or not 0 <= potential < 1e3:
         raise UsageError(f"bearing_potential={potential!r} is invalid: a number from 0 to below 1000")
-    return robot, Path(args["out"]), seeds, iterations, courses, max_steps, variant, float(potential)
+    features = args.get("goal_features", "bearing")
+    if features not in GOAL_FEATURES:
+        raise UsageError(f"goal_features={features!r} is invalid: one of {', '.join(GOAL_FEATURES)}")
+    return (
+        robot,
+        Path(args["out"]),
+        seeds,
+        iterations,
+        courses,
+        max_steps,
+        variant,
+        float(potential),
+        features,
+    )
 
 
 def _write_markdown(path: Path, summary: dict, rows) -> None:
     """goal_nav.md: the settings of `summary` (goal_nav.json's) and a row per seed."""
-    seeds, potential = summary["seeds"], summary["bearing_potential"]
+    seeds, potential, features = summary["seeds"], summary["bearing_potential"], summary["goal_features"]
     header = [
         "seed",
         "courses with all 5 waypoints",
@@ -147,7 +193,10 @@ def _write_markdown(path: Path, summary: dict, rows) -> None:
         "",
         f"`+variant={summary['variant']}`, seeds {seeds[0]}-{seeds[-1]}, {summary['iterations']} "
         f"iterations, {summary['courses']} courses (course seed 0), {summary['max_steps']} actions per "
-        "course at most" + (f"; reward shaped by the bearing potential {potential:g}." if potential else "."),
+        "course at most"
+        + (f"; reward shaped by the bearing potential {potential:g}" if potential else "")
+        + (f"; the goal seen as {features}" if features != "bearing" else "")
+        + ".",
         "",
         markdown_table(header, rows),
     ]
@@ -155,13 +204,13 @@ def _write_markdown(path: Path, summary: dict, rows) -> None:
 
 
 def _study(argv: list[str]) -> dict:
-    robot, out, seeds, iterations, courses, max_steps, variant, potential = _arguments(argv)
-    agent, kwargs = train_goal_policy(robot, seeds, iterations, variant, potential)
+    robot, out, seeds, iterations, courses, max_steps, variant, potential, features = _arguments(argv)
+    agent, kwargs = train_goal_policy(robot, seeds, iterations, variant, potential, features)
     body = GoalVectorEnv(1, None, **kwargs).body_length
     waypoints = random_courses(courses, body, seed=0)
     rows, per_seed = [], []
     for k, s in enumerate(seeds):
-        r = run_courses(agent, k, kwargs, waypoints, max_steps)
+        r = run_courses(agent, k, kwargs, waypoints, max_steps, features)
         ok = r["success"]
         low, high = wilson_interval(int(ok.sum()), courses)
         times = r["time"][ok]
@@ -193,6 +242,7 @@ def _study(argv: list[str]) -> dict:
         "max_steps": max_steps,
         "variant": variant,
         "bearing_potential": potential,
+        "goal_features": features,
         "body_length": body,
         "per_seed": per_seed,
     }

@@ -10,6 +10,11 @@ random direction, so one episode is a course without end.
 With `bearing_potential` w > 0 the reward is shaped by the potential Phi = w L cos(bearing) (L the
 body length; Ng, Harada and Russell 1999): c1 (gained + gamma Phi(s') - Phi(s)) - c2 [still], which
 pays for turning toward the goal and leaves the optimal policy of the discounted task as it was.
+
+`goal_features` chooses how the goal is seen (GOAL_FEATURES): "bearing" (its distance and bearing
+angle, the default), "cos_sin" (its distance and the bearing's cosine and sine: no jump where the
+bearing wraps from pi to -pi, behind the robot) or "xy" (the goal's coordinates in the heading's
+frame, in body lengths: a goal at the side is a large y, not an angle near pi/2).
 """
 
 from __future__ import annotations
@@ -22,10 +27,12 @@ from .vector_env import SnakeVectorEnv
 
 #: the goal's distance is observed in body lengths, clipped here (legs are at most 4)
 MAX_DISTANCE = 8.0
+#: how the observation shows the goal (GoalVectorEnv's goal_features): its numbers after the joints
+GOAL_FEATURES = {"bearing": 2, "cos_sin": 3, "xy": 2}
 
 
 class GoalVectorEnv(SnakeVectorEnv):
-    """SnakeVectorEnv whose task is reaching goals: observation (alpha, distance, bearing)."""
+    """SnakeVectorEnv whose task is reaching goals: observation (alpha, the goal's features)."""
 
     def __init__(
         self,
@@ -34,13 +41,17 @@ class GoalVectorEnv(SnakeVectorEnv):
         goal_seed: int | list[int] = 0,
         bearing_potential: float = 0.0,
         gamma: float | None = None,
+        goal_features: str = "bearing",
         **env_kwargs,
     ):
+        if goal_features not in GOAL_FEATURES:
+            raise ValueError(f"goal_features={goal_features!r} is invalid: one of {sorted(GOAL_FEATURES)}")
         if bearing_potential and gamma is None:
             raise ValueError("bearing_potential needs the agent's gamma (shaping: gamma Phi(s') - Phi(s))")
         super().__init__(num_envs, max_episode_steps, **env_kwargs)
         self.bearing_potential = float(bearing_potential)
         self.gamma = None if gamma is None else float(gamma)
+        self.goal_features = goal_features
         self.body_length = self.robot.n_links * self.robot.link_length
         seeds = (
             [goal_seed + k for k in range(self.num_envs)] if isinstance(goal_seed, int) else list(goal_seed)
@@ -48,12 +59,17 @@ class GoalVectorEnv(SnakeVectorEnv):
         self.goal_rngs = [np.random.default_rng([int(s), 0x60A1]) for s in seeds]
         self.goal = np.zeros((self.num_envs, 2))
         limits = self.robot.joint_limits
-        low = np.concatenate([limits[:, 0], [0.0, -np.pi]]).astype(np.float32)
-        high = np.concatenate([limits[:, 1], [MAX_DISTANCE, np.pi]]).astype(np.float32)
+        goal_low, goal_high = {
+            "bearing": ([0.0, -np.pi], [MAX_DISTANCE, np.pi]),
+            "cos_sin": ([0.0, -1.0, -1.0], [MAX_DISTANCE, 1.0, 1.0]),
+            "xy": ([-MAX_DISTANCE, -MAX_DISTANCE], [MAX_DISTANCE, MAX_DISTANCE]),
+        }[goal_features]
+        low = np.concatenate([limits[:, 0], goal_low]).astype(np.float32)
+        high = np.concatenate([limits[:, 1], goal_high]).astype(np.float32)
         self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
         #: input scaling of the Q-network (agent.scale_inputs): every observation to [-1, 1]
         self.observation_scale = np.concatenate(
-            [1.0 / np.abs(limits).max(axis=1), [1.0 / MAX_DISTANCE, 1.0 / np.pi]]
+            [1.0 / np.abs(limits).max(axis=1), 1.0 / np.maximum(np.abs(goal_low), np.abs(goal_high))]
         )
         self.fixed_goals = None  # (K, 2) set by the courses: the goal the robot is sent to
 
@@ -78,9 +94,14 @@ class GoalVectorEnv(SnakeVectorEnv):
         delta = self.goal - self.pose[:, :2]
         distance = np.minimum(np.linalg.norm(delta, axis=1) / self.body_length, MAX_DISTANCE)
         bearing = self._bearing()
-        return np.concatenate(
-            [obs[:, : self.robot.n_joints], distance[:, None], bearing[:, None]], axis=1
-        ).astype(np.float32)
+        goal = {
+            "bearing": lambda: [distance, bearing],
+            "cos_sin": lambda: [distance, np.cos(bearing), np.sin(bearing)],
+            "xy": lambda: [distance * np.cos(bearing), distance * np.sin(bearing)],
+        }[self.goal_features]()
+        return np.concatenate([obs[:, : self.robot.n_joints], np.stack(goal, axis=1)], axis=1).astype(
+            np.float32
+        )
 
     def reset(self, *, seed=None, options=None):
         obs, info = super().reset(seed=seed, options=options)
