@@ -119,10 +119,10 @@ robot-ready: install  ## the one configuration for a robot (+experiment=robot_re
 	echo "done in $$(( $$(date +%s) - start )) s: results/robot_ready/conditions.md, study.md, efficiency.md"; \
 	test -z "$$failed" || { echo "!! something above failed or was left out: see the lines with !! and the reports"; exit 1; }
 
-goal-nav: install  ## the learned alternative to navigation's rule: goal-conditioned DQN (+variant=goal_nav, seeds 100-107, 40,000 iterations), both robots, on the same 50 courses: results/navigate/goal_{wheeled,swimmer}/
+goal-nav: install  ## the learned alternative to navigation's rule: goal-conditioned DQN (+variant=goal_nav, the goal seen as distance, cos and sin of its bearing; seeds 100-107, 40,000 iterations), both robots, on the same 50 courses: results/navigate/goal_{wheeled,swimmer}/
 	@start=$$(date +%s); \
 	for robot in wheeled swimmer; do \
-		$(BIN)/python -m snake_dqn.apps.goal_nav robot=$$robot variant=goal_nav out=results/navigate/goal_$$robot || exit 1; \
+		$(BIN)/python -m snake_dqn.apps.goal_nav robot=$$robot variant=goal_nav goal_features=cos_sin out=results/navigate/goal_$$robot || exit 1; \
 	done; \
 	echo "done in $$(( $$(date +%s) - start )) s: results/navigate/goal_wheeled/goal_nav.md, goal_swimmer/goal_nav.md"
 

@@ -128,7 +128,8 @@ def test_the_command_runs_end_to_end(tmp_path, fresh):
 
     robot = "wheeled" if fresh else "swimmer"
     out = tmp_path / "goal"
-    args = [f"robot={robot}", "variant=goal_nav", f"out={out}", "seeds=2", "iterations=600", "courses=2"]
+    args = [f"robot={robot}", "variant=goal_nav", "goal_features=cos_sin", f"out={out}", "seeds=2"]
+    args += ["iterations=600", "courses=2"]
     if fresh:
         done = subprocess.run(
             [sys.executable, "-m", "snake_dqn.apps.goal_nav", *args, "max_steps=20"],
@@ -141,4 +142,5 @@ def test_the_command_runs_end_to_end(tmp_path, fresh):
         main([*args, "max_steps=20"])
     summary = json.loads((out / "goal_nav.json").read_text())
     assert summary["robot"] == robot and summary["variant"] == "goal_nav" and len(summary["per_seed"]) == 2
+    assert summary["goal_features"] == "cos_sin"
     assert "`+variant=goal_nav`" in (out / "goal_nav.md").read_text()

@@ -14,6 +14,11 @@
 #     hidden [256, 128] instead:                        38-50, median 47 (not kept: 3x the time)
 #   swimmer, + mask_null_actions:                       50 of 50 on every seed
 #   swimmer, + mask + hidden [128, 64]:                 48-50, median 50 (the variant: one for both)
+# The app's goal_features (how the goal is seen; not a key of this config): make goal-nav passes
+# cos_sin, chosen on the same seeds with this variant (wheeled, courses per seed):
+#   bearing (distance, bearing angle; the app's default):  24-50, median 42.5
+#   xy (the goal in the heading's frame):                   37-47, median 42
+#   cos_sin (distance, cosine and sine of the bearing):     33-50, median 47.5 (kept)
 tag: goal_nav
 defaults:
   - reliable
