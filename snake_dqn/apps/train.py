@@ -28,6 +28,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from ..common.files import CHECKPOINT, atomic_write
 from ..run.config import CHECKED_ENV, CONFIG_DIR, ConfigError, free_form_as_adds, register_configs
+from ..run.folder_lock import FolderInUse
 from ..run.interrupt import RunInterrupted, requested, stop_on_signals
 from ..run.preflight import CommandLineError, check, starts_over
 from ..run.resume import config_to_resume
@@ -45,7 +46,10 @@ def _after_config_error(run_dir: Path, error: ConfigError, multirun: bool, resum
     """A job of a sweep keeps its directory with error.txt, so the sweep's report can say which job
     failed and why. A single run removes the directory Hydra made for it, but only when this run made
     it (new since the process started, nothing in it but Hydra's own files) and it is not a resume:
-    a directory the run did not create is never deleted."""
+    a directory the run did not create is never deleted. A folder another training holds
+    (FolderInUse) is left as it is."""
+    if isinstance(error, FolderInUse):  # the folder is another training's: nothing in it is ours
+        return
     if multirun:
         atomic_write(run_dir / "error.txt", lambda tmp: tmp.write_text(f"{error}\n"))
         return

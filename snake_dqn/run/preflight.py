@@ -29,6 +29,7 @@ from .config import (
     register_configs,
     validate,
 )
+from .folder_lock import in_use, in_use_message
 
 #: What a run directory of another run holds: a folder with any of these is never written into.
 RUN_FILES = (CHECKPOINT, "metrics.json", "error.txt", "train.log", ".hydra")
@@ -316,6 +317,8 @@ def _check_job(cfg: DictConfig, job: list[str], run_dir: Path, where: str, again
     and its folder is its own (`again`: a sweep's job that starts over in its folder,
     `starts_over`). Returns the fingerprint of what was validated."""
     _check_pair(cfg, job)
+    if in_use(run_dir):  # before Hydra rewrites its .hydra/ files in the folder of a running training
+        raise CommandLineError(f"{in_use_message(run_dir)}{where}")
     with open_dict(cfg):
         del cfg["hydra"]
     if again:

@@ -31,6 +31,7 @@ from .config import (
     run_seeds,
     validate,
 )
+from .folder_lock import hold_run_folder
 from .harness import Harness
 from .interrupt import stop_on_signals
 from .learner import build_agent
@@ -56,7 +57,8 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
 
     Raises:
         ConfigError: A setting cannot train (the message names key and value), `resume=true` finds
-            no checkpoint, or the values explode during training (`TrainingDiverged`).
+            no checkpoint, another training writes into `run_dir` now (`FolderInUse`), or the
+            values explode during training (`TrainingDiverged`).
         RunInterrupted: SIGINT or SIGTERM stopped the run (snake_dqn.run.interrupt); its checkpoint
             is written.
     """
@@ -67,6 +69,11 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
 def _train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     if not checked_by_preflight(cfg, run_dir):  # the command line validated its jobs already
         validate(cfg)
+    with hold_run_folder(run_dir):  # no second training writes into this folder meanwhile
+        return _train_in(cfg, Path(run_dir))
+
+
+def _train_in(cfg: DictConfig, run_dir: Path) -> list[dict]:
     agent_cfg: AgentConfig = OmegaConf.to_object(cfg.agent)  # plain attributes: no lookups in the loop
     seeds = run_seeds(cfg)
     torch.set_num_threads(cfg.torch_threads)
@@ -74,7 +81,7 @@ def _train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     env = training_env(cfg, seeds, kwargs)
     # Initialise replay memory D to capacity N_memory; Q and Q-hat with random weights, theta- = theta.
     agent = build_agent(agent_cfg, env, seeds)  # agent.engine: fast (compiled kernels) or torch (autograd)
-    harness = Harness(cfg, Path(run_dir), seeds, agent, env)
+    harness = Harness(cfg, run_dir, seeds, agent, env)
     start_options = episode_starts(agent_cfg, env, harness, seeds)
     choices = latency_choices(cfg)
     if choices:  # task.latency_choices: each episode's latency drawn per seed

@@ -1,0 +1,70 @@
+"""One training at a time in a run folder (snake_dqn.run.folder_lock): a real flock on the folder,
+held by train() while it writes, refused with one line by train(), by the command before Hydra
+writes anything, and by the preflight for a sweep's job."""
+
+import pytest
+from hydra_utils import QUICK, compose_train, train_in_process
+
+import snake_dqn.run.train as run_train
+from snake_dqn.run.folder_lock import FolderInUse, hold_run_folder, in_use
+from snake_dqn.run.preflight import CommandLineError, check
+from snake_dqn.train import train
+
+
+def test_a_training_holds_its_folder_while_it_runs_and_lets_go_after(tmp_path, monkeypatch):
+    run_dir = tmp_path / "run"
+    seen = []
+    loop = run_train.algorithm1
+
+    def algorithm1_watched(*args, **kwargs):
+        seen.append(in_use(run_dir))  # another open file of the folder: the training's lock blocks it
+        return loop(*args, **kwargs)
+
+    monkeypatch.setattr(run_train, "algorithm1", algorithm1_watched)
+    assert not in_use(run_dir)  # no folder yet
+    train(compose_train([*QUICK, "agent.episodes=1", "checkpoint_every=0"]), run_dir)
+    assert seen == [True] and not in_use(run_dir)
+
+
+def test_a_second_training_into_a_folder_in_use_is_one_line_and_writes_nothing(tmp_path, monkeypatch, capsys):
+    run_dir = tmp_path / "run"
+    expected = f"{run_dir} is in use: another training writes into it now"
+    with hold_run_folder(run_dir):  # as a running training holds it (a lock of another open file)
+        assert in_use(run_dir)
+        with pytest.raises(FolderInUse, match="is in use"):
+            train(compose_train(QUICK), run_dir)
+        code, _, err = train_in_process(monkeypatch, capsys, f"hydra.run.dir={run_dir}", *QUICK)
+        assert code == 1 and err.strip().splitlines() == [
+            f"error: {expected}; wait for it to end, or "
+            "write elsewhere (hydra.run.dir=... or "
+            "hydra.sweep.dir=...)"
+        ]
+        assert list(run_dir.iterdir()) == []  # no .hydra/, no train.log: refused before Hydra wrote
+    assert not in_use(run_dir)
+
+
+def test_a_sweep_with_a_job_folder_in_use_is_refused_naming_the_job(tmp_path):
+    argv = ["-m", f"hydra.sweep.dir={tmp_path / 'sweep'}", *QUICK, "robot=wheeled,swimmer"]
+    jobs = check(argv).job_dirs
+    assert len(jobs) == 2
+    with hold_run_folder(jobs[1]):
+        with pytest.raises(CommandLineError, match=r"is in use: .* \(sweep job 2 of 2: .*robot=swimmer"):
+            check(argv)
+
+
+def test_a_training_that_finds_its_folder_taken_after_the_check_leaves_the_folder_as_it_is(
+    tmp_path, monkeypatch, capsys
+):
+    """The race the command's check cannot close: another training takes the folder between the
+    check and train(). train() refuses with the same line, and the command removes nothing of the
+    folder, which is the other training's (the command's Hydra wrote .hydra/ and its log in it, which
+    would otherwise mark it as a folder the command made for itself)."""
+    import snake_dqn.run.preflight as preflight
+
+    run_dir = tmp_path / "run"
+    monkeypatch.setattr(preflight, "in_use", lambda folder: False)  # the check ran before the other took it
+    with hold_run_folder(run_dir):
+        code, _, err = train_in_process(monkeypatch, capsys, f"hydra.run.dir={run_dir}", *QUICK)
+        assert code == 1 and "is in use: another training writes into it now" in err
+        assert len(err.strip().splitlines()) == 1
+        assert (run_dir / ".hydra").is_dir()
