@@ -44,9 +44,13 @@ def test_the_goal_features_by_hand():
     np.testing.assert_allclose(
         obs["cos_sin"][:, 2:], np.stack([distance, np.cos(bearing), np.sin(bearing)], 1), rtol=1e-5
     )
+    joints = 1 / np.abs(envs["xy"].robot.joint_limits).max(axis=1)
+    goal_scales = {"bearing": [1 / 8, 1 / np.pi], "cos_sin": [1 / 8, 1, 1], "xy": [1 / 8, 1 / 8]}
     for f, env in envs.items():
-        assert obs[f].shape == (2, 2 + GOAL_FEATURES[f]) and env.single_observation_space.contains(obs[f][0])
-        assert (np.abs(obs[f] * env.observation_scale) <= 1 + 1e-6).all()
+        n = 2 + len(GOAL_FEATURES[f][0])
+        assert obs[f].shape == (2, n) and env.single_observation_space.contains(obs[f][0])
+        assert env.observation_space.shape == (2, n)
+        np.testing.assert_allclose(env.observation_scale, np.concatenate([joints, goal_scales[f]]))
     with pytest.raises(ValueError, match="goal_features='polar' is invalid"):
         GoalVectorEnv(1, None, goal_features="polar", **KWARGS)
 
@@ -89,7 +93,11 @@ def test_a_goal_reached_is_replaced_by_a_new_leg():
 def test_a_short_training_runs_the_courses():
     agent, kwargs = train_goal_policy("wheeled", [0, 1], 200)
     waypoints = random_courses(3, 6.0, seed=0)
-    result = run_courses(agent, 1, kwargs, waypoints, max_steps=20)
+    result = run_courses(agent, 1, kwargs, waypoints, max_steps=20, goal_features="bearing")
+    with pytest.raises(
+        ValueError, match="goal_features='cos_sin' gives 5 numbers; the policy was trained on 4"
+    ):
+        run_courses(agent, 1, kwargs, waypoints, max_steps=20, goal_features="cos_sin")
     assert result["success"].shape == (3,) and (result["reached"] <= 5).all()
     np.testing.assert_array_equal(result["success"], result["reached"] == 5)  # a course is its 5 waypoints
     # a course not finished ran all its 20 actions of 2 s; every course's robot moved

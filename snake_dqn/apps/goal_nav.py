@@ -1,7 +1,8 @@
 """A learned alternative to navigation's switching rule: DQN on a goal-conditioned task.
 
-The observation is the joint angles and the goal seen from the robot: its distance (in body
-lengths) and its bearing from the reference frame's heading; the reward is c1 times the distance
+The observation is the joint angles and the goal seen from the robot (`goal_features`: its distance
+in body lengths and its bearing from the reference frame's heading, as an angle or as the angle's
+cosine and sine, or the goal's coordinates in the heading's frame); the reward is c1 times the distance
 gained toward the goal in the step (Eq. 8's weight on progress), minus c2 when the robot did not move
 (Eq. 8's P0). Within one body length of the goal a new one is drawn, a leg of 2-4 body lengths in a
 random direction (the courses' own legs, `navigate.random_courses`), so one episode is a course
@@ -65,17 +66,18 @@ def train_goal_policy(
 
 
 def run_courses(
-    agent,
-    seed_index: int,
-    kwargs: dict,
-    waypoints: np.ndarray,
-    max_steps: int,
-    goal_features: str = "bearing",
+    agent, seed_index: int, kwargs: dict, waypoints: np.ndarray, max_steps: int, goal_features: str
 ) -> dict:
     """One seed's greedy policy on every course at once (C copies), the goal the next waypoint, seen
-    as in its training (`goal_features`)."""
+    as in its training: `goal_features` must be the training's (no default; a feature set of another
+    length is refused)."""
     courses, n_wp = waypoints.shape[:2]
     env = GoalVectorEnv(courses, None, goal_features=goal_features, **kwargs)
+    if env.single_observation_space.shape[0] != agent.q.n_state:
+        raise ValueError(
+            f"goal_features={goal_features!r} gives {env.single_observation_space.shape[0]} numbers; "
+            f"the policy was trained on {agent.q.n_state}"
+        )
     env.reset(seed=0, options={"alpha": env.robot.start_shape(), "theta": 0.0})
     target = np.zeros(courses, dtype=int)
     env.fixed_goals = waypoints

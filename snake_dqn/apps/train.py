@@ -136,7 +136,8 @@ def hydra_app(cfg: DictConfig) -> None:
         if os.environ.get("HYDRA_FULL_ERROR") == "1":
             raise
         if multirun:  # one line on the console; the sweep goes on, and main() exits non-zero
-            log.error("job failed: %s (%s)", error, run_dir / "error.txt")
+            where = "" if isinstance(error, FolderInUse) else f" ({run_dir / 'error.txt'})"
+            log.error("job failed: %s%s", error, where)
             return
         print(f"error: {error}", file=sys.stderr)
         sys.exit(1)
@@ -205,12 +206,11 @@ def main() -> None:
         sys.exit(130)
     if job_dirs and requested():
         _report_stopped_sweep(job_dirs, requested(), pins)
-    failed = [d for d in job_dirs if (d / "error.txt").is_file()]
+    failed = [d for d in job_dirs if not _finished(d)]  # error.txt, or a folder another training held
     if failed:
-        print(
-            f"error: {len(failed)} of {len(job_dirs)} jobs failed, see {failed[0] / 'error.txt'}",
-            file=sys.stderr,
-        )
+        reasons = [d / "error.txt" for d in failed if (d / "error.txt").is_file()]
+        see = f"see {reasons[0]}" if reasons else f"{failed[0]} did not finish (the sweep's log says why)"
+        print(f"error: {len(failed)} of {len(job_dirs)} jobs failed, {see}", file=sys.stderr)
         sys.exit(1)
 
 

@@ -21,14 +21,20 @@ from __future__ import annotations
 
 import numpy as np
 from gymnasium import spaces
+from gymnasium.vector.utils import batch_space
 
 from ..robots.base import wrap_angle
 from .vector_env import SnakeVectorEnv
 
 #: the goal's distance is observed in body lengths, clipped here (legs are at most 4)
 MAX_DISTANCE = 8.0
-#: how the observation shows the goal (GoalVectorEnv's goal_features): its numbers after the joints
-GOAL_FEATURES = {"bearing": 2, "cos_sin": 3, "xy": 2}
+#: how the observation shows the goal (GoalVectorEnv's goal_features): the bounds of its numbers
+#: after the joints, and the numbers from the distance (body lengths) and the bearing (rad)
+GOAL_FEATURES = {
+    "bearing": ([0.0, -np.pi], [MAX_DISTANCE, np.pi], lambda d, b: [d, b]),
+    "cos_sin": ([0.0, -1.0, -1.0], [MAX_DISTANCE, 1.0, 1.0], lambda d, b: [d, np.cos(b), np.sin(b)]),
+    "xy": ([-MAX_DISTANCE] * 2, [MAX_DISTANCE] * 2, lambda d, b: [d * np.cos(b), d * np.sin(b)]),
+}
 
 
 class GoalVectorEnv(SnakeVectorEnv):
@@ -45,7 +51,7 @@ class GoalVectorEnv(SnakeVectorEnv):
         **env_kwargs,
     ):
         if goal_features not in GOAL_FEATURES:
-            raise ValueError(f"goal_features={goal_features!r} is invalid: one of {sorted(GOAL_FEATURES)}")
+            raise ValueError(f"goal_features={goal_features!r} is invalid: one of {', '.join(GOAL_FEATURES)}")
         if bearing_potential and gamma is None:
             raise ValueError("bearing_potential needs the agent's gamma (shaping: gamma Phi(s') - Phi(s))")
         super().__init__(num_envs, max_episode_steps, **env_kwargs)
@@ -59,14 +65,11 @@ class GoalVectorEnv(SnakeVectorEnv):
         self.goal_rngs = [np.random.default_rng([int(s), 0x60A1]) for s in seeds]
         self.goal = np.zeros((self.num_envs, 2))
         limits = self.robot.joint_limits
-        goal_low, goal_high = {
-            "bearing": ([0.0, -np.pi], [MAX_DISTANCE, np.pi]),
-            "cos_sin": ([0.0, -1.0, -1.0], [MAX_DISTANCE, 1.0, 1.0]),
-            "xy": ([-MAX_DISTANCE, -MAX_DISTANCE], [MAX_DISTANCE, MAX_DISTANCE]),
-        }[goal_features]
+        goal_low, goal_high, _ = GOAL_FEATURES[goal_features]
         low = np.concatenate([limits[:, 0], goal_low]).astype(np.float32)
         high = np.concatenate([limits[:, 1], goal_high]).astype(np.float32)
         self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         #: input scaling of the Q-network (agent.scale_inputs): every observation to [-1, 1]
         self.observation_scale = np.concatenate(
             [1.0 / np.abs(limits).max(axis=1), 1.0 / np.maximum(np.abs(goal_low), np.abs(goal_high))]
@@ -94,11 +97,7 @@ class GoalVectorEnv(SnakeVectorEnv):
         delta = self.goal - self.pose[:, :2]
         distance = np.minimum(np.linalg.norm(delta, axis=1) / self.body_length, MAX_DISTANCE)
         bearing = self._bearing()
-        goal = {
-            "bearing": lambda: [distance, bearing],
-            "cos_sin": lambda: [distance, np.cos(bearing), np.sin(bearing)],
-            "xy": lambda: [distance * np.cos(bearing), distance * np.sin(bearing)],
-        }[self.goal_features]()
+        goal = GOAL_FEATURES[self.goal_features][2](distance, bearing)
         return np.concatenate([obs[:, : self.robot.n_joints], np.stack(goal, axis=1)], axis=1).astype(
             np.float32
         )

@@ -69,8 +69,8 @@ def train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
 def _train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     if not checked_by_preflight(cfg, run_dir):  # the command line validated its jobs already
         validate(cfg)
-    with hold_run_folder(run_dir):  # no second training writes into this folder meanwhile
-        return _train_in(cfg, Path(run_dir))
+    with hold_run_folder(run_dir) as folder:  # no second training writes into this folder meanwhile
+        return _train_in(cfg, folder)
 
 
 def _train_in(cfg: DictConfig, run_dir: Path) -> list[dict]:
