@@ -32,18 +32,20 @@ def test_the_cache_key_names_scipys_version_as_before():
 
 
 def test_the_commands_answer_a_bad_input_before_torch_loads():
-    """python -m snake_dqn.train and snake_dqn.evaluate: their modules import no torch, and a bad
-    input is refused with torch still unloaded (the learner and the rollout load once a job runs)."""
+    """python -m snake_dqn.train, snake_dqn.evaluate and snake_dqn.apps.goal_nav: their modules import
+    no torch, and a bad input is refused with torch still unloaded (the learner and the rollout load
+    once a job runs)."""
     probe = (
         "import sys\n"
-        "import snake_dqn.train, snake_dqn.evaluate\n"
+        "import snake_dqn.train, snake_dqn.evaluate, snake_dqn.apps.goal_nav\n"
         "assert 'torch' not in sys.modules, 'imported with the commands'\n"
-        "from snake_dqn.apps import evaluate, train\n"
-        "bad = ((train.main, ['agent.gamma=1']), (evaluate.main, ['run_dir=.', 'duration=-1']))\n"
+        "from snake_dqn.apps import evaluate, goal_nav, train\n"
+        "bad = ((train.main, ['agent.gamma=1']), (evaluate.main, ['run_dir=.', 'duration=-1']),\n"
+        "       (goal_nav.main, ['robot=wheeled', 'out=.', 'goal_features=polar']))\n"
         "for main, argv in bad:\n"
         "    sys.argv = ['x', *argv]\n"
         "    try:\n"
-        "        main(argv) if main is evaluate.main else main()\n"
+        "        main(argv) if main is not train.main else main()\n"
         "    except SystemExit as stop:\n"
         "        assert stop.code == 1, stop.code\n"
         "    assert 'torch' not in sys.modules, argv\n"
@@ -52,3 +54,4 @@ def test_the_commands_answer_a_bad_input_before_torch_loads():
     done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
     assert done.returncode == 0 and "torch not loaded" in done.stdout, done.stderr[-2000:]
     assert "error: agent.gamma=1.0 is invalid" in done.stderr and "run_dir='.' holds no" in done.stderr
+    assert "error: goal_features='polar' is invalid" in done.stderr

@@ -15,6 +15,7 @@ random courses, the goal always the next waypoint.
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -22,15 +23,10 @@ from omegaconf import OmegaConf
 
 from ..common.errors import UsageError
 from ..common.files import write_json
-from ..common.statistics import wilson_interval
 from ..common.tables import markdown_table, write_markdown
-from ..dqn.loop import algorithm1
 from ..envs.goal import GOAL_FEATURES, GoalVectorEnv
-from ..run.checkpoint import Policy
 from ..run.config import CONFIG_DIR, compose_train_config, env_kwargs
-from ..run.learner import build_agent
 from .cli import parse_key_values, run_command
-from .navigate import random_courses
 
 
 def train_goal_policy(
@@ -45,6 +41,9 @@ def train_goal_policy(
     a memory of the whole run and epsilon reaching its floor near the end; `bearing_potential` shapes
     the reward (GoalVectorEnv) with the agent's own discount; `goal_features` is how the goal is
     observed (GoalVectorEnv)."""
+    from ..dqn.loop import algorithm1  # torch and the kernels: once a study runs, not for a bad input
+    from ..run.learner import build_agent
+
     cfg = compose_train_config([f"+variant={variant}", f"robot={robot}", "task=forward"])
     a = OmegaConf.to_object(cfg.agent)
     a.episodes = max(1, iterations // a.iterations_per_episode)
@@ -71,6 +70,8 @@ def run_courses(
     """One seed's greedy policy on every course at once (C copies), the goal the next waypoint, seen
     as in its training: `goal_features` must be the training's (no default; a feature set of another
     length is refused)."""
+    from ..run.checkpoint import Policy
+
     courses, n_wp = waypoints.shape[:2]
     env = GoalVectorEnv(courses, None, goal_features=goal_features, **kwargs)
     if env.single_observation_space.shape[0] != agent.q.n_state:
@@ -207,6 +208,14 @@ def _write_markdown(path: Path, summary: dict, rows) -> None:
 
 def _study(argv: list[str]) -> dict:
     robot, out, seeds, iterations, courses, max_steps, variant, potential, features = _arguments(argv)
+    print(
+        f"goal_nav: training {robot}, seeds {seeds[0]}-{seeds[-1]} in lockstep, {iterations} iterations "
+        f"(the goal seen as {features}), then {courses} courses a seed; it prints nothing more until the end",
+        file=sys.stderr,
+    )
+    from ..common.statistics import wilson_interval  # scipy and torch: not for a bad input
+    from .navigate import random_courses
+
     agent, kwargs = train_goal_policy(robot, seeds, iterations, variant, potential, features)
     body = GoalVectorEnv(1, None, **kwargs).body_length
     waypoints = random_courses(courses, body, seed=0)
