@@ -8,8 +8,8 @@
 #   agent.hidden [256, 128]:            0.99 / 6 of 8 (this variant; about 3x the wall time of
 #                                       128/64: 2,170 s for the 8 seeds, against 676 s for gamma 0.95)
 # Seed 2 stays at 0.20-0.22 with the discount and with this network. Held out (seeds 100-109,
-# docs/nlink.md): 5 links forward 8/10 (nlink_wide 4/10), 4 links forward 8/10 (nlink_wide 10/10);
-# not the default of +experiment=nlink.
+# docs/nlink.md): 5 links forward 8/10 (nlink_wide 4/10), 4 links forward 8/10 (nlink_wide 10/10),
+# rotate_left 10/10 at 4 and 5 links (nlink_wide 10/10); not the default of +experiment=nlink.
 tag: nlink_wider
 defaults:
   - nlink_wide
