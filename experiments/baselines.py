@@ -669,8 +669,9 @@ def main(argv: list[str] | None = None) -> int:
         configs = best_tuned(load_rows(args.out), algos)
     else:
         configs = [(algo, algo, {}) for algo in algos]
-    # the report: every row on disk; "missing" against the asked study (the main table's for a sweep)
-    asked_budgets, asked_seeds = (BUDGETS, SEEDS) if args.tune or args.tuned else (budgets, seeds)
+    # the report: every row on disk; "missing" against the whole study (every algorithm at both
+    # budgets and the 16 held-out seeds), whichever part of it this invocation runs
+    every = available_algorithms()
     invocation = {
         "command": ["python", "experiments/baselines.py", *(argv if argv is not None else sys.argv[1:])],
         "commit": _commit(),
@@ -678,9 +679,9 @@ def main(argv: list[str] | None = None) -> int:
     }
 
     def report(runs: int) -> Path:
-        configs = [(a, a, {}) for a in algos] + best_tuned(load_rows(args.out), algos)
+        configs = [(a, a, {}) for a in every] + best_tuned(load_rows(args.out), every)
         invocation.update(runs=runs, elapsed=time.perf_counter() - started)
-        return write_report(args.out, configs, asked_budgets, asked_seeds, invocation)
+        return write_report(args.out, configs, BUDGETS, SEEDS, invocation)
 
     jobs = [] if args.report_only else jobs_of(args.out, configs, budgets, seeds, args.save_model)
     invocation["planned"] = len(jobs)

@@ -76,6 +76,8 @@ def test_the_score_written_is_the_yardsticks_score_of_the_saved_policy(tmp_path,
     table = (tmp_path / "baselines.md").read_text()
     assert f"{algo} @ 300" in table and "## Provenance" in table
     assert "wall time" in table and "done in" in capsys.readouterr().out
+    # a part of the study run: the report lists the whole study's runs not done, other algorithms too
+    assert "ppo @ 50,000" in table.split("- partial; the runs not done yet:")[1]
     # a re-run finds every row written and trains nothing
     before = [p.stat().st_mtime_ns for p in rows]
     assert baselines.main(args) == 0
