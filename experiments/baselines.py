@@ -669,8 +669,8 @@ def main(argv: list[str] | None = None) -> int:
         configs = best_tuned(load_rows(args.out), algos)
     else:
         configs = [(algo, algo, {}) for algo in algos]
-    # the report: every row on disk; "missing" against the whole study (every algorithm at both
-    # budgets and the 16 held-out seeds), whichever part of it this invocation runs
+    # the report: every row on disk; "missing" against every algorithm at both budgets and the 16
+    # held-out seeds, whichever of them this invocation runs (the tasks: this invocation's, --tasks)
     every = available_algorithms()
     invocation = {
         "command": ["python", "experiments/baselines.py", *(argv if argv is not None else sys.argv[1:])],

@@ -126,3 +126,26 @@ def test_a_sweep_job_whose_folder_is_taken_fails_the_sweep_with_one_line(tmp_pat
     )
     assert "job failed: " + folder_lock.in_use_message(taken) in out + err
     assert (jobs[0] / "metrics.json").is_file()
+
+
+def test_a_sweeps_line_for_its_unfinished_jobs_names_each_kind(tmp_path, capsys):
+    """The sweep's last line: a failed job's error.txt, a job stopped alone with its checkpoint (a
+    cluster's SIGTERM to that job) as one to continue, a folder another training held; a finished
+    job and a folder never made (a sweeper the check does not know) are not failures."""
+    from snake_dqn.apps.train import _exit_for_unfinished_jobs
+
+    jobs = {name: tmp_path / name for name in ("done", "failed", "stopped", "taken", "never")}
+    for name in ("done", "failed", "stopped", "taken"):
+        jobs[name].mkdir()
+    (jobs["done"] / "metrics.json").write_text("{}")
+    (jobs["failed"] / "error.txt").write_text("agent.lr=1e9 is likely too large\n")
+    (jobs["stopped"] / "checkpoint.pt").write_bytes(b"")
+    assert _exit_for_unfinished_jobs([jobs["done"], jobs["never"]]) is None
+    with pytest.raises(SystemExit) as stopped:
+        _exit_for_unfinished_jobs(list(jobs.values()))
+    assert stopped.value.code == 1
+    assert capsys.readouterr().err.strip() == (
+        f"error: 3 of 5 jobs failed, see {jobs['failed'] / 'error.txt'}; 1 stopped with a checkpoint "
+        f"(the same command with resume=true continues it); {jobs['taken']} did not finish (the "
+        "sweep's log says why)"
+    )

@@ -206,12 +206,28 @@ def main() -> None:
         sys.exit(130)
     if job_dirs and requested():
         _report_stopped_sweep(job_dirs, requested(), pins)
-    failed = [d for d in job_dirs if not _finished(d)]  # error.txt, or a folder another training held
-    if failed:
-        reasons = [d / "error.txt" for d in failed if (d / "error.txt").is_file()]
-        see = f"see {reasons[0]}" if reasons else f"{failed[0]} did not finish (the sweep's log says why)"
-        print(f"error: {len(failed)} of {len(job_dirs)} jobs failed, {see}", file=sys.stderr)
-        sys.exit(1)
+    _exit_for_unfinished_jobs(job_dirs)
+
+
+def _exit_for_unfinished_jobs(job_dirs: list[Path]) -> None:
+    """Exit 1 with one line if a job of the sweep did not finish: one that failed (its error.txt),
+    one stopped alone with its checkpoint (a cluster's SIGTERM to that job), one whose folder another
+    training held. A folder never made (a sweeper this check does not know) is no job of its own."""
+    unfinished = [d for d in job_dirs if d.is_dir() and not _finished(d)]
+    if not unfinished:
+        return
+    errors = [d for d in unfinished if (d / "error.txt").is_file()]
+    stopped = [d for d in unfinished if d not in errors and (d / CHECKPOINT).is_file()]
+    other = [d for d in unfinished if d not in errors and d not in stopped]
+    parts = [f"see {errors[0] / 'error.txt'}"] if errors else []
+    if stopped:
+        parts.append(
+            f"{len(stopped)} stopped with a checkpoint (the same command with resume=true continues it)"
+        )
+    if other:
+        parts.append(f"{other[0]} did not finish (the sweep's log says why)")
+    print(f"error: {len(unfinished)} of {len(job_dirs)} jobs failed, {'; '.join(parts)}", file=sys.stderr)
+    sys.exit(1)
 
 
 if __name__ == "__main__":

@@ -74,6 +74,7 @@ def hold_run_folder(run_dir: str | Path):
     made = _made(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     fd = os.open(run_dir, os.O_RDONLY)
+    taken = False
     try:
         deadline = time.monotonic() + PROBE_WAIT_SECONDS
         while (taken := _lock(fd)) is False and time.monotonic() < deadline:
@@ -84,7 +85,9 @@ def hold_run_folder(run_dir: str | Path):
             log.warning("%s: no flock on this file system, the run goes on without its folder lock", run_dir)
         yield run_dir
     except BaseException:
-        for folder in made:  # deepest first; only what this call made, only while empty
+        # deepest first; only what this call made, only while empty, and not when another training
+        # holds the folder (it may have made it between the look and the mkdir)
+        for folder in made if taken is not False else []:
             try:
                 folder.rmdir()
             except OSError:
