@@ -42,19 +42,18 @@ log = logging.getLogger("snake_dqn.train")
 _STARTED = time.time()
 
 
-def _after_config_error(run_dir: Path, error: ConfigError, multirun: bool, resume: bool) -> None:
+def _after_config_error(run_dir: Path, error: ConfigError, multirun: bool, resume: bool) -> Path | None:
     """A job of a sweep keeps its directory with error.txt, so the sweep's report can say which job
-    failed and why. A single run removes the directory Hydra made for it, but only when this run made
-    it (new since the process started, nothing in it but Hydra's own files) and it is not a resume:
-    a directory the run did not create is never deleted. A folder another training holds
-    (FolderInUse) is left as it is."""
+    failed and why; the file is returned. A single run removes the directory Hydra made for it, but
+    only when this run made it (new since the process started, nothing in it but Hydra's own files)
+    and it is not a resume: a directory the run did not create is never deleted. A folder another
+    training holds (FolderInUse) is left as it is."""
     if isinstance(error, FolderInUse):  # the folder is another training's: nothing in it is ours
-        return
+        return None
     if multirun:
-        atomic_write(run_dir / "error.txt", lambda tmp: tmp.write_text(f"{error}\n"))
-        return
+        return atomic_write(run_dir / "error.txt", lambda tmp: tmp.write_text(f"{error}\n"))
     if resume or not run_dir.exists() or run_dir.stat().st_mtime < _STARTED - 1.0:
-        return
+        return None
     if all(p.name == ".hydra" or p.suffix == ".log" for p in run_dir.iterdir()):
         shutil.rmtree(run_dir)
 
@@ -132,12 +131,11 @@ def hydra_app(cfg: DictConfig) -> None:
         _after_interrupt(stop, multirun)
         return
     except ConfigError as error:
-        _after_config_error(run_dir, error, multirun, bool(cfg.get("resume")))
+        recorded = _after_config_error(run_dir, error, multirun, bool(cfg.get("resume")))
         if os.environ.get("HYDRA_FULL_ERROR") == "1":
             raise
         if multirun:  # one line on the console; the sweep goes on, and main() exits non-zero
-            where = "" if isinstance(error, FolderInUse) else f" ({run_dir / 'error.txt'})"
-            log.error("job failed: %s%s", error, where)
+            log.error("job failed: %s%s", error, f" ({recorded})" if recorded else "")
             return
         print(f"error: {error}", file=sys.stderr)
         sys.exit(1)
