@@ -230,14 +230,19 @@ def greedy_returns(agent, env, resets) -> np.ndarray:
 
 def torque_config(name: str) -> dict:
     """conf/swimmer_v5/NAME.yaml: the action set (bins, repeat), the env-step budget per seed and the
-    agent's overrides on top of the train config; a name without a file is refused by name."""
+    agent's overrides on top of the train config; a name without a file is refused by name. A file
+    with `base: OTHER` is OTHER with its own keys, its overrides after OTHER's (the later one wins)."""
     from omegaconf import OmegaConf
 
     path = TORQUE_CONFIGS / f"{name}.yaml"
     if not path.is_file():
         known = sorted(p.stem for p in TORQUE_CONFIGS.glob("*.yaml"))
         raise SystemExit(f"swimmer_v5 config={name!r}: no conf/swimmer_v5/{name}.yaml (known: {known})")
-    return OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+    c = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+    if "base" not in c:
+        return c
+    base = torque_config(c.pop("base"))  # a config that names its base changes only what it lists
+    return {**base, **c, "overrides": [*base["overrides"], *c.get("overrides", [])]}
 
 
 class EpisodeReturns:
@@ -294,13 +299,14 @@ def train_torque_dqn(
     env_steps = int(env_steps or c["env_steps"])
     if env_steps % EPISODE_STEPS or env_steps > 1_000_000:
         raise SystemExit(f"swimmer_v5 env_steps={env_steps}: need whole episodes of 1,000, at most 1M")
-    env = SwimmerV5TorqueEnv(len(seeds), bins=c["bins"], repeat=c["repeat"])
+    sims = {"bins": c["bins"], "repeat": c["repeat"], "previous_action": c.get("previous_action", False)}
+    env = SwimmerV5TorqueEnv(len(seeds), **sims)
     episodes = [f"agent.episodes={env_steps // EPISODE_STEPS}"]
     per_episode = [f"agent.iterations_per_episode={env.decisions_per_episode}"]
     cfg = compose_train_config([*c["overrides"], *episodes, *per_episode, *overrides])
     torch.set_num_threads(int(cfg.torch_threads))
     agent = build_agent(OmegaConf.to_object(cfg.agent), env, list(seeds))
-    eval_env = SwimmerV5TorqueEnv(len(seeds), bins=c["bins"], repeat=c["repeat"]) if eval_every else None
+    eval_env = SwimmerV5TorqueEnv(len(seeds), **sims) if eval_every else None
     harness = EpisodeReturns(agent, eval_every=eval_every, eval_env=eval_env, resets=resets, on_eval=on_eval)
     started = time.time()
     curve = algorithm1(agent, env, list(seeds), harness=harness)
@@ -325,6 +331,10 @@ TORQUE_CONFIG = "torque3_r4"
 TORQUE_SEEDS = range(100, 105)  #: the reported training seeds (none of them looked at while choosing)
 HELD_OUT = range(10, 20)  #: Swimmer-v5's resets every reported return is the mean over
 EVAL_EVERY = 100  #: episodes between the torque DQN's greedy scores on HELD_OUT (a learning curve)
+CHOOSING_SEEDS = range(2)  #: the training seeds the torque configs are chosen on (the `choose` part)
+CHOOSING_RESETS = range(10)  #: ... and the resets their greedy policies are scored on there
+CHOOSING_STEPS = 300_000  #: env steps a seed each candidate trains for in the `choose` part
+CHOICE_KEY = "torque_choice_seeds_0_1_resets_0_9"  #: the `choose` part's table in swimmer_v5.json
 
 
 def gait_part(run: Path) -> dict:
@@ -408,6 +418,35 @@ def torque_dqn_part(name: str = TORQUE_CONFIG, seeds=TORQUE_SEEDS, on_eval=None)
     return fields
 
 
+def choose_part(names, on_eval=None, env_steps: int = CHOOSING_STEPS) -> dict:
+    """Each candidate config of conf/swimmer_v5/ trained on CHOOSING_SEEDS for env_steps a seed, its
+    greedy policies scored on CHOOSING_RESETS every EVAL_EVERY episodes: {name: {env steps: mean
+    return per seed}}. on_eval gets the whole table at each such point (a stopped run keeps it)."""
+    table: dict = {}
+    for name in names:
+        table[name] = {}
+
+        def evaluated(episodes, returns, name=name):
+            table[name][str(episodes * EPISODE_STEPS)] = returns.mean(axis=1).round(1).tolist()
+            if on_eval:
+                on_eval(table)
+
+        train_torque_dqn(
+            name, CHOOSING_SEEDS, CHOOSING_RESETS, env_steps, eval_every=EVAL_EVERY, on_eval=evaluated
+        )
+    return table
+
+
+def choose_into(out: Path, result: dict, names) -> dict:
+    """choose_part for `names` (every name's file checked before any training), the table merged
+    into result's earlier one (a candidate run again replaced) and written to OUT at each evaluation."""
+    for name in names:
+        torque_config(name)
+    earlier = result.get(CHOICE_KEY, {})
+    table = choose_part(names, on_eval=lambda t: write_result(out, {**result, CHOICE_KEY: {**earlier, **t}}))
+    return {**earlier, **table}
+
+
 def write_result(out: Path, result: dict) -> None:
     out.mkdir(parents=True, exist_ok=True)
     tmp = out / "swimmer_v5.json.tmp"
@@ -475,10 +514,26 @@ def write_table(out: Path, result: dict) -> None:
             [name, v["return"], ", ".join(f"{x:.3g}" for x in v["oscillator"])] for name, v in probe.items()
         ]
         lines.append(markdown_table(["action set", "best return", "amplitude, period, lag"], rows, digits=4))
+    if result.get(CHOICE_KEY):
+        lines += ["", "## The torque configs on the choosing seeds 0-1 (resets 0-9)", ""]
+        lines.append(choice_table(result[CHOICE_KEY]))
     write_markdown(out / "swimmer_v5.md", lines)
 
 
-PARTS = ("gait", "open_loop", "action_sets", "velocity_dqn", "torque_dqn")
+def choice_table(choice: dict) -> str:
+    """The `choose` part's table: each candidate's greedy return per choosing seed (mean over resets
+    0-9) at each evaluation, and the mean over the seeds."""
+    from snake_dqn.common.tables import markdown_table
+
+    seeds = list(CHOOSING_SEEDS)
+    header = ["config", "env steps a seed", "mean over seeds", *[f"seed {s}" for s in seeds]]
+    rows = [
+        [name, f"{int(k):,}", np.mean(v), *v] for name, points in choice.items() for k, v in points.items()
+    ]
+    return markdown_table(header, rows, digits=4)
+
+
+PARTS = ("gait", "open_loop", "action_sets", "velocity_dqn", "torque_dqn", "choose")
 
 
 def main() -> None:
@@ -487,8 +542,13 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("results/swimmer_v5"))
     parser.add_argument(
         "--parts",
-        default=",".join(PARTS),
+        default=",".join(p for p in PARTS if p != "choose"),
         help=f"comma-separated, of {PARTS}; the others are kept from --out",
+    )
+    parser.add_argument(
+        "--candidates",
+        default="torque3_r2,torque5_r2",
+        help="the `choose` part's configs of conf/swimmer_v5/, comma-separated (not in the default parts)",
     )
     args = parser.parse_args()
     parts = args.parts.split(",")
@@ -510,6 +570,9 @@ def main() -> None:
         write_result(args.out, result)
     if "velocity_dqn" in parts:
         result.update(velocity_dqn_part(result["stroke_seconds"]))
+        write_result(args.out, result)
+    if "choose" in parts:  # the candidates on the choosing seeds, before any reported seed is trained
+        result[CHOICE_KEY] = choose_into(args.out, result, args.candidates.split(","))
         write_result(args.out, result)
     if "torque_dqn" in parts:  # the torque DQN's fields of a run before are dropped, not mixed in
         result = {k: v for k, v in result.items() if not k.startswith("dqn_") or k.startswith("dqn_velocity")}

@@ -50,15 +50,51 @@ TORQUE = sorted(p.stem for p in (CONF / "swimmer_v5").glob("*.yaml"))
 @pytest.mark.parametrize("name", TORQUE)
 def test_every_swimmer_v5_torque_config_composes_and_validates(name):
     """conf/swimmer_v5/ is not a group of the train config: experiments/swimmer_v5.py reads each file
-    and composes its overrides onto the train config, which must validate."""
-    c = OmegaConf.to_container(OmegaConf.load(CONF / "swimmer_v5" / f"{name}.yaml"))
-    assert set(c) == {"bins", "repeat", "env_steps", "overrides"}
+    (its `base:` first, when it names one) and composes its overrides onto the train config, which
+    must validate."""
+    import swimmer_v5
+
+    raw = OmegaConf.to_container(OmegaConf.load(CONF / "swimmer_v5" / f"{name}.yaml"))
+    assert set(raw) <= {"base", "bins", "repeat", "env_steps", "previous_action", "overrides"}
+    c = swimmer_v5.torque_config(name)
+    assert (
+        {"bins", "repeat", "env_steps", "overrides"}
+        <= set(c)
+        <= {*raw, *swimmer_v5.torque_config("torque3_r4")}
+    )
     assert c["env_steps"] <= 1_000_000 and 1000 % c["repeat"] == 0
     validate(
         compose_train(
             [*c["overrides"], "agent.episodes=2", f"agent.iterations_per_episode={1000 // c['repeat']}"]
         )
     )
+
+
+def test_a_swimmer_v5_config_on_a_base_is_the_base_with_its_own_keys_and_overrides_after(
+    tmp_path, monkeypatch
+):
+    """`base: OTHER`: OTHER's keys unless the file gives them, OTHER's overrides then its own (the
+    later override of a key wins when composed); a base that is not a file is refused by its name."""
+    import swimmer_v5
+
+    (tmp_path / "a.yaml").write_text(
+        "bins: 3\nrepeat: 4\nenv_steps: 1000\noverrides: [agent.lr=0.1, agent.gamma=0.9]\n"
+    )
+    (tmp_path / "b.yaml").write_text("base: a\nrepeat: 2\noverrides: [agent.lr=0.2]\n")
+    (tmp_path / "c.yaml").write_text("base: b\n")
+    (tmp_path / "d.yaml").write_text("base: nope\n")
+    monkeypatch.setattr(swimmer_v5, "TORQUE_CONFIGS", tmp_path)
+    b = swimmer_v5.torque_config("b")
+    assert b == {
+        "bins": 3,
+        "repeat": 2,
+        "env_steps": 1000,
+        "overrides": ["agent.lr=0.1", "agent.gamma=0.9", "agent.lr=0.2"],
+    }
+    assert swimmer_v5.torque_config("c") == b
+    assert compose_train(b["overrides"]).agent.lr == 0.2
+    with pytest.raises(SystemExit, match="swimmer_v5 config='nope'"):
+        swimmer_v5.torque_config("d")
 
 
 def test_every_conf_file_is_in_the_test():

@@ -342,6 +342,29 @@ def test_swimmer_v5_torque_env_is_swimmer_v5_itself_with_held_torque_bins():
         torque_bins(1)
     with pytest.raises(ValueError, match="swimmer_v5.repeat: need a divisor of 1000, got 3"):
         SwimmerV5TorqueEnv(1, repeat=3)
+    with pytest.raises(ValueError, match="swimmer_v5.previous_action: need true or false, got 'yes'"):
+        SwimmerV5TorqueEnv(1, previous_action="yes")
+
+
+def test_swimmer_v5_torque_env_with_the_previous_action_appends_the_held_torques():
+    """previous_action=True: Swimmer-v5's own 8 numbers (as without it, from the same resets and
+    actions) followed by the torque pair the last action held, zeros after a reset; the space and
+    the scale have the two numbers more."""
+    pytest.importorskip("mujoco")
+    from snake_dqn.physics.swimmer_v5_env import SwimmerV5TorqueEnv
+
+    plain, more = SwimmerV5TorqueEnv(2, repeat=2), SwimmerV5TorqueEnv(2, repeat=2, previous_action=True)
+    a, b = plain.reset(seed=[3, 4])[0], more.reset(seed=[3, 4])[0]
+    np.testing.assert_array_equal(b[:, :8], a)
+    np.testing.assert_array_equal(b[:, 8:], 0.0)
+    for actions in ([0, 5], [7, 7]):
+        a, ra = plain.step(np.array(actions))[:2]
+        b, rb = more.step(np.array(actions))[:2]
+        np.testing.assert_array_equal(b[:, :8], a)
+        np.testing.assert_array_equal(b[:, 8:], more.action_values[actions])
+        np.testing.assert_array_equal(rb, ra)
+    assert more.single_observation_space.shape == (10,) and more.observation_scale.shape == (10,)
+    assert more.single_observation_space.contains(b[0])
 
 
 def test_swimmer_v5_torque_dqn_trains_and_its_score_is_swimmer_v5_return_of_its_greedy_policy():

@@ -1,7 +1,9 @@
 """Gymnasium's Swimmer-v5 as it is, for the package's DQN: its own observation (8 numbers: the
 torso's angle, the two joint angles, and the five velocities), its own reward (forward velocity minus
 1e-4 |u|^2 a step) and its own 1,000-step episode; the action is one of `bins`^2 torque pairs held for
-`repeat` of its 0.04 s steps.
+`repeat` of its 0.04 s steps. With `previous_action`, the observation is Swimmer-v5's followed by
+the torque pair the last action held (zeros after a reset), as is usual under action repeat: the
+8 numbers do not say which torque is acting.
 
 `SwimmerV5TorqueEnv` is a vector env of K Swimmer-v5 simulations in lockstep with what the learner
 reads from an env (snake_dqn.common.interfaces.LearnerEnv: single_observation_space, action_values,
@@ -35,17 +37,25 @@ class SwimmerV5TorqueEnv:
     (EPISODE_STEPS / repeat of them): reset(seed=list) seeds sim k's reset with seed[k], a later
     reset(seed=None) draws from each sim's own generator."""
 
-    def __init__(self, num_envs: int, bins: int = 3, repeat: int = 4):
+    def __init__(self, num_envs: int, bins: int = 3, repeat: int = 4, previous_action: bool = False):
         if not isinstance(repeat, (int, np.integer)) or repeat < 1 or EPISODE_STEPS % repeat:
             raise ValueError(f"swimmer_v5.repeat: need a divisor of {EPISODE_STEPS}, got {repeat!r}")
+        if not isinstance(previous_action, bool):
+            raise ValueError(f"swimmer_v5.previous_action: need true or false, got {previous_action!r}")
         self.action_values = torque_bins(bins)
         self.repeat = int(repeat)
+        self.previous_action = previous_action
         self.envs = [gym.make("Swimmer-v5") for _ in range(num_envs)]
         self.sims = [env.unwrapped for env in self.envs]
         self.num_envs = num_envs
-        self.single_observation_space = self.envs[0].observation_space
+        space = self.envs[0].observation_space
+        self.n_obs = space.shape[0] + (2 if previous_action else 0)
+        if previous_action:  # the torques lie in [-1, 1]
+            low, high = np.append(space.low, [-1.0, -1.0]), np.append(space.high, [1.0, 1.0])
+            space = gym.spaces.Box(low.astype(space.dtype), high.astype(space.dtype), dtype=space.dtype)
+        self.single_observation_space = space
         self.t_interval = self.repeat * self.sims[0].dt
-        self.observation_scale = OBSERVATION_SCALE
+        self.observation_scale = np.append(OBSERVATION_SCALE, [1.0, 1.0][: self.n_obs - 8])
         self.decisions_per_episode = EPISODE_STEPS // self.repeat
 
     def action_masks(self, observations: np.ndarray | None = None) -> np.ndarray:
@@ -55,18 +65,20 @@ class SwimmerV5TorqueEnv:
 
     def reset(self, seed=None, options=None):
         seeds = [None] * self.num_envs if seed is None else [int(s) for s in np.atleast_1d(seed)]
-        obs = [env.reset(seed=s)[0] for env, s in zip(self.envs, seeds)]
-        return np.array(obs, dtype=np.float32), {}
+        obs = np.zeros((self.num_envs, self.n_obs), dtype=np.float32)
+        obs[:, :8] = [env.reset(seed=s)[0] for env, s in zip(self.envs, seeds)]
+        return obs, {}
 
     def step(self, actions):
-        obs = np.empty((self.num_envs, 8), dtype=np.float32)
+        obs = np.empty((self.num_envs, self.n_obs), dtype=np.float32)
         rewards = np.zeros(self.num_envs)
         for k, sim in enumerate(self.sims):
             torque = self.action_values[int(actions[k])]
             for _ in range(self.repeat):
                 o, r, _, _, _ = sim.step(torque)
                 rewards[k] += r
-            obs[k] = o
+            obs[k, :8] = o
+            obs[k, 8:] = torque[: self.n_obs - 8]
         none = np.zeros(self.num_envs, dtype=bool)
         return obs, rewards, none, none, {}
 
