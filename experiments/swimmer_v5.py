@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import time
 from pathlib import Path
 
@@ -327,14 +328,14 @@ def train_torque_dqn(
 
 
 #: the torque DQN's config, chosen on training seeds 0-1 (resets 0-9): conf/swimmer_v5/
-TORQUE_CONFIG = "torque3_r4"
+TORQUE_CONFIG = "torque3_r4_prev"
 TORQUE_SEEDS = range(100, 105)  #: the reported training seeds (none of them looked at while choosing)
 HELD_OUT = range(10, 20)  #: Swimmer-v5's resets every reported return is the mean over
 EVAL_EVERY = 100  #: episodes between the torque DQN's greedy scores on HELD_OUT (a learning curve)
 CHOOSING_SEEDS = range(2)  #: the training seeds the torque configs are chosen on (the `choose` part)
 CHOOSING_RESETS = range(10)  #: ... and the resets their greedy policies are scored on there
 CHOOSING_STEPS = 300_000  #: env steps a seed each candidate trains for in the `choose` part
-CHOICE_KEY = "torque_choice_seeds_0_1_resets_0_9"  #: the `choose` part's table in swimmer_v5.json
+CHOICE_KEY = "torque_choice_resets_0_9"  #: the `choose` part's rounds in swimmer_v5.json (choice_round)
 
 
 def gait_part(run: Path) -> dict:
@@ -418,8 +419,8 @@ def torque_dqn_part(name: str = TORQUE_CONFIG, seeds=TORQUE_SEEDS, on_eval=None)
     return fields
 
 
-def choose_part(names, on_eval=None, env_steps: int = CHOOSING_STEPS) -> dict:
-    """Each candidate config of conf/swimmer_v5/ trained on CHOOSING_SEEDS for env_steps a seed, its
+def choose_part(names, seeds=CHOOSING_SEEDS, env_steps: int = CHOOSING_STEPS, on_eval=None) -> dict:
+    """Each candidate config of conf/swimmer_v5/ trained on `seeds` for env_steps a seed, its
     greedy policies scored on CHOOSING_RESETS every EVAL_EVERY episodes: {name: {env steps: mean
     return per seed}}. on_eval gets the whole table at each such point (a stopped run keeps it)."""
     table: dict = {}
@@ -431,20 +432,30 @@ def choose_part(names, on_eval=None, env_steps: int = CHOOSING_STEPS) -> dict:
             if on_eval:
                 on_eval(table)
 
-        train_torque_dqn(
-            name, CHOOSING_SEEDS, CHOOSING_RESETS, env_steps, eval_every=EVAL_EVERY, on_eval=evaluated
-        )
+        train_torque_dqn(name, seeds, CHOOSING_RESETS, env_steps, eval_every=EVAL_EVERY, on_eval=evaluated)
     return table
 
 
-def choose_into(out: Path, result: dict, names) -> dict:
-    """choose_part for `names` (every name's file checked before any training), the table merged
-    into result's earlier one (a candidate run again replaced) and written to OUT at each evaluation."""
+def choice_round(seeds, env_steps: int) -> str:
+    """The name of a round of the `choose` part: its training seeds and budget."""
+    return f"seeds {seeds[0]}-{seeds[-1]}, {env_steps:,} env steps a seed"
+
+
+def choose_into(out: Path, result: dict, names, seeds=CHOOSING_SEEDS, env_steps=CHOOSING_STEPS) -> dict:
+    """choose_part for `names` (every name's file checked before any training) as a round of
+    result's CHOICE_KEY (a candidate run again in a round replaces its row), written to OUT at each
+    evaluation; returns CHOICE_KEY's rounds."""
     for name in names:
         torque_config(name)
-    earlier = result.get(CHOICE_KEY, {})
-    table = choose_part(names, on_eval=lambda t: write_result(out, {**result, CHOICE_KEY: {**earlier, **t}}))
-    return {**earlier, **table}
+    seeds = list(seeds)
+    rounds, key = dict(result.get(CHOICE_KEY, {})), choice_round(seeds, env_steps)
+    earlier = rounds.get(key, {})
+
+    def written(table):
+        write_result(out, {**result, CHOICE_KEY: {**rounds, key: {**earlier, **table}}})
+
+    table = choose_part(names, seeds, env_steps, on_eval=written)
+    return {**rounds, key: {**earlier, **table}}
 
 
 def write_result(out: Path, result: dict) -> None:
@@ -514,19 +525,19 @@ def write_table(out: Path, result: dict) -> None:
             [name, v["return"], ", ".join(f"{x:.3g}" for x in v["oscillator"])] for name, v in probe.items()
         ]
         lines.append(markdown_table(["action set", "best return", "amplitude, period, lag"], rows, digits=4))
-    if result.get(CHOICE_KEY):
-        lines += ["", "## The torque configs on the choosing seeds 0-1 (resets 0-9)", ""]
-        lines.append(choice_table(result[CHOICE_KEY]))
+    for name, table in result.get(CHOICE_KEY, {}).items():
+        lines += ["", f"## The torque configs chosen on training seeds: {name} (resets 0-9)", ""]
+        lines.append(choice_table(name, table))
     write_markdown(out / "swimmer_v5.md", lines)
 
 
-def choice_table(choice: dict) -> str:
-    """The `choose` part's table: each candidate's greedy return per choosing seed (mean over resets
-    0-9) at each evaluation, and the mean over the seeds."""
+def choice_table(name: str, choice: dict) -> str:
+    """A round of the `choose` part (`name` as choice_round makes it): each candidate's greedy
+    return per training seed (mean over resets 0-9) at each evaluation, and the mean over the seeds."""
     from snake_dqn.common.tables import markdown_table
 
-    seeds = list(CHOOSING_SEEDS)
-    header = ["config", "env steps a seed", "mean over seeds", *[f"seed {s}" for s in seeds]]
+    first, last = (int(x) for x in re.match(r"seeds (\d+)-(\d+)", name).groups())
+    header = ["config", "env steps a seed", "mean over seeds", *[f"seed {s}" for s in range(first, last + 1)]]
     rows = [
         [name, f"{int(k):,}", np.mean(v), *v] for name, points in choice.items() for k, v in points.items()
     ]
@@ -534,6 +545,20 @@ def choice_table(choice: dict) -> str:
 
 
 PARTS = ("gait", "open_loop", "action_sets", "velocity_dqn", "torque_dqn", "choose")
+
+
+def _seed_range(text: str) -> list[int]:
+    """FIRST-LAST as a list of seeds, refused by name if it is not one or meets the reported seeds."""
+    try:
+        first, last = (int(x) for x in text.split("-"))
+    except ValueError:
+        raise SystemExit(f"--choose-seeds={text!r}: need FIRST-LAST, e.g. 0-3") from None
+    seeds = list(range(first, last + 1))
+    if not seeds or set(seeds) & set(TORQUE_SEEDS):
+        raise SystemExit(
+            f"--choose-seeds={text!r}: need FIRST <= LAST, none of the reported {list(TORQUE_SEEDS)}"
+        )
+    return seeds
 
 
 def main() -> None:
@@ -546,9 +571,25 @@ def main() -> None:
         help=f"comma-separated, of {PARTS}; the others are kept from --out",
     )
     parser.add_argument(
+        "--config",
+        default=TORQUE_CONFIG,
+        help=f"the torque_dqn part's config of conf/swimmer_v5/ (default {TORQUE_CONFIG}, the chosen one)",
+    )
+    parser.add_argument(
         "--candidates",
         default="torque3_r2,torque5_r2",
         help="the `choose` part's configs of conf/swimmer_v5/, comma-separated (not in the default parts)",
+    )
+    parser.add_argument(
+        "--choose-seeds",
+        default=f"{CHOOSING_SEEDS[0]}-{CHOOSING_SEEDS[-1]}",
+        help="the `choose` part's training seeds, FIRST-LAST (never the reported TORQUE_SEEDS)",
+    )
+    parser.add_argument(
+        "--choose-steps",
+        type=int,
+        default=CHOOSING_STEPS,
+        help=f"env steps a seed for each `choose` candidate (default {CHOOSING_STEPS:,})",
     )
     args = parser.parse_args()
     parts = args.parts.split(",")
@@ -559,6 +600,14 @@ def main() -> None:
     result = json.loads(path.read_text()) if path.is_file() else {}
     if "velocity_dqn" in parts and "gait" not in parts and "stroke_seconds" not in result:
         raise SystemExit(f"--parts velocity_dqn needs the gait part's stroke: run it too or keep {path}")
+    # the choose and torque_dqn parts' inputs refused before any part runs
+    seeds = _seed_range(args.choose_seeds) if "choose" in parts else []
+    if "choose" in parts and not (
+        0 < args.choose_steps <= 1_000_000 and args.choose_steps % EPISODE_STEPS == 0
+    ):
+        raise SystemExit(f"--choose-steps={args.choose_steps}: need whole episodes of 1,000, at most 1M")
+    for name in [*(args.candidates.split(",") if "choose" in parts else []), args.config]:
+        torque_config(name)
     if "gait" in parts:
         result.update(gait_part(args.run))
         write_result(args.out, result)
@@ -572,11 +621,17 @@ def main() -> None:
         result.update(velocity_dqn_part(result["stroke_seconds"]))
         write_result(args.out, result)
     if "choose" in parts:  # the candidates on the choosing seeds, before any reported seed is trained
-        result[CHOICE_KEY] = choose_into(args.out, result, args.candidates.split(","))
+        result[CHOICE_KEY] = choose_into(
+            args.out, result, args.candidates.split(","), seeds, args.choose_steps
+        )
         write_result(args.out, result)
     if "torque_dqn" in parts:  # the torque DQN's fields of a run before are dropped, not mixed in
         result = {k: v for k, v in result.items() if not k.startswith("dqn_") or k.startswith("dqn_velocity")}
-        result.update(torque_dqn_part(on_eval=lambda partial: write_result(args.out, {**result, **partial})))
+        result.update(
+            torque_dqn_part(
+                args.config, on_eval=lambda partial: write_result(args.out, {**result, **partial})
+            )
+        )
         write_result(args.out, result)
     write_table(args.out, result)
     print(json.dumps({k: v for k, v in result.items() if not isinstance(v, (list, dict))}, indent=1))

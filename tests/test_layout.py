@@ -57,11 +57,7 @@ def test_every_swimmer_v5_torque_config_composes_and_validates(name):
     raw = OmegaConf.to_container(OmegaConf.load(CONF / "swimmer_v5" / f"{name}.yaml"))
     assert set(raw) <= {"base", "bins", "repeat", "env_steps", "previous_action", "overrides"}
     c = swimmer_v5.torque_config(name)
-    assert (
-        {"bins", "repeat", "env_steps", "overrides"}
-        <= set(c)
-        <= {*raw, *swimmer_v5.torque_config("torque3_r4")}
-    )
+    assert set(c) - {"previous_action"} == {"bins", "repeat", "env_steps", "overrides"}
     assert c["env_steps"] <= 1_000_000 and 1000 % c["repeat"] == 0
     validate(
         compose_train(

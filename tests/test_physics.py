@@ -401,19 +401,65 @@ def test_swimmer_v5_torque_dqn_trains_and_its_score_is_swimmer_v5_return_of_its_
         swimmer_v5.train_torque_dqn("nope", [0], [0])
 
 
-def test_swimmer_v5_script_refuses_an_unknown_part_before_any_work(tmp_path, monkeypatch):
+@pytest.mark.parametrize(
+    "args, expected",
+    [
+        (["--parts", "gait,nope"], "--parts: unknown part 'nope'"),
+        (["--parts", "gait,choose", "--candidates", "torque3_r4,nope"], "swimmer_v5 config='nope'"),
+        (["--parts", "gait,torque_dqn", "--config", "nope"], "swimmer_v5 config='nope'"),
+        (
+            ["--parts", "gait,choose", "--choose-seeds", "0-101"],
+            "--choose-seeds='0-101': need FIRST <= LAST, none",
+        ),
+        (["--parts", "gait,choose", "--choose-seeds", "three"], "--choose-seeds='three': need FIRST-LAST"),
+        (["--parts", "gait,choose", "--choose-steps", "1500"], "--choose-steps=1500: need whole episodes"),
+    ],
+)
+def test_swimmer_v5_script_refuses_a_bad_input_before_any_work(tmp_path, monkeypatch, args, expected):
     # the script as its command line runs it (as __main__ on sys.argv), in this process
     import runpy
     import sys
 
     script = Path(__file__).resolve().parents[1] / "experiments" / "swimmer_v5.py"
-    monkeypatch.setattr(sys, "argv", [str(script), "--parts", "gait,nope", "--out", str(tmp_path / "out")])
+    monkeypatch.setattr(sys, "argv", [str(script), *args, "--out", str(tmp_path / "out")])
     with pytest.raises(SystemExit) as stopped:
         runpy.run_path(str(script), run_name="__main__")
     # SystemExit(message): the interpreter prints the message on stderr and exits with status 1
     message = stopped.value.code
-    assert isinstance(message, str) and "--parts: unknown part 'nope'" in message
+    assert isinstance(message, str) and expected in message
     assert not (tmp_path / "out").exists()
+
+
+def test_a_choosing_round_is_written_at_each_evaluation_and_kept_beside_the_others(tmp_path, monkeypatch):
+    """The `choose` part on a short budget: each candidate's greedy returns per training seed at
+    each evaluation, written to swimmer_v5.json as they come, in a round named by its seeds and
+    budget; another round, another candidate of the round and the result's other fields are kept,
+    the candidate run again replaces its row, and the table has a section per round."""
+    import json
+    import sys
+
+    pytest.importorskip("mujoco")
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
+    import swimmer_v5
+
+    monkeypatch.setattr(swimmer_v5, "EVAL_EVERY", 1)
+    monkeypatch.setattr(swimmer_v5, "CHOOSING_RESETS", range(1))
+    seen = []
+    real_write = swimmer_v5.write_result
+    monkeypatch.setattr(
+        swimmer_v5, "write_result", lambda out, r: (seen.append(json.dumps(r)), real_write(out, r))
+    )
+    key, other = "seeds 7-7, 2,000 env steps a seed", "seeds 0-1, 300,000 env steps a seed"
+    rounds = {other: {"a": {"1000": [1, 2]}}, key: {"b": {"1000": [3]}, "torque3_r4": {"5000": [4]}}}
+    earlier = {"open_loop": {"x": 1}, swimmer_v5.CHOICE_KEY: rounds}
+    rounds = swimmer_v5.choose_into(tmp_path, earlier, ["torque3_r4"], [7], env_steps=2000)
+    assert rounds[other] == {"a": {"1000": [1, 2]}} and rounds[key]["b"] == {"1000": [3]}
+    assert list(rounds[key]["torque3_r4"]) == ["1000", "2000"] and len(rounds[key]["torque3_r4"]["2000"]) == 1
+    assert len(seen) == 2 and json.loads(seen[-1])[swimmer_v5.CHOICE_KEY] == rounds
+    assert json.loads((tmp_path / "swimmer_v5.json").read_text())["open_loop"] == {"x": 1}
+    swimmer_v5.write_table(tmp_path, {swimmer_v5.CHOICE_KEY: rounds})
+    text = (tmp_path / "swimmer_v5.md").read_text()
+    assert text.count("## The torque configs chosen on training seeds:") == 2 and "| seed 7 |" in text
 
 
 def test_the_swimmer_v5_tables_are_the_snapshots_own(tmp_path):
