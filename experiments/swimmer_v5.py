@@ -4,6 +4,9 @@ torque bins on its own observation.
 
     .venv/bin/python experiments/swimmer_v5.py [--run results/reliable/runs/swimmer-forward]
         [--out results/swimmer_v5] [--parts gait,open_loop,action_sets,velocity_dqn,torque_dqn]
+        [--config TORQUE_CONFIG]
+    .venv/bin/python experiments/swimmer_v5.py --parts choose --candidates A,B,...
+        [--choose-seeds 0-1] [--choose-steps 300000]
 
 Each part is written into OUT/swimmer_v5.json as it finishes (parts not run are kept from it), then
 the tables OUT/swimmer_v5.md.
@@ -30,7 +33,10 @@ Swimmer-v5's own return from its own resets, seeds 10-19.
 DQN on Swimmer-v5's own observation (snake_dqn.physics.swimmer_v5_env.SwimmerV5TorqueEnv, the
 `torque_dqn` part): a named config of conf/swimmer_v5/ (bins, repeat, env steps, the agent's
 overrides; TORQUE_CONFIG, chosen on training seeds 0-1 and resets 0-9), seeds TORQUE_SEEDS, each
-greedy policy scored on resets 10-19 every EVAL_EVERY episodes and at the end. The `action_sets` part
+greedy policy scored on resets 10-19 every EVAL_EVERY episodes and at the end. The `choose` part
+(not among the default parts) is how TORQUE_CONFIG is chosen: candidate configs trained on training
+seeds of their own, their greedy policies scored on resets 0-9, a round per set of seeds and budget
+(CHOICE_KEY in swimmer_v5.json, a table each in swimmer_v5.md). The `action_sets` part
 probes what each candidate action set can carry: the oscillator's PD torques rounded to the set's
 bins and held for its steps.
 """
@@ -327,14 +333,16 @@ def train_torque_dqn(
     }
 
 
-#: the torque DQN's config, chosen on training seeds 0-1 (resets 0-9): conf/swimmer_v5/
-TORQUE_CONFIG = "torque3_r4_prev"
+#: the torque DQN's config, chosen in two rounds on training seeds 0-1 and 0-3 (resets 0-9): conf/swimmer_v5/
+TORQUE_CONFIG = "torque3_r4_prev_u4"
 TORQUE_SEEDS = range(100, 105)  #: the reported training seeds (none of them looked at while choosing)
 HELD_OUT = range(10, 20)  #: Swimmer-v5's resets every reported return is the mean over
 EVAL_EVERY = 100  #: episodes between the torque DQN's greedy scores on HELD_OUT (a learning curve)
 CHOOSING_SEEDS = range(2)  #: the training seeds the torque configs are chosen on (the `choose` part)
 CHOOSING_RESETS = range(10)  #: ... and the resets their greedy policies are scored on there
 CHOOSING_STEPS = 300_000  #: env steps a seed each candidate trains for in the `choose` part
+#: earlier torque DQNs on the reported seeds (their dqn_* fields and `why` they are kept), rows of the table
+EARLIER_KEY = "torque_dqn_earlier"
 CHOICE_KEY = "torque_choice_resets_0_9"  #: the `choose` part's rounds in swimmer_v5.json (choice_round)
 
 
@@ -474,9 +482,8 @@ def _mean_std(values) -> str:
 
 def table_rows(result: dict) -> list[list]:
     """The table's rows for every part the result holds: what it is, mean +- std, per-seed range (for
-    the torque DQN also the IQM over seeds with its 95% bootstrap CI and the seeds at 360)."""
-    from snake_dqn.common.statistics import bootstrap_iqm, iqm
-
+    the torque DQNs, the reported one and the earlier ones kept, also the IQM over seeds with its 95%
+    bootstrap CI and the seeds at 360)."""
     rows = []
     if "open_loop" in result:
         returns = result["open_loop"]["returns_seeds_10_19"]
@@ -489,13 +496,23 @@ def table_rows(result: dict) -> list[list]:
         name = f"DQN, joint-velocity strokes of {stroke} s (reliable, 5,000 actions, {len(v)} seeds)"
         rows.append([name, _mean_std(v), f"{min(v):.0f} to {max(v):.0f}"])
     if "dqn_config" in result:
-        d, steps = result["dqn_returns_per_seed"], result["dqn_env_steps_per_seed"]
-        name = f"DQN, torque bins (`{result['dqn_config']}`, {steps:,} steps, {len(d)} seeds)"
-        low, high = bootstrap_iqm([np.asarray(d)], np.random.default_rng(0))
-        spread = f"{min(d):.0f} to {max(d):.0f}; IQM {iqm(d):.0f} [{low:.0f}, {high:.0f}]"
-        rows.append([name, _mean_std(d), f"{spread}; {sum(x >= 360 for x in d)}/{len(d)} at 360"])
+        rows.append(_torque_row(result))
+    for earlier in result.get(EARLIER_KEY, []):
+        rows.append(_torque_row(earlier, f"; {earlier['why']}"))
     rows.append(["published, 1M steps (rl-baselines3-zoo): TRPO, TD3, ARS, SAC, PPO", PUBLISHED, "-"])
     return rows
+
+
+def _torque_row(fields: dict, note: str = "") -> list:
+    """A torque DQN's row from its dqn_* fields (torque_fields): mean +- std over seeds, their
+    range, the IQM with its 95% bootstrap CI and the seeds at 360."""
+    from snake_dqn.common.statistics import bootstrap_iqm, iqm
+
+    d, steps = fields["dqn_returns_per_seed"], fields["dqn_env_steps_per_seed"]
+    name = f"DQN, torque bins (`{fields['dqn_config']}`, {steps:,} steps, {len(d)} seeds{note})"
+    low, high = bootstrap_iqm([np.asarray(d)], np.random.default_rng(0))
+    spread = f"{min(d):.0f} to {max(d):.0f}; IQM {iqm(d):.0f} [{low:.0f}, {high:.0f}]"
+    return [name, _mean_std(d), f"{spread}; {sum(x >= 360 for x in d)}/{len(d)} at 360"]
 
 
 def write_table(out: Path, result: dict) -> None:
@@ -527,19 +544,23 @@ def write_table(out: Path, result: dict) -> None:
         lines.append(markdown_table(["action set", "best return", "amplitude, period, lag"], rows, digits=4))
     for name, table in result.get(CHOICE_KEY, {}).items():
         lines += ["", f"## The torque configs chosen on training seeds: {name} (resets 0-9)", ""]
+        lines += [choice_table(name, table, last_only=True), "", "Every evaluation:", ""]
         lines.append(choice_table(name, table))
     write_markdown(out / "swimmer_v5.md", lines)
 
 
-def choice_table(name: str, choice: dict) -> str:
+def choice_table(name: str, choice: dict, last_only: bool = False) -> str:
     """A round of the `choose` part (`name` as choice_round makes it): each candidate's greedy
-    return per training seed (mean over resets 0-9) at each evaluation, and the mean over the seeds."""
+    return per training seed (mean over resets 0-9) at each evaluation (`last_only`: at its last), and
+    the mean over the seeds."""
     from snake_dqn.common.tables import markdown_table
 
     first, last = (int(x) for x in re.match(r"seeds (\d+)-(\d+)", name).groups())
     header = ["config", "env steps a seed", "mean over seeds", *[f"seed {s}" for s in range(first, last + 1)]]
     rows = [
-        [name, f"{int(k):,}", np.mean(v), *v] for name, points in choice.items() for k, v in points.items()
+        [config, f"{int(k):,}", np.mean(v), *v]
+        for config, points in choice.items()
+        for k, v in (list(points.items())[-1:] if last_only else points.items())
     ]
     return markdown_table(header, rows, digits=4)
 

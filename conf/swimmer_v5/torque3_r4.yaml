@@ -1,3 +1,5 @@
+# The snapshot before's config (234 +- 28 on the reported seeds after 300,000 steps); the base of
+# the candidates of docs/swimmer_v5.md's rounds, and of the chosen torque3_r4_prev_u4.
 # DQN on Swimmer-v5 itself (experiments/swimmer_v5.py, the torque_dqn part): Swimmer-v5's own
 # 8-number observation, 3 torque levels per joint (-1, 0, 1: 9 actions) held for 4 of its 0.04 s
 # steps (0.16 s: about ten decisions per cycle of the oscillator that swims at ~340), 1M env steps a
