@@ -429,8 +429,9 @@ def torque_dqn_part(name: str = TORQUE_CONFIG, seeds=TORQUE_SEEDS, on_eval=None)
 
 def choose_part(names, seeds=CHOOSING_SEEDS, env_steps: int = CHOOSING_STEPS, on_eval=None) -> dict:
     """Each candidate config of conf/swimmer_v5/ trained on `seeds` for env_steps a seed, its
-    greedy policies scored on CHOOSING_RESETS every EVAL_EVERY episodes: {name: {env steps: mean
-    return per seed}}. on_eval gets the whole table at each such point (a stopped run keeps it)."""
+    greedy policies scored on CHOOSING_RESETS every EVAL_EVERY episodes and at the end: {name: {env
+    steps: mean return per seed}}. on_eval gets the whole table at each such point (a stopped run
+    keeps it)."""
     table: dict = {}
     for name in names:
         table[name] = {}
@@ -440,7 +441,13 @@ def choose_part(names, seeds=CHOOSING_SEEDS, env_steps: int = CHOOSING_STEPS, on
             if on_eval:
                 on_eval(table)
 
-        train_torque_dqn(name, seeds, CHOOSING_RESETS, env_steps, eval_every=EVAL_EVERY, on_eval=evaluated)
+        r = train_torque_dqn(
+            name, seeds, CHOOSING_RESETS, env_steps, eval_every=EVAL_EVERY, on_eval=evaluated
+        )
+        if str(env_steps) not in table[name]:  # a budget that does not end on an evaluation: its end's
+            table[name][str(env_steps)] = np.round(r["mean_per_seed"], 1).tolist()
+            if on_eval:
+                on_eval(table)
     return table
 
 

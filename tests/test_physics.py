@@ -433,8 +433,8 @@ def test_swimmer_v5_script_refuses_a_bad_input_before_any_work(tmp_path, monkeyp
 def test_a_choosing_round_is_written_at_each_evaluation_and_kept_beside_the_others(tmp_path, monkeypatch):
     """The `choose` part on a short budget: each candidate's greedy returns per training seed at
     each evaluation, written to swimmer_v5.json as they come, in a round named by its seeds and
-    budget; another round, another candidate of the round and the result's other fields are kept,
-    the candidate run again replaces its row, and the table has a section per round."""
+    budget, and at its end; another round, another candidate of the round and the result's other
+    fields are kept, the candidate run again replaces its row, and the table has a section per round."""
     import json
     import sys
 
@@ -457,6 +457,10 @@ def test_a_choosing_round_is_written_at_each_evaluation_and_kept_beside_the_othe
     assert list(rounds[key]["torque3_r4"]) == ["1000", "2000"] and len(rounds[key]["torque3_r4"]["2000"]) == 1
     assert len(seen) == 2 and json.loads(seen[-1])[swimmer_v5.CHOICE_KEY] == rounds
     assert json.loads((tmp_path / "swimmer_v5.json").read_text())["open_loop"] == {"x": 1}
+    # a budget that ends between two evaluations is scored at its end too
+    monkeypatch.setattr(swimmer_v5, "EVAL_EVERY", 5)
+    short = swimmer_v5.choose_into(tmp_path, {}, ["torque3_r4"], [7], env_steps=1000)
+    assert list(short["seeds 7-7, 1,000 env steps a seed"]["torque3_r4"]) == ["1000"]
     swimmer_v5.write_table(tmp_path, {swimmer_v5.CHOICE_KEY: rounds})
     text = (tmp_path / "swimmer_v5.md").read_text()
     assert text.count("## The torque configs chosen on training seeds:") == 2 and "| seed 7 |" in text
