@@ -46,6 +46,7 @@ from __future__ import annotations
 import argparse
 import json
 import re
+import sys
 import time
 from pathlib import Path
 
@@ -235,21 +236,70 @@ def greedy_returns(agent, env, resets) -> np.ndarray:
     )
 
 
-def torque_config(name: str) -> dict:
-    """conf/swimmer_v5/NAME.yaml: the action set (bins, repeat), the env-step budget per seed and the
-    agent's overrides on top of the train config; a name without a file is refused by name. A file
-    with `base: OTHER` is OTHER with its own keys, its overrides after OTHER's (the later one wins)."""
+#: the keys of a conf/swimmer_v5/ file (`base` only in a file that names one)
+TORQUE_KEYS = ("base", "bins", "repeat", "env_steps", "previous_action", "overrides")
+
+
+def torque_config(name: str, _seen: tuple = ()) -> dict:
+    """conf/swimmer_v5/NAME.yaml: the action set (bins, repeat, previous_action), the env-step budget
+    per seed and the agent's overrides on top of the train config. A file with `base: OTHER` is
+    OTHER with its own keys, its overrides after OTHER's (the later one wins). A name without a
+    file, an unknown key, a base that leads back to itself and a value out of range are refused
+    with one line naming the file, the key and the value."""
     from omegaconf import OmegaConf
 
     path = TORQUE_CONFIGS / f"{name}.yaml"
+    where = f" (the base of {_seen[-1]}.yaml)" if _seen else ""
     if not path.is_file():
         known = sorted(p.stem for p in TORQUE_CONFIGS.glob("*.yaml"))
-        raise SystemExit(f"swimmer_v5 config={name!r}: no conf/swimmer_v5/{name}.yaml (known: {known})")
-    c = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
-    if "base" not in c:
-        return c
-    base = torque_config(c.pop("base"))  # a config that names its base changes only what it lists
-    return {**base, **c, "overrides": [*base["overrides"], *c.get("overrides", [])]}
+        raise SystemExit(
+            f"swimmer_v5 config={name!r}{where}: no conf/swimmer_v5/{name}.yaml (known: {known})"
+        )
+    if name in _seen:
+        raise SystemExit(
+            f"swimmer_v5 config={name!r}: its bases lead back to it ({' -> '.join([*_seen, name])})"
+        )
+    c = OmegaConf.to_container(OmegaConf.load(path), resolve=True) or {}
+    unknown = [k for k in c if k not in TORQUE_KEYS]
+    if unknown:
+        raise SystemExit(
+            f"conf/swimmer_v5/{name}.yaml: unknown key {unknown[0]!r} (known: {', '.join(TORQUE_KEYS)})"
+        )
+    overrides = c.get("overrides") or []
+    if not isinstance(overrides, list):
+        raise SystemExit(f"conf/swimmer_v5/{name}.yaml: overrides={overrides!r}: need a list of overrides")
+    if "base" in c:  # a config that names its base changes only what it lists
+        base = torque_config(c.pop("base"), (*_seen, name))
+        c = {**base, **c, "overrides": [*base["overrides"], *overrides]}
+    else:
+        c = {"previous_action": False, **c, "overrides": overrides}
+    if not _seen:
+        _check_torque_values(name, c)
+    return c
+
+
+def _check_torque_values(name: str, c: dict) -> None:
+    """The resolved config's action set and budget, each refused by key and value."""
+    missing = [k for k in ("bins", "repeat", "env_steps") if k not in c]
+    if missing:
+        raise SystemExit(f"conf/swimmer_v5/{name}.yaml: no {missing[0]} (nor in its bases)")
+    checks = {
+        "bins": (isinstance(c["bins"], int) and c["bins"] >= 2, "an integer >= 2"),
+        "repeat": (
+            isinstance(c["repeat"], int) and c["repeat"] >= 1 and EPISODE_STEPS % c["repeat"] == 0,
+            "a divisor of 1000",
+        ),
+        "env_steps": (
+            isinstance(c["env_steps"], int)
+            and 0 < c["env_steps"] <= 1_000_000
+            and c["env_steps"] % EPISODE_STEPS == 0,
+            "whole episodes of 1,000, at most 1M",
+        ),
+        "previous_action": (isinstance(c["previous_action"], bool), "true or false"),
+    }
+    for key, (ok, need) in checks.items():
+        if not ok:
+            raise SystemExit(f"conf/swimmer_v5/{name}.yaml: {key}={c[key]!r}: need {need}")
 
 
 class EpisodeReturns:
@@ -473,6 +523,27 @@ def choose_into(out: Path, result: dict, names, seeds=CHOOSING_SEEDS, env_steps=
     return {**rounds, key: {**earlier, **table}}
 
 
+def earlier_row(result: dict, why: str) -> dict:
+    """The torque DQN's fields of `result` (torque_fields) without its training curve, with `why`
+    it is kept: an entry of EARLIER_KEY."""
+    fields = {k: v for k, v in result.items() if k.startswith("dqn_") and not k.startswith("dqn_velocity")}
+    fields.pop("dqn_training_episode_returns", None)
+    return {**fields, "why": why}
+
+
+def _check_composes(name: str) -> None:
+    """conf/swimmer_v5/NAME.yaml resolves (torque_config) and its overrides compose onto the train
+    config, or one line naming the file and Hydra's reason."""
+    from snake_dqn.run.config import compose_train_config
+
+    c = torque_config(name)
+    try:
+        compose_train_config(c["overrides"])
+    except Exception as error:  # Hydra's and OmegaConf's errors, several lines: the first names the key
+        first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        raise SystemExit(f"conf/swimmer_v5/{name}.yaml: {first}") from None
+
+
 def write_result(out: Path, result: dict) -> None:
     out.mkdir(parents=True, exist_ok=True)
     tmp = out / "swimmer_v5.json.tmp"
@@ -550,7 +621,8 @@ def write_table(out: Path, result: dict) -> None:
         ]
         lines.append(markdown_table(["action set", "best return", "amplitude, period, lag"], rows, digits=4))
     for name, table in result.get(CHOICE_KEY, {}).items():
-        lines += ["", f"## The torque configs chosen on training seeds: {name} (resets 0-9)", ""]
+        resets = f"{CHOOSING_RESETS[0]}-{CHOOSING_RESETS[-1]}"
+        lines += ["", f"## The torque configs tried on training seeds: {name} (resets {resets})", ""]
         lines += [choice_table(name, table, last_only=True), "", "Every evaluation:", ""]
         lines.append(choice_table(name, table))
     write_markdown(out / "swimmer_v5.md", lines)
@@ -564,8 +636,10 @@ def choice_table(name: str, choice: dict, last_only: bool = False) -> str:
 
     first, last = (int(x) for x in re.match(r"seeds (\d+)-(\d+)", name).groups())
     header = ["config", "env steps a seed", "mean over seeds", *[f"seed {s}" for s in range(first, last + 1)]]
+    budget = int(re.search(r"([\d,]+) env steps", name).group(1).replace(",", ""))
+    label = {c: c if p and int(list(p)[-1]) >= budget else f"{c} (stopped)" for c, p in choice.items()}
     rows = [
-        [config, f"{int(k):,}", np.mean(v), *v]
+        [label[config], f"{int(k):,}", np.mean(v), *v]
         for config, points in choice.items()
         for k, v in (list(points.items())[-1:] if last_only else points.items())
     ]
@@ -575,17 +649,19 @@ def choice_table(name: str, choice: dict, last_only: bool = False) -> str:
 PARTS = ("gait", "open_loop", "action_sets", "velocity_dqn", "torque_dqn", "choose")
 
 
-def _seed_range(text: str) -> list[int]:
-    """FIRST-LAST as a list of seeds, refused by name if it is not one or meets the reported seeds."""
+def _seed_range(text: str, choosing: bool = True) -> list[int]:
+    """FIRST-LAST as a list of seeds, refused by name if it is not one or (`choosing`) if it meets
+    the reported seeds."""
+    key = "--choose-seeds" if choosing else "--seeds"
     try:
         first, last = (int(x) for x in text.split("-"))
     except ValueError:
-        raise SystemExit(f"--choose-seeds={text!r}: need FIRST-LAST, e.g. 0-3") from None
+        raise SystemExit(f"{key}={text!r}: need FIRST-LAST, e.g. 0-3") from None
     seeds = list(range(first, last + 1))
-    if not seeds or set(seeds) & set(TORQUE_SEEDS):
-        raise SystemExit(
-            f"--choose-seeds={text!r}: need FIRST <= LAST, none of the reported {list(TORQUE_SEEDS)}"
-        )
+    if not seeds:
+        raise SystemExit(f"{key}={text!r}: need FIRST <= LAST")
+    if choosing and set(seeds) & set(TORQUE_SEEDS):
+        raise SystemExit(f"{key}={text!r}: the reported seeds {list(TORQUE_SEEDS)} are never chosen on")
     return seeds
 
 
@@ -604,8 +680,19 @@ def main() -> None:
         help=f"the torque_dqn part's config of conf/swimmer_v5/ (default {TORQUE_CONFIG}, the chosen one)",
     )
     parser.add_argument(
+        "--seeds",
+        default=f"{TORQUE_SEEDS[0]}-{TORQUE_SEEDS[-1]}",
+        help="the torque_dqn part's training seeds, FIRST-LAST (default the reported TORQUE_SEEDS)",
+    )
+    parser.add_argument(
+        "--keep-earlier",
+        metavar="WHY",
+        default="",
+        help="keep --out's torque DQN as a row of the table, saying WHY, instead of dropping it",
+    )
+    parser.add_argument(
         "--candidates",
-        default="torque3_r2,torque5_r2",
+        default="",
         help="the `choose` part's configs of conf/swimmer_v5/, comma-separated (not in the default parts)",
     )
     parser.add_argument(
@@ -625,17 +712,28 @@ def main() -> None:
     if unknown:
         raise SystemExit(f"--parts: unknown part {unknown[0]!r} (known: {', '.join(PARTS)})")
     path = args.out / "swimmer_v5.json"
-    result = json.loads(path.read_text()) if path.is_file() else {}
+    if args.out.exists() and not args.out.is_dir():
+        raise SystemExit(f"--out={args.out}: is a file, not a folder")
+    try:
+        result = json.loads(path.read_text()) if path.is_file() else {}
+    except json.JSONDecodeError as error:
+        raise SystemExit(
+            f"--out={args.out}: its swimmer_v5.json does not parse ({error}): move it away"
+        ) from None
     if "velocity_dqn" in parts and "gait" not in parts and "stroke_seconds" not in result:
         raise SystemExit(f"--parts velocity_dqn needs the gait part's stroke: run it too or keep {path}")
     # the choose and torque_dqn parts' inputs refused before any part runs
+    candidates = [c.strip() for c in args.candidates.split(",") if c.strip()]
+    if "choose" in parts and not candidates:
+        raise SystemExit("--parts choose needs --candidates A,B,... (configs of conf/swimmer_v5/)")
     seeds = _seed_range(args.choose_seeds) if "choose" in parts else []
+    report_seeds = _seed_range(args.seeds, choosing=False)
     if "choose" in parts and not (
         0 < args.choose_steps <= 1_000_000 and args.choose_steps % EPISODE_STEPS == 0
     ):
         raise SystemExit(f"--choose-steps={args.choose_steps}: need whole episodes of 1,000, at most 1M")
-    for name in [*(args.candidates.split(",") if "choose" in parts else []), args.config]:
-        torque_config(name)
+    for name in [*(candidates if "choose" in parts else []), args.config]:
+        _check_composes(name)
     if "gait" in parts:
         result.update(gait_part(args.run))
         write_result(args.out, result)
@@ -649,20 +747,23 @@ def main() -> None:
         result.update(velocity_dqn_part(result["stroke_seconds"]))
         write_result(args.out, result)
     if "choose" in parts:  # the candidates on the choosing seeds, before any reported seed is trained
-        result[CHOICE_KEY] = choose_into(
-            args.out, result, args.candidates.split(","), seeds, args.choose_steps
-        )
+        result[CHOICE_KEY] = choose_into(args.out, result, candidates, seeds, args.choose_steps)
         write_result(args.out, result)
     if "torque_dqn" in parts:  # the torque DQN's fields of a run before are dropped, not mixed in
+        if args.keep_earlier and "dqn_config" in result:  # ... or kept as a row, with why
+            result[EARLIER_KEY] = [*result.get(EARLIER_KEY, []), earlier_row(result, args.keep_earlier)]
         result = {k: v for k, v in result.items() if not k.startswith("dqn_") or k.startswith("dqn_velocity")}
         result.update(
             torque_dqn_part(
-                args.config, on_eval=lambda partial: write_result(args.out, {**result, **partial})
+                args.config,
+                report_seeds,
+                on_eval=lambda partial: write_result(args.out, {**result, **partial}),
             )
         )
         write_result(args.out, result)
     write_table(args.out, result)
     print(json.dumps({k: v for k, v in result.items() if not isinstance(v, (list, dict))}, indent=1))
+    print(f"wrote {path} and {args.out / 'swimmer_v5.md'}", file=sys.stderr)
 
 
 if __name__ == "__main__":

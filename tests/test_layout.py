@@ -57,7 +57,7 @@ def test_every_swimmer_v5_torque_config_composes_and_validates(name):
     raw = OmegaConf.to_container(OmegaConf.load(CONF / "swimmer_v5" / f"{name}.yaml"))
     assert set(raw) <= {"base", "bins", "repeat", "env_steps", "previous_action", "overrides"}
     c = swimmer_v5.torque_config(name)
-    assert set(c) - {"previous_action"} == {"bins", "repeat", "env_steps", "overrides"}
+    assert set(c) == {"bins", "repeat", "env_steps", "previous_action", "overrides"}
     assert c["env_steps"] <= 1_000_000 and 1000 % c["repeat"] == 0
     validate(
         compose_train(
@@ -82,6 +82,7 @@ def test_a_swimmer_v5_config_on_a_base_is_the_base_with_its_own_keys_and_overrid
     monkeypatch.setattr(swimmer_v5, "TORQUE_CONFIGS", tmp_path)
     b = swimmer_v5.torque_config("b")
     assert b == {
+        "previous_action": False,
         "bins": 3,
         "repeat": 2,
         "env_steps": 1000,
@@ -89,8 +90,30 @@ def test_a_swimmer_v5_config_on_a_base_is_the_base_with_its_own_keys_and_overrid
     }
     assert swimmer_v5.torque_config("c") == b
     assert compose_train(b["overrides"]).agent.lr == 0.2
-    with pytest.raises(SystemExit, match="swimmer_v5 config='nope'"):
+    with pytest.raises(SystemExit, match=r"swimmer_v5 config='nope' \(the base of d.yaml\)"):
         swimmer_v5.torque_config("d")
+    bad = {
+        "e": ("base: f\n", "swimmer_v5 config='e': its bases lead back to it (e -> f -> e)"),
+        "f": ("base: e\n", None),
+        "g": ("base: a\nrepaet: 2\n", "conf/swimmer_v5/g.yaml: unknown key 'repaet'"),
+        "h": ("base: a\nrepeat: 3\n", "conf/swimmer_v5/h.yaml: repeat=3: need a divisor of 1000"),
+        "i": (
+            "base: a\nprevious_action: yes please\n",
+            "conf/swimmer_v5/i.yaml: previous_action='yes please'",
+        ),
+        "j": (
+            "base: a\noverrides: agent.lr=1\n",
+            "conf/swimmer_v5/j.yaml: overrides='agent.lr=1': need a list",
+        ),
+        "k": ("bins: 3\nrepeat: 4\n", "conf/swimmer_v5/k.yaml: no env_steps (nor in its bases)"),
+    }
+    for name, (text, _) in bad.items():
+        (tmp_path / f"{name}.yaml").write_text(text)
+    for name, (_, message) in bad.items():
+        if message:
+            with pytest.raises(SystemExit) as refused:
+                swimmer_v5.torque_config(name)
+            assert message in str(refused.value.code)
 
 
 def test_every_conf_file_is_in_the_test():

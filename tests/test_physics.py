@@ -408,11 +408,23 @@ def test_swimmer_v5_torque_dqn_trains_and_its_score_is_swimmer_v5_return_of_its_
         (["--parts", "gait,choose", "--candidates", "torque3_r4,nope"], "swimmer_v5 config='nope'"),
         (["--parts", "gait,torque_dqn", "--config", "nope"], "swimmer_v5 config='nope'"),
         (
-            ["--parts", "gait,choose", "--choose-seeds", "0-101"],
-            "--choose-seeds='0-101': need FIRST <= LAST, none",
+            ["--parts", "gait,choose", "--candidates", "torque3_r4", "--choose-seeds", "0-101"],
+            "--choose-seeds='0-101': the reported seeds",
         ),
-        (["--parts", "gait,choose", "--choose-seeds", "three"], "--choose-seeds='three': need FIRST-LAST"),
-        (["--parts", "gait,choose", "--choose-steps", "1500"], "--choose-steps=1500: need whole episodes"),
+        (
+            ["--parts", "gait,choose", "--candidates", "torque3_r4", "--choose-seeds", "3-1"],
+            "--choose-seeds='3-1': need FIRST <= LAST",
+        ),
+        (
+            ["--parts", "gait,choose", "--candidates", "torque3_r4", "--choose-seeds", "three"],
+            "--choose-seeds='three': need FIRST-LAST",
+        ),
+        (
+            ["--parts", "gait,choose", "--candidates", "torque3_r4", "--choose-steps", "1500"],
+            "--choose-steps=1500: need whole episodes",
+        ),
+        (["--parts", "gait,choose"], "--parts choose needs --candidates"),
+        (["--parts", "gait,torque_dqn", "--seeds", "x"], "--seeds='x': need FIRST-LAST"),
     ],
 )
 def test_swimmer_v5_script_refuses_a_bad_input_before_any_work(tmp_path, monkeypatch, args, expected):
@@ -428,6 +440,25 @@ def test_swimmer_v5_script_refuses_a_bad_input_before_any_work(tmp_path, monkeyp
     message = stopped.value.code
     assert isinstance(message, str) and expected in message
     assert not (tmp_path / "out").exists()
+
+
+def test_swimmer_v5_script_refuses_an_out_that_is_a_file_or_an_unreadable_snapshot(tmp_path, monkeypatch):
+    import runpy
+    import sys
+
+    script = Path(__file__).resolve().parents[1] / "experiments" / "swimmer_v5.py"
+    (tmp_path / "file").write_text("x")
+    (tmp_path / "broken").mkdir()
+    (tmp_path / "broken" / "swimmer_v5.json").write_text("{nope")
+    for out, expected in (
+        ("file", "is a file, not a folder"),
+        ("broken", "its swimmer_v5.json does not parse"),
+    ):
+        monkeypatch.setattr(sys, "argv", [str(script), "--parts", "open_loop", "--out", str(tmp_path / out)])
+        with pytest.raises(SystemExit) as stopped:
+            runpy.run_path(str(script), run_name="__main__")
+        assert f"--out={tmp_path / out}: {expected}" in stopped.value.code
+    assert (tmp_path / "broken" / "swimmer_v5.json").read_text() == "{nope"
 
 
 def test_a_choosing_round_is_written_at_each_evaluation_and_kept_beside_the_others(tmp_path, monkeypatch):
@@ -463,7 +494,10 @@ def test_a_choosing_round_is_written_at_each_evaluation_and_kept_beside_the_othe
     assert list(short["seeds 7-7, 1,000 env steps a seed"]["torque3_r4"]) == ["1000"]
     swimmer_v5.write_table(tmp_path, {swimmer_v5.CHOICE_KEY: rounds})
     text = (tmp_path / "swimmer_v5.md").read_text()
-    assert text.count("## The torque configs chosen on training seeds:") == 2 and "| seed 7 |" in text
+    assert text.count("## The torque configs tried on training seeds:") == 2 and "| seed 7 |" in text
+    assert (
+        "| b (stopped) | 1,000 |" in text and "| torque3_r4 | 2,000 |" in text
+    )  # b ended short of its round's budget
 
 
 def test_the_swimmer_v5_tables_are_the_snapshots_own(tmp_path):

@@ -15,7 +15,7 @@ overrides:
   - agent.a_interval=1.0
   # the zoo's gamma 0.9999 per 0.04 s step, per decision of 2 steps (0.9999^2)
   - agent.gamma=0.9998
-  # 16 decisions of 2 steps: the 0.64 s backup torque3_r4's 8 decisions of 4 steps reach
+  # 16 decisions of 2 steps: the 1.28 s backup torque3_r4's 8 decisions of 4 steps reach
   - agent.n_step=16
   - agent.reward_scale=0.01
   - agent.memory_size=200000
