@@ -32,7 +32,7 @@ Swimmer-v5's own return from its own resets, seeds 10-19.
 
 DQN on Swimmer-v5's own observation (snake_dqn.physics.swimmer_v5_env.SwimmerV5TorqueEnv, the
 `torque_dqn` part): a named config of conf/swimmer_v5/ (bins, repeat, env steps, the agent's
-overrides; TORQUE_CONFIG, chosen on training seeds 0-1 and resets 0-9), seeds TORQUE_SEEDS, each
+overrides; TORQUE_CONFIG, chosen on training seeds 0-3 and resets 0-9), seeds TORQUE_SEEDS, each
 greedy policy scored on resets 10-19 every EVAL_EVERY episodes and at the end. The `choose` part
 (not among the default parts) is how TORQUE_CONFIG is chosen: candidate configs trained on training
 seeds of their own, their greedy policies scored on resets 0-9, a round per set of seeds and budget
@@ -385,7 +385,11 @@ def train_torque_dqn(
 
 #: the torque DQN's config, chosen in two rounds on training seeds 0-1 and 0-3 (resets 0-9): conf/swimmer_v5/
 TORQUE_CONFIG = "torque3_r4_prev_u4"
-TORQUE_SEEDS = range(100, 105)  #: the reported training seeds (none of them looked at while choosing)
+#: the reported training seeds, none of them looked at while choosing. 100-104 were reported before
+#: and seen while the second round of candidates was designed (docs/swimmer_v5.md), so the config
+#: chosen there is reported on 105-109; no round is ever run on either
+TORQUE_SEEDS = range(105, 110)
+REPORTED_SEEDS = range(100, 110)
 HELD_OUT = range(10, 20)  #: Swimmer-v5's resets every reported return is the mean over
 EVAL_EVERY = 100  #: episodes between the torque DQN's greedy scores on HELD_OUT (a learning curve)
 CHOOSING_SEEDS = range(2)  #: the training seeds the torque configs are chosen on (the `choose` part)
@@ -660,8 +664,9 @@ def _seed_range(text: str, choosing: bool = True) -> list[int]:
     seeds = list(range(first, last + 1))
     if not seeds:
         raise SystemExit(f"{key}={text!r}: need FIRST <= LAST")
-    if choosing and set(seeds) & set(TORQUE_SEEDS):
-        raise SystemExit(f"{key}={text!r}: the reported seeds {list(TORQUE_SEEDS)} are never chosen on")
+    if choosing and set(seeds) & set(REPORTED_SEEDS):
+        reported = f"{REPORTED_SEEDS[0]}-{REPORTED_SEEDS[-1]}"
+        raise SystemExit(f"{key}={text!r}: the reported seeds {reported} are never chosen on")
     return seeds
 
 
@@ -682,7 +687,7 @@ def main() -> None:
     parser.add_argument(
         "--seeds",
         default=f"{TORQUE_SEEDS[0]}-{TORQUE_SEEDS[-1]}",
-        help="the torque_dqn part's training seeds, FIRST-LAST (default the reported TORQUE_SEEDS)",
+        help="the torque_dqn part's training seeds, FIRST-LAST (default: the reported TORQUE_SEEDS)",
     )
     parser.add_argument(
         "--keep-earlier",
@@ -698,7 +703,7 @@ def main() -> None:
     parser.add_argument(
         "--choose-seeds",
         default=f"{CHOOSING_SEEDS[0]}-{CHOOSING_SEEDS[-1]}",
-        help="the `choose` part's training seeds, FIRST-LAST (never the reported TORQUE_SEEDS)",
+        help="the `choose` part's training seeds, FIRST-LAST (default 0-1; never the reported 100-109)",
     )
     parser.add_argument(
         "--choose-steps",

@@ -4,9 +4,9 @@
 # 8-number observation, 3 torque levels per joint (-1, 0, 1: 9 actions) held for 4 of its 0.04 s
 # steps (0.16 s: about ten decisions per cycle of the oscillator that swims at ~340), 1M env steps a
 # seed. The package's state-action Q-network (observation and torques in, one value out) on the
-# compiled fast engine, 64/64 units, chosen for speed before training: five seeds of 1M steps have to
-# run in about an hour on one core (a per-action 256/256 network on the torch engine was several
-# times slower a decision, in a probe not kept).
+# compiled fast engine, 64/64 units, chosen for speed before training (five seeds of 1M steps in
+# about 10 minutes on one core, 2026-12-21; a per-action 256/256 network on the torch engine was
+# several times slower a decision, in a probe not kept).
 # Chosen on training seeds 0-1 (greedy returns on Swimmer-v5's resets 0-9, never the reported
 # 10-19), 200,000 env steps a seed, against torque3_r4_g999 (gamma 0.999 a step):
 #   gamma 0.9996 a decision: training returns 236, 233 at 125,000 steps; greedy 247, 245 at 200,000

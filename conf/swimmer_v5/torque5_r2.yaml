@@ -1,28 +1,5 @@
 # torque3_r2 with 5 torque levels per joint (-1, -0.5, 0, 0.5, 1: 25 actions): the held-torque
 # oscillator carries 333 with 5 bins at 2 steps against 315 with 3 (docs/swimmer_v5.md, the
 # action-set probe). Everything else as torque3_r2 (each setting kept in time from torque3_r4).
+base: torque3_r2
 bins: 5
-repeat: 2
-env_steps: 1000000
-overrides:
-  - agent.hidden=[64,64]
-  - agent.optimizer=adam
-  - agent.lr=0.0003
-  - agent.loss=huber
-  - agent.double=true
-  - agent.scale_inputs=true
-  - agent.a_max=1.0
-  - agent.a_interval=1.0
-  # the zoo's gamma 0.9999 per 0.04 s step, per decision of 2 steps (0.9999^2)
-  - agent.gamma=0.9998
-  # 16 decisions of 2 steps: the 1.28 s backup torque3_r4's 8 decisions of 4 steps reach
-  - agent.n_step=16
-  - agent.reward_scale=0.01
-  - agent.memory_size=200000
-  - agent.replay_start=4000
-  - agent.minibatch_size=64
-  - agent.target_update=1000
-  - agent.epsilon_schedule=linear
-  - agent.epsilon_start=1.0
-  - agent.epsilon_min=0.05
-  - agent.epsilon_linear_iterations=50000
