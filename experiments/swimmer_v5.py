@@ -266,9 +266,11 @@ def torque_config(name: str, _seen: tuple = ()) -> dict:
             f"conf/swimmer_v5/{name}.yaml: unknown key {unknown[0]!r} (known: {', '.join(TORQUE_KEYS)})"
         )
     overrides = c.get("overrides") or []
-    if not isinstance(overrides, list):
+    if not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides):
         raise SystemExit(f"conf/swimmer_v5/{name}.yaml: overrides={overrides!r}: need a list of overrides")
     if "base" in c:  # a config that names its base changes only what it lists
+        if not isinstance(c["base"], str):
+            raise SystemExit(f"conf/swimmer_v5/{name}.yaml: base={c['base']!r}: need the name of a config")
         base = torque_config(c.pop("base"), (*_seen, name))
         c = {**base, **c, "overrides": [*base["overrides"], *overrides]}
     else:
@@ -278,19 +280,23 @@ def torque_config(name: str, _seen: tuple = ()) -> dict:
     return c
 
 
+def _integer(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
 def _check_torque_values(name: str, c: dict) -> None:
     """The resolved config's action set and budget, each refused by key and value."""
     missing = [k for k in ("bins", "repeat", "env_steps") if k not in c]
     if missing:
         raise SystemExit(f"conf/swimmer_v5/{name}.yaml: no {missing[0]} (nor in its bases)")
     checks = {
-        "bins": (isinstance(c["bins"], int) and c["bins"] >= 2, "an integer >= 2"),
+        "bins": (_integer(c["bins"]) and c["bins"] >= 2, "an integer >= 2"),
         "repeat": (
-            isinstance(c["repeat"], int) and c["repeat"] >= 1 and EPISODE_STEPS % c["repeat"] == 0,
+            _integer(c["repeat"]) and c["repeat"] >= 1 and EPISODE_STEPS % c["repeat"] == 0,
             "a divisor of 1000",
         ),
         "env_steps": (
-            isinstance(c["env_steps"], int)
+            _integer(c["env_steps"])
             and 0 < c["env_steps"] <= 1_000_000
             and c["env_steps"] % EPISODE_STEPS == 0,
             "whole episodes of 1,000, at most 1M",
@@ -664,6 +670,11 @@ def _seed_range(text: str, choosing: bool = True) -> list[int]:
     seeds = list(range(first, last + 1))
     if not seeds:
         raise SystemExit(f"{key}={text!r}: need FIRST <= LAST")
+    if not choosing and (len(seeds) < 2 or first < REPORTED_SEEDS[0]):
+        raise SystemExit(
+            f"{key}={text!r}: need two seeds or more (a spread over seeds), none below "
+            f"{REPORTED_SEEDS[0]} (0-{REPORTED_SEEDS[0] - 1} are the seeds configs are chosen on)"
+        )
     if choosing and set(seeds) & set(REPORTED_SEEDS):
         reported = f"{REPORTED_SEEDS[0]}-{REPORTED_SEEDS[-1]}"
         raise SystemExit(f"{key}={text!r}: the reported seeds {reported} are never chosen on")
@@ -733,6 +744,10 @@ def main() -> None:
         raise SystemExit("--parts choose needs --candidates A,B,... (configs of conf/swimmer_v5/)")
     seeds = _seed_range(args.choose_seeds) if "choose" in parts else []
     report_seeds = _seed_range(args.seeds, choosing=False)
+    if args.keep_earlier and ("torque_dqn" not in parts or "dqn_config" not in result):
+        raise SystemExit(
+            f"--keep-earlier={args.keep_earlier!r}: needs --parts torque_dqn and a torque DQN in {path}"
+        )
     if "choose" in parts and not (
         0 < args.choose_steps <= 1_000_000 and args.choose_steps % EPISODE_STEPS == 0
     ):

@@ -106,6 +106,9 @@ def test_a_swimmer_v5_config_on_a_base_is_the_base_with_its_own_keys_and_overrid
             "conf/swimmer_v5/j.yaml: overrides='agent.lr=1': need a list",
         ),
         "k": ("bins: 3\nrepeat: 4\n", "conf/swimmer_v5/k.yaml: no env_steps (nor in its bases)"),
+        "l": ("base: a\nrepeat: true\n", "conf/swimmer_v5/l.yaml: repeat=True: need a divisor of 1000"),
+        "m": ("base: a\noverrides: [5]\n", "conf/swimmer_v5/m.yaml: overrides=[5]: need a list"),
+        "n": ("base: null\n", "conf/swimmer_v5/n.yaml: base=None: need the name of a config"),
     }
     for name, (text, _) in bad.items():
         (tmp_path / f"{name}.yaml").write_text(text)

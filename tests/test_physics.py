@@ -425,6 +425,9 @@ def test_swimmer_v5_torque_dqn_trains_and_its_score_is_swimmer_v5_return_of_its_
         ),
         (["--parts", "gait,choose"], "--parts choose needs --candidates"),
         (["--parts", "gait,torque_dqn", "--seeds", "x"], "--seeds='x': need FIRST-LAST"),
+        (["--parts", "gait,torque_dqn", "--seeds", "0-3"], "--seeds='0-3': need two seeds or more"),
+        (["--parts", "gait,torque_dqn", "--seeds", "105-105"], "--seeds='105-105': need two seeds or more"),
+        (["--parts", "gait", "--keep-earlier", "why"], "--keep-earlier='why': needs --parts torque_dqn"),
     ],
 )
 def test_swimmer_v5_script_refuses_a_bad_input_before_any_work(tmp_path, monkeypatch, args, expected):
