@@ -284,6 +284,11 @@ def _integer(value) -> bool:
     return isinstance(value, int) and not isinstance(value, bool)
 
 
+def _whole_episodes(env_steps) -> bool:
+    """A budget of env steps a seed the torque DQN can train for: whole episodes, at most 1M."""
+    return _integer(env_steps) and 0 < env_steps <= 1_000_000 and env_steps % EPISODE_STEPS == 0
+
+
 def _check_torque_values(name: str, c: dict) -> None:
     """The resolved config's action set and budget, each refused by key and value."""
     missing = [k for k in ("bins", "repeat", "env_steps") if k not in c]
@@ -295,12 +300,7 @@ def _check_torque_values(name: str, c: dict) -> None:
             _integer(c["repeat"]) and c["repeat"] >= 1 and EPISODE_STEPS % c["repeat"] == 0,
             "a divisor of 1000",
         ),
-        "env_steps": (
-            _integer(c["env_steps"])
-            and 0 < c["env_steps"] <= 1_000_000
-            and c["env_steps"] % EPISODE_STEPS == 0,
-            "whole episodes of 1,000, at most 1M",
-        ),
+        "env_steps": (_whole_episodes(c["env_steps"]), "whole episodes of 1,000, at most 1M"),
         "previous_action": (isinstance(c["previous_action"], bool), "true or false"),
     }
     for key, (ok, need) in checks.items():
@@ -360,9 +360,9 @@ def train_torque_dqn(
 
     c = torque_config(name)
     env_steps = int(env_steps or c["env_steps"])
-    if env_steps % EPISODE_STEPS or env_steps > 1_000_000:
+    if not _whole_episodes(env_steps):
         raise SystemExit(f"swimmer_v5 env_steps={env_steps}: need whole episodes of 1,000, at most 1M")
-    sims = {"bins": c["bins"], "repeat": c["repeat"], "previous_action": c.get("previous_action", False)}
+    sims = {"bins": c["bins"], "repeat": c["repeat"], "previous_action": c["previous_action"]}
     env = SwimmerV5TorqueEnv(len(seeds), **sims)
     episodes = [f"agent.episodes={env_steps // EPISODE_STEPS}"]
     per_episode = [f"agent.iterations_per_episode={env.decisions_per_episode}"]
@@ -748,9 +748,7 @@ def main() -> None:
         raise SystemExit(
             f"--keep-earlier={args.keep_earlier!r}: needs --parts torque_dqn and a torque DQN in {path}"
         )
-    if "choose" in parts and not (
-        0 < args.choose_steps <= 1_000_000 and args.choose_steps % EPISODE_STEPS == 0
-    ):
+    if "choose" in parts and not _whole_episodes(args.choose_steps):
         raise SystemExit(f"--choose-steps={args.choose_steps}: need whole episodes of 1,000, at most 1M")
     for name in [*(candidates if "choose" in parts else []), args.config]:
         _check_composes(name)

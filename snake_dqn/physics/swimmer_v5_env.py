@@ -49,13 +49,14 @@ class SwimmerV5TorqueEnv:
         self.sims = [env.unwrapped for env in self.envs]
         self.num_envs = num_envs
         space = self.envs[0].observation_space
-        self.n_obs = space.shape[0] + (2 if previous_action else 0)
+        self.n_own = space.shape[0]  #: Swimmer-v5's own numbers, first in the observation
+        self.n_obs = self.n_own + (2 if previous_action else 0)
         if previous_action:  # the torques lie in [-1, 1]
             low, high = np.append(space.low, [-1.0, -1.0]), np.append(space.high, [1.0, 1.0])
             space = gym.spaces.Box(low.astype(space.dtype), high.astype(space.dtype), dtype=space.dtype)
         self.single_observation_space = space
         self.t_interval = self.repeat * self.sims[0].dt
-        self.observation_scale = np.append(OBSERVATION_SCALE, [1.0, 1.0][: self.n_obs - 8])
+        self.observation_scale = np.append(OBSERVATION_SCALE, np.ones(self.n_obs - self.n_own))
         self.decisions_per_episode = EPISODE_STEPS // self.repeat
 
     def action_masks(self, observations: np.ndarray | None = None) -> np.ndarray:
@@ -66,7 +67,7 @@ class SwimmerV5TorqueEnv:
     def reset(self, seed=None, options=None):
         seeds = [None] * self.num_envs if seed is None else [int(s) for s in np.atleast_1d(seed)]
         obs = np.zeros((self.num_envs, self.n_obs), dtype=np.float32)
-        obs[:, :8] = [env.reset(seed=s)[0] for env, s in zip(self.envs, seeds)]
+        obs[:, : self.n_own] = [env.reset(seed=s)[0] for env, s in zip(self.envs, seeds)]
         return obs, {}
 
     def step(self, actions):
@@ -77,8 +78,9 @@ class SwimmerV5TorqueEnv:
             for _ in range(self.repeat):
                 o, r, _, _, _ = sim.step(torque)
                 rewards[k] += r
-            obs[k, :8] = o
-            obs[k, 8:] = torque[: self.n_obs - 8]
+            obs[k, : self.n_own] = o
+            if self.previous_action:
+                obs[k, self.n_own :] = torque
         none = np.zeros(self.num_envs, dtype=bool)
         return obs, rewards, none, none, {}
 
