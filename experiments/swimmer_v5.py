@@ -44,9 +44,11 @@ bins and held for its steps.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import re
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -523,14 +525,41 @@ def choose_into(out: Path, result: dict, names, seeds=CHOOSING_SEEDS, env_steps=
     for name in names:
         torque_config(name)
     seeds = list(seeds)
-    rounds, key = dict(result.get(CHOICE_KEY, {})), choice_round(seeds, env_steps)
-    earlier = rounds.get(key, {})
+    key = choice_round(seeds, env_steps)
+    merged = {"rounds": _with_round(dict(result.get(CHOICE_KEY, {})), key, {})}
 
     def written(table):
-        write_result(out, {**result, CHOICE_KEY: {**rounds, key: {**earlier, **table}}})
+        # under OUT's lock, onto the rounds OUT holds now: another `choose` process into the same
+        # folder may have written its candidates since this one read it, and keeps them
+        with _locked(out):
+            path = out / "swimmer_v5.json"
+            now = json.loads(path.read_text()) if path.is_file() else result
+            rounds = {**result.get(CHOICE_KEY, {}), **now.get(CHOICE_KEY, {})}
+            merged["rounds"] = _with_round(rounds, key, table)
+            write_result(out, {**result, CHOICE_KEY: merged["rounds"]})
 
     table = choose_part(names, seeds, env_steps, on_eval=written)
-    return {**rounds, key: {**earlier, **table}}
+    return _with_round(merged["rounds"], key, table)
+
+
+def _with_round(rounds: dict, key: str, table: dict) -> dict:
+    """`rounds` with `table`'s candidates in round `key` (a candidate already there replaced)."""
+    return {**rounds, key: {**rounds.get(key, {}), **table}}
+
+
+@contextlib.contextmanager
+def _locked(out: Path):
+    """OUT's swimmer_v5.json to this process alone while it reads and rewrites it (an advisory lock
+    on OUT/.swimmer_v5.lock, which stays: removing it would race with a process waiting on it)."""
+    import fcntl
+
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / ".swimmer_v5.lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
 
 
 def earlier_row(result: dict, why: str) -> dict:
@@ -556,9 +585,10 @@ def _check_composes(name: str) -> None:
 
 def write_result(out: Path, result: dict) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    tmp = out / "swimmer_v5.json.tmp"
-    tmp.write_text(json.dumps(result, indent=2))
-    tmp.replace(out / "swimmer_v5.json")
+    # a temporary file of this process's own, then renamed: never half a file, never another's
+    with tempfile.NamedTemporaryFile("w", dir=out, prefix=".swimmer_v5.json.", delete=False) as tmp:
+        tmp.write(json.dumps(result, indent=2))
+    Path(tmp.name).replace(out / "swimmer_v5.json")
 
 
 PUBLISHED = "366, 359, 355, 346, 282"  #: rl-baselines3-zoo, 1M steps: TRPO, TD3, ARS, SAC, PPO
@@ -742,6 +772,12 @@ def main() -> None:
     candidates = [c.strip() for c in args.candidates.split(",") if c.strip()]
     if "choose" in parts and not candidates:
         raise SystemExit("--parts choose needs --candidates A,B,... (configs of conf/swimmer_v5/)")
+    twice = sorted({c for c in candidates if candidates.count(c) > 1})
+    if "choose" in parts and twice:
+        raise SystemExit(
+            f"--candidates={args.candidates!r}: {twice[0]} is named twice "
+            "(its second run would replace the first's row)"
+        )
     seeds = _seed_range(args.choose_seeds) if "choose" in parts else []
     report_seeds = _seed_range(args.seeds, choosing=False)
     if args.keep_earlier and ("torque_dqn" not in parts or "dqn_config" not in result):

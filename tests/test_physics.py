@@ -424,6 +424,10 @@ def test_swimmer_v5_torque_dqn_trains_and_its_score_is_swimmer_v5_return_of_its_
             "--choose-steps=1500: need whole episodes",
         ),
         (["--parts", "gait,choose"], "--parts choose needs --candidates"),
+        (
+            ["--parts", "gait,choose", "--candidates", "torque3_r4,torque3_r1,torque3_r4"],
+            "--candidates='torque3_r4,torque3_r1,torque3_r4': torque3_r4 is named twice",
+        ),
         (["--parts", "gait,torque_dqn", "--seeds", "x"], "--seeds='x': need FIRST-LAST"),
         (["--parts", "gait,torque_dqn", "--seeds", "0-3"], "--seeds='0-3': need two seeds or more"),
         (["--parts", "gait,torque_dqn", "--seeds", "105-105"], "--seeds='105-105': need two seeds or more"),
@@ -501,6 +505,30 @@ def test_a_choosing_round_is_written_at_each_evaluation_and_kept_beside_the_othe
     assert (
         "| b (stopped) | 1,000 |" in text and "| torque3_r4 | 2,000 |" in text
     )  # b ended short of its round's budget
+
+
+def test_two_choosing_processes_into_one_folder_keep_each_others_candidates(tmp_path, monkeypatch):
+    """Two `choose` runs into one --out, each started from the snapshot as it was before either
+    wrote (two processes side by side): the round ends with both candidates, and the snapshot's
+    other rounds and fields, in one readable swimmer_v5.json and no temporary file left."""
+    import json
+    import sys
+
+    pytest.importorskip("mujoco")
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
+    import swimmer_v5
+
+    monkeypatch.setattr(swimmer_v5, "CHOOSING_RESETS", range(1))
+    other = "seeds 0-1, 300,000 env steps a seed"
+    before = {"open_loop": {"x": 1}, swimmer_v5.CHOICE_KEY: {other: {"a": {"1000": [1.0, 2.0]}}}}
+    swimmer_v5.write_result(tmp_path, before)
+    for name in ("torque3_r4", "torque3_r1"):  # each as if it had read the snapshot before either ran
+        swimmer_v5.choose_into(tmp_path, before, [name], [7], env_steps=1000)
+    result = json.loads((tmp_path / "swimmer_v5.json").read_text())
+    rounds = result[swimmer_v5.CHOICE_KEY]
+    assert sorted(rounds["seeds 7-7, 1,000 env steps a seed"]) == ["torque3_r1", "torque3_r4"]
+    assert rounds[other] == {"a": {"1000": [1.0, 2.0]}} and result["open_loop"] == {"x": 1}
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".swimmer_v5.lock", "swimmer_v5.json"]
 
 
 def test_the_swimmer_v5_tables_are_the_snapshots_own(tmp_path):
