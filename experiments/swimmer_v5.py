@@ -521,30 +521,29 @@ def choice_round(seeds, env_steps: int) -> str:
 def choose_into(out: Path, result: dict, names, seeds=CHOOSING_SEEDS, env_steps=CHOOSING_STEPS) -> dict:
     """choose_part for `names` (every name's file checked before any training) as a round of
     result's CHOICE_KEY (a candidate run again in a round replaces its row), written to OUT at each
-    evaluation; returns CHOICE_KEY's rounds."""
+    evaluation (write_result: another `choose` process's candidates in OUT are kept); returns
+    CHOICE_KEY's rounds as last written."""
     for name in names:
         torque_config(name)
     seeds = list(seeds)
     key = choice_round(seeds, env_steps)
-    merged = {"rounds": _with_round(dict(result.get(CHOICE_KEY, {})), key, {})}
+    written = {"rounds": merged_rounds(result.get(CHOICE_KEY, {}), {key: {}})}
 
-    def written(table):
-        # under OUT's lock, onto the rounds OUT holds now: another `choose` process into the same
-        # folder may have written its candidates since this one read it, and keeps them
-        with _locked(out):
-            path = out / "swimmer_v5.json"
-            now = json.loads(path.read_text()) if path.is_file() else result
-            rounds = {**result.get(CHOICE_KEY, {}), **now.get(CHOICE_KEY, {})}
-            merged["rounds"] = _with_round(rounds, key, table)
-            write_result(out, {**result, CHOICE_KEY: merged["rounds"]})
+    def write(table):
+        written["rounds"] = write_result(out, result, own={key: table})
 
-    table = choose_part(names, seeds, env_steps, on_eval=written)
-    return _with_round(merged["rounds"], key, table)
+    choose_part(names, seeds, env_steps, on_eval=write)
+    return written["rounds"]
 
 
-def _with_round(rounds: dict, key: str, table: dict) -> dict:
-    """`rounds` with `table`'s candidates in round `key` (a candidate already there replaced)."""
-    return {**rounds, key: {**rounds.get(key, {}), **table}}
+def merged_rounds(*layers: dict) -> dict:
+    """Choosing rounds ({round: {candidate: curve}}) merged, a later layer's candidate replacing an
+    earlier one's in the same round."""
+    rounds: dict = {}
+    for layer in layers:
+        for key, table in layer.items():
+            rounds[key] = {**rounds.get(key, {}), **table}
+    return rounds
 
 
 @contextlib.contextmanager
@@ -583,12 +582,21 @@ def _check_composes(name: str) -> None:
         raise SystemExit(f"conf/swimmer_v5/{name}.yaml: {first}") from None
 
 
-def write_result(out: Path, result: dict) -> None:
-    out.mkdir(parents=True, exist_ok=True)
-    # a temporary file of this process's own, then renamed: never half a file, never another's
-    with tempfile.NamedTemporaryFile("w", dir=out, prefix=".swimmer_v5.json.", delete=False) as tmp:
-        tmp.write(json.dumps(result, indent=2))
-    Path(tmp.name).replace(out / "swimmer_v5.json")
+def write_result(out: Path, result: dict, own: dict | None = None) -> dict:
+    """`result` as OUT/swimmer_v5.json, whole or not at all (a temporary file of this process's own,
+    renamed), and its choosing rounds (CHOICE_KEY) written onto those OUT holds now, under OUT's
+    lock: another `choose` process into the same folder may have added candidates since this one
+    read it, and they are kept; `own` ({round: {candidate: curve}}), this process's own candidates,
+    replace theirs. Returns the rounds written."""
+    with _locked(out):
+        path = out / "swimmer_v5.json"
+        on_disk = json.loads(path.read_text()).get(CHOICE_KEY, {}) if path.is_file() else {}
+        rounds = merged_rounds(result.get(CHOICE_KEY, {}), on_disk, own or {})
+        whole = {**result, CHOICE_KEY: rounds} if rounds else result
+        with tempfile.NamedTemporaryFile("w", dir=out, prefix=".swimmer_v5.json.", delete=False) as tmp:
+            tmp.write(json.dumps(whole, indent=2))
+        Path(tmp.name).replace(path)
+    return rounds
 
 
 PUBLISHED = "366, 359, 355, 346, 282"  #: rl-baselines3-zoo, 1M steps: TRPO, TD3, ARS, SAC, PPO
@@ -802,7 +810,6 @@ def main() -> None:
         write_result(args.out, result)
     if "choose" in parts:  # the candidates on the choosing seeds, before any reported seed is trained
         result[CHOICE_KEY] = choose_into(args.out, result, candidates, seeds, args.choose_steps)
-        write_result(args.out, result)
     if "torque_dqn" in parts:  # the torque DQN's fields of a run before are dropped, not mixed in
         if args.keep_earlier and "dqn_config" in result:  # ... or kept as a row, with why
             result[EARLIER_KEY] = [*result.get(EARLIER_KEY, []), earlier_row(result, args.keep_earlier)]
@@ -815,6 +822,10 @@ def main() -> None:
             )
         )
         write_result(args.out, result)
+    # the table of what OUT holds now (another `choose` process's candidates too)
+    rounds = write_result(args.out, result)
+    if rounds:
+        result[CHOICE_KEY] = rounds
     write_table(args.out, result)
     print(json.dumps({k: v for k, v in result.items() if not isinstance(v, (list, dict))}, indent=1))
     print(f"wrote {path} and {args.out / 'swimmer_v5.md'}", file=sys.stderr)

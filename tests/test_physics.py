@@ -482,11 +482,15 @@ def test_a_choosing_round_is_written_at_each_evaluation_and_kept_beside_the_othe
 
     monkeypatch.setattr(swimmer_v5, "EVAL_EVERY", 1)
     monkeypatch.setattr(swimmer_v5, "CHOOSING_RESETS", range(1))
-    seen = []
+    seen = []  # swimmer_v5.json as each write left it
     real_write = swimmer_v5.write_result
-    monkeypatch.setattr(
-        swimmer_v5, "write_result", lambda out, r: (seen.append(json.dumps(r)), real_write(out, r))
-    )
+
+    def write(out, r, **kw):
+        rounds = real_write(out, r, **kw)
+        seen.append((out / "swimmer_v5.json").read_text())
+        return rounds
+
+    monkeypatch.setattr(swimmer_v5, "write_result", write)
     key, other = "seeds 7-7, 2,000 env steps a seed", "seeds 0-1, 300,000 env steps a seed"
     rounds = {other: {"a": {"1000": [1, 2]}}, key: {"b": {"1000": [3]}, "torque3_r4": {"5000": [4]}}}
     earlier = {"open_loop": {"x": 1}, swimmer_v5.CHOICE_KEY: rounds}
@@ -529,6 +533,10 @@ def test_two_choosing_processes_into_one_folder_keep_each_others_candidates(tmp_
     assert sorted(rounds["seeds 7-7, 1,000 env steps a seed"]) == ["torque3_r1", "torque3_r4"]
     assert rounds[other] == {"a": {"1000": [1.0, 2.0]}} and result["open_loop"] == {"x": 1}
     assert sorted(p.name for p in tmp_path.iterdir()) == [".swimmer_v5.lock", "swimmer_v5.json"]
+    # any other part's write (a process that read the folder before these rounds) keeps them too
+    swimmer_v5.write_result(tmp_path, {"open_loop": {"x": 2}})
+    after = json.loads((tmp_path / "swimmer_v5.json").read_text())
+    assert after == {"open_loop": {"x": 2}, swimmer_v5.CHOICE_KEY: rounds}
 
 
 def test_the_swimmer_v5_tables_are_the_snapshots_own(tmp_path):
