@@ -48,13 +48,13 @@ import contextlib
 import json
 import re
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 
+from snake_dqn.common.files import write_json
 from snake_dqn.dqn.fast_engine import greedy_actions
 from snake_dqn.physics.swimmer_v5_env import EPISODE_STEPS, policy_returns
 from snake_dqn.report.analysis import learned_cycle
@@ -583,19 +583,18 @@ def _check_composes(name: str) -> None:
 
 
 def write_result(out: Path, result: dict, own: dict | None = None) -> dict:
-    """`result` as OUT/swimmer_v5.json, whole or not at all (a temporary file of this process's own,
-    renamed), and its choosing rounds (CHOICE_KEY) written onto those OUT holds now, under OUT's
-    lock: another `choose` process into the same folder may have added candidates since this one
-    read it, and they are kept; `own` ({round: {candidate: curve}}), this process's own candidates,
-    replace theirs. Returns the rounds written."""
+    """`result` as OUT/swimmer_v5.json, whole or not at all (snake_dqn.common.files.write_json), under
+    OUT's lock, with the choosing rounds (CHOICE_KEY) OUT holds now kept: another `choose` process
+    into the same folder may have added candidates since this one read it. `own` ({round: {candidate:
+    curve}}) is a `choose` part's write: its candidates replace theirs, and every other field is OUT's
+    as it is now (a part that writes fields, run beside it into OUT, keeps them). Two such parts at
+    once into one OUT are not merged: the last one written holds its fields. Returns the rounds written."""
     with _locked(out):
         path = out / "swimmer_v5.json"
-        on_disk = json.loads(path.read_text()).get(CHOICE_KEY, {}) if path.is_file() else {}
-        rounds = merged_rounds(result.get(CHOICE_KEY, {}), on_disk, own or {})
-        whole = {**result, CHOICE_KEY: rounds} if rounds else result
-        with tempfile.NamedTemporaryFile("w", dir=out, prefix=".swimmer_v5.json.", delete=False) as tmp:
-            tmp.write(json.dumps(whole, indent=2))
-        Path(tmp.name).replace(path)
+        on_disk = json.loads(path.read_text()) if path.is_file() else {}
+        rounds = merged_rounds(result.get(CHOICE_KEY, {}), on_disk.get(CHOICE_KEY, {}), own or {})
+        whole = {**result, **(on_disk if own is not None else {})}
+        write_json(path, {**whole, CHOICE_KEY: rounds} if rounds else whole)
     return rounds
 
 

@@ -537,6 +537,33 @@ def test_two_choosing_processes_into_one_folder_keep_each_others_candidates(tmp_
     swimmer_v5.write_result(tmp_path, {"open_loop": {"x": 2}})
     after = json.loads((tmp_path / "swimmer_v5.json").read_text())
     assert after == {"open_loop": {"x": 2}, swimmer_v5.CHOICE_KEY: rounds}
+    # ... and a `choose` part's write keeps the fields another part wrote meanwhile
+    swimmer_v5.write_result(tmp_path, before, own={other: {"c": {"1000": [5.0]}}})
+    after = json.loads((tmp_path / "swimmer_v5.json").read_text())
+    assert after["open_loop"] == {"x": 2} and after[swimmer_v5.CHOICE_KEY][other]["c"] == {"1000": [5.0]}
+
+
+def test_a_write_of_the_swimmer_v5_snapshot_waits_for_the_folders_lock(tmp_path):
+    """write_result reads and writes swimmer_v5.json only while it holds OUT's lock: with the lock
+    held elsewhere (another process's read-merge-write), it waits, and writes once it is released."""
+    import fcntl
+    import json
+    import sys
+    import threading
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
+    import swimmer_v5
+
+    with open(tmp_path / ".swimmer_v5.lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        writer = threading.Thread(target=swimmer_v5.write_result, args=(tmp_path, {"open_loop": {"x": 1}}))
+        writer.start()
+        writer.join(0.3)
+        assert writer.is_alive() and not (tmp_path / "swimmer_v5.json").exists()
+        fcntl.flock(lock, fcntl.LOCK_UN)
+    writer.join(10)
+    assert not writer.is_alive()
+    assert json.loads((tmp_path / "swimmer_v5.json").read_text()) == {"open_loop": {"x": 1}}
 
 
 def test_the_swimmer_v5_tables_are_the_snapshots_own(tmp_path):
