@@ -793,8 +793,14 @@ def main() -> None:
         )
     if "choose" in parts and not _whole_episodes(args.choose_steps):
         raise SystemExit(f"--choose-steps={args.choose_steps}: need whole episodes of 1,000, at most 1M")
-    for name in [*(candidates if "choose" in parts else []), args.config]:
-        _check_composes(name)
+    for flag, name in [
+        *(("--candidates", c) for c in candidates if "choose" in parts),
+        ("--config", args.config),
+    ]:
+        try:
+            _check_composes(name)
+        except SystemExit as refused:  # the line names the option the name came from
+            raise SystemExit(f"{flag}: {refused.code}") from None
     if "gait" in parts:
         result.update(gait_part(args.run))
         write_result(args.out, result)
@@ -826,7 +832,9 @@ def main() -> None:
     if rounds:
         result[CHOICE_KEY] = rounds
     write_table(args.out, result)
-    print(json.dumps({k: v for k, v in result.items() if not isinstance(v, (list, dict))}, indent=1))
+    scalars = {k: v for k, v in result.items() if not isinstance(v, (list, dict))}
+    if scalars:  # a `choose`-only run has none to show
+        print(json.dumps(scalars, indent=1))
     print(f"wrote {path} and {args.out / 'swimmer_v5.md'}", file=sys.stderr)
 
 

@@ -3,6 +3,7 @@
 import json
 import os
 import shlex
+import shutil
 import signal
 import subprocess
 import sys
@@ -59,7 +60,10 @@ def _continue_command(stderr: str) -> list[str]:
     """The command the one-line message names, as a list to run."""
     assert "continue" in stderr, stderr
     words = shlex.split(stderr.split("with: ", 1)[1].strip())
-    assert words[:3] == ["python", "-m", "snake_dqn.train"], words
+    # the interpreter that ran it (`python` only where the shell would find that one), as named
+    python = words[0] if words[0] != "python" else shutil.which("python")
+    assert os.path.abspath(REPO / python) == os.path.abspath(sys.executable), words  # run from REPO
+    assert words[1:3] == ["-m", "snake_dqn.train"], words
     return [sys.executable, *words[1:]]
 
 

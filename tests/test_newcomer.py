@@ -211,3 +211,24 @@ def test_the_compiled_q_function_refuses_an_input_it_would_read_past(runs, shape
     with pytest.raises(ValueError, match=r"expected \(1, batch, 3\)"):
         q.all_q_values(np.zeros(shape, dtype=np.float32))
     assert q.all_q_values(np.zeros((1, 2, 3), dtype=np.float32)).shape == (1, 2, len(q.action_values))
+
+
+def test_the_command_a_stopped_run_names_is_this_interpreter_as_the_shell_would_find_it(
+    tmp_path, monkeypatch
+):
+    """`python` only when the shell's `python` is this interpreter (an activated venv); else its path,
+    relative from a folder that holds it (the clone's .venv/bin/python), absolute from elsewhere:
+    pasted into a shell without the venv, the command does not fall to a Python without the package."""
+    import os
+    import sys
+
+    from snake_dqn.apps.train import python_command
+
+    exe = os.path.abspath(sys.executable)
+    monkeypatch.setenv("PATH", os.path.dirname(exe))
+    assert python_command() == ("python" if os.path.basename(exe) == "python" else exe)
+    monkeypatch.setenv("PATH", str(tmp_path))  # no python there
+    monkeypatch.chdir(tmp_path)
+    assert python_command() == exe
+    monkeypatch.chdir(Path(exe).parents[2])  # the folder that holds the venv
+    assert python_command() == os.path.relpath(exe)

@@ -405,8 +405,11 @@ def test_swimmer_v5_torque_dqn_trains_and_its_score_is_swimmer_v5_return_of_its_
     "args, expected",
     [
         (["--parts", "gait,nope"], "--parts: unknown part 'nope'"),
-        (["--parts", "gait,choose", "--candidates", "torque3_r4,nope"], "swimmer_v5 config='nope'"),
-        (["--parts", "gait,torque_dqn", "--config", "nope"], "swimmer_v5 config='nope'"),
+        (
+            ["--parts", "gait,choose", "--candidates", "torque3_r4,nope"],
+            "--candidates: swimmer_v5 config='nope'",
+        ),
+        (["--parts", "gait,torque_dqn", "--config", "nope"], "--config: swimmer_v5 config='nope'"),
         (
             ["--parts", "gait,choose", "--candidates", "torque3_r4", "--choose-seeds", "0-101"],
             "--choose-seeds='0-101': the reported seeds 100-109 are never chosen on",

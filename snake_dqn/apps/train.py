@@ -81,6 +81,18 @@ def _hydra_value(path: Path) -> str:
     return f"'{text}'" if any(c in text for c in " ,=[]{}()'\"\\") and "'" not in text else text
 
 
+def python_command() -> str:
+    """This interpreter as a command to copy into a shell: `python` when that is the one the shell
+    finds (an activated venv), else its path (relative to the working folder when inside it), so
+    that the command a stopped run names does not fall to another Python without the package."""
+    on_path = shutil.which("python")
+    if on_path and os.path.abspath(on_path) == os.path.abspath(sys.executable):
+        return "python"
+    path = os.path.abspath(sys.executable)
+    inside = os.path.commonpath([path, os.getcwd()]) == os.getcwd()
+    return shlex.quote(os.path.relpath(path) if inside else path)
+
+
 def _after_interrupt(stop: RunInterrupted, multirun: bool) -> None:
     """A run stopped by a signal: one line saying where it stopped, and (a single run) the command
     that continues it; a sweep's main() lists its jobs once they have all stopped."""
@@ -92,7 +104,8 @@ def _after_interrupt(stop: RunInterrupted, multirun: bool) -> None:
         return
     print(
         f"{where[0].upper()}{where[1:]}, checkpoint in {stop.run_dir / CHECKPOINT}; continue it with: "
-        f"python -m snake_dqn.train {shlex.quote('hydra.run.dir=' + _hydra_value(stop.run_dir))} resume=true",
+        f"{python_command()} -m snake_dqn.train "
+        f"{shlex.quote('hydra.run.dir=' + _hydra_value(stop.run_dir))} resume=true",
         file=sys.stderr,
     )
     sys.exit(stop.exit_status)
@@ -172,8 +185,8 @@ def _report_stopped_sweep(job_dirs: list[Path], signum: int, pinned: list[str]) 
     names = ", ".join(str(d.relative_to(top)) for d in stopped[:4]) + (", ..." if len(stopped) > 4 else "")
     print(
         f"Stopped by {signal.Signals(signum).name}: {len(stopped)} of {len(job_dirs)} jobs can be "
-        f"continued ({names or 'none'}), {done} finished; continue the sweep with: python -m "
-        f"snake_dqn.train {shlex.join(args)} resume=true",
+        f"continued ({names or 'none'}), {done} finished; continue the sweep with: {python_command()} "
+        f"-m snake_dqn.train {shlex.join(args)} resume=true",
         file=sys.stderr,
     )
     sys.exit(128 + int(signum))
