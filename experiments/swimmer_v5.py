@@ -391,13 +391,14 @@ def train_torque_dqn(
     }
 
 
-#: the torque DQN's config, chosen in two rounds on training seeds 0-1 and 0-3 (resets 0-9): conf/swimmer_v5/
-TORQUE_CONFIG = "torque3_r4_prev_u4"
+#: the torque DQN's config, chosen in five rounds on training seeds 0-1 and 0-3 (resets 0-9): conf/swimmer_v5/
+TORQUE_CONFIG = "torque3_r4_prev_u4_m50k_lrdecay"
 #: the reported training seeds, none of them looked at while choosing. 100-104 were reported before
-#: and seen while the second round of candidates was designed (docs/swimmer_v5.md), so the config
-#: chosen there is reported on 105-109; no round is ever run on either
-TORQUE_SEEDS = range(105, 110)
-REPORTED_SEEDS = range(100, 110)
+#: and seen while the second round of candidates was designed, 105-109 (the second round's choice
+#: reported there) while the third was (docs/swimmer_v5.md), so the fifth round's choice is
+#: reported on 110-114; no round is ever run on any of them
+TORQUE_SEEDS = range(110, 115)
+REPORTED_SEEDS = range(100, 115)
 HELD_OUT = range(10, 20)  #: Swimmer-v5's resets every reported return is the mean over
 EVAL_EVERY = 100  #: episodes between the torque DQN's greedy scores on HELD_OUT (a learning curve)
 CHOOSING_SEEDS = range(2)  #: the training seeds the torque configs are chosen on (the `choose` part)
@@ -621,10 +622,16 @@ def table_rows(result: dict) -> list[list]:
         name = f"DQN, joint-velocity strokes of {stroke} s (reliable, 5,000 actions, {len(v)} seeds)"
         rows.append([name, _mean_std(v), f"{min(v):.0f} to {max(v):.0f}"])
     if "dqn_config" in result:
-        rows.append(_torque_row(result))
+        rows.append(
+            _torque_row(
+                result, f"; seeds {result['dqn_training_seeds'][0]}-{result['dqn_training_seeds'][-1]}"
+            )
+        )
     for earlier in result.get(EARLIER_KEY, []):
         rows.append(_torque_row(earlier, f"; {earlier['why']}"))
-    rows.append(["published, 1M steps (rl-baselines3-zoo): TRPO, TD3, ARS, SAC, PPO", PUBLISHED, "-"])
+    rows.append(
+        ["published, 1M steps (rl-baselines3-zoo, on Swimmer-v3): TRPO, TD3, ARS, SAC, PPO", PUBLISHED, "-"]
+    )
     return rows
 
 
@@ -751,7 +758,7 @@ def main() -> None:
     parser.add_argument(
         "--choose-seeds",
         default=f"{CHOOSING_SEEDS[0]}-{CHOOSING_SEEDS[-1]}",
-        help="the `choose` part's training seeds, FIRST-LAST (default 0-1; never the reported 100-109)",
+        help="the `choose` part's training seeds, FIRST-LAST (default 0-1; never the reported 100-114)",
     )
     parser.add_argument(
         "--choose-steps",

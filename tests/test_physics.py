@@ -412,7 +412,7 @@ def test_swimmer_v5_torque_dqn_trains_and_its_score_is_swimmer_v5_return_of_its_
         (["--parts", "gait,torque_dqn", "--config", "nope"], "--config: swimmer_v5 config='nope'"),
         (
             ["--parts", "gait,choose", "--candidates", "torque3_r4", "--choose-seeds", "0-101"],
-            "--choose-seeds='0-101': the reported seeds 100-109 are never chosen on",
+            "--choose-seeds='0-101': the reported seeds 100-114 are never chosen on",
         ),
         (
             ["--parts", "gait,choose", "--candidates", "torque3_r4", "--choose-seeds", "3-1"],
