@@ -834,10 +834,8 @@ def main() -> None:
             )
         )
         write_result(args.out, result)
-    # the table of what OUT holds now (another `choose` process's candidates too)
-    rounds = write_result(args.out, result)
-    if rounds:
-        result[CHOICE_KEY] = rounds
+    with _locked(args.out):  # the table of what OUT holds now: another `choose` process's rows too
+        result = json.loads(path.read_text()) if path.is_file() else result
     write_table(args.out, result)
     scalars = {k: v for k, v in result.items() if not isinstance(v, (list, dict))}
     if scalars:  # a `choose`-only run has none to show
