@@ -215,6 +215,7 @@ def score(model, robot: str, task: str) -> dict:
 def train(algo: str, robot: str, task: str, seed: int, budget: int, changes: dict | None = None):
     import torch
     from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.logger import Logger
 
     torch.set_num_threads(1)
     # Gymnasium's passive checker on the registered env's shared info dict: the log's noise, not a fault
@@ -222,6 +223,9 @@ def train(algo: str, robot: str, task: str, seed: int, budget: int, changes: dic
     spec, n_envs = hyperparameters(algo, budget, changes)
     env = make_vec_env(ENV_IDS[robot], n_envs=n_envs, seed=seed, env_kwargs={"task": task})
     model = algorithm_class(algo)("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **spec)
+    # a logger that writes nowhere: learn()'s own (verbose 0) makes an empty SB3-<time> folder in
+    # the system's temporary folder for every run and leaves it there
+    model.set_logger(Logger(folder=None, output_formats=[]))
     model.learn(total_timesteps=budget, progress_bar=False)
     return model
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -44,9 +45,15 @@ def independent_fraction(model, robot: str, task: str) -> float:
 @pytest.mark.parametrize(
     ("algo", "robot", "task"), [("a2c", "swimmer", "forward"), ("dqn", "wheeled", "rotate_left")]
 )
-def test_the_score_written_is_the_yardsticks_score_of_the_saved_policy(tmp_path, capsys, algo, robot, task):
+def test_the_score_written_is_the_yardsticks_score_of_the_saved_policy(
+    tmp_path, capsys, monkeypatch, algo, robot, task
+):
     if algo == "qrdqn":
         pytest.importorskip("sb3_contrib")
+    # the system's temporary folder, as SB3's default logger finds it, is one this test watches
+    system_tmp = tmp_path / "system_tmp"
+    system_tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(system_tmp))
     args = [
         "--out",
         str(tmp_path),
@@ -73,6 +80,7 @@ def test_the_score_written_is_the_yardsticks_score_of_the_saved_policy(tmp_path,
             row["fraction_of_optimal"], independent_fraction(model, robot, task), abs_tol=1e-9
         )
     assert any(abs(f) > 1e-3 for f in fractions)  # a policy that moves: the comparison is not 0 == 0
+    assert list(system_tmp.glob("SB3-*")) == []  # no SB3-<time> log folder left behind per run
     table = (tmp_path / "baselines.md").read_text()
     assert f"{algo} @ 300" in table and "## Provenance" in table
     assert "wall time" in table and "done in" in capsys.readouterr().out
