@@ -469,7 +469,9 @@ def _share_cell(r: dict | None) -> str:
 
 def goal_lines(cells: list[dict]) -> list[str]:
     """Issue 35's goal per task: the package's configurations at 5,000 steps against the best SB3 IQM
-    at 50,000 (by IQM; 'CIs apart' when the package's CI low is above the SB3 CI high)."""
+    at 50,000, each with its margin to three decimals (positive: the package is ahead), 'CIs apart'
+    when the package's CI low is above the CI high of every SB3 row of the task, and the seeds at 0.9
+    of both (the two decimals of the other tables show a margin under 0.005 as a tie)."""
     package = {c for c, _ in PACKAGE_ROWS}
     sb3 = [c for c in cells if c["config"] not in package and c["budget"] == max(BUDGETS)]
     if not sb3:
@@ -477,11 +479,12 @@ def goal_lines(cells: list[dict]) -> list[str]:
     lines = [
         "## The goal: the package at 5,000 steps ahead of every SB3 algorithm at 50,000",
         "",
-        "Per task, the best SB3 row at 50,000 steps (by IQM) against each package row at 5,000.",
+        "Per task, the best SB3 row at 50,000 steps (by IQM) against each package row at 5,000: the",
+        "package's IQM, its margin over the best SB3 IQM (positive: ahead), and the seeds at 0.9.",
         "",
     ]
-    header = ["robot", "task", "best SB3 @ 50,000", "its IQM [CI]"]
-    header += [f"{tag}: IQM, ahead?" for tag, _ in PACKAGE_ROWS]
+    header = ["robot", "task", "best SB3 @ 50,000", "its IQM [CI]", "its seeds at 0.9"]
+    header += [f"{tag}: IQM, margin, seeds at 0.9" for tag, _ in PACKAGE_ROWS]
     body = []
     for robot, task in TASK_ORDER:
         theirs = [c for c in sb3 if (c["robot"], c["task"]) == (robot, task)]
@@ -492,25 +495,31 @@ def goal_lines(cells: list[dict]) -> list[str]:
             robot,
             task,
             best["config"] + (f" (n={best['n_seeds']})" if best["n_seeds"] < len(SEEDS) else ""),
-            f"{best['iqm']:.2f} [{best['ci_low']:.2f}, {best['ci_high']:.2f}]",
+            f"{best['iqm']:.3f} [{best['ci_low']:.3f}, {best['ci_high']:.3f}]",
+            _share_cell(best),
         ]
         for tag, _ in PACKAGE_ROWS:
             ours = next(
                 (c for c in cells if c["config"] == tag and (c["robot"], c["task"]) == (robot, task)), None
             )
-            if ours is None:
-                row.append("-")
-                continue
-            ahead = ours["iqm"] > max(c["iqm"] for c in theirs)
-            apart = ours["ci_low"] > max(c["ci_high"] for c in theirs)
-            verdict = (
-                "yes, CIs apart"
-                if apart
-                else ("yes" if ahead else f"no (by {best['iqm'] - ours['iqm']:.2f})")
-            )
-            row.append(f"{ours['iqm']:.2f}, {verdict}")
+            row.append("-" if ours is None else _goal_cell(ours, best, theirs))
         body.append(row)
-    return lines + [markdown_table(header, body, 2), ""]
+    return lines + [markdown_table(header, body, 3), ""]
+
+
+def _goal_cell(ours: dict, best: dict, theirs: list[dict]) -> str:
+    """'1.031, +0.052 (ahead, CIs apart), 32/32': the package's IQM, its margin over the best SB3 IQM
+    and what the margin means, its seeds at 0.9."""
+    margin = ours["iqm"] - best["iqm"]
+    if ours["ci_low"] > max(c["ci_high"] for c in theirs):
+        verdict = "ahead, CIs apart"
+    elif margin > 0:
+        verdict = "ahead"
+    elif margin == 0:
+        verdict = "level"
+    else:
+        verdict = "behind"
+    return f"{ours['iqm']:.3f}, {margin:+.3f} ({verdict}), {_share_cell(ours)}"
 
 
 def missing_lines(rows: list[dict], configs, budgets, seeds) -> list[str]:

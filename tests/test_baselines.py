@@ -129,3 +129,41 @@ def test_the_yardstick_is_the_one_a_reliable_run_is_scored_by(pair):
     assert ours.duration == theirs.duration
     assert ours.optimal_progress == pytest.approx(theirs.optimal_progress, rel=1e-12)
     assert ours.optimal_steady == pytest.approx(theirs.optimal_steady, rel=1e-12)
+
+
+def _cell(config, budget, iqm, low, high, share=1.0, n=16, robot="wheeled", task="forward"):
+    return {
+        "config": config,
+        "budget": budget,
+        "robot": robot,
+        "task": task,
+        "iqm": iqm,
+        "ci_low": low,
+        "ci_high": high,
+        "n_seeds": n,
+        "share_success": share,
+    }
+
+
+def test_the_goal_table_gives_each_margin_to_three_decimals_and_what_it_means():
+    """A margin the other tables' two decimals would show as a tie (1.00 against 1.00) is given
+    signed to three, with ahead/behind/level, 'CIs apart' only past every SB3 row's CI, and both
+    sides' seeds at 0.9; the best SB3 row is the highest IQM at the longer budget only."""
+    cells = [
+        _cell("dqn", 50_000, 0.997, 0.99, 1.004, share=0.75, n=12),
+        _cell("ppo", 50_000, 0.40, 0.2, 1.02),  # lower IQM, but the widest CI
+        _cell("qrdqn", 5_000, 1.2, 1.1, 1.3),  # the paper's budget: not the comparison
+        _cell("reliable", 5_000, 1.0014, 0.99, 1.01, share=27 / 32, n=32),
+        _cell("robot_ready", 5_000, 0.9952, 0.98, 1.0, share=30 / 32, n=32),
+        _cell("dqn", 50_000, 1.0, 0.9, 1.0, robot="swimmer", task="backward"),
+        _cell("reliable", 5_000, 1.05, 1.01, 1.06, n=32, robot="swimmer", task="backward"),
+        _cell("robot_ready", 5_000, 1.0, 0.95, 1.0, n=32, robot="swimmer", task="backward"),
+    ]
+    table = "\n".join(baselines.goal_lines(cells))
+    wheeled = next(line for line in table.splitlines() if line.startswith("| wheeled | forward"))
+    assert "| dqn (n=12) | 0.997 [0.990, 1.004] | 9/12 |" in wheeled
+    assert "1.001, +0.004 (ahead), 27/32" in wheeled  # not apart: under ppo's CI high
+    assert "0.995, -0.002 (behind), 30/32" in wheeled
+    swimmer = next(line for line in table.splitlines() if line.startswith("| swimmer | backward"))
+    assert "1.050, +0.050 (ahead, CIs apart), 32/32" in swimmer
+    assert "1.000, +0.000 (level), 32/32" in swimmer
