@@ -178,6 +178,12 @@ def test_a_sweep_prints_one_line_per_job_and_each_job_logs_its_evaluations(tmp_p
         log = (job / "train.log").read_text()
         assert "run directory" in log and "iteration 50: fraction of the optimal policy" in log
         assert "seeds >= 0.9" in log
+        # the config: this job's overrides and where the whole of it is, not the whole on one line
+        (said,) = [line for line in log.splitlines() if " - config: " in line]
+        robot = "wheeled" if "robot=wheeled" in job.name else "swimmer"
+        assert f" robot={robot} " in said.split("with the overrides ")[1].split(";")[0] + " "
+        assert str(job / ".hydra" / "config.yaml") in said
+        assert "{'robot':" not in said and "'agent':" not in said  # no dict of the whole config
 
 
 def test_the_reliable_experiment_is_one_job_per_pair_with_its_documented_discount():

@@ -36,6 +36,21 @@ def _number_or_none(value) -> float | None:
     return None if np.isnan(value) else float(value)
 
 
+def config_line(run_dir: Path) -> str:
+    """What the console says of the config: the command line's overrides (in a Hydra job) and where
+    the whole config is written, rather than the whole of it on one line (about 2,000 characters)."""
+    from hydra.core.hydra_config import HydraConfig
+
+    where = "TensorBoard's hyperparameters text (tb/)"
+    if (Path(run_dir) / ".hydra" / "config.yaml").is_file():
+        where = f"{Path(run_dir) / '.hydra' / 'config.yaml'} and {where}"
+    if not HydraConfig.initialized():
+        return f"the whole of it in {where}"
+    overrides = list(HydraConfig.get().overrides.task)
+    said = " ".join(overrides) if overrides else "none"
+    return f"the defaults with the overrides {said}; the whole of it in {where}"
+
+
 def peak_memory_mb() -> float:
     """This process's peak resident memory so far, in MB (shared by every seed it trains). On Linux
     the high-water mark of its own address space (VmHWM): getrusage's ru_maxrss survives execve, so a
@@ -128,7 +143,7 @@ class Harness:
             start,
             self.yardstick.optimal_progress,
         )
-        log.info("config: %s", OmegaConf.to_container(self.cfg, resolve=True, enum_to_str=True))
+        log.info("config: %s", config_line(self.run_dir))
         if start == 0:
             text = "```yaml\n" + OmegaConf.to_yaml(self.cfg) + "```"
             for writer, seed in zip(self.writers, self.seeds):
