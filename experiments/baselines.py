@@ -655,6 +655,16 @@ def _int_list(text: str) -> list[int]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The command line; --tasks sets the module's TASK_ORDER for this call only."""
+    global TASK_ORDER
+    every_task = TASK_ORDER
+    try:
+        return _main(argv)
+    finally:
+        TASK_ORDER = every_task
+
+
+def _main(argv: list[str] | None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "baselines")
     parser.add_argument("--algos", default=",".join(available_algorithms()))

@@ -91,6 +91,7 @@ def test_the_score_written_is_the_yardsticks_score_of_the_saved_policy(
     assert baselines.main(args) == 0
     assert "0 runs to do" in capsys.readouterr().out
     assert [p.stat().st_mtime_ns for p in rows] == before
+    assert baselines.TASK_ORDER == list(baselines.ALL_TASKS)  # --tasks held for those calls only
 
 
 def test_the_zoo_schedule_is_scaled_to_the_budget():
@@ -145,7 +146,7 @@ def _cell(config, budget, iqm, low, high, share=1.0, n=16, robot="wheeled", task
     }
 
 
-def test_the_goal_table_gives_each_margin_to_three_decimals_and_what_it_means(monkeypatch):
+def test_the_goal_table_gives_each_margin_to_three_decimals_and_what_it_means():
     """A margin the other tables' two decimals would show as a tie (1.00 against 1.00) is given
     signed to three, with ahead/behind/level, 'CIs apart' only past every SB3 row's CI, and both
     sides' seeds at 0.9; the best SB3 row is the highest IQM at the longer budget only."""
@@ -159,7 +160,6 @@ def test_the_goal_table_gives_each_margin_to_three_decimals_and_what_it_means(mo
         _cell("reliable", 5_000, 1.05, 1.01, 1.06, n=32, robot="swimmer", task="backward"),
         _cell("robot_ready", 5_000, 1.0, 0.95, 1.0, n=32, robot="swimmer", task="backward"),
     ]
-    monkeypatch.setattr(baselines, "TASK_ORDER", list(baselines.ALL_TASKS))  # main(--tasks) sets it
     table = "\n".join(baselines.goal_lines(cells))
     wheeled = next(line for line in table.splitlines() if line.startswith("| wheeled | forward"))
     assert "| dqn (n=12) | 0.997 [0.990, 1.004] | 9/12 |" in wheeled
