@@ -46,6 +46,19 @@ BAD_INPUTS = [
     (["agent.optimizer=sgd"], ("agent.optimizer=sgd is invalid: ", "rmsprop", "adam")),
     (["robot.backend=bullet"], ("robot.backend=bullet is invalid: ", "kinematic", "mujoco")),
     (["lrr=1"], "lrr=1 is not a setting of this package"),
+    # another library's name for a key: the package's key, not the nearest spelling (agent.learner)
+    (
+        ["agent.learning_rate=1e-3"],
+        "agent.learning_rate=0.001 is not a setting of this package; did you mean agent.lr? "
+        "(`python -m snake_dqn.train --help` lists every key)",
+    ),
+    (["-m", "agent.batch_size=32,64"], "did you mean agent.minibatch_size?"),
+    # a budget by another name: the budget's keys, not the nearest spelling (agent.n_step)
+    (
+        ["agent.total_timesteps=5000"],
+        "agent.total_timesteps=5000 is not a setting of this package (`python -m snake_dqn.train "
+        "--help` lists every key; the training budget is agent.episodes x agent.iterations_per_episode)",
+    ),
     (["robt=swimmer"], "robt='swimmer' is not a setting of this package; did you mean robot?"),
     (["-m", "agent.lrr=1,2"], "agent.lrr=1 is not a setting of this package; did you mean agent.lr?"),
     (["agent.lr=1e-4,1e-3"], "is a sweep: add -m"),

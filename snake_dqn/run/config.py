@@ -557,21 +557,69 @@ def unknown_keys(cfg: DictConfig, schema=TrainConfig, prefix: str = "") -> list[
     return unknown
 
 
-def _unknown_key_error(cfg: DictConfig, unknown: list[str]) -> ConfigError:
+#: what other libraries call a setting of this package (SB3, CleanRL, the zoo): the name here. An
+#: unknown key whose last part is one of these is pointed to the package's key first, where spelling
+#: alone would suggest a key of another meaning (agent.learning_rate is close to agent.learner).
+ALIASES = {
+    "learning_rate": "lr",
+    "batch_size": "minibatch_size",
+    "buffer_size": "memory_size",
+    "replay_size": "memory_size",
+    "learning_starts": "replay_start",
+    "target_update_interval": "target_update",
+    "target_network_frequency": "target_update",
+    "target_update_freq": "target_update",
+    "tau": "target_tau",
+    "net_arch": "hidden",
+    "hidden_sizes": "hidden",
+    "exploration_initial_eps": "epsilon_start",
+    "start_e": "epsilon_start",
+    "exploration_final_eps": "epsilon_min",
+    "end_e": "epsilon_min",
+    "discount": "gamma",
+    "n_steps": "n_step",
+}
+
+#: words of an unknown key that suggest a training budget (total_timesteps, n_iterations, ...)
+BUDGET_WORDS = ("timestep", "steps", "iteration", "budget", "episode")
+
+
+def _suggestion(unknown: str, keys: list[str], groups: list[str]) -> str | None:
+    """The key an unknown one most likely meant: its alias (ALIASES) in the same group or anywhere,
+    else the closest spelling."""
     import difflib
 
+    head, _, last = unknown.rpartition(".")
+    alias = ALIASES.get(last)
+    if alias is not None:
+        same_group = f"{head}.{alias}" if head else alias
+        if same_group in keys:
+            return same_group
+        elsewhere = [k for k in keys if k.rpartition(".")[2] == alias]
+        if elsewhere:
+            return elsewhere[0]
+    match = difflib.get_close_matches(unknown, keys + groups, n=1, cutoff=0.6)
+    return match[0] if match else None
+
+
+def _unknown_key_error(cfg: DictConfig, unknown: list[str]) -> ConfigError:
     first = unknown[0]
     value = OmegaConf.select(cfg, first)
     value = OmegaConf.to_container(value) if OmegaConf.is_config(value) else value
     keys = list(field_docs())
     groups = sorted({key.split(".")[0] for key in keys if "." in key})  # robot=, task=: a group's choice
-    match = difflib.get_close_matches(first, keys + groups, n=1, cutoff=0.6)
+    match = _suggestion(first, keys, groups)
     others = f"; unknown keys: {unknown}" if len(unknown) > 1 else ""
+    last = first.rpartition(".")[2]
+    budget = last not in ALIASES and any(word in last.lower() for word in BUDGET_WORDS)
+    if budget and match not in ("agent.episodes", "agent.iterations_per_episode"):
+        match = None  # the budget's own line says it; total_timesteps is not agent.n_step
     return ConfigError(
         f"{first}={value!r} is not a setting of this package"
-        + (f"; did you mean {match[0]}?" if match else "")
-        + f"{others} (`python -m snake_dqn.train --help` lists every key; the training budget is "
-        "agent.episodes x agent.iterations_per_episode)"
+        + (f"; did you mean {match}?" if match else "")
+        + f"{others} (`python -m snake_dqn.train --help` lists every key"
+        + ("; the training budget is agent.episodes x agent.iterations_per_episode" if budget else "")
+        + ")"
     )
 
 
