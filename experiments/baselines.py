@@ -511,12 +511,12 @@ def _goal_cell(ours: dict, best: dict, theirs: list[dict]) -> str:
     """'1.031, +0.052 (ahead, CIs apart), 32/32': the package's IQM, its margin over the best SB3 IQM
     and what the margin means, its seeds at 0.9."""
     margin = ours["iqm"] - best["iqm"]
-    if ours["ci_low"] > max(c["ci_high"] for c in theirs):
+    if abs(margin) < 1e-9:  # the same scores: IQMs over 10 and 32 of them differ in the last bits
+        margin, verdict = 0.0, "level"
+    elif ours["ci_low"] > max(c["ci_high"] for c in theirs):
         verdict = "ahead, CIs apart"
     elif margin > 0:
         verdict = "ahead"
-    elif margin == 0:
-        verdict = "level"
     else:
         verdict = "behind"
     return f"{ours['iqm']:.3f}, {margin:+.3f} ({verdict}), {_share_cell(ours)}"

@@ -95,6 +95,7 @@ def sb3_iteration(iterations: int) -> float:
     """Seconds per environment step of Stable-Baselines3's DQN with the paper's settings."""
     import gymnasium as gym
     from stable_baselines3 import DQN
+    from stable_baselines3.common.logger import Logger
 
     env = gym.make(ENV_ID, task="forward")
     model = DQN(
@@ -119,6 +120,9 @@ def sb3_iteration(iterations: int) -> float:
             "optimizer_kwargs": {"alpha": 0.9, "eps": 1e-7},
         },
     )
+    # a logger that writes nowhere, as verbose=0's does, without its empty SB3-<time> folder in the
+    # system's temporary folder for every call
+    model.set_logger(Logger(folder=None, output_formats=[]))
     start = time.perf_counter()
     model.learn(total_timesteps=iterations, progress_bar=False)
     return (time.perf_counter() - start) / iterations

@@ -54,6 +54,7 @@ def test_the_score_written_is_the_yardsticks_score_of_the_saved_policy(
     system_tmp = tmp_path / "system_tmp"
     system_tmp.mkdir()
     monkeypatch.setattr(tempfile, "tempdir", str(system_tmp))
+    monkeypatch.delenv("SB3_LOGDIR", raising=False)  # else SB3's default logger writes there
     args = [
         "--out",
         str(tmp_path),
@@ -154,11 +155,11 @@ def test_the_goal_table_gives_each_margin_to_three_decimals_and_what_it_means():
         _cell("dqn", 50_000, 0.997, 0.99, 1.004, share=0.75, n=12),
         _cell("ppo", 50_000, 0.40, 0.2, 1.02),  # lower IQM, but the widest CI
         _cell("qrdqn", 5_000, 1.2, 1.1, 1.3),  # the paper's budget: not the comparison
-        _cell("reliable", 5_000, 1.0014, 0.99, 1.01, share=27 / 32, n=32),
+        _cell("reliable", 5_000, 1.0014, 1.01, 1.03, share=27 / 32, n=32),  # apart from dqn's CI only
         _cell("robot_ready", 5_000, 0.9952, 0.98, 1.0, share=30 / 32, n=32),
         _cell("dqn", 50_000, 1.0, 0.9, 1.0, robot="swimmer", task="backward"),
         _cell("reliable", 5_000, 1.05, 1.01, 1.06, n=32, robot="swimmer", task="backward"),
-        _cell("robot_ready", 5_000, 1.0, 0.95, 1.0, n=32, robot="swimmer", task="backward"),
+        _cell("robot_ready", 5_000, 1.0 + 2e-16, 0.95, 1.0, n=32, robot="swimmer", task="backward"),
     ]
     table = "\n".join(baselines.goal_lines(cells))
     wheeled = next(line for line in table.splitlines() if line.startswith("| wheeled | forward"))

@@ -92,6 +92,11 @@ def test_sigint_writes_a_checkpoint_and_its_command_resumes_to_the_uninterrupted
 
     resumed = subprocess.run(_continue_command(err), cwd=REPO, capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
+    # the log names the overrides the run was started with, not the resume's own (resume=true)
+    said = [line for line in (stopped / "train.log").read_text().splitlines() if " - config: " in line]
+    assert len(said) == 2 and "resumed from" not in said[0], said
+    started_with = said[1].split("resumed from the run started with the overrides ")[1].split(";")[0]
+    assert started_with.split() == RUN, said[1]
     straight = train(compose_train(RUN), tmp_path / "straight")[0]
     after = json.loads((stopped / "metrics.json").read_text())
     assert comparable(after) == comparable(json.loads(json.dumps(straight)))

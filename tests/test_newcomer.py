@@ -146,7 +146,12 @@ def test_the_experiments_n_seeds_and_a_seed_list_conflict_before_anything_is_mad
     assert not sweep.exists()
 
 
-def test_a_free_form_key_takes_the_plain_form(tmp_path, monkeypatch, capsys):
+def test_a_free_form_key_takes_the_plain_form_and_the_run_says_what_it_wrote(tmp_path, monkeypatch, capsys):
+    """A free-form key without its +; the console of that run (the command's main() in this
+    process): the optimal policy's displacement with its unit, the files written, and the final
+    JSON introduced, each of its evaluation fields documented in docs/training.md."""
+    import json
+
     argv = ["agent.engine=torch", "agent.network._target_=snake_dqn.networks.layernorm.layernorm_mlp"]
     assert free_form_as_adds(argv)[1] == f"++{argv[1]}"
     assert free_form_as_adds(["+agent.network.width=3", "agent.lr=0.1"]) == [
@@ -155,9 +160,21 @@ def test_a_free_form_key_takes_the_plain_form(tmp_path, monkeypatch, capsys):
     ]
     check([*free_form_as_adds(argv), f"hydra.run.dir={tmp_path / 'run'}"])  # composes and validates
     run_dir = tmp_path / "cli"  # the command's main() over these arguments, in this process
-    code, _, stderr = train_in_process(monkeypatch, capsys, *argv, *SHORT, f"hydra.run.dir={run_dir}")
+    code, stdout, stderr = train_in_process(monkeypatch, capsys, *argv, *SHORT, f"hydra.run.dir={run_dir}")
     assert code == 0, stderr
     assert (run_dir / "metrics.json").is_file()
+    console = stdout + stderr
+    assert "the optimal policy moves 10.84 length units in the 40 s evaluation" not in console  # 200 s's
+    assert "length units in the 40 s evaluation" in console
+    (wrote,) = [line for line in console.splitlines() if " - wrote " in line]
+    assert wrote.endswith("wrote checkpoint.pt, metrics.json, rollout.csv, tb/, train.log")
+    lines = stdout.strip().splitlines()
+    assert "each seed's final evaluation" in lines[-2]
+    final = json.loads(lines[-1])
+    assert set(json.loads((run_dir / "metrics.json").read_text())["eval"]) <= set(final)
+    documented = (REPO / "docs" / "training.md").read_text()
+    extra = {"robot", "task", "seed", "wall_seconds", "duration"}
+    assert [key for key in final if key not in extra and f"`{key}`" not in documented] == []
 
 
 def test_evaluate_lists_the_files_this_call_wrote(runs, tmp_path):
@@ -232,3 +249,18 @@ def test_the_command_a_stopped_run_names_is_this_interpreter_as_the_shell_would_
     assert python_command() == exe
     monkeypatch.chdir(Path(exe).parents[2])  # the folder that holds the venv
     assert python_command() == os.path.relpath(exe)
+
+
+def test_the_config_line_outside_a_hydra_job_and_with_several_seeds(tmp_path):
+    """train(cfg, run_dir) without the command line: no overrides to name, no Hydra folder; several
+    seeds: their TensorBoard folders are per seed."""
+    from snake_dqn.run.harness import config_line
+
+    (tmp_path / ".hydra").mkdir()
+    (tmp_path / ".hydra" / "config.yaml").write_text("a: 1\n")  # not a Hydra job's: not named
+    assert config_line(tmp_path, [0], None, False) == (
+        "the whole of it in TensorBoard's hyperparameters text (tb/), checkpoint.pt (resolved)"
+    )
+    line = config_line(tmp_path, [3, 4], ["robot=swimmer"], True)
+    assert line.startswith("resumed from the run started with the overrides robot=swimmer; ")
+    assert "(seed_<s>/tb/)" in line and ".hydra" not in line

@@ -181,7 +181,7 @@ def test_a_sweep_prints_one_line_per_job_and_each_job_logs_its_evaluations(tmp_p
         # the config: this job's overrides and where the whole of it is, not the whole on one line
         (said,) = [line for line in log.splitlines() if " - config: " in line]
         robot = "wheeled" if "robot=wheeled" in job.name else "swimmer"
-        assert f" robot={robot} " in said.split("with the overrides ")[1].split(";")[0] + " "
+        assert f"robot={robot}" in said.split("with the overrides ")[1].split(";")[0].split()
         assert str(job / ".hydra" / "config.yaml") in said
         assert "{'robot':" not in said and "'agent':" not in said  # no dict of the whole config
 

@@ -163,7 +163,23 @@ def hydra_app(cfg: DictConfig) -> None:
     )
     log.info(line)  # in a sweep: the one progress line per finished job on the console
     if not multirun:
+        log.info("%s", written_line(run_dir))
+        log.info("each seed's final evaluation, as in its metrics.json (the fields: docs/training.md):")
         print(json.dumps(summary if len(summary) > 1 else summary[0]))
+
+
+def written_line(run_dir: Path) -> str:
+    """'wrote checkpoint.pt, gait.png, ...' for a run's folder; a multi-seed run's seed folders as
+    one entry ('seed_100/ ... seed_107/ (8 seeds)')."""
+    names = sorted(p.name + ("/" if p.is_dir() else "") for p in Path(run_dir).iterdir())
+    names = [n for n in names if not n.startswith(".")]
+    seeds = [n for n in names if n.startswith("seed_") and n.endswith("/")]
+    rest = [n for n in names if n not in seeds]
+    if len(seeds) > 2:
+        rest.insert(0, f"{seeds[0]} ... {seeds[-1]} ({len(seeds)} seeds, each its own outputs)")
+    else:
+        rest = seeds + rest
+    return "wrote " + ", ".join(rest)
 
 
 def _finished(job_dir: Path) -> bool:

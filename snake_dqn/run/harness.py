@@ -36,19 +36,33 @@ def _number_or_none(value) -> float | None:
     return None if np.isnan(value) else float(value)
 
 
-def config_line(run_dir: Path) -> str:
-    """What the console says of the config: the command line's overrides (in a Hydra job) and where
-    the whole config is written, rather than the whole of it on one line (about 2,000 characters)."""
+def _hydra_job_of(run_dir: Path):
+    """Hydra's config of the job whose output folder is `run_dir`, else None (no Hydra app, or an
+    app of the caller's own that trains into another folder)."""
     from hydra.core.hydra_config import HydraConfig
 
-    where = "TensorBoard's hyperparameters text (tb/)"
-    if (Path(run_dir) / ".hydra" / "config.yaml").is_file():
-        where = f"{Path(run_dir) / '.hydra' / 'config.yaml'} and {where}"
     if not HydraConfig.initialized():
-        return f"the whole of it in {where}"
-    overrides = list(HydraConfig.get().overrides.task)
+        return None
+    job = HydraConfig.get()
+    return job if Path(job.runtime.output_dir).resolve() == Path(run_dir).resolve() else None
+
+
+def config_line(run_dir: Path, seeds: list[int], overrides: list[str] | None, resumed: bool) -> str:
+    """What the console says of the config: the run's overrides on the command line that started it
+    (`overrides`, kept in the checkpoint), and where the whole config is written, rather than the
+    whole of it on one line (about 2,000 characters)."""
+    tb = "tb/" if len(seeds) == 1 else "seed_<s>/tb/"
+    where = [f"TensorBoard's hyperparameters text ({tb})", f"{CHECKPOINT} (resolved)"]
+    job = _hydra_job_of(run_dir)
+    hydras = Path(run_dir) / job.output_subdir / "config.yaml" if job and job.output_subdir else None
+    if hydras is not None and hydras.is_file():
+        where.insert(0, str(hydras))
+    whole = f"the whole of it in {', '.join(where)}"
+    if overrides is None:  # not started by the command line (train(cfg, run_dir))
+        return ("resumed; " if resumed else "") + whole
     said = " ".join(overrides) if overrides else "none"
-    return f"the defaults with the overrides {said}; the whole of it in {where}"
+    started = "resumed from the run started with" if resumed else "the defaults with"
+    return f"{started} the overrides {said}; {whole}"
 
 
 def peak_memory_mb() -> float:
@@ -77,13 +91,13 @@ class TrainingDiverged(ConfigError):
     """The values exploded: a setting (most often agent.lr) cannot train."""
 
 
-def _hydra_overrides() -> list[str] | None:
-    """The command line's overrides of a Hydra app run (kept in the checkpoint for resume)."""
-    from hydra.core.hydra_config import HydraConfig
-
-    if not HydraConfig.initialized():
+def _hydra_overrides(run_dir: Path) -> list[str] | None:
+    """The command line's overrides of the Hydra job that trains into `run_dir` (kept in the
+    checkpoint for resume); None outside one."""
+    job = _hydra_job_of(run_dir)
+    if job is None:
         return None
-    return [o for o in HydraConfig.get().overrides.task if not o.startswith("resume=")]
+    return [o for o in job.overrides.task if not o.startswith("resume=")]
 
 
 class Harness:
@@ -100,7 +114,7 @@ class Harness:
         self.dirs = seed_dirs(run_dir, seeds)
         self.progress = {"iteration": 0, "wall_seconds": 0.0, "episode_returns": [], "eval_history": []}
         self.obs, self.episode_return = None, np.zeros(len(seeds))
-        self.overrides = _hydra_overrides()  # the command line that started the run (a resume keeps it)
+        self.overrides = _hydra_overrides(run_dir)  # the command line that started it (a resume keeps it)
         # plain ints: a DictConfig lookup costs microseconds, and these are read every iteration
         self.log_every, self.eval_every = int(cfg.log_every), int(cfg.eval_every)
         self.checkpoint_every = int(cfg.checkpoint_every)
@@ -133,8 +147,8 @@ class Harness:
         purge = start + 1 if self.cfg.resume else None
         self.writers = [SummaryWriter(str(d / "tb"), purge_step=purge) for d in self.dirs]
         log.info(
-            "run directory %s: %s %s, seeds %s, %d iterations from %d; optimal policy's evaluation "
-            "progress %.4g",
+            "run directory %s: %s %s, seeds %s, %d iterations from %d; the optimal policy moves %.4g %s "
+            "in the %g s evaluation (the 1.0 of every fraction below)",
             self.run_dir,
             self.cfg.robot.name,
             self.cfg.task.name,
@@ -142,8 +156,11 @@ class Harness:
             self.total,
             start,
             self.yardstick.optimal_progress,
+            "rad" if self.yardstick.reward.rotation else "length units",
+            self.yardstick.duration,
         )
-        log.info("config: %s", config_line(self.run_dir))
+        resumed = bool(self.cfg.resume)
+        log.info("config: %s", config_line(self.run_dir, self.seeds, self.overrides, resumed))
         if start == 0:
             text = "```yaml\n" + OmegaConf.to_yaml(self.cfg) + "```"
             for writer, seed in zip(self.writers, self.seeds):
