@@ -166,6 +166,7 @@ def test_a_free_form_key_takes_the_plain_form_and_the_run_says_what_it_wrote(tmp
     console = stdout + stderr
     assert "the optimal policy moves 10.84 length units in the 40 s evaluation" not in console  # 200 s's
     assert "length units in the 40 s evaluation" in console
+    assert "swimmer forward: seed 0, fraction of the optimal policy median" in console
     (wrote,) = [line for line in console.splitlines() if " - wrote " in line]
     assert wrote.endswith("wrote checkpoint.pt, metrics.json, rollout.csv, tb/, train.log")
     lines = stdout.strip().splitlines()
@@ -264,3 +265,7 @@ def test_the_config_line_outside_a_hydra_job_and_with_several_seeds(tmp_path):
     line = config_line(tmp_path, [3, 4], ["robot=swimmer"], True)
     assert line.startswith("resumed from the run started with the overrides robot=swimmer; ")
     assert "(seed_<s>/tb/)" in line and ".hydra" not in line
+    from snake_dqn.apps.train import _seeds_text
+
+    texts = [_seeds_text(s) for s in ([7], [100, 101, 102], [0, 5])]
+    assert texts == ["seed 7", "seeds 100-102", "seeds [0, 5]"]

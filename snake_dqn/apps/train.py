@@ -156,8 +156,9 @@ def hydra_app(cfg: DictConfig) -> None:
         {key: m[key] for key in ("robot", "task", "seed", "wall_seconds")} | m["eval"] for m in metrics
     ]
     fractions = np.array([m["eval"]["fraction_of_optimal"] for m in metrics])
+    seeds = _seeds_text([m["seed"] for m in metrics])
     line = (
-        f"{cfg.robot.name} {cfg.task.name}: {len(metrics)} seed(s), fraction of the optimal policy "
+        f"{cfg.robot.name} {cfg.task.name}: {seeds}, fraction of the optimal policy "
         f"median {np.median(fractions):.3f}, {int((fractions >= 0.9).sum())}/{len(fractions)} seeds >= 0.9, "
         f"{metrics[0]['wall_seconds']:.0f} s; outputs in {run_dir}"
     )
@@ -166,6 +167,15 @@ def hydra_app(cfg: DictConfig) -> None:
         log.info("%s", written_line(run_dir))
         log.info("each seed's final evaluation, as in its metrics.json (the fields: docs/training.md):")
         print(json.dumps(summary if len(summary) > 1 else summary[0]))
+
+
+def _seeds_text(seeds: list[int]) -> str:
+    """'seed 0', 'seeds 100-107' (consecutive) or 'seeds [0, 5]'."""
+    if len(seeds) == 1:
+        return f"seed {seeds[0]}"
+    if seeds == list(range(seeds[0], seeds[0] + len(seeds))):
+        return f"seeds {seeds[0]}-{seeds[-1]}"
+    return f"seeds {seeds}"
 
 
 def written_line(run_dir: Path) -> str:
