@@ -5,6 +5,8 @@
 # linearly to 0. Round 1 tried 2-step holds without these and found them behind at 300,000 steps (215
 # against 244), but the held-torque oscillator says 2-step holds carry more (314.8 against 242.2 on
 # resets 0-4), and the 4-step learner already plateaus near 340.
+# Round 6 on seeds 0-3 at 1M: 338.9 (332.5, 338.1, 341.9, 343.0), 0.5 behind round 5's 339.4:
+# not chosen (ahead at 300,000 steps, 248.8 against 228.7).
 base: torque3_r2
 previous_action: true
 overrides:
