@@ -16,19 +16,19 @@ x velocity minus 1e-4 |u|^2 per 0.04 s step, 1,000 steps. The gait is the loop o
 run's best seed settles into (by steady_fraction), played as straight strokes between its corners
 and tracked by a PD controller on the joints (kp 300, kd 10, clipped to the torque range). Swimmer-v5
 draws its chain toward -x and rewards +x, and its drag is MuJoCo's fluid model, not RFT, so two
-things are chosen on seeds 0-9: the loop's direction (as learned, or reversed: the backward gait,
-§5.1) and the stroke duration; the return is reported on seeds 10-19, never looked at while choosing.
+things are chosen on resets 0-9: the loop's direction (as learned, or reversed: the backward gait,
+§5.1) and the stroke duration; the return is reported on resets 10-19, never looked at while choosing.
 
 The zero-training reference (Raffin et al., "An Open-Loop Baseline for RL Locomotion Tasks", RLC
 2024): each joint tracks its own sine, q_i(t) = A sin(2 pi t / T + i phi), with the same PD
-controller; amplitude A, period T and phase lag phi chosen on seeds 0-9 from a grid
-(`OPEN_LOOP_GRID`), the return reported on seeds 10-19.
+controller; amplitude A, period T and phase lag phi chosen on resets 0-9 from a grid
+(`OPEN_LOOP_GRID`), the return reported on resets 10-19.
 
 DQN on Swimmer-v5 (snake_dqn.physics.gym_swimmer.GymSwimmerVectorEnv): the reliable config, 5,000
 iterations, 10 seeds in lockstep, each action a joint velocity of {-a, 0, a}^2 held for the stroke
-time the gait above was played best at on seeds 0-9, with a = (pi / 2) / stroke, so that an action
+time the gait above was played best at on resets 0-9, with a = (pi / 2) / stroke, so that an action
 is a quarter-turn stroke (chosen before training, not tuned); each seed's greedy policy is scored by
-Swimmer-v5's own return from its own resets, seeds 10-19.
+Swimmer-v5's own return from its own resets 10-19.
 
 DQN on Swimmer-v5's own observation (snake_dqn.physics.swimmer_v5_env.SwimmerV5TorqueEnv, the
 `torque_dqn` part): a named config of conf/swimmer_v5/ (bins, repeat, env steps, the agent's
@@ -177,7 +177,7 @@ def action_set_probe(resets=range(5)) -> dict:
 
 
 def open_loop_reference() -> dict:
-    """The oscillator chosen on seeds 0-9 over OPEN_LOOP_GRID, and its returns on seeds 10-19."""
+    """The oscillator chosen on resets 0-9 over OPEN_LOOP_GRID, and its returns on resets 10-19."""
     grid = OPEN_LOOP_GRID
     choosing = {
         (a, t, p): float(np.mean([track(oscillator(a, t, p), seed) for seed in range(10)]))
