@@ -5,6 +5,8 @@
 # linearly to 0. The held-torque oscillator carries the most with 3 bins held for one step (342.2 on
 # resets 0-4, against 314.8 at 2 steps and 242.2 at 4), and round 6's 2-step holds with these changes
 # ended level with the 4-step ones (338.9 against 339.4) where round 1's had been behind.
+# Round 7 on seeds 0-3: stopped at 700,000 steps at 207.6 (299.6, 36.3, 292.6, 202.0), behind the
+# chosen config at every evaluation: not chosen.
 base: torque3_r1
 previous_action: true
 overrides:
