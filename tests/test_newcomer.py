@@ -164,8 +164,8 @@ def test_a_free_form_key_takes_the_plain_form_and_the_run_says_what_it_wrote(tmp
     assert code == 0, stderr
     assert (run_dir / "metrics.json").is_file()
     console = stdout + stderr
-    assert "the optimal policy moves 10.84 length units in the 40 s evaluation" not in console  # 200 s's
-    assert "length units in the 40 s evaluation" in console
+    optimum = json.loads((run_dir / "metrics.json").read_text())["optimal"]["progress"]
+    assert f"the optimal policy moves {optimum:.4g} length units in the 40 s evaluation" in console
     assert "swimmer forward: seed 0, fraction of the optimal policy median" in console
     (wrote,) = [line for line in console.splitlines() if " - wrote " in line]
     assert wrote.endswith("wrote checkpoint.pt, metrics.json, rollout.csv, tb/, train.log")
