@@ -68,3 +68,19 @@ class LinearLearner:
     def load_state_dict(self, state: dict) -> None:
         self.q.weights[:] = state["weights"]
         self.target.weights[:] = state["target_weights"]
+
+
+class ThreadsSeenLearner(LinearLearner):
+    """LinearLearner that notes, at its first update, the threads torch and the BLAS libraries
+    (threadpoolctl) would use then: a training's compute threads (snake_dqn.run.train.compute_threads)."""
+
+    seen: list = []
+
+    def update(self, memory, index, lr):
+        if not ThreadsSeenLearner.seen:
+            import torch
+            from threadpoolctl import threadpool_info
+
+            blas = sorted({i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"})
+            ThreadsSeenLearner.seen.append((torch.get_num_threads(), blas))
+        return super().update(memory, index, lr)

@@ -440,3 +440,28 @@ def test_the_animation_text_sits_beside_the_path_not_over_it():
         fig.canvas.draw()
         box, plane = label.get_window_extent(), ax.get_window_extent()
         assert box.width > 0 and not box.overlaps(plane)
+
+
+def test_a_training_computes_on_its_torch_threads_and_puts_the_blas_threads_back(tmp_path):
+    """torch_threads sets torch's threads and the BLAS libraries' (numpy's and scipy's OpenBLAS) for
+    the training, whatever the process had (two here), and the BLAS counts are put back after it."""
+    import scipy.linalg  # noqa: F401  (its own OpenBLAS loaded before, so that both are set to two)
+    import torch
+    from learners_for_tests import ThreadsSeenLearner
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    def blas_threads():
+        return sorted({i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"})
+
+    learner = "+agent.learner={_target_: learners_for_tests.ThreadsSeenLearner}"
+    ThreadsSeenLearner.seen.clear()
+    before = torch.get_num_threads()
+    try:
+        with threadpool_limits(limits=2, user_api="blas"):
+            torch.set_num_threads(2)
+            assert blas_threads() == [2]
+            train(compose_train([*QUICK, learner]), tmp_path / "run")
+            assert blas_threads() == [2], "the training left the BLAS threads changed"
+    finally:
+        torch.set_num_threads(before)
+    assert ThreadsSeenLearner.seen == [(1, [1])]
