@@ -11,7 +11,7 @@ SEEDS ?= 5
 # deleted; remove the folder yourself to start afresh.
 continue = $$(if [ -e $(1) ]; then echo "continuing $(1) (remove it to start afresh)" >&2; echo resume=true; fi)
 
-.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step bench-yardstick reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines algorithms test-cluster navigate physics nlink nlink-wide nlink-wider robustness swimmer-v5 goal-nav latency sample-efficient robot-ready authors-runner baselines clean
+.PHONY: help install test import-graph docs docs-serve test-slow lint bench bench-step bench-yardstick reproduce-table1 reproduce-tuned reproduce-fig5 grid-search long-run ablation reproduce-reliable released-code engines algorithms test-cluster navigate physics nlink nlink-wide nlink-wider robustness swimmer-v5 goal-nav latency sample-efficient robot-ready authors-runner baselines suite-time clean
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-18s %s\n", $$1, $$2}'
@@ -35,6 +35,9 @@ test: install  ## the fast test suite on every core, the layers (import-linter, 
 	@# a tree it cannot write to only loses the saving, hence the leading -)
 	-$(BIN)/python -m compileall -q snake_dqn experiments
 	$(BIN)/python -m pytest --durations=15
+
+suite-time:  ## make test on a fresh clone of HEAD, timed between two runs of a probe of the machine's speed (run it with nothing else on the machine; ARGS="--runs 2 --out FILE.jsonl")
+	$(PYTHON) experiments/suite_time.py $(ARGS)
 
 docs: install  ## the docs site (mkdocs) into site/
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
