@@ -5,23 +5,31 @@
 What the test-suite issue asks (`make test` in 3 minutes or less on a fresh clone of a 2-core
 machine, idle, install excluded) depends on the machine's speed as much as on the suite: on the
 shared 2-core machine of this project the same suite took 128-235 s as the host's speed moved. So
-each `make test` is measured between two runs of a fixed probe (a pure-Python loop, the CPU seconds of
-sum(i * i for i in range(10**7)) in a process of its own), and the line printed gives the suite's wall
-time in units of the probe beside the seconds: a suite that got faster lowers the ratio, a slower
-host does not raise it.
+each `make test` is measured between two runs of a fixed probe (a pure-Python loop, sum(i * i for i
+in range(10**7)) in a process of its own, its CPU and wall seconds), and the line printed gives the
+suite's wall time in units of the probe's CPU time beside the seconds. The probe follows a host
+whose cores run slower (it did here, from 0.53 to 1.19 s); it does not see other work on the
+machine or time a virtual machine loses to its host while its own CPU clock stands still (the
+probe's wall against its CPU shows some of that), so run it with nothing else running.
 
 Steps: `git clone` of this repository at REV (default HEAD, committed work only) into a new temporary
 folder, `make install` there (timed, not counted), then per run the probe, `make test`, the probe.
-Nothing else should run on the machine meanwhile. The folder is removed afterwards unless --keep.
-With --out, each run is appended to FILE as one JSON line.
+The commands run in an environment without the variables that would make the clone less fresh (the
+suite's yardstick cache, pytest's and make's options, an active venv). Runs after the first reuse
+the clone as the first left it (numba's cache, the bytecode), and say so. The folder is removed
+afterwards, unless --keep or a command failed (its log is then kept there, and its last lines
+printed). With --out, each run is appended to FILE as one JSON line. The exit status is 1 if a
+`make test` failed.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -30,6 +38,16 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 PROBE = "sum(i * i for i in range(10**7))"
+#: what would make the clone's run less than fresh, or not the README's `make test`
+NOT_PASSED_ON = ("SNAKE_DQN_CACHE", "PYTEST_ADDOPTS", "MAKEFLAGS", "MFLAGS", "MAKELEVEL", "VIRTUAL_ENV")
+
+
+class Failed(Exception):
+    """A command in the clone failed: the clone is kept, with its log."""
+
+
+def clean_env() -> dict:
+    return {k: v for k, v in os.environ.items() if k not in NOT_PASSED_ON}
 
 
 def children_cpu() -> float:
@@ -39,20 +57,41 @@ def children_cpu() -> float:
 
 
 def timed(command: list[str], cwd: Path, log: Path | None = None) -> tuple[int, float, float]:
-    """(exit status, wall seconds, CPU seconds) of `command` and its children."""
+    """(exit status, wall seconds, CPU seconds) of `command` and its children, in a process group of
+    its own: stopped (SIGTERM, then SIGKILL) with everything it started if this script is."""
     cpu, start = children_cpu(), time.perf_counter()
-    if log is None:
-        done = subprocess.run(command, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    else:
-        with open(log, "w") as out:
-            done = subprocess.run(command, cwd=cwd, stdout=out, stderr=subprocess.STDOUT)
-    return done.returncode, time.perf_counter() - start, children_cpu() - cpu
+    out = open(log, "w") if log is not None else subprocess.DEVNULL
+    try:
+        process = subprocess.Popen(
+            command, cwd=cwd, stdout=out, stderr=subprocess.STDOUT, env=clean_env(), start_new_session=True
+        )
+        try:
+            status = process.wait()
+        except BaseException:
+            _stop_group(process)
+            raise
+    finally:
+        if log is not None:
+            out.close()
+    return status, time.perf_counter() - start, children_cpu() - cpu
 
 
-def probe_seconds() -> float:
-    """CPU seconds of the fixed loop in a fresh interpreter (the machine's speed now)."""
-    _, _, cpu = timed([sys.executable, "-c", PROBE], REPO)
-    return cpu
+def _stop_group(process: subprocess.Popen) -> None:
+    for sig, wait in ((signal.SIGTERM, 10), (signal.SIGKILL, 5)):
+        try:
+            os.killpg(process.pid, sig)
+            process.wait(timeout=wait)
+            return
+        except ProcessLookupError:
+            return
+        except subprocess.TimeoutExpired:
+            continue
+
+
+def probe() -> tuple[float, float]:
+    """(CPU seconds, wall seconds) of the fixed loop in a fresh interpreter: the machine's speed now."""
+    _, wall, cpu = timed([sys.executable, "-c", PROBE], REPO)
+    return cpu, wall
 
 
 def resolve(commit: str) -> str:
@@ -67,19 +106,68 @@ def resolve(commit: str) -> str:
     return done.stdout.strip()
 
 
+def check_out_file(out: Path | None) -> None:
+    """--out: a file this script can append to (or create), refused in one line otherwise."""
+    if out is None:
+        return
+    if out.is_dir() or not out.parent.is_dir():
+        raise SystemExit(f"suite_time: --out={str(out)!r}: need a file in an existing folder")
+    if not os.access(out if out.exists() else out.parent, os.W_OK):
+        raise SystemExit(f"suite_time: --out={str(out)!r} cannot be written")
+
+
+def run_checked(command: list[str], cwd: Path, log: Path, what: str) -> float:
+    status, wall, _ = timed(command, cwd, log)
+    if status != 0:
+        print("\n".join(log.read_text().splitlines()[-20:]), file=sys.stderr)
+        raise Failed(f"{what} failed (exit {status}); its log: {log}")
+    return wall
+
+
 def one_run(clone: Path, k: int) -> dict:
-    before = probe_seconds()
-    status, wall, cpu = timed(["make", "test"], clone, clone / f"make_test_{k}.log")
-    after = probe_seconds()
-    probe = (before + after) / 2
+    before = probe()
+    status, wall, cpu = timed(["make", "test"], clone, clone.parent / f"make_test_{k}.log")
+    after = probe()
     return {
         "status": status,
         "wall_seconds": round(wall, 1),
         "cpu_seconds": round(cpu, 1),
-        "probe_seconds_before": round(before, 3),
-        "probe_seconds_after": round(after, 3),
-        "wall_in_probes": round(wall / probe, 1),
+        "probe_cpu_seconds": [round(before[0], 3), round(after[0], 3)],
+        "probe_wall_seconds": [round(before[1], 3), round(after[1], 3)],
+        "wall_in_probes": round(wall / ((before[0] + after[0]) / 2), 1),
+        "warm_clone": k > 1,
     }
+
+
+def report(commit: str, k: int, row: dict) -> str:
+    (b, a), (bw, aw) = row["probe_cpu_seconds"], row["probe_wall_seconds"]
+    return (
+        f"{commit[:7]} run {k}{' (the clone warm from run 1)' if row['warm_clone'] else ''}: make test "
+        f"exit {row['status']}, {row['wall_seconds']} s wall, {row['cpu_seconds']} s CPU; probe "
+        f"{b} s CPU ({bw} s wall) before, {a} s ({aw} s) after; wall = {row['wall_in_probes']} probes"
+    )
+
+
+def measure(commit: str, clone: Path, runs: int, out: Path | None) -> int:
+    logs = clone.parent
+    subprocess.run(["git", "clone", "-q", str(REPO), str(clone)], check=True, env=clean_env())
+    subprocess.run(["git", "checkout", "-q", commit], cwd=clone, check=True)
+    install = run_checked(["make", "install"], clone, logs / "make_install.log", "make install")
+    print(f"{commit[:7]}: make install {install:.0f} s (not counted)", flush=True)
+    failed = 0
+    for k in range(1, runs + 1):
+        row = {"commit": commit, "run": k, "install_wall_seconds": round(install, 1), **one_run(clone, k)}
+        print(report(commit, k, row), flush=True)
+        if out is not None:
+            with open(out, "a") as f:
+                f.write(json.dumps(row) + "\n")
+        if row["status"] != 0:
+            log = logs / f"make_test_{k}.log"
+            print("\n".join(log.read_text().splitlines()[-20:]), file=sys.stderr)
+            failed += 1
+    if failed:
+        raise Failed(f"make test failed in {failed} of {runs} runs; the logs: {logs}")
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -91,41 +179,23 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.runs < 1:
         raise SystemExit(f"suite_time: --runs={args.runs} is invalid: must be >= 1")
-    if args.out is not None and not args.out.parent.is_dir():
-        raise SystemExit(f"suite_time: --out={str(args.out)!r}: its folder does not exist")
     commit = resolve(args.commit)
-    clone = Path(tempfile.mkdtemp(prefix="snake_dqn_suite_time_")) / "clone"
+    check_out_file(args.out)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))  # the clean-up below runs on SIGTERM too
+    folder = Path(tempfile.mkdtemp(prefix="snake_dqn_suite_time_"))
+    keep = args.keep
     try:
-        subprocess.run(["git", "clone", "-q", str(REPO), str(clone)], check=True)
-        subprocess.run(["git", "checkout", "-q", commit], cwd=clone, check=True)
-        status, install_wall, _ = timed(["make", "install"], clone, clone / "make_install.log")
-        if status != 0:
-            tail = (clone / "make_install.log").read_text().splitlines()[-20:]
-            print("\n".join(tail), file=sys.stderr)
-            raise SystemExit(f"suite_time: make install failed (exit {status}); its last lines above")
-        print(f"{commit[:7]}: make install {install_wall:.0f} s (not counted)", flush=True)
-        for k in range(1, args.runs + 1):
-            row = {
-                "commit": commit,
-                "run": k,
-                "install_wall_seconds": round(install_wall, 1),
-                **one_run(clone, k),
-            }
-            print(
-                f"{commit[:7]} run {k}: make test exit {row['status']}, {row['wall_seconds']} s wall, "
-                f"{row['cpu_seconds']} s CPU; probe {row['probe_seconds_before']} s before, "
-                f"{row['probe_seconds_after']} s after; wall = {row['wall_in_probes']} probes",
-                flush=True,
-            )
-            if args.out is not None:
-                with open(args.out, "a") as out:
-                    out.write(json.dumps(row) + "\n")
+        return measure(commit, folder / "clone", args.runs, args.out)
+    except (Failed, subprocess.CalledProcessError) as error:
+        keep = True
+        raise SystemExit(f"suite_time: {error}") from None
     finally:
-        if args.keep:
-            print(f"the clone: {clone}")
+        if keep:
+            print(f"kept: {folder}", file=sys.stderr)
         else:
-            shutil.rmtree(clone.parent, ignore_errors=True)
-    return 0
+            shutil.rmtree(folder, ignore_errors=True)
+            if folder.exists():
+                print(f"suite_time: could not remove all of {folder}", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -352,9 +352,9 @@ def train_torque_dqn(
     policy is scored by Swimmer-v5's return from every reset in `resets`. A list `keep` gets the
     trained (agent, env). `overrides` go on top of the config's (a test's short budget). With
     eval_every, the greedy policies are scored on `resets` every eval_every episodes too (on_eval)."""
-    import torch
     from omegaconf import OmegaConf
 
+    from snake_dqn.common.threads import compute_threads
     from snake_dqn.dqn.loop import algorithm1
     from snake_dqn.physics.swimmer_v5_env import SwimmerV5TorqueEnv
     from snake_dqn.run.config import compose_train_config
@@ -369,14 +369,16 @@ def train_torque_dqn(
     episodes = [f"agent.episodes={env_steps // EPISODE_STEPS}"]
     per_episode = [f"agent.iterations_per_episode={env.decisions_per_episode}"]
     cfg = compose_train_config([*c["overrides"], *episodes, *per_episode, *overrides])
-    torch.set_num_threads(int(cfg.torch_threads))
-    agent = build_agent(OmegaConf.to_object(cfg.agent), env, list(seeds))
-    eval_env = SwimmerV5TorqueEnv(len(seeds), **sims) if eval_every else None
-    harness = EpisodeReturns(agent, eval_every=eval_every, eval_env=eval_env, resets=resets, on_eval=on_eval)
-    started = time.time()
-    curve = algorithm1(agent, env, list(seeds), harness=harness)
-    trained = time.time() - started
-    returns = greedy_returns(agent, env, resets)
+    with compute_threads(int(cfg.torch_threads)):  # torch's and the BLAS libraries', as a training's
+        agent = build_agent(OmegaConf.to_object(cfg.agent), env, list(seeds))
+        eval_env = SwimmerV5TorqueEnv(len(seeds), **sims) if eval_every else None
+        harness = EpisodeReturns(
+            agent, eval_every=eval_every, eval_env=eval_env, resets=resets, on_eval=on_eval
+        )
+        started = time.time()
+        curve = algorithm1(agent, env, list(seeds), harness=harness)
+        trained = time.time() - started
+        returns = greedy_returns(agent, env, resets)
     if keep is not None:
         keep.append((agent, env))
     return {

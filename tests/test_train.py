@@ -442,10 +442,10 @@ def test_the_animation_text_sits_beside_the_path_not_over_it():
         assert box.width > 0 and not box.overlaps(plane)
 
 
-def test_a_training_computes_on_its_torch_threads_and_puts_the_blas_threads_back(tmp_path):
-    """torch_threads sets torch's threads and the BLAS libraries' (numpy's and scipy's OpenBLAS) for
-    the training, whatever the process had (two here), and the BLAS counts are put back after it."""
-    import scipy.linalg  # noqa: F401  (its own OpenBLAS loaded before, so that both are set to two)
+def test_a_training_computes_on_its_torch_threads_and_puts_every_count_back(tmp_path):
+    """torch_threads sets torch's threads and the loaded BLAS libraries' (numpy's and scipy's
+    OpenBLAS) for the training, whatever the process had (two here), and puts them back after it."""
+    import scipy.linalg  # noqa: F401  (its own OpenBLAS loaded before, so that both are checked)
     import torch
     from learners_for_tests import ThreadsSeenLearner
     from threadpoolctl import threadpool_info, threadpool_limits
@@ -460,8 +460,26 @@ def test_a_training_computes_on_its_torch_threads_and_puts_the_blas_threads_back
         with threadpool_limits(limits=2, user_api="blas"):
             torch.set_num_threads(2)
             assert blas_threads() == [2]
-            train(compose_train([*QUICK, learner]), tmp_path / "run")
-            assert blas_threads() == [2], "the training left the BLAS threads changed"
+            train(compose_train([*QUICK, learner, "torch_threads=3"]), tmp_path / "run")
+            assert (blas_threads(), torch.get_num_threads()) == ([2], 2), "the training left them changed"
     finally:
         torch.set_num_threads(before)
-    assert ThreadsSeenLearner.seen == [(1, [1])]
+    assert ThreadsSeenLearner.seen == [(3, [3])]
+
+
+def test_a_blas_library_loaded_during_a_training_starts_on_its_threads():
+    """scipy's OpenBLAS loads at the yardstick's first solve, inside the training: compute_threads
+    sets the variables it reads as it loads (OMP_NUM_THREADS=1, which the suite sets, is below them
+    in OpenBLAS's order), and puts them back after."""
+    probe = (
+        "import json, os, numpy\n"
+        "from threadpoolctl import threadpool_info\n"
+        "from snake_dqn.common.threads import compute_threads\n"
+        "with compute_threads(2):\n"
+        "    import scipy.linalg\n"
+        "    seen = sorted(i['num_threads'] for i in threadpool_info() if i['user_api'] == 'blas')\n"
+        "print(json.dumps([seen, os.environ.get('OPENBLAS_NUM_THREADS')]))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, check=True)
+    assert json.loads(done.stdout.strip().splitlines()[-1]) == [[2, 2], None]

@@ -365,7 +365,10 @@ class TrainConfig:
     resume: bool = setting(False, "continue from checkpoint.pt in the run directory")
     progress: bool = setting(True, "tqdm bar (quiet anyway when stderr is not a terminal)")
     torch_threads: int = setting(
-        1, "torch's and numpy's BLAS threads: the network is tiny, more only add overhead", check=AT_LEAST_ONE
+        1,
+        "a training's threads: torch's intra-op threads and the BLAS libraries' (numpy's and scipy's"
+        " OpenBLAS); the network is tiny, more only add overhead",
+        check=AT_LEAST_ONE,
     )
     write_gait_figure: bool = setting(True, "gait.png at the end of training")
     tag: str = setting("", "a name for this configuration in reports (conf/variant/ files set it)")

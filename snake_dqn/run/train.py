@@ -12,12 +12,11 @@ replay sampling and initial weights).
 
 from __future__ import annotations
 
-from contextlib import contextmanager
 from pathlib import Path
 
-import torch
 from omegaconf import DictConfig, OmegaConf
 
+from ..common.threads import compute_threads
 from ..dqn.loop import algorithm1
 from ..envs.delay import wrap_latency
 from ..envs.perturb import PerturbedVectorEnv, make_perturbation, perturbed_kwargs
@@ -73,20 +72,6 @@ def _train(cfg: DictConfig, run_dir: str | Path) -> list[dict]:
     with hold_run_folder(run_dir) as folder:  # no second training writes into this folder meanwhile
         with compute_threads(cfg.torch_threads):
             return _train_in(cfg, folder)
-
-
-@contextmanager
-def compute_threads(n: int):
-    """torch's threads and numpy's and scipy's BLAS threads (OpenBLAS, MKL: threadpoolctl) at `n`
-    for the block. The network is tiny: OpenBLAS's own default, a thread per core that spins
-    between small products, cost a 2-job sweep 30% more CPU in the same wall time (16.2 s against
-    12.4 s, 2026-12-22). The BLAS counts are put back after the block; torch's count is the
-    process's own setting (torch.set_num_threads) and stays."""
-    from threadpoolctl import threadpool_limits
-
-    torch.set_num_threads(n)
-    with threadpool_limits(limits=n, user_api="blas"):
-        yield
 
 
 def _train_in(cfg: DictConfig, run_dir: Path) -> list[dict]:
