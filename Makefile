@@ -25,7 +25,7 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet torch==2.13.0
 	$(BIN)/python -m pip install --quiet -e '.[dev,physics]'
 	# numba compiles the fast engine's kernels once into its cache (as pip compiles .pyc files)
-	@echo "compiling the fast engine's kernels into numba's cache, once (1.5 min on an idle 2-core machine, more beside other work)"
+	@echo "compiling the fast engine's kernels into numba's cache, once (about 40 s on an idle 2-core machine, up to 100 s beside other work)"
 	$(BIN)/python -m snake_dqn.apps.warm
 	touch $(STAMP)
 

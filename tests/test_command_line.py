@@ -46,6 +46,9 @@ BAD_INPUTS = [
     (["agent.optimizer=sgd"], ("agent.optimizer=sgd is invalid: ", "rmsprop", "adam")),
     (["robot.backend=bullet"], ("robot.backend=bullet is invalid: ", "kinematic", "mujoco")),
     (["lrr=1"], "lrr=1 is not a setting of this package"),
+    # a key without its group: the key of that name in its group (difflib found none for "lr")
+    (["lr=1e-3"], "lr=0.001 is not a setting of this package; did you mean agent.lr?"),
+    (["learning_rate=1e-3"], "did you mean agent.lr?"),
     # another library's name for a key: the package's key, not the nearest spelling (agent.learner)
     (
         ["agent.learning_rate=1e-3"],
@@ -130,9 +133,21 @@ def test_a_run_never_writes_into_another_runs_folder(tmp_path, monkeypatch, caps
     code, stdout, stderr = train_in_process(monkeypatch, capsys, *quick, "seed=1", cwd=tmp_path)
     lines = stderr.strip().splitlines()
     assert code == 1 and len(lines) == 1 and stdout == ""
-    assert "run already holds a run (checkpoint.pt): continue it with resume=true" in lines[0]
+    assert "run already holds a finished run (checkpoint.pt): train it further with resume=true" in lines[0]
     after = {p: p.read_bytes() for p in (tmp_path / "run").rglob("*") if p.is_file()}
     assert after == before  # not a byte of the first run changed, .hydra/ included
+    # resume=true on the finished run: nothing to continue, said in one line, nothing rewritten
+    code, stdout, stderr = train_in_process(monkeypatch, capsys, *quick, "resume=true", cwd=tmp_path)
+    assert code == 0, stderr
+    assert "finished already (all 60 iterations; its results in metrics.json): nothing to continue" in stdout
+    assert "fraction of the optimal policy" not in stdout  # no evaluation ran again
+    # (Hydra rewrites .hydra/ for every command, and the resume puts the run's config back there;
+    # train.log gets the line)
+    def outputs(files):
+        return {p: b for p, b in files.items() if ".hydra" not in p.parts and p.name != "train.log"}
+
+    now = {p: p.read_bytes() for p in (tmp_path / "run").rglob("*") if p.is_file()}
+    assert outputs(now) == outputs(before) and len(outputs(now)) >= 4
 
 
 def test_one_job_of_the_reliable_experiment_runs_in_its_own_folder(tmp_path, monkeypatch, capsys):

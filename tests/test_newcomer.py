@@ -65,11 +65,31 @@ def test_the_policy_refuses_a_wrong_shape_or_nan_naming_the_expected_shape(runs,
 @pytest.mark.parametrize("engine", ["fast", "torch", "masked"])
 def test_the_policy_gives_one_action_per_observation(runs, engine):
     policy = snake_dqn.load_policy(runs / engine)
-    obs = np.random.default_rng(0).uniform(-1, 1, (6, 3))
+    box = policy.observation_space
+    obs = np.random.default_rng(0).uniform(box.low, box.high, (6, 3))
     batch = policy(obs)
     assert batch.shape == (6,) and [policy(o) for o in obs] == batch.tolist()
     assert policy.q_values(obs).shape == (6, len(policy.q.action_values))
     assert np.array_equal(policy.q_values(obs[:1]), policy.q_values(obs[0]))
+
+
+@pytest.mark.parametrize("engine", ["fast", "masked"])
+def test_an_observation_outside_the_trained_box_is_answered_with_a_warning(runs, engine):
+    """A joint angle past its limit, or theta past pi, is the network's extrapolation: the action
+    comes with a warning naming the entry, its value and the box (a probe there may be on purpose)."""
+    policy = snake_dqn.load_policy(runs / engine)
+    box = policy.observation_space
+    inside = (box.low + box.high) / 2
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        policy(inside)
+    outside = inside.copy()
+    outside[0] = box.high[0] + 1.0
+    with pytest.warns(
+        UserWarning, match=r"obs\[0\]=.* is outside the observation space the policy was trained on"
+    ):
+        action = policy(outside)
+    assert action in range(len(policy.q.action_values))
 
 
 def _network_run(tmp_path, width: int) -> tuple[Path, Path]:

@@ -31,7 +31,7 @@ from ..run.config import CHECKED_ENV, CONFIG_DIR, ConfigError, free_form_as_adds
 from ..run.folder_lock import FolderInUse
 from ..run.interrupt import RunInterrupted, requested, stop_on_signals
 from ..run.preflight import CommandLineError, check, starts_over
-from ..run.resume import config_to_resume
+from ..run.resume import config_to_resume, read_saved_run
 
 register_configs()
 
@@ -127,16 +127,9 @@ def hydra_app(cfg: DictConfig) -> None:
     try:
         # a sweep's jobs in one process: once asked to stop, each later job stops at its start
         with stop_on_signals(sweep_job=multirun):
-            if cfg.resume and multirun and _finished(run_dir):  # a sweep continued: done already
-                log.info("job %d finished already: %s", hydra_cfg.job.num, run_dir)
+            cfg = _job_config(cfg, run_dir, hydra_cfg, multirun)
+            if cfg is None:  # finished already: nothing to do
                 return
-            if starts_over(cfg.resume, run_dir, multirun):  # no checkpoint to continue: from the start
-                log.info(
-                    "job %d has no checkpoint to continue: it starts from the beginning", hydra_cfg.job.num
-                )
-                cfg.resume = False
-            elif cfg.resume:
-                cfg = _resume_config(run_dir, list(hydra_cfg.overrides.task))
             metrics = train(cfg, run_dir)  # validates before it writes anything
             if multirun:  # a failure an earlier attempt of this job recorded is not this run's
                 (run_dir / "error.txt").unlink(missing_ok=True)
@@ -169,6 +162,28 @@ def hydra_app(cfg: DictConfig) -> None:
         print(json.dumps(summary if len(summary) > 1 else summary[0]))
 
 
+def _job_config(cfg: DictConfig, run_dir: Path, hydra_cfg, multirun: bool) -> DictConfig | None:
+    """The config the job trains with: the command's, or on resume the run's own (`_resume_config`);
+    None when a resumed run finished already at its budget (said in one line)."""
+    if cfg.resume and multirun and _finished(run_dir):  # a sweep continued: done already
+        log.info("job %d finished already: %s", hydra_cfg.job.num, run_dir)
+        return None
+    if starts_over(cfg.resume, run_dir, multirun):  # no checkpoint to continue: from the start
+        log.info("job %d has no checkpoint to continue: it starts from the beginning", hydra_cfg.job.num)
+        cfg.resume = False
+    elif cfg.resume:
+        cfg = _resume_config(run_dir, list(hydra_cfg.overrides.task))
+        if not multirun and _nothing_left(cfg, run_dir):
+            log.info(
+                "%s finished already (all %d iterations; its results in metrics.json): nothing to "
+                "continue; to train it further, resume=true with a larger agent.episodes",
+                run_dir,
+                cfg.agent.episodes * cfg.agent.iterations_per_episode,
+            )
+            return None
+    return cfg
+
+
 def _seeds_text(seeds: list[int]) -> str:
     """'seed 0', 'seeds 100-107' (consecutive) or 'seeds [0, 5]'."""
     if len(seeds) == 1:
@@ -190,6 +205,14 @@ def written_line(run_dir: Path) -> str:
     else:
         rest = seeds + rest
     return "wrote " + ", ".join(rest)
+
+
+def _nothing_left(cfg: DictConfig, run_dir: Path) -> bool:
+    """A resumed run that finished (its final evaluation written) at the budget it is resumed with."""
+    if not _finished(run_dir):
+        return False
+    done = read_saved_run(run_dir / CHECKPOINT).done
+    return done >= cfg.agent.episodes * cfg.agent.iterations_per_episode
 
 
 def _finished(job_dir: Path) -> bool:

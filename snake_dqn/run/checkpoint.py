@@ -5,6 +5,7 @@ From Python, `snake_dqn.load_policy(run_dir)` gives the trained greedy policy as
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import NamedTuple, Optional
 
@@ -146,6 +147,7 @@ class Policy:
         n_obs: the length of one observation.
         masked: trained with `agent.mask_null_actions`: the argmax runs over the actions that move
             the joints.
+        observation_space: the Box of the observations it was trained on.
     """
 
     def __init__(
@@ -162,7 +164,7 @@ class Policy:
         self.n_obs = int(self.q.n_state)
         self._k = seed_index
         self.masked = bool(masked)
-        self._env = SnakeEnv(**env_kwargs) if self.masked else None
+        self._env = SnakeEnv(**env_kwargs)
         self._slots = int(pending_slots)
 
     def __call__(self, obs):
@@ -222,7 +224,34 @@ class Policy:
             row = np.argwhere(~finite)[0]
             where = f"obs[{', '.join(map(str, row))}]"
             raise ValueError(f"{where}={array[tuple(row)]} is invalid: obs must not hold NaN or infinity")
+        self._warn_outside_the_box(array)
         return np.ascontiguousarray(array[None] if array.ndim == 1 else array)
+
+    @property
+    def observation_space(self):
+        """The Gymnasium Box of the observations the network was trained on (the joint limits, theta in
+        [-pi, pi]); `policy(obs)` warns for an observation outside it."""
+        return self._env.observation_space
+
+    def _warn_outside_the_box(self, array: np.ndarray) -> None:
+        """A warning (not an error: a researcher may probe there on purpose) for an observation
+        outside the observation space the network was trained on, its first such number named: the
+        joint limits, theta in [-pi, pi]. The action there is an extrapolation of the network."""
+        low, high = self.observation_space.low, self.observation_space.high
+        if low.shape != array.shape[-1:]:  # an observation of another layout (goal features, pending actions)
+            return
+        tolerance = 1e-5
+        outside = (array < low - tolerance) | (array > high + tolerance)
+        if outside.any():
+            row = tuple(np.argwhere(outside)[0])
+            j = row[-1]
+            where = f"obs[{', '.join(map(str, row))}]={float(array[row]):.6g}"
+            warnings.warn(
+                f"{where} is outside the observation space the policy was trained on "
+                f"([{low[j]:.6g}, {high[j]:.6g}] for that entry): its action there is the network's "
+                "extrapolation",
+                stacklevel=4,
+            )
 
     def _q(self, batch: np.ndarray) -> np.ndarray:
         stacked = np.zeros((self.q.n_seeds, *batch.shape), dtype=np.float32)

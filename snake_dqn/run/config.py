@@ -591,7 +591,7 @@ BUDGET_WORDS = ("timestep", "steps", "iteration", "budget", "episode")
 
 def _suggestion(unknown: str, keys: list[str], groups: list[str]) -> str | None:
     """The key an unknown one most likely meant: its alias (ALIASES) in the same group or anywhere,
-    else the closest spelling."""
+    else a key of the same name in another group, else the closest spelling."""
     import difflib
 
     head, _, last = unknown.rpartition(".")
@@ -603,6 +603,9 @@ def _suggestion(unknown: str, keys: list[str], groups: list[str]) -> str | None:
         elsewhere = [k for k in keys if k.rpartition(".")[2] == alias]
         if elsewhere:
             return elsewhere[0]
+    same_name = [k for k in keys if k.rpartition(".")[2] == last and k != unknown]
+    if same_name:  # lr for agent.lr, agent.seed for seed: the key under its own group
+        return same_name[0]
     match = difflib.get_close_matches(unknown, keys + groups, n=1, cutoff=0.6)
     return match[0] if match else None
 
