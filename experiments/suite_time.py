@@ -1,6 +1,6 @@
 """`make test` on a fresh clone, timed beside a probe of the machine's speed.
 
-    python experiments/suite_time.py [--commit REV] [--runs N] [--out FILE.jsonl] [--keep]
+    python experiments/suite_time.py [--commit REV] [--baseline REV] [--runs N] [--out FILE.jsonl] [--keep]
 
 What the test-suite issue asks (`make test` in 3 minutes or less on a fresh clone of a 2-core
 machine, idle, install excluded) depends on the machine's speed as much as on the suite: on the
@@ -12,8 +12,14 @@ whose cores run slower (it did here, from 0.53 to 1.19 s); it does not see other
 machine or time a virtual machine loses to its host while its own CPU clock stands still (the
 probe's wall against its CPU shows some of that), so run it with nothing else running.
 
-Steps: `git clone` of this repository at REV (default HEAD, committed work only) into a new temporary
-folder, `make install` there (timed, not counted), then per run the probe, `make test`, the probe.
+The probe follows only part of the host's moves: on 2026-12-22 the same suite took 239 s of CPU
+with the probe at 0.53-0.61 s and 331 s with it at 0.59-0.63 s, every test about 1.37 times slower.
+So the measure that holds is side by side: with --baseline, the two commits' suites run in turn in
+one session, and their ratio is printed (the standard of this project's benchmarks).
+
+Steps: `git clone` of this repository at REV (default HEAD, committed work only; and at the
+baseline) into a new temporary folder, `make install` there (timed, not counted), then per run the
+probe, `make test`, the probe (with --baseline, both commits in turn, in alternating order).
 The commands run in an environment without the variables that would make the clone less fresh (the
 suite's yardstick cache, pytest's and make's options, an active venv). Runs after the first reuse
 the clone as the first left it (numba's cache, the bytecode), and say so. The folder is removed
@@ -94,7 +100,7 @@ def probe() -> tuple[float, float]:
     return cpu, wall
 
 
-def resolve(commit: str) -> str:
+def resolve(commit: str, option: str = "--commit") -> str:
     done = subprocess.run(
         ["git", "rev-parse", "--verify", "--quiet", f"{commit}^{{commit}}"],
         cwd=REPO,
@@ -102,7 +108,7 @@ def resolve(commit: str) -> str:
         text=True,
     )
     if done.returncode != 0:
-        raise SystemExit(f"suite_time: --commit={commit!r} is not a commit of {REPO}")
+        raise SystemExit(f"suite_time: {option}={commit!r} is not a commit of {REPO}")
     return done.stdout.strip()
 
 
@@ -126,7 +132,7 @@ def run_checked(command: list[str], cwd: Path, log: Path, what: str) -> float:
 
 def one_run(clone: Path, k: int) -> dict:
     before = probe()
-    status, wall, cpu = timed(["make", "test"], clone, clone.parent / f"make_test_{k}.log")
+    status, wall, cpu = timed(["make", "test"], clone, clone.parent / f"{clone.name}_make_test_{k}.log")
     after = probe()
     return {
         "status": status,
@@ -148,44 +154,72 @@ def report(commit: str, k: int, row: dict) -> str:
     )
 
 
-def measure(commit: str, clone: Path, runs: int, out: Path | None) -> int:
-    logs = clone.parent
+def prepare(commit: str, clone: Path) -> float:
+    """A clone of this repository at `commit`, its `make install` done: that install's wall seconds."""
     subprocess.run(["git", "clone", "-q", str(REPO), str(clone)], check=True, env=clean_env())
     subprocess.run(["git", "checkout", "-q", commit], cwd=clone, check=True)
-    install = run_checked(["make", "install"], clone, logs / "make_install.log", "make install")
+    log = clone.parent / f"{clone.name}_make_install.log"
+    install = run_checked(["make", "install"], clone, log, f"make install at {commit[:7]}")
     print(f"{commit[:7]}: make install {install:.0f} s (not counted)", flush=True)
+    return install
+
+
+def measure(commits: list[str], folder: Path, runs: int, out: Path | None) -> int:
+    """Each commit's clone made and installed, then `runs` rounds of one `make test` each, the order
+    alternating from round to round (so that a drift of the machine's speed weighs on both); with two
+    commits (--baseline), each round also prints the second's wall and CPU over the first's."""
+    clones = {c: folder / f"clone_{c[:7]}" for c in commits}
+    installs = {c: prepare(c, clones[c]) for c in commits}
     failed = 0
     for k in range(1, runs + 1):
-        row = {"commit": commit, "run": k, "install_wall_seconds": round(install, 1), **one_run(clone, k)}
-        print(report(commit, k, row), flush=True)
-        if out is not None:
-            with open(out, "a") as f:
-                f.write(json.dumps(row) + "\n")
-        if row["status"] != 0:
-            log = logs / f"make_test_{k}.log"
-            print("\n".join(log.read_text().splitlines()[-20:]), file=sys.stderr)
-            failed += 1
+        rows = {}
+        for commit in commits if k % 2 else commits[::-1]:
+            row = {"commit": commit, "run": k, "install_wall_seconds": round(installs[commit], 1)}
+            rows[commit] = row = {**row, **one_run(clones[commit], k)}
+            print(report(commit, k, row), flush=True)
+            if out is not None:
+                with open(out, "a") as f:
+                    f.write(json.dumps(row) + "\n")
+            if row["status"] != 0:
+                log = folder / f"{clones[commit].name}_make_test_{k}.log"
+                print("\n".join(log.read_text().splitlines()[-20:]), file=sys.stderr)
+                failed += 1
+        if len(commits) == 2:
+            base, new = (rows[c] for c in commits)
+            wall = new["wall_seconds"] / base["wall_seconds"]
+            cpu = new["cpu_seconds"] / base["cpu_seconds"]
+            print(
+                f"round {k}: {commits[1][:7]} over {commits[0][:7]}: wall {wall:.2f}, CPU {cpu:.2f}",
+                flush=True,
+            )
     if failed:
-        raise Failed(f"make test failed in {failed} of {runs} runs; the logs: {logs}")
+        raise Failed(f"make test failed in {failed} run(s); the logs: {folder}")
     return 0
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--commit", default="HEAD", help="the commit to clone (default HEAD)")
-    parser.add_argument("--runs", type=int, default=1, help="make test runs in the one clone (default 1)")
+    parser.add_argument(
+        "--baseline", default=None, help="a commit to time side by side with --commit, in turn (its ratio)"
+    )
+    parser.add_argument("--runs", type=int, default=1, help="make test runs in each clone (default 1)")
     parser.add_argument("--out", type=Path, default=None, help="append each run as a JSON line to this file")
     parser.add_argument("--keep", action="store_true", help="keep the clone (its path is printed)")
     args = parser.parse_args(argv)
     if args.runs < 1:
         raise SystemExit(f"suite_time: --runs={args.runs} is invalid: must be >= 1")
-    commit = resolve(args.commit)
+    commits = ([resolve(args.baseline, "--baseline")] if args.baseline else []) + [resolve(args.commit)]
+    if len(set(commits)) < len(commits):
+        raise SystemExit(
+            f"suite_time: --baseline={args.baseline!r} is --commit={args.commit!r}: nothing to compare"
+        )
     check_out_file(args.out)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))  # the clean-up below runs on SIGTERM too
     folder = Path(tempfile.mkdtemp(prefix="snake_dqn_suite_time_"))
     keep = args.keep
     try:
-        return measure(commit, folder / "clone", args.runs, args.out)
+        return measure(commits, folder, args.runs, args.out)
     except (Failed, subprocess.CalledProcessError) as error:
         keep = True
         raise SystemExit(f"suite_time: {error}") from None

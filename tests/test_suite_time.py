@@ -17,6 +17,8 @@ BAD = [
     (["--runs", "0"], "suite_time: --runs=0 is invalid: must be >= 1"),
     (["--out", "/no/such/folder/t.jsonl"], "--out='/no/such/folder/t.jsonl': need a file in an existing"),
     (["--out", "/"], "suite_time: --out='/': need a file in an existing folder"),
+    (["--baseline", "HEAD"], "suite_time: --baseline='HEAD' is --commit='HEAD': nothing to compare"),
+    (["--baseline", "no-such"], "suite_time: --baseline='no-such' is not a commit of"),
 ]
 
 
