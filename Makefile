@@ -36,7 +36,7 @@ test: install  ## the fast test suite on every core, the layers (import-linter, 
 	-$(BIN)/python -m compileall -q snake_dqn experiments
 	$(BIN)/python -m pytest --durations=15
 
-suite-time:  ## make test on a fresh clone of HEAD, timed between two runs of a probe of the machine's speed (run it with nothing else on the machine; ARGS="--runs 2 --out FILE.jsonl")
+suite-time:  ## make test on a fresh clone of HEAD, timed between two runs of a probe of the machine's speed (run it with nothing else on the machine; ARGS="--baseline REV --runs 2 --out FILE.jsonl": two commits side by side)
 	$(PYTHON) experiments/suite_time.py $(ARGS)
 
 docs: install  ## the docs site (mkdocs) into site/

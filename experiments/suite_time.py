@@ -184,7 +184,7 @@ def measure(commits: list[str], folder: Path, runs: int, out: Path | None) -> in
                 log = folder / f"{clones[commit].name}_make_test_{k}.log"
                 print("\n".join(log.read_text().splitlines()[-20:]), file=sys.stderr)
                 failed += 1
-        if len(commits) == 2:
+        if len(commits) == 2 and all(r["status"] == 0 for r in rows.values()):
             base, new = (rows[c] for c in commits)
             wall = new["wall_seconds"] / base["wall_seconds"]
             cpu = new["cpu_seconds"] / base["cpu_seconds"]

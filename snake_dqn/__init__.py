@@ -20,11 +20,12 @@ def load_policy(run_dir, seed=None):
         as the env gives it (`policy.n_obs` numbers; more for a delay-aware run), and returns the
         action's index, an int; a batch `(B, n_obs)` gives B of them. `policy.q_values(batch)` is Q
         of every action, `policy.env_kwargs` the env's settings it was trained with,
-        `policy.observation_space` the box it was trained on (outside it, a warning).
+        `policy.observation_space` the box it was trained on (outside it, a warning; None for a
+        delay-aware, goal-conditioned or perturbed run).
 
     Raises:
-        snake_dqn.common.errors.UsageError: `run_dir` holds no readable checkpoint, or `seed` is not
-            one of the run's seeds.
+        snake_dqn.common.errors.UsageError: `run_dir` holds no readable checkpoint, `seed` is not
+            one of the run's seeds, or the run's own network (`agent.network`) cannot be built.
         ValueError (from the policy): an observation of the wrong shape, or NaN or infinity.
     """
     from .run.checkpoint import load_policy as _load

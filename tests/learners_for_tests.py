@@ -72,7 +72,8 @@ class LinearLearner:
 
 class ThreadsSeenLearner(LinearLearner):
     """LinearLearner that notes, at its first update, the threads torch and the BLAS libraries
-    (threadpoolctl) would use then: a training's compute threads (snake_dqn.run.train.compute_threads)."""
+    (threadpoolctl) would use then: a training's compute threads
+    (snake_dqn.common.threads.compute_threads)."""
 
     seen: list = []
 

@@ -141,6 +141,7 @@ def test_a_run_never_writes_into_another_runs_folder(tmp_path, monkeypatch, caps
     assert code == 0, stderr
     assert "finished already (all 60 iterations; its results in metrics.json): nothing to continue" in stdout
     assert "fraction of the optimal policy" not in stdout  # no evaluation ran again
+
     # (Hydra rewrites .hydra/ for every command, and the resume puts the run's config back there;
     # train.log gets the line)
     def outputs(files):

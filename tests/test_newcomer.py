@@ -90,6 +90,22 @@ def test_an_observation_outside_the_trained_box_is_answered_with_a_warning(runs,
     ):
         action = policy(outside)
     assert action in range(len(policy.q.action_values))
+    with warnings.catch_warnings():  # once per policy: a rollout loop is not flooded
+        warnings.simplefilter("error")
+        policy(outside)
+
+
+def test_a_policy_whose_box_is_not_known_has_none_and_warns_of_nothing(runs):
+    """A perturbed robot's training readings leave the env's box (pose noise on theta), so its
+    policy has no box to hold observations to."""
+    from snake_dqn.run.checkpoint import Policy, load_checkpoint, load_network
+
+    network, kwargs = load_network(load_checkpoint(runs / "fast"))
+    policy = Policy(network, kwargs, 0, 0, exact_box=False)
+    assert policy.observation_space is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        policy([3.0, 3.0, 9.0])
 
 
 def _network_run(tmp_path, width: int) -> tuple[Path, Path]:

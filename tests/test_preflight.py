@@ -137,6 +137,13 @@ def test_a_sweep_continued_starts_the_jobs_that_never_wrote_a_checkpoint(tmp_pat
     for s in (1, 2):
         again = json.loads((runs / f"s{s}" / "metrics.json").read_text())
         assert again["eval"] == first[s]["eval"]
+    # what the refusal to rerun a finished sweep advises: a larger budget trains every job further
+    more = [*QUICK[1:], "agent.episodes=3", "resume=true"]
+    assert QUICK[:2] == ["agent.episodes=1", "agent.iterations_per_episode=30"]
+    code, _, err = train_in_process(monkeypatch, capsys, *sweep, *more, cwd=tmp_path)
+    assert code == 0, err
+    for s in range(3):
+        assert json.loads((runs / f"s{s}" / "metrics.json").read_text())["iterations"] == 90
 
 
 def test_a_joblib_sweep_of_fewer_jobs_than_workers_starts_a_worker_per_job(tmp_path):

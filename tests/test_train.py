@@ -481,5 +481,6 @@ def test_a_blas_library_loaded_during_a_training_starts_on_its_threads():
         "print(json.dumps([seen, os.environ.get('OPENBLAS_NUM_THREADS')]))\n"
     )
     env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
+    env["OMP_NUM_THREADS"] = "1"  # what scipy's OpenBLAS would start on without the block's variables
     done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, check=True)
     assert json.loads(done.stdout.strip().splitlines()[-1]) == [[2, 2], None]

@@ -31,7 +31,7 @@ from ..run.config import CHECKED_ENV, CONFIG_DIR, ConfigError, free_form_as_adds
 from ..run.folder_lock import FolderInUse
 from ..run.interrupt import RunInterrupted, requested, stop_on_signals
 from ..run.preflight import CommandLineError, check, starts_over
-from ..run.resume import config_to_resume, read_saved_run
+from ..run.resume import config_to_resume, finished, read_saved_run
 
 register_configs()
 
@@ -165,7 +165,7 @@ def hydra_app(cfg: DictConfig) -> None:
 def _job_config(cfg: DictConfig, run_dir: Path, hydra_cfg, multirun: bool) -> DictConfig | None:
     """The config the job trains with: the command's, or on resume the run's own (`_resume_config`);
     None when a resumed run finished already at its budget (said in one line)."""
-    if cfg.resume and multirun and _finished(run_dir):  # a sweep continued: done already
+    if cfg.resume and multirun and _nothing_left(cfg, run_dir):  # a sweep continued: done already
         log.info("job %d finished already: %s", hydra_cfg.job.num, run_dir)
         return None
     if starts_over(cfg.resume, run_dir, multirun):  # no checkpoint to continue: from the start
@@ -176,7 +176,8 @@ def _job_config(cfg: DictConfig, run_dir: Path, hydra_cfg, multirun: bool) -> Di
         if not multirun and _nothing_left(cfg, run_dir):
             log.info(
                 "%s finished already (all %d iterations; its results in metrics.json): nothing to "
-                "continue; to train it further, resume=true with a larger agent.episodes",
+                "continue; to train it further, resume=true with a larger agent.episodes (to look at it: "
+                "python -m snake_dqn.evaluate run_dir=...)",
                 run_dir,
                 cfg.agent.episodes * cfg.agent.iterations_per_episode,
             )
@@ -208,26 +209,19 @@ def written_line(run_dir: Path) -> str:
 
 
 def _nothing_left(cfg: DictConfig, run_dir: Path) -> bool:
-    """A resumed run that finished (its final evaluation written) at the budget it is resumed with."""
-    if not _finished(run_dir):
+    """A resumed run or sweep job that finished (its final evaluation written) at the budget `cfg`
+    gives it: nothing to continue (a larger agent.episodes trains it further)."""
+    if not finished(run_dir):
         return False
     done = read_saved_run(run_dir / CHECKPOINT).done
     return done >= cfg.agent.episodes * cfg.agent.iterations_per_episode
 
 
-def _finished(job_dir: Path) -> bool:
-    """Every seed of the job wrote its metrics.json (the final evaluation is done)."""
-    seeds = sorted(job_dir.glob("seed_*/"))
-    if seeds:
-        return all((d / "metrics.json").is_file() for d in seeds)
-    return (job_dir / "metrics.json").is_file()
-
-
 def _report_stopped_sweep(job_dirs: list[Path], signum: int, pinned: list[str]) -> None:
     """A sweep stopped by a signal: which jobs can be continued, and the command that does it (the
     check's own worker count left out: the continued sweep gets its own)."""
-    stopped = [d for d in job_dirs if (d / CHECKPOINT).is_file() and not _finished(d)]
-    done = sum(_finished(d) for d in job_dirs)
+    stopped = [d for d in job_dirs if (d / CHECKPOINT).is_file() and not finished(d)]
+    done = sum(finished(d) for d in job_dirs)
     workers = [p for p in pinned if p.startswith("hydra.launcher.n_jobs=")]
     args = [a for a in sys.argv[1:] if not a.startswith("resume=") and a not in workers]
     top = Path(os.path.commonpath(job_dirs)) if len(job_dirs) > 1 else job_dirs[0].parent
@@ -273,7 +267,7 @@ def _exit_for_unfinished_jobs(job_dirs: list[Path]) -> None:
     """Exit 1 with one line if a job of the sweep did not finish: one that failed (its error.txt),
     one stopped alone with its checkpoint (a cluster's SIGTERM to that job), one whose folder another
     training held. A folder never made (a sweeper this check does not know) is no job of its own."""
-    unfinished = [d for d in job_dirs if d.is_dir() and not _finished(d)]
+    unfinished = [d for d in job_dirs if d.is_dir() and not finished(d)]
     if not unfinished:
         return
     errors = [d for d in unfinished if (d / "error.txt").is_file()]

@@ -22,8 +22,10 @@ def compute_threads(n: int):
     same wall time (docs/benchmarks.md, "A training's threads"). Limiting only the libraries loaded
     when the block starts was not enough: the CPU stayed where it had been.
 
-    The counts are the process's: trainings in several threads of one process should share one
-    block around all of them, not nest one each (the last to leave would put back another's count)."""
+    A BLAS library first loaded inside the block keeps the block's count after it (threadpoolctl
+    puts back only the libraries it saw at the start), and OpenBLAS caps the variable at the core
+    count. The counts are the process's: trainings in several threads of one process should share
+    one block around all of them, not nest one each (the last to leave would put back another's)."""
     import torch
 
     torch_before = torch.get_num_threads()

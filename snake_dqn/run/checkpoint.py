@@ -140,6 +140,7 @@ class Policy:
         masked: choose only among the actions that move the joints.
         pending_slots: the delay-aware observation's pending actions (a run trained with an aware
             latency): the mask is then of the joint state where the action will run, after them.
+        exact_box: training saw only observations inside the env's box (not a perturbed robot).
 
     Attributes:
         env_kwargs: the settings it was trained with (`SnakeEnv`'s arguments).
@@ -147,7 +148,7 @@ class Policy:
         n_obs: the length of one observation.
         masked: trained with `agent.mask_null_actions`: the argmax runs over the actions that move
             the joints.
-        observation_space: the Box of the observations it was trained on.
+        observation_space: the Box of the observations it was trained on (None where not known).
     """
 
     def __init__(
@@ -158,6 +159,7 @@ class Policy:
         seed: int,
         masked: bool = False,
         pending_slots: int = 0,
+        exact_box: bool = True,
     ):
         self.q = q_function(network)  # FastQ, or the torch engine's Q
         self.env_kwargs, self.seed = env_kwargs, seed
@@ -166,6 +168,11 @@ class Policy:
         self.masked = bool(masked)
         self._env = SnakeEnv(**env_kwargs)
         self._slots = int(pending_slots)
+        box = self._env.observation_space
+        #: the plain env's box, when the network's observation is that env's (not with pending actions
+        #: or goal features) and training saw only it (a perturbed robot's noisy theta leaves it)
+        self._box = box if exact_box and box.shape == (self.n_obs,) else None
+        self._warned = False
 
     def __call__(self, obs):
         """The greedy action of each observation.
@@ -229,27 +236,31 @@ class Policy:
 
     @property
     def observation_space(self):
-        """The Gymnasium Box of the observations the network was trained on (the joint limits, theta in
-        [-pi, pi]); `policy(obs)` warns for an observation outside it."""
-        return self._env.observation_space
+        """The Gymnasium Box of the observations the network was trained on (the joint limits, theta
+        in [-pi, pi]), or None where the package does not know it exactly: a delay-aware or
+        goal-conditioned run (more inputs than the env's), or a run on a perturbed or randomised
+        robot (its noisy readings leave the box). `policy(obs)` warns, once per policy, for an
+        observation outside it."""
+        return self._box
 
     def _warn_outside_the_box(self, array: np.ndarray) -> None:
-        """A warning (not an error: a researcher may probe there on purpose) for an observation
-        outside the observation space the network was trained on, its first such number named: the
-        joint limits, theta in [-pi, pi]. The action there is an extrapolation of the network."""
-        low, high = self.observation_space.low, self.observation_space.high
-        if low.shape != array.shape[-1:]:  # an observation of another layout (goal features, pending actions)
+        """A warning (not an error: a researcher may probe there on purpose), the first time an
+        observation is outside the box the network was trained on, its first such number named. The
+        action there is the network's extrapolation."""
+        if self._box is None or self._warned:
             return
+        low, high = self._box.low, self._box.high
         tolerance = 1e-5
         outside = (array < low - tolerance) | (array > high + tolerance)
         if outside.any():
+            self._warned = True
             row = tuple(np.argwhere(outside)[0])
             j = row[-1]
             where = f"obs[{', '.join(map(str, row))}]={float(array[row]):.6g}"
             warnings.warn(
                 f"{where} is outside the observation space the policy was trained on "
                 f"([{low[j]:.6g}, {high[j]:.6g}] for that entry): its action there is the network's "
-                "extrapolation",
+                "extrapolation (warned once per policy)",
                 stacklevel=4,
             )
 
@@ -282,7 +293,11 @@ def load_policy(run_dir: str | Path, seed: int | None = None) -> Policy:
     cfg = OmegaConf.create(checkpoint["config"])
     latency, aware, most = latency_of(cfg)
     slots = (latency if most is None else most) if aware else 0
-    return Policy(network, kwargs, index, seeds[index], trained_with_mask(cfg), slots)
+    # a perturbed or randomised robot's readings (pose noise, quantised angles) leave the box
+    exact_box = not any(
+        OmegaConf.select(cfg, f"robot.{k}", default=None) for k in ("perturbation", "randomize")
+    )
+    return Policy(network, kwargs, index, seeds[index], trained_with_mask(cfg), slots, exact_box)
 
 
 def trained_with_mask(cfg) -> bool:

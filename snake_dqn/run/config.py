@@ -604,8 +604,8 @@ def _suggestion(unknown: str, keys: list[str], groups: list[str]) -> str | None:
         if elsewhere:
             return elsewhere[0]
     same_name = [k for k in keys if k.rpartition(".")[2] == last and k != unknown]
-    if same_name:  # lr for agent.lr, agent.seed for seed: the key under its own group
-        return same_name[0]
+    if same_name:  # lr for agent.lr, agent.seed for seed: the key under its own group (or each)
+        return " or ".join(same_name)
     match = difflib.get_close_matches(unknown, keys + groups, n=1, cutoff=0.6)
     return match[0] if match else None
 

@@ -342,8 +342,9 @@ def _check_job(cfg: DictConfig, job: list[str], run_dir: Path, where: str, again
     if not taken:
         return checked_fingerprint(cfg, run_dir)
     elsewhere = f"write elsewhere (hydra.run.dir=... or hydra.sweep.dir=...) or remove it first{where}"
-    finished = (run_dir / "metrics.json").is_file() or any(run_dir.glob("seed_*/metrics.json"))
-    if (run_dir / CHECKPOINT).is_file() and finished:
+    from .resume import finished
+
+    if (run_dir / CHECKPOINT).is_file() and finished(run_dir):
         raise CommandLineError(
             f"{run_dir} already holds a finished run ({taken[0]}): train it further with resume=true "
             f"and a larger agent.episodes, or {elsewhere}"

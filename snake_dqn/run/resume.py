@@ -38,6 +38,15 @@ def _flat(node, prefix=""):
     return out
 
 
+def finished(job_dir: Path) -> bool:
+    """Every seed of the run wrote its metrics.json (the final evaluation is done)."""
+    job_dir = Path(job_dir)
+    seeds = sorted(job_dir.glob("seed_*/"))
+    if seeds:
+        return all((d / "metrics.json").is_file() for d in seeds)
+    return (job_dir / "metrics.json").is_file()
+
+
 def _with_defaults(saved: dict) -> dict:
     """A saved configuration with the schema's defaults for keys added since it was saved (a run from
     before agent.engine trained on the fast engine, its default)."""
