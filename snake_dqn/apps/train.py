@@ -31,7 +31,7 @@ from ..run.config import CHECKED_ENV, CONFIG_DIR, ConfigError, free_form_as_adds
 from ..run.folder_lock import FolderInUse
 from ..run.interrupt import RunInterrupted, requested, stop_on_signals
 from ..run.preflight import CommandLineError, check, starts_over
-from ..run.resume import config_to_resume, finished, read_saved_run
+from ..run.resume import config_to_resume, finished
 
 register_configs()
 
@@ -213,7 +213,8 @@ def _nothing_left(cfg: DictConfig, run_dir: Path) -> bool:
     gives it: nothing to continue (a larger agent.episodes trains it further)."""
     if not finished(run_dir):
         return False
-    done = read_saved_run(run_dir / CHECKPOINT).done
+    written = sorted(run_dir.glob("seed_*/metrics.json")) or [run_dir / "metrics.json"]
+    done = min(json.loads(path.read_text()).get("iterations", 0) for path in written)  # no checkpoint load
     return done >= cfg.agent.episodes * cfg.agent.iterations_per_episode
 
 
