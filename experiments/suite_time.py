@@ -130,9 +130,14 @@ def run_checked(command: list[str], cwd: Path, log: Path, what: str) -> float:
     return wall
 
 
+def test_log(clone: Path, k: int) -> Path:
+    """Where run k's `make test` output goes: beside the clone, not in its work tree."""
+    return clone.parent / f"{clone.name}_make_test_{k}.log"
+
+
 def one_run(clone: Path, k: int) -> dict:
     before = probe()
-    status, wall, cpu = timed(["make", "test"], clone, clone.parent / f"{clone.name}_make_test_{k}.log")
+    status, wall, cpu = timed(["make", "test"], clone, test_log(clone, k))
     after = probe()
     return {
         "status": status,
@@ -181,8 +186,7 @@ def measure(commits: list[str], folder: Path, runs: int, out: Path | None) -> in
                 with open(out, "a") as f:
                     f.write(json.dumps(row) + "\n")
             if row["status"] != 0:
-                log = folder / f"{clones[commit].name}_make_test_{k}.log"
-                print("\n".join(log.read_text().splitlines()[-20:]), file=sys.stderr)
+                print("\n".join(test_log(clones[commit], k).read_text().splitlines()[-20:]), file=sys.stderr)
                 failed += 1
         if len(commits) == 2 and all(r["status"] == 0 for r in rows.values()):
             base, new = (rows[c] for c in commits)

@@ -23,7 +23,7 @@ from ..dqn.torch_engine import NetworkError, build_q
 from ..envs import SnakeEnv
 from ..envs.delay import masked_at_execution
 from .backends import make_backend_env
-from .config import env_kwargs
+from .config import env_kwargs, perturbed
 from .evaluate_args import checked_run_dir
 
 
@@ -294,9 +294,7 @@ def load_policy(run_dir: str | Path, seed: int | None = None) -> Policy:
     latency, aware, most = latency_of(cfg)
     slots = (latency if most is None else most) if aware else 0
     # a perturbed or randomised robot's readings (pose noise, quantised angles) leave the box
-    exact_box = not any(
-        OmegaConf.select(cfg, f"robot.{k}", default=None) for k in ("perturbation", "randomize")
-    )
+    exact_box = not perturbed(cfg)
     return Policy(network, kwargs, index, seeds[index], trained_with_mask(cfg), slots, exact_box)
 
 

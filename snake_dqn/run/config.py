@@ -952,8 +952,9 @@ def _validate_perturbation(r) -> None:
 
 
 def perturbed(cfg) -> bool:
-    """Whether a run trains on a perturbed or randomised robot."""
-    return bool(_plain(cfg.robot.perturbation)) or bool(_plain(cfg.robot.randomize))
+    """Whether a run trains on a perturbed or randomised robot (a config saved before these keys
+    existed: no)."""
+    return any(bool(OmegaConf.select(cfg, f"robot.{k}", default=None)) for k in ("perturbation", "randomize"))
 
 
 def backend_kwargs(cfg) -> dict[str, Any]:
